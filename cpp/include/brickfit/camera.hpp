@@ -1,0 +1,32 @@
+// Pinhole intrinsics of the RGB-D camera (colour and depth aligned, as the thesis assumes, sec. 3.1).
+#pragma once
+
+#include <Eigen/Core>
+
+namespace brickfit {
+
+// Intrinsics in pixels of a camera whose frame is OpenCV's optical frame:
+// x right, y down, z forward (metres). A pixel (u, v) with depth z back-projects to
+// ((u - cx) z / fx, (v - cy) z / fy, z).
+struct CameraIntrinsics {
+  double fx = 525.0;
+  double fy = 525.0;
+  double cx = 319.5;
+  double cy = 239.5;
+  int width = 640;
+  int height = 480;
+
+  // Throws std::invalid_argument naming the field if a value is non-finite or non-positive.
+  void validate() const;
+
+  Eigen::Vector3f back_project(float u, float v, float z) const {
+    return {(u - static_cast<float>(cx)) * z / static_cast<float>(fx),
+            (v - static_cast<float>(cy)) * z / static_cast<float>(fy), z};
+  }
+  // Pixel coordinates of a point in the camera frame (z > 0 assumed).
+  Eigen::Vector2d project(const Eigen::Vector3d& p_camera) const {
+    return {fx * p_camera.x() / p_camera.z() + cx, fy * p_camera.y() / p_camera.z() + cy};
+  }
+};
+
+}  // namespace brickfit

@@ -1,0 +1,46 @@
+// Brick model generation from a predicted pose (thesis sec. 3.2, Fig. 4-6, eq. 1-2).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+
+#include "brickfit/brick.hpp"
+#include "brickfit/segmentation.hpp"
+
+namespace brickfit {
+
+struct ModelConfig {
+  // The base sampling interval st of eq. (2), metres.
+  double base_interval = 0.02;
+  // If the faces would take more points than this (long bricks), st grows to fit.
+  int max_points = 3000;
+};
+
+// Face numbering (thesis Fig. 4), on the brick as the camera sees it. The brick's
+// 180-degree symmetry about its z axis makes "which long side" irrelevant, so:
+//   face 1: the long side (normal +-y) facing the camera;
+//   face 2 / face 4: the end faces (normal +-x); face 2 is the one seen when beta+gamma > 0;
+//   face 3: the top (normal +-z, the one facing the camera; +z for a camera above the brick).
+//
+// beta + gamma, the "view angle": the horizontal angle, in the brick's frame, between the
+// face-1 normal and the line of sight from the brick's centre to the camera, in
+// [-pi/2, pi/2]. For a level camera it is the brick's yaw beta about the camera's vertical
+// axis plus the bearing gamma = atan2(x, z) of the brick's centre; computing it from the
+// geometry keeps it right for a pitched or rolled camera. It is positive when the camera
+// sits on the +x side of face 1 (folded to the camera's side).
+struct ModelInfo {
+  double view_angle = 0.0;                 // beta + gamma, radians
+  std::array<int, 3> faces{{1, 3, 2}};     // eq. (1)
+  std::array<double, 3> intervals{};       // eq. (2), metres, in the order of faces
+  int points = 0;
+};
+
+// The camera's position in the brick frame, given T_camera_brick.
+Eigen::Vector3d camera_in_brick(const Eigen::Isometry3d& T_camera_brick);
+double view_angle(const Eigen::Vector3d& camera_in_brick);
+
+// Writes the model's points, in the brick frame, into out (cleared first).
+ModelInfo generate_model(const Brick& brick, const Eigen::Isometry3d& T_camera_brick,
+                         const ModelConfig& config, Cloud& out);
+
+}  // namespace brickfit

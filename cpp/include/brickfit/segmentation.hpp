@@ -1,0 +1,52 @@
+// Brick detection (thesis sec. 3.1, Fig. 2): HSV thresholding, connected components, the
+// largest component is the brick; its pixels' 3D points come from the aligned depth image.
+#pragma once
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <opencv2/core.hpp>
+
+#include "brickfit/brick.hpp"
+#include "brickfit/camera.hpp"
+
+namespace brickfit {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+struct SegmentationResult {
+  bool found = false;
+  int pixel_count = 0;   // pixels in the largest component
+  cv::Rect bbox;         // its bounding box, full-image pixel coordinates
+};
+
+// Holds the working buffers so that segmenting frame after frame allocates nothing once the
+// buffers have reached the size of the largest region seen.
+class Segmenter {
+ public:
+  // rgb: CV_8UC3 in RGB order. roi: the region searched, in full-image pixels; an empty
+  // rectangle means the whole image; it is clipped to the image. Components smaller than
+  // min_pixels do not count as a brick.
+  SegmentationResult segment(const cv::Mat& rgb, const HsvRange& range, cv::Rect roi,
+                             int min_pixels);
+
+  // The last result's component as a full-size CV_8U mask (255 = brick).
+  void full_mask(cv::Mat& out, cv::Size image_size) const;
+
+  // Back-projects the last component's pixels with valid depth (finite, within
+  // [min_depth, max_depth]) into out (camera frame, metres), on a regular pixel grid whose
+  // stride keeps at most about max_points points (all pixels when max_points <= 0).
+  // depth: CV_32FC1 in metres, aligned with the colour image. Returns the number of points.
+  int back_project(const cv::Mat& depth, const CameraIntrinsics& camera, int max_points,
+                   float min_depth, float max_depth, Cloud& out) const;
+
+  const SegmentationResult& last() const { return last_; }
+
+ private:
+  cv::Mat hsv_, bin_, bin_wrap_, labels_, stats_, centroids_;
+  cv::Rect roi_;
+  int label_ = -1;
+  SegmentationResult last_;
+};
+
+}  // namespace brickfit

@@ -1,0 +1,115 @@
+// The brick tracker: the thesis's whole pipeline (Fig. 2, 6, 7, 9) frame by frame, in the
+// three modes the thesis compares (its Fig. 12).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+
+#include "brickfit/brick.hpp"
+#include "brickfit/camera.hpp"
+#include "brickfit/icp.hpp"
+#include "brickfit/kalman.hpp"
+#include "brickfit/model.hpp"
+#include "brickfit/segmentation.hpp"
+
+namespace brickfit {
+
+enum class TrackerMode {
+  single,  // ICP from a fixed guess every frame: the single-shot baseline
+  init,    // the initialisation module + ICP every frame (Init+ICP)
+  kf,      // multi-shot: predict, model from the prediction, ICP seeded by it, update
+};
+TrackerMode parse_mode(const std::string& name);  // "single" | "init" | "kf"
+std::string mode_name(TrackerMode mode);
+
+struct TrackerConfig {
+  TrackerMode mode = TrackerMode::kf;
+  ModelConfig model;
+  IcpConfig icp;
+  KalmanConfig kalman;
+  int min_pixels = 50;       // smallest component that counts as a brick
+  int min_points = 30;       // fewest 3D points to attempt a fit
+  int max_points = 1000;     // the segmented points are sub-sampled on a pixel grid to this
+  float min_depth = 0.2f;    // metres; depth outside [min_depth, max_depth] is no data
+  float max_depth = 10.0f;
+  double max_rms = 0.015;          // metres: a fit with a larger RMS is rejected
+  double min_inlier_ratio = 0.6;   // share of points within the correspondence distance
+  double roi_margin = 0.3;         // kf: predicted box grown by this share of its size...
+  int roi_margin_pixels = 12;      // ...plus this many pixels on every side
+  double frame_interval = 1.0 / 30.0;  // seconds, when update() gets no time stamp
+  bool yaw_hypotheses = true;  // initialisation also tries yaw + pi/2 (beyond the thesis)
+  // single mode: the fixed guess. Unset: the brick flat, yaw 0, at the points' mean.
+  std::optional<Eigen::Isometry3d> single_guess;
+  void validate() const;
+};
+
+// Seconds spent in each stage of the last update.
+struct StageTimes {
+  double segmentation = 0, back_projection = 0, model = 0, icp = 0, filter = 0, total = 0;
+};
+
+struct Estimate {
+  bool valid = false;
+  bool reinitialized = false;         // kf: the initialisation module ran this frame
+  bool observation_rejected = false;  // kf: the matching step discarded the ICP pose
+  bool used_roi = false;              // segmentation searched only the predicted region
+  std::string status = "no_brick";    // ok | no_brick | too_few_points | fit_rejected
+  Eigen::Isometry3d T_camera_brick = Eigen::Isometry3d::Identity();  // the estimate
+  Eigen::Isometry3d T_camera_brick_icp = Eigen::Isometry3d::Identity();  // ICP's own
+  State12 state = State12::Zero();            // kf: the filter's state after this frame
+  Covariance12 covariance = Covariance12::Zero();
+  double rms = 0.0;            // metres, eq. (12)
+  double inlier_ratio = 0.0;
+  int iterations = 0;          // ICP iterations (all hypotheses together)
+  int pixel_count = 0;
+  int point_count = 0;
+  double view_angle = 0.0;     // beta + gamma of the model used (model.hpp)
+  cv::Rect bbox;               // the brick's pixels' bounding box
+  cv::Rect roi;                // the region searched
+  StageTimes times;
+};
+
+class Tracker {
+ public:
+  Tracker(const CameraIntrinsics& camera, const Brick& brick, const TrackerConfig& config = {});
+
+  // rgb: CV_8UC3 in RGB order; depth: CV_32FC1 in metres (0 or NaN = no data), aligned;
+  // both of the intrinsics' size. T_world_camera: the camera's pose in a world frame whose
+  // z axis points up (only its rotation is used), or null for the default attitude.
+  // stamp: the frame's time in seconds, or NaN to assume config.frame_interval.
+  Estimate update(const cv::Mat& rgb, const cv::Mat& depth,
+                  const Eigen::Isometry3d* T_world_camera = nullptr,
+                  double stamp = std::numeric_limits<double>::quiet_NaN());
+  void reset();
+
+  const Segmenter& segmenter() const { return segmenter_; }
+  const Cloud& scene_points() const { return *scene_; }  // the last frame's points
+  const Cloud& model_points() const { return *model_; }  // the last model (brick frame)
+  const CameraIntrinsics& camera() const { return camera_; }
+  const Brick& brick() const { return brick_; }
+  const TrackerConfig& config() const { return config_; }
+  const KalmanFilter& filter() const { return filter_; }
+
+ private:
+  bool fit_ok(const IcpResult& r) const;
+  // The initialisation module (Fig. 9) followed by ICP; false if no hypothesis fits.
+  bool initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est);
+  cv::Rect predicted_roi(const Eigen::Isometry3d& T_camera_brick) const;
+
+  CameraIntrinsics camera_;
+  Brick brick_;
+  TrackerConfig config_;
+  Segmenter segmenter_;
+  IcpRegistration icp_;
+  KalmanFilter filter_;
+  Cloud::Ptr scene_;
+  Cloud::Ptr model_;
+  double last_stamp_ = std::numeric_limits<double>::quiet_NaN();
+};
+
+// Throws std::invalid_argument naming `name` unless T is a finite rigid transform.
+void validate_transform(const Eigen::Isometry3d& T, const char* name);
+
+}  // namespace brickfit

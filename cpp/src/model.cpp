@@ -1,0 +1,79 @@
+#include "brickfit/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace brickfit {
+
+namespace {
+
+int samples(double extent, double interval) {
+  return std::max(2, static_cast<int>(std::lround(extent / interval)) + 1);
+}
+
+// A regular grid over a rectangle; `fixed` is the axis (0, 1, 2) held at `offset`, the
+// other two span [-a/2, a/2] x [-b/2, b/2] with the given interval.
+void sample_face(int fixed, double offset, double a, double b, double interval, Cloud& out) {
+  const int na = samples(a, interval);
+  const int nb = samples(b, interval);
+  const int ia = (fixed + 1) % 3;
+  const int ib = (fixed + 2) % 3;
+  for (int i = 0; i < na; ++i) {
+    for (int j = 0; j < nb; ++j) {
+      float p[3];
+      p[fixed] = static_cast<float>(offset);
+      p[ia] = static_cast<float>(-a / 2 + a * i / (na - 1));
+      p[ib] = static_cast<float>(-b / 2 + b * j / (nb - 1));
+      out.push_back(pcl::PointXYZ(p[0], p[1], p[2]));
+    }
+  }
+}
+
+}  // namespace
+
+Eigen::Vector3d camera_in_brick(const Eigen::Isometry3d& T_camera_brick) {
+  return T_camera_brick.inverse().translation();
+}
+
+double view_angle(const Eigen::Vector3d& v) {
+  // Fold the 180-degree symmetry so that the camera is on the +y side of face 1.
+  const double s = v.y() >= 0.0 ? 1.0 : -1.0;
+  return std::atan2(s * v.x(), s * v.y());
+}
+
+ModelInfo generate_model(const Brick& brick, const Eigen::Isometry3d& T_camera_brick,
+                         const ModelConfig& config, Cloud& out) {
+  if (!(config.base_interval > 0.0) || !std::isfinite(config.base_interval)) {
+    throw std::invalid_argument("ModelConfig.base_interval: expected a positive number of metres");
+  }
+  const Eigen::Vector3d v = camera_in_brick(T_camera_brick);
+  ModelInfo info;
+  info.view_angle = view_angle(v);
+  const double k = 4.0 * std::abs(info.view_angle) / M_PI;  // 4|beta+gamma|/pi, in [0, 2]
+
+  // eq. (1): face 1, the top (face 3), and the end face on the camera's side (2 or 4).
+  info.faces = {1, 3, info.view_angle > 0.0 ? 2 : 4};
+  const double L = brick.length, W = brick.width, H = brick.height;
+
+  // eq. (2), with st raised if needed to respect max_points.
+  double st = config.base_interval;
+  auto count = [&](double s) {
+    return samples(L, s / (3.0 - k)) * samples(H, s / (3.0 - k)) + samples(L, s) * samples(W, s) +
+           samples(W, s / (1.0 + k)) * samples(H, s / (1.0 + k));
+  };
+  while (config.max_points > 0 && count(st) > config.max_points) st *= 1.1;
+  info.intervals = {st / (3.0 - k), st, st / (1.0 + k)};
+
+  const double side_y = v.y() >= 0.0 ? W / 2 : -W / 2;  // face 1: the long side facing the camera
+  const double top_z = v.z() >= 0.0 ? H / 2 : -H / 2;   // face 3
+  const double end_x = v.x() >= 0.0 ? L / 2 : -L / 2;   // face 2 or 4
+  out.clear();
+  sample_face(1, side_y, H, L, info.intervals[0], out);  // spans z, x
+  sample_face(2, top_z, L, W, info.intervals[1], out);   // spans x, y
+  sample_face(0, end_x, W, H, info.intervals[2], out);   // spans y, z
+  info.points = static_cast<int>(out.size());
+  return info;
+}
+
+}  // namespace brickfit

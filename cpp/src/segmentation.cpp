@@ -1,0 +1,87 @@
+#include "brickfit/segmentation.hpp"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace brickfit {
+
+SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range, cv::Rect roi,
+                                      int min_pixels) {
+  last_ = SegmentationResult{};
+  label_ = -1;
+  const cv::Rect image(0, 0, rgb.cols, rgb.rows);
+  roi_ = roi.empty() ? image : (roi & image);
+  if (roi_.empty()) return last_;
+
+  const cv::Mat view = rgb(roi_);
+  cv::cvtColor(view, hsv_, cv::COLOR_RGB2HSV);
+  if (range.wraps()) {
+    // Red wraps around hue 0: [hue_min, 179] or [0, hue_max].
+    cv::inRange(hsv_, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
+                cv::Scalar(179, range.sat_max, range.val_max), bin_);
+    cv::inRange(hsv_, cv::Scalar(0, range.sat_min, range.val_min),
+                cv::Scalar(range.hue_max, range.sat_max, range.val_max), bin_wrap_);
+    cv::bitwise_or(bin_, bin_wrap_, bin_);
+  } else {
+    cv::inRange(hsv_, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
+                cv::Scalar(range.hue_max, range.sat_max, range.val_max), bin_);
+  }
+
+  const int n = cv::connectedComponentsWithStats(bin_, labels_, stats_, centroids_, 8, CV_32S);
+  int best = -1;
+  int best_area = 0;
+  for (int i = 1; i < n; ++i) {  // label 0 is the background
+    const int area = stats_.at<int>(i, cv::CC_STAT_AREA);
+    if (area > best_area) {
+      best_area = area;
+      best = i;
+    }
+  }
+  if (best < 0 || best_area < std::max(1, min_pixels)) return last_;
+
+  label_ = best;
+  last_.found = true;
+  last_.pixel_count = best_area;
+  last_.bbox = cv::Rect(stats_.at<int>(best, cv::CC_STAT_LEFT) + roi_.x,
+                        stats_.at<int>(best, cv::CC_STAT_TOP) + roi_.y,
+                        stats_.at<int>(best, cv::CC_STAT_WIDTH),
+                        stats_.at<int>(best, cv::CC_STAT_HEIGHT));
+  return last_;
+}
+
+void Segmenter::full_mask(cv::Mat& out, cv::Size image_size) const {
+  out.create(image_size, CV_8UC1);
+  out.setTo(0);
+  if (label_ < 0) return;
+  cv::Mat region = out(roi_);
+  cv::compare(labels_, label_, region, cv::CMP_EQ);
+}
+
+int Segmenter::back_project(const cv::Mat& depth, const CameraIntrinsics& camera,
+                            int max_points, float min_depth, float max_depth, Cloud& out) const {
+  out.clear();
+  if (label_ < 0) return 0;
+  int stride = 1;
+  if (max_points > 0 && last_.pixel_count > max_points) {
+    stride = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(last_.pixel_count) /
+                                                  max_points)));
+  }
+  const cv::Rect& box = last_.bbox;
+  // A grid fixed to image coordinates, so the same pixels are sampled from frame to frame.
+  const int u0 = ((box.x + stride - 1) / stride) * stride;
+  const int v0 = ((box.y + stride - 1) / stride) * stride;
+  for (int v = v0; v < box.y + box.height; v += stride) {
+    const int* label_row = labels_.ptr<int>(v - roi_.y);
+    const float* depth_row = depth.ptr<float>(v);
+    for (int u = u0; u < box.x + box.width; u += stride) {
+      if (label_row[u - roi_.x] != label_) continue;
+      const float z = depth_row[u];
+      if (!(z >= min_depth && z <= max_depth)) continue;  // also rejects NaN
+      const Eigen::Vector3f p = camera.back_project(static_cast<float>(u), static_cast<float>(v), z);
+      out.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    }
+  }
+  return static_cast<int>(out.size());
+}
+
+}  // namespace brickfit

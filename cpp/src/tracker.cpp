@@ -1,0 +1,283 @@
+#include "brickfit/tracker.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "brickfit/initialization.hpp"
+
+namespace brickfit {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
+
+TrackerMode parse_mode(const std::string& name) {
+  if (name == "single") return TrackerMode::single;
+  if (name == "init") return TrackerMode::init;
+  if (name == "kf") return TrackerMode::kf;
+  throw std::invalid_argument("mode: expected 'single', 'init' or 'kf', got '" + name + "'");
+}
+
+std::string mode_name(TrackerMode mode) {
+  switch (mode) {
+    case TrackerMode::single: return "single";
+    case TrackerMode::init: return "init";
+    case TrackerMode::kf: return "kf";
+  }
+  return "?";
+}
+
+void validate_transform(const Eigen::Isometry3d& T, const char* name) {
+  if (!T.matrix().allFinite()) {
+    throw std::invalid_argument(std::string(name) + ": expected finite values");
+  }
+  const Eigen::Matrix3d R = T.linear();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0.0) {
+    throw std::invalid_argument(std::string(name) +
+                                ": expected a rigid transform (its 3x3 block a rotation matrix)");
+  }
+  const auto last = T.matrix().row(3);
+  if ((last - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9) {
+    throw std::invalid_argument(std::string(name) + ": expected the last row to be [0, 0, 0, 1]");
+  }
+}
+
+void TrackerConfig::validate() const {
+  icp.validate();
+  kalman.validate();
+  if (min_pixels < 1) throw std::invalid_argument("TrackerConfig.min_pixels: expected >= 1");
+  if (min_points < 3) throw std::invalid_argument("TrackerConfig.min_points: expected >= 3");
+  if (max_points < 0) throw std::invalid_argument("TrackerConfig.max_points: expected >= 0 (0 = all)");
+  if (!(min_depth >= 0.0f) || !(max_depth > min_depth)) {
+    throw std::invalid_argument("TrackerConfig.min_depth/max_depth: expected 0 <= min_depth < max_depth");
+  }
+  if (!(max_rms > 0.0)) throw std::invalid_argument("TrackerConfig.max_rms: expected > 0 m");
+  if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0)) {
+    throw std::invalid_argument("TrackerConfig.min_inlier_ratio: expected a value in [0, 1]");
+  }
+  if (!(roi_margin >= 0.0) || roi_margin_pixels < 0) {
+    throw std::invalid_argument("TrackerConfig.roi_margin: expected non-negative margins");
+  }
+  if (!(frame_interval > 0.0)) throw std::invalid_argument("TrackerConfig.frame_interval: expected > 0 s");
+  if (single_guess) validate_transform(*single_guess, "TrackerConfig.single_guess");
+}
+
+Tracker::Tracker(const CameraIntrinsics& camera, const Brick& brick, const TrackerConfig& config)
+    : camera_(camera),
+      brick_(brick),
+      config_(config),
+      filter_(config.kalman),
+      scene_(new Cloud),
+      model_(new Cloud) {
+  camera_.validate();
+  brick_.validate();
+  config_.validate();
+  scene_->reserve(static_cast<size_t>(config_.max_points > 0 ? 2 * config_.max_points : 4096));
+  model_->reserve(static_cast<size_t>(config_.model.max_points + 64));
+}
+
+void Tracker::reset() {
+  filter_ = KalmanFilter(config_.kalman);
+  last_stamp_ = std::numeric_limits<double>::quiet_NaN();
+}
+
+bool Tracker::fit_ok(const IcpResult& r) const {
+  return std::isfinite(r.rms) && r.rms <= config_.max_rms &&
+         r.inlier_ratio >= config_.min_inlier_ratio && r.T_camera_brick.matrix().allFinite() &&
+         r.T_camera_brick.translation().z() > 0.0;
+}
+
+cv::Rect Tracker::predicted_roi(const Eigen::Isometry3d& T_camera_brick) const {
+  double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d corner(((i & 1) ? 0.5 : -0.5) * brick_.length,
+                                 ((i & 2) ? 0.5 : -0.5) * brick_.width,
+                                 ((i & 4) ? 0.5 : -0.5) * brick_.height);
+    const Eigen::Vector3d p = T_camera_brick * corner;
+    if (p.z() < 0.05) return {};  // behind or at the camera: search everything
+    const Eigen::Vector2d uv = camera_.project(p);
+    u0 = std::min(u0, uv.x());
+    v0 = std::min(v0, uv.y());
+    u1 = std::max(u1, uv.x());
+    v1 = std::max(v1, uv.y());
+  }
+  const double mu = config_.roi_margin * (u1 - u0) + config_.roi_margin_pixels;
+  const double mv = config_.roi_margin * (v1 - v0) + config_.roi_margin_pixels;
+  const double x0 = std::max(0.0, std::floor(u0 - mu));
+  const double y0 = std::max(0.0, std::floor(v0 - mv));
+  const double x1 = std::min<double>(camera_.width, std::ceil(u1 + mu));
+  const double y1 = std::min<double>(camera_.height, std::ceil(v1 + mv));
+  if (x1 <= x0 || y1 <= y0) return {};
+  return cv::Rect(static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1 - x0),
+                  static_cast<int>(y1 - y0));
+}
+
+bool Tracker::initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est) {
+  auto t0 = Clock::now();
+  const double yaw = initial_yaw(*scene_, R_world_camera);  // eq. (8)-(10)
+  const int n_hyp = config_.yaw_hypotheses ? 2 : 1;
+  IcpResult best;
+  bool found = false;
+  for (int h = 0; h < n_hyp; ++h) {
+    t0 = Clock::now();
+    const Eigen::Isometry3d guess = initial_pose(*scene_, R_world_camera, yaw + h * M_PI_2, brick_);
+    const ModelInfo info = generate_model(brick_, guess, config_.model, *model_);
+    est.times.model += seconds_since(t0);
+    t0 = Clock::now();
+    const IcpResult r = icp_.align(scene_, model_, guess, config_.icp);
+    est.times.icp += seconds_since(t0);
+    est.iterations += r.iterations;
+    if (fit_ok(r) && (!found || r.rms < best.rms)) {
+      best = r;
+      found = true;
+      est.view_angle = info.view_angle;
+    }
+  }
+  if (!found) return false;
+  est.T_camera_brick_icp = best.T_camera_brick;
+  est.T_camera_brick = best.T_camera_brick;
+  est.rms = best.rms;
+  est.inlier_ratio = best.inlier_ratio;
+  return true;
+}
+
+Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
+                         const Eigen::Isometry3d* T_world_camera, double stamp) {
+  const auto t_start = Clock::now();
+  if (rgb.type() != CV_8UC3 || rgb.cols != camera_.width || rgb.rows != camera_.height) {
+    throw std::invalid_argument("rgb: expected a " + std::to_string(camera_.height) + "x" +
+                                std::to_string(camera_.width) + " 8-bit 3-channel image, got " +
+                                std::to_string(rgb.rows) + "x" + std::to_string(rgb.cols) +
+                                " of OpenCV type " + std::to_string(rgb.type()));
+  }
+  if (depth.type() != CV_32FC1 || depth.cols != camera_.width || depth.rows != camera_.height) {
+    throw std::invalid_argument("depth: expected a " + std::to_string(camera_.height) + "x" +
+                                std::to_string(camera_.width) + " float32 image, got " +
+                                std::to_string(depth.rows) + "x" + std::to_string(depth.cols) +
+                                " of OpenCV type " + std::to_string(depth.type()));
+  }
+  if (T_world_camera) validate_transform(*T_world_camera, "T_world_camera");
+  const Eigen::Matrix3d R_world_camera =
+      T_world_camera ? Eigen::Matrix3d(T_world_camera->linear()) : default_T_world_camera().linear();
+
+  double dt = config_.frame_interval;
+  if (std::isfinite(stamp)) {
+    if (std::isfinite(last_stamp_)) {
+      if (stamp < last_stamp_) {
+        throw std::invalid_argument("stamp: expected time stamps that do not go back, got " +
+                                    std::to_string(stamp) + " after " + std::to_string(last_stamp_));
+      }
+      dt = stamp - last_stamp_;
+    }
+    last_stamp_ = stamp;
+  }
+
+  Estimate est;
+  const bool tracking = config_.mode == TrackerMode::kf && filter_.initialized();
+
+  // Prediction (Fig. 7): the region to search and the pose to generate the model from.
+  Eigen::Isometry3d T_predicted = Eigen::Isometry3d::Identity();
+  auto t0 = Clock::now();
+  if (tracking) {
+    filter_.predict(dt);
+    T_predicted = pose_to_transform(filter_.pose());
+    est.roi = predicted_roi(T_predicted);
+  }
+  est.times.filter += seconds_since(t0);
+
+  // Detection (Fig. 2).
+  t0 = Clock::now();
+  SegmentationResult seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels);
+  est.used_roi = !est.roi.empty();
+  if (!seg.found && est.used_roi) {  // lost from the predicted region: look everywhere
+    est.roi = cv::Rect();
+    est.used_roi = false;
+    seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels);
+  }
+  if (est.roi.empty()) est.roi = cv::Rect(0, 0, camera_.width, camera_.height);
+  est.times.segmentation = seconds_since(t0);
+  est.pixel_count = seg.pixel_count;
+  est.bbox = seg.bbox;
+
+  auto finish = [&](const char* status) {
+    est.status = status;
+    if (!est.valid) {
+      filter_ = KalmanFilter(config_.kalman);  // the next good frame re-initialises
+      scene_->clear();
+    }
+    est.state = filter_.state();
+    est.covariance = filter_.covariance();
+    est.times.total = seconds_since(t_start);
+    return est;
+  };
+  if (!seg.found) return finish("no_brick");
+
+  t0 = Clock::now();
+  est.point_count = segmenter_.back_project(depth, camera_, config_.max_points, config_.min_depth,
+                                            config_.max_depth, *scene_);
+  est.times.back_projection = seconds_since(t0);
+  if (est.point_count < config_.min_points) return finish("too_few_points");
+
+  if (config_.mode == TrackerMode::init) {
+    est.valid = initialise_and_fit(R_world_camera, est);
+    return finish(est.valid ? "ok" : "fit_rejected");
+  }
+  if (config_.mode == TrackerMode::single) {
+    const Eigen::Isometry3d guess = config_.single_guess
+                                        ? *config_.single_guess
+                                        : initial_pose(*scene_, R_world_camera, 0.0, brick_);
+    t0 = Clock::now();
+    est.view_angle = generate_model(brick_, guess, config_.model, *model_).view_angle;
+    est.times.model = seconds_since(t0);
+    t0 = Clock::now();
+    const IcpResult r = icp_.align(scene_, model_, guess, config_.icp);
+    est.times.icp = seconds_since(t0);
+    est.iterations = r.iterations;
+    est.T_camera_brick = est.T_camera_brick_icp = r.T_camera_brick;
+    est.rms = r.rms;
+    est.inlier_ratio = r.inlier_ratio;
+    est.valid = fit_ok(r);
+    return finish(est.valid ? "ok" : "fit_rejected");
+  }
+
+  // kf mode: model from the prediction (Fig. 6), ICP seeded by it, update (Fig. 7).
+  if (tracking) {
+    t0 = Clock::now();
+    est.view_angle = generate_model(brick_, T_predicted, config_.model, *model_).view_angle;
+    est.times.model = seconds_since(t0);
+    t0 = Clock::now();
+    const IcpResult r = icp_.align(scene_, model_, T_predicted, config_.icp);
+    est.times.icp = seconds_since(t0);
+    est.iterations = r.iterations;
+    if (fit_ok(r)) {
+      t0 = Clock::now();
+      const bool accepted = filter_.update(transform_to_pose(r.T_camera_brick));
+      est.times.filter += seconds_since(t0);
+      if (accepted) {
+        est.valid = true;
+        est.T_camera_brick_icp = r.T_camera_brick;
+        est.rms = r.rms;
+        est.inlier_ratio = r.inlier_ratio;
+        est.T_camera_brick = pose_to_transform(filter_.pose());
+        return finish("ok");
+      }
+      est.observation_rejected = true;  // the matching step flagged an outlier (Fig. 9)
+    }
+  }
+  // (Re-)initialisation (Fig. 9): the first frame, after a lost frame, or after an outlier.
+  est.reinitialized = true;
+  est.valid = initialise_and_fit(R_world_camera, est);
+  if (est.valid) {
+    t0 = Clock::now();
+    filter_.reset(transform_to_pose(est.T_camera_brick));
+    est.times.filter += seconds_since(t0);
+    est.T_camera_brick = pose_to_transform(filter_.pose());
+  }
+  return finish(est.valid ? "ok" : "fit_rejected");
+}
+
+}  // namespace brickfit
