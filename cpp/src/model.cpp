@@ -47,6 +47,9 @@ ModelInfo generate_model(const Brick& brick, const Eigen::Isometry3d& T_camera_b
   if (!(config.base_interval > 0.0) || !std::isfinite(config.base_interval)) {
     throw std::invalid_argument("ModelConfig.base_interval: expected a positive number of metres");
   }
+  if (!(config.grazing_angle >= 0.0 && config.grazing_angle < M_PI_4)) {
+    throw std::invalid_argument("ModelConfig.grazing_angle: expected radians in [0, pi/4)");
+  }
   const Eigen::Vector3d v = camera_in_brick(T_camera_brick);
   ModelInfo info;
   info.view_angle = view_angle(v);
@@ -68,10 +71,23 @@ ModelInfo generate_model(const Brick& brick, const Eigen::Isometry3d& T_camera_b
   const double side_y = v.y() >= 0.0 ? W / 2 : -W / 2;  // face 1: the long side facing the camera
   const double top_z = v.z() >= 0.0 ? H / 2 : -H / 2;   // face 3
   const double end_x = v.x() >= 0.0 ? L / 2 : -L / 2;   // face 2 or 4
+  // The thesis's face selection is a threshold (sec. 3.2); a face seen at a grazing angle has
+  // no points in the cloud, and left in the model it biases the fit by several millimetres
+  // along the brick (measured on the C++ tests' ray-cast frames), so it is left out.
+  const double a = std::abs(info.view_angle);
+  const double grazing = config.grazing_angle;
   out.clear();
-  sample_face(1, side_y, H, L, info.intervals[0], out);  // spans z, x
-  sample_face(2, top_z, L, W, info.intervals[1], out);   // spans x, y
-  sample_face(0, end_x, W, H, info.intervals[2], out);   // spans y, z
+  if (a < M_PI_2 - grazing) {
+    sample_face(1, side_y, H, L, info.intervals[0], out);  // spans z, x
+  } else {
+    info.faces[0] = 0;
+  }
+  sample_face(2, top_z, L, W, info.intervals[1], out);  // spans x, y
+  if (a > grazing) {
+    sample_face(0, end_x, W, H, info.intervals[2], out);  // spans y, z
+  } else {
+    info.faces[2] = 0;
+  }
   info.points = static_cast<int>(out.size());
   return info;
 }

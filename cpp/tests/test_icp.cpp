@@ -1,1 +1,67 @@
+#include <gtest/gtest.h>
 
+#include <random>
+
+#include "brickfit/icp.hpp"
+#include "brickfit/model.hpp"
+#include "brickfit/pose.hpp"
+
+using namespace brickfit;
+
+namespace {
+// Dense, noisy samples of the faces the camera sees, in the camera frame.
+Cloud::Ptr scene_of(const Brick& brick, const Eigen::Isometry3d& T_camera_brick, double sigma) {
+  Cloud dense;
+  ModelConfig fine;
+  fine.base_interval = 0.006;
+  fine.max_points = 0;
+  generate_model(brick, T_camera_brick, fine, dense);
+  std::mt19937 rng(7);
+  std::normal_distribution<float> n(0.0f, static_cast<float>(sigma));
+  auto scene = std::make_shared<Cloud>();
+  for (const auto& p : dense) {
+    const Eigen::Vector3f q = (T_camera_brick.cast<float>() * p.getVector3fMap());
+    scene->push_back(pcl::PointXYZ(q.x() + n(rng), q.y() + n(rng), q.z() + n(rng)));
+  }
+  return scene;
+}
+}  // namespace
+
+TEST(Icp, RecoversAPoseStartedTenDegreesAndTwoCentimetresOff) {
+  const Brick brick = Brick::mbzirc("red");
+  Pose6 truth;
+  truth << 0.05, 0.35, 1.0, 0.6, 0.4, 0.0;
+  const Eigen::Isometry3d T_true = pose_to_transform(truth);
+  Pose6 start = truth;
+  start[0] += 0.02;
+  start[4] += 10.0 * M_PI / 180.0;
+  const Eigen::Isometry3d T_start = pose_to_transform(start);
+
+  auto model = std::make_shared<Cloud>();
+  generate_model(brick, T_start, ModelConfig{}, *model);
+  IcpRegistration icp;
+  const IcpResult r = icp.align(scene_of(brick, T_true, 0.001), model, T_start, IcpConfig{});
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(r.iterations, 1);
+  // Point-to-point ICP on a sampled model settles within a few mm / tenths of a degree.
+  EXPECT_LT((r.T_camera_brick.translation() - T_true.translation()).norm(), 0.004);
+  EXPECT_LT(long_axis_angle(r.T_camera_brick.linear(), T_true.linear()), 1.0 * M_PI / 180.0);
+  EXPECT_LT(r.rms, 0.005);   // about the sampling interval plus the noise
+  EXPECT_GT(r.inlier_ratio, 0.95);
+}
+
+TEST(Icp, EmptyInputGivesAnUnconvergedResult) {
+  IcpRegistration icp;
+  auto empty = std::make_shared<Cloud>();
+  const IcpResult r = icp.align(empty, empty, Eigen::Isometry3d::Identity(), IcpConfig{});
+  EXPECT_FALSE(r.converged);
+}
+
+TEST(Icp, RejectsABadConfig) {
+  IcpConfig c;
+  c.max_iterations = 0;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+  c = IcpConfig{};
+  c.max_correspondence_distance = -1;
+  EXPECT_THROW(c.validate(), std::invalid_argument);
+}

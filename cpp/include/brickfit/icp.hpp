@@ -9,10 +9,10 @@
 namespace brickfit {
 
 struct IcpConfig {
-  int max_iterations = 30;
+  int max_iterations = 50;
   double max_correspondence_distance = 0.05;  // metres
-  double transformation_epsilon = 1e-7;       // squared change of the transform, PCL's meaning
-  double euclidean_fitness_epsilon = 1e-7;    // change of the mean squared error, m^2
+  double transformation_epsilon = 1e-9;       // squared change of the transform, PCL's meaning
+  double euclidean_fitness_epsilon = 1e-9;    // change of the mean squared error, m^2
   void validate() const;                      // throws std::invalid_argument naming the field
 };
 

@@ -11,9 +11,12 @@ namespace brickfit {
 
 struct ModelConfig {
   // The base sampling interval st of eq. (2), metres.
-  double base_interval = 0.02;
+  double base_interval = 0.01;
   // If the faces would take more points than this (long bricks), st grows to fit.
   int max_points = 3000;
+  // Face 1 (or face 2/4) is left out while the view angle is within this of +-pi/2 (or 0),
+  // i.e. while the camera sees it edge-on. 0 keeps eq. (1)'s three faces always.
+  double grazing_angle = 5.0 * M_PI / 180.0;
 };
 
 // Face numbering (thesis Fig. 4), on the brick as the camera sees it. The brick's
@@ -24,13 +27,14 @@ struct ModelConfig {
 //
 // beta + gamma, the "view angle": the horizontal angle, in the brick's frame, between the
 // face-1 normal and the line of sight from the brick's centre to the camera, in
-// [-pi/2, pi/2]. For a level camera it is the brick's yaw beta about the camera's vertical
-// axis plus the bearing gamma = atan2(x, z) of the brick's centre; computing it from the
-// geometry keeps it right for a pitched or rolled camera. It is positive when the camera
-// sits on the +x side of face 1 (folded to the camera's side).
+// [-pi/2, pi/2]. For a level camera it is, up to sign, the brick's yaw beta about the
+// camera's vertical axis (pose.hpp) combined with the bearing gamma of the brick's centre
+// (the thesis's beta + gamma; with pose.hpp's signs it is beta - atan2(x, z)). Computing it
+// from the geometry keeps it right for a pitched or rolled camera. It is positive when the
+// camera sits on the +x side of face 1 (folded to the camera's side).
 struct ModelInfo {
   double view_angle = 0.0;                 // beta + gamma, radians
-  std::array<int, 3> faces{{1, 3, 2}};     // eq. (1)
+  std::array<int, 3> faces{{1, 3, 2}};     // eq. (1); 0 where a grazing face was left out
   std::array<double, 3> intervals{};       // eq. (2), metres, in the order of faces
   int points = 0;
 };
