@@ -24,6 +24,7 @@ if(BRICKFIT_BUILD_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   python_add_library(_core MODULE
     python/bindings/module.cpp
+    python/bindings/numpy_io.cpp
     python/bindings/bind_types.cpp
     python/bindings/bind_pipeline.cpp
     python/bindings/bind_tracker.cpp

@@ -1,0 +1,53 @@
+# brickfit: the two commands of the README.
+#   make demo   set everything up, then run the main job (writes into out/demo)
+#   make test   set everything up, then run the C++ tests (ctest) and the Python tests (pytest)
+# Each step is skipped when its inputs have not changed, so a second run is quick.
+
+PYTHON   ?= python3
+VENV     ?= .venv
+PY       := $(VENV)/bin/python
+JOBS     ?= 2
+OUT      ?= out/demo
+CORE_SRC := $(shell find cpp -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt) CMakeLists.txt
+PY_BIND  := $(wildcard python/bindings/*.cpp python/bindings/*.hpp)
+
+.PHONY: all demo test test-cpp test-python bench-cpp system venv install clean
+
+all: install
+
+system:
+	@bash scripts/install_system_deps.sh
+
+# The virtual environment with the build and run-time Python packages.
+$(VENV)/.deps: pyproject.toml | system
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q numpy opencv-python-headless pybullet pytest "scikit-build-core>=0.10" "pybind11>=2.12"
+	touch $@
+venv: system $(VENV)/.deps
+
+# brickfit itself, editable: the Python files are used in place; the C++ module is rebuilt
+# incrementally (scikit-build-core's build-dir is kept under build/) when a source changes.
+$(VENV)/.installed: $(VENV)/.deps $(CORE_SRC) $(PY_BIND) pyproject.toml
+	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation --no-deps -e .
+	touch $@
+install: venv $(VENV)/.installed
+
+demo: install
+	$(VENV)/bin/brickfit demo --out $(OUT)
+
+# The C++ core and its GoogleTest tests, in their own build tree.
+build/core/.configured: CMakeLists.txt cpp/CMakeLists.txt cpp/tests/CMakeLists.txt | system
+	cmake -S . -B build/core -G Ninja -DCMAKE_BUILD_TYPE=Release -DBRICKFIT_BUILD_TESTS=ON
+	touch $@
+test-cpp: system build/core/.configured
+	cmake --build build/core -j $(JOBS)
+	ctest --test-dir build/core --output-on-failure -j $(JOBS)
+
+test-python: install
+	$(PY) -m pytest
+
+test: test-cpp test-python
+
+clean:
+	rm -rf build $(VENV) out

@@ -1,0 +1,181 @@
+// The pipeline's steps one by one: segmentation, model generation, ICP, initialisation,
+// the Kalman filter and the pose parametrisation.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "brickfit/icp.hpp"
+#include "brickfit/initialization.hpp"
+#include "brickfit/kalman.hpp"
+#include "brickfit/model.hpp"
+#include "brickfit/pose.hpp"
+#include "brickfit/segmentation.hpp"
+#include "numpy_io.hpp"
+
+namespace py = pybind11;
+using namespace brickfit;
+namespace io = brickfit::py_io;
+
+namespace {
+cv::Rect rect_from(const py::object& roi) {
+  if (roi.is_none()) return {};
+  const auto t = roi.cast<std::tuple<int, int, int, int>>();
+  const auto [x, y, w, h] = t;
+  if (w <= 0 || h <= 0) {
+    throw std::invalid_argument("roi: expected (x, y, width, height) with a positive size, got (" +
+                                std::to_string(x) + ", " + std::to_string(y) + ", " +
+                                std::to_string(w) + ", " + std::to_string(h) + ")");
+  }
+  return {x, y, w, h};
+}
+
+Pose6 pose6_from(const Eigen::VectorXd& v, const char* name) {
+  if (v.size() != 6 || !v.allFinite()) {
+    throw std::invalid_argument(std::string(name) +
+                                ": expected 6 finite values [x, y, z, alpha, beta, theta], got " +
+                                std::to_string(v.size()) + " values");
+  }
+  return v;
+}
+}  // namespace
+
+void define_pipeline(py::module_& m) {
+  py::class_<SegmentationResult>(m, "SegmentationResult")
+      .def_readonly("found", &SegmentationResult::found)
+      .def_readonly("pixel_count", &SegmentationResult::pixel_count)
+      .def_property_readonly("bbox", [](const SegmentationResult& r) {
+        return py::make_tuple(r.bbox.x, r.bbox.y, r.bbox.width, r.bbox.height);
+      });
+
+  py::class_<Segmenter>(m, "Segmenter")
+      .def(py::init<>())
+      .def(
+          "segment",
+          [](Segmenter& s, const py::handle& rgb, const HsvRange& hsv, const py::object& roi,
+             int min_pixels) {
+            py::array a = py::array::ensure(rgb);
+            if (!a || a.ndim() != 3) {
+              throw std::invalid_argument("rgb: expected a uint8 array of shape (H, W, 3), got " +
+                                          (a ? io::describe(a) : std::string("something else")));
+            }
+            py::object keep;
+            const cv::Mat view = io::rgb_view(rgb, static_cast<int>(a.shape(0)),
+                                              static_cast<int>(a.shape(1)), keep);
+            const cv::Rect r = rect_from(roi);
+            py::gil_scoped_release release;
+            return s.segment(view, hsv, r, min_pixels);
+          },
+          py::arg("rgb"), py::arg("hsv"), py::arg("roi") = py::none(), py::arg("min_pixels") = 50)
+      .def(
+          "mask",
+          [](const Segmenter& s, int height, int width) {
+            cv::Mat mask;
+            s.full_mask(mask, cv::Size(width, height));
+            py::array_t<bool> out({height, width});
+            bool* q = out.mutable_data();
+             for (size_t i = 0, n = static_cast<size_t>(height) * width; i < n; ++i) q[i] = mask.data[i] != 0;
+            return out;
+          },
+          py::arg("height"), py::arg("width"))
+      .def(
+          "back_project",
+          [](const Segmenter& s, const py::handle& depth, const CameraIntrinsics& cam,
+             int max_points, float min_depth, float max_depth) {
+            py::object keep;
+            const cv::Mat d = io::depth_view(depth, cam.height, cam.width, keep);
+            Cloud cloud;
+            {
+              py::gil_scoped_release release;
+              s.back_project(d, cam, max_points, min_depth, max_depth, cloud);
+            }
+            return io::to_numpy(cloud);
+          },
+          py::arg("depth"), py::arg("camera"), py::arg("max_points") = 0,
+          py::arg("min_depth") = 0.2f, py::arg("max_depth") = 10.0f);
+
+  m.def(
+      "generate_model",
+      [](const Brick& brick, const py::handle& T, const ModelConfig& config) {
+        Cloud cloud;
+        const ModelInfo info = generate_model(brick, io::transform_from(T, "T_camera_brick"), config, cloud);
+        py::dict d;
+        d["view_angle"] = info.view_angle;
+        d["faces"] = info.faces;
+        d["intervals"] = info.intervals;
+        return py::make_tuple(io::to_numpy(cloud), d);
+      },
+      py::arg("brick"), py::arg("T_camera_brick"), py::arg("config") = ModelConfig{});
+  m.def(
+      "view_angle",
+      [](const py::handle& T) { return view_angle(camera_in_brick(io::transform_from(T, "T_camera_brick"))); },
+      py::arg("T_camera_brick"));
+
+  py::class_<IcpResult>(m, "IcpResult")
+      .def_property_readonly("T_camera_brick", [](const IcpResult& r) { return io::to_numpy(r.T_camera_brick); })
+      .def_readonly("rms", &IcpResult::rms)
+      .def_readonly("iterations", &IcpResult::iterations)
+      .def_readonly("converged", &IcpResult::converged)
+      .def_readonly("inlier_ratio", &IcpResult::inlier_ratio);
+  m.def(
+      "icp",
+      [](const py::handle& scene, const py::handle& model, const py::handle& guess,
+         const IcpConfig& config) {
+        const Cloud::Ptr s = io::cloud_from(scene, "scene_camera");
+        const Cloud::Ptr mdl = io::cloud_from(model, "model_brick");
+        const Eigen::Isometry3d g = io::transform_from(guess, "T_camera_brick_guess");
+        config.validate();
+        py::gil_scoped_release release;
+        IcpRegistration icp;
+        return icp.align(s, mdl, g, config);
+      },
+      py::arg("scene_camera"), py::arg("model_brick"), py::arg("T_camera_brick_guess"),
+      py::arg("config") = IcpConfig{});
+
+  m.def("default_T_world_camera", [](double pitch) { return io::to_numpy(default_T_world_camera(pitch)); },
+        py::arg("pitch") = kDefaultCameraPitch);
+  m.def(
+      "initial_yaw",
+      [](const py::handle& pts, const py::handle& R) {
+        const Cloud::Ptr c = io::cloud_from(pts, "points_camera");
+        if (c->size() < 3) throw std::invalid_argument("points_camera: expected at least 3 points");
+        return initial_yaw(*c, io::rotation_from(R, "R_world_camera"));
+      },
+      py::arg("points_camera"), py::arg("R_world_camera"));
+  m.def(
+      "initial_pose",
+      [](const py::handle& pts, const py::handle& R, double yaw, const Brick& brick) {
+        const Cloud::Ptr c = io::cloud_from(pts, "points_camera");
+        if (c->size() < 3) throw std::invalid_argument("points_camera: expected at least 3 points");
+        return io::to_numpy(initial_pose(*c, io::rotation_from(R, "R_world_camera"), yaw, brick));
+      },
+      py::arg("points_camera"), py::arg("R_world_camera"), py::arg("yaw"), py::arg("brick"));
+
+  m.def("pose_to_transform",
+        [](const Eigen::VectorXd& p) { return io::to_numpy(pose_to_transform(pose6_from(p, "pose"))); },
+        py::arg("pose"));
+  m.def("transform_to_pose",
+        [](const py::handle& T) { return Eigen::VectorXd(transform_to_pose(io::transform_from(T, "T_camera_brick"))); },
+        py::arg("T_camera_brick"));
+  m.def("long_axis_angle",
+        [](const py::handle& a, const py::handle& b) {
+          return long_axis_angle(io::rotation_from(a, "R_a"), io::rotation_from(b, "R_b"));
+        },
+        py::arg("R_a"), py::arg("R_b"));
+
+  py::class_<KalmanFilter>(m, "KalmanFilter")
+      .def(py::init<const KalmanConfig&>(), py::arg("config") = KalmanConfig{})
+      .def("reset", [](KalmanFilter& kf, const Eigen::VectorXd& p) { kf.reset(pose6_from(p, "pose")); },
+           py::arg("pose"))
+      .def("predict", &KalmanFilter::predict, py::arg("dt"))
+      .def("update", [](KalmanFilter& kf, const Eigen::VectorXd& p) { return kf.update(pose6_from(p, "measured")); },
+           py::arg("measured"))
+      .def("innovation",
+           [](const KalmanFilter& kf, const Eigen::VectorXd& p) {
+             return Eigen::VectorXd(kf.innovation(pose6_from(p, "measured")));
+           },
+           py::arg("measured"))
+      .def_property_readonly("initialized", &KalmanFilter::initialized)
+      .def_property_readonly("pose", [](const KalmanFilter& kf) { return Eigen::VectorXd(kf.pose()); })
+      .def_property_readonly("state", [](const KalmanFilter& kf) { return Eigen::VectorXd(kf.state()); })
+      .def_property_readonly("covariance", [](const KalmanFilter& kf) { return Eigen::MatrixXd(kf.covariance()); });
+}

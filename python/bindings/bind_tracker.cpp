@@ -1,0 +1,88 @@
+// The tracker and its per-frame estimate.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+
+#include "brickfit/tracker.hpp"
+#include "numpy_io.hpp"
+
+namespace py = pybind11;
+using namespace brickfit;
+namespace io = brickfit::py_io;
+
+namespace {
+py::tuple rect_tuple(const cv::Rect& r) { return py::make_tuple(r.x, r.y, r.width, r.height); }
+}  // namespace
+
+void define_tracker(py::module_& m) {
+  py::class_<Estimate>(m, "Estimate")
+      .def_readonly("valid", &Estimate::valid)
+      .def_readonly("reinitialized", &Estimate::reinitialized)
+      .def_readonly("observation_rejected", &Estimate::observation_rejected)
+      .def_readonly("used_roi", &Estimate::used_roi)
+      .def_readonly("status", &Estimate::status)
+      .def_property_readonly("pose", [](const Estimate& e) { return io::to_numpy(e.T_camera_brick); })
+      .def_property_readonly("pose_icp", [](const Estimate& e) { return io::to_numpy(e.T_camera_brick_icp); })
+      .def_property_readonly("state", [](const Estimate& e) { return Eigen::VectorXd(e.state); })
+      .def_property_readonly("covariance", [](const Estimate& e) { return Eigen::MatrixXd(e.covariance); })
+      .def_readonly("rms", &Estimate::rms)
+      .def_readonly("inlier_ratio", &Estimate::inlier_ratio)
+      .def_readonly("iterations", &Estimate::iterations)
+      .def_readonly("pixel_count", &Estimate::pixel_count)
+      .def_readonly("point_count", &Estimate::point_count)
+      .def_readonly("view_angle", &Estimate::view_angle)
+      .def_property_readonly("bbox", [](const Estimate& e) { return rect_tuple(e.bbox); })
+      .def_property_readonly("roi", [](const Estimate& e) { return rect_tuple(e.roi); })
+      .def_property_readonly("times", [](const Estimate& e) {
+        py::dict d;
+        d["segmentation"] = e.times.segmentation;
+        d["back_projection"] = e.times.back_projection;
+        d["model"] = e.times.model;
+        d["icp"] = e.times.icp;
+        d["filter"] = e.times.filter;
+        d["total"] = e.times.total;
+        return d;
+      });
+
+  py::class_<Tracker>(m, "Tracker")
+      .def(py::init<const CameraIntrinsics&, const Brick&, const TrackerConfig&>(), py::arg("camera"),
+           py::arg("brick"), py::arg("config") = TrackerConfig{})
+      .def(
+          "update",
+          [](Tracker& t, const py::handle& rgb, const py::handle& depth, const py::object& T_world_camera,
+             const py::object& stamp) {
+            const CameraIntrinsics& cam = t.camera();
+            py::object keep_rgb, keep_depth;
+            const cv::Mat rgb_m = io::rgb_view(rgb, cam.height, cam.width, keep_rgb);
+            const cv::Mat depth_m = io::depth_view(depth, cam.height, cam.width, keep_depth);
+            std::optional<Eigen::Isometry3d> T;
+            if (!T_world_camera.is_none()) T = io::transform_from(T_world_camera, "T_world_camera");
+            double s = std::numeric_limits<double>::quiet_NaN();
+            if (!stamp.is_none()) {
+              s = stamp.cast<double>();
+              if (!std::isfinite(s)) throw std::invalid_argument("stamp: expected a finite time in seconds");
+            }
+            py::gil_scoped_release release;
+            return t.update(rgb_m, depth_m, T ? &*T : nullptr, s);
+          },
+          py::arg("rgb"), py::arg("depth"), py::arg("T_world_camera") = py::none(),
+          py::arg("stamp") = py::none())
+      .def("reset", &Tracker::reset)
+      .def("mask",
+           [](const Tracker& t) {
+             const CameraIntrinsics& cam = t.camera();
+             cv::Mat mask;
+             t.segmenter().full_mask(mask, cv::Size(cam.width, cam.height));
+             py::array_t<bool> out({cam.height, cam.width});
+             bool* q = out.mutable_data();
+             for (size_t i = 0, n = static_cast<size_t>(cam.width) * cam.height; i < n; ++i) q[i] = mask.data[i] != 0;
+             return out;
+           })
+      .def("scene_points", [](const Tracker& t) { return io::to_numpy(t.scene_points()); })
+      .def("model_points", [](const Tracker& t) { return io::to_numpy(t.model_points()); })
+      .def_property_readonly("camera", &Tracker::camera)
+      .def_property_readonly("brick", &Tracker::brick)
+      .def_property_readonly("config", &Tracker::config);
+}

@@ -1,0 +1,142 @@
+// Value types and configurations.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "brickfit/brick.hpp"
+#include "brickfit/camera.hpp"
+#include "brickfit/tracker.hpp"
+#include "numpy_io.hpp"
+
+namespace py = pybind11;
+using namespace brickfit;
+
+namespace {
+// Sets the keyword arguments as attributes, so that a config can be built in one call and a
+// misspelt option raises instead of being ignored.
+template <typename T>
+void apply_kwargs(py::object self, const py::kwargs& kwargs, const char* type_name) {
+  for (const auto& item : kwargs) {
+    const std::string key = py::str(item.first);
+    if (!py::hasattr(self, key.c_str()) || key.rfind("_", 0) == 0) {
+      throw std::invalid_argument(std::string(type_name) + ": unknown option '" + key + "'");
+    }
+    self.attr(key.c_str()) = item.second;
+  }
+}
+
+template <typename T>
+py::class_<T> config_class(py::module_& m, const char* name, const char* doc) {
+  py::class_<T> c(m, name, doc);
+  c.def(py::init([name](const py::kwargs& kwargs) {
+          auto obj = py::cast(T{});
+          apply_kwargs<T>(obj, kwargs, name);
+          return obj.template cast<T>();
+        }));
+  return c;
+}
+}  // namespace
+
+void define_types(py::module_& m) {
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const std::invalid_argument& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  py::class_<CameraIntrinsics>(m, "CameraIntrinsics")
+      .def(py::init([](double fx, double fy, double cx, double cy, int width, int height) {
+             CameraIntrinsics c{fx, fy, cx, cy, width, height};
+             c.validate();
+             return c;
+           }),
+           py::arg("fx") = 525.0, py::arg("fy") = 525.0, py::arg("cx") = 319.5,
+           py::arg("cy") = 239.5, py::arg("width") = 640, py::arg("height") = 480)
+      .def_readonly("fx", &CameraIntrinsics::fx)
+      .def_readonly("fy", &CameraIntrinsics::fy)
+      .def_readonly("cx", &CameraIntrinsics::cx)
+      .def_readonly("cy", &CameraIntrinsics::cy)
+      .def_readonly("width", &CameraIntrinsics::width)
+      .def_readonly("height", &CameraIntrinsics::height);
+
+  py::class_<HsvRange>(m, "HsvRange")
+      .def(py::init([](int hue_min, int hue_max, int sat_min, int sat_max, int val_min, int val_max) {
+             HsvRange r{hue_min, hue_max, sat_min, sat_max, val_min, val_max};
+             r.validate();
+             return r;
+           }),
+           py::arg("hue_min"), py::arg("hue_max"), py::arg("sat_min") = 120,
+           py::arg("sat_max") = 255, py::arg("val_min") = 50, py::arg("val_max") = 255)
+      .def_readonly("hue_min", &HsvRange::hue_min)
+      .def_readonly("hue_max", &HsvRange::hue_max)
+      .def_readonly("sat_min", &HsvRange::sat_min)
+      .def_readonly("sat_max", &HsvRange::sat_max)
+      .def_readonly("val_min", &HsvRange::val_min)
+      .def_readonly("val_max", &HsvRange::val_max)
+      .def_property_readonly("wraps", &HsvRange::wraps);
+
+  py::class_<Brick>(m, "Brick")
+      .def(py::init([](std::string name, double length, double width, double height, double mass,
+                       HsvRange hsv) {
+             Brick b{std::move(name), length, width, height, mass, hsv};
+             b.validate();
+             return b;
+           }),
+           py::arg("name"), py::arg("length"), py::arg("width"), py::arg("height"),
+           py::arg("mass"), py::arg("hsv"))
+      .def_static("mbzirc", &Brick::mbzirc, py::arg("colour"))
+      .def_readonly("name", &Brick::name)
+      .def_readonly("length", &Brick::length)
+      .def_readonly("width", &Brick::width)
+      .def_readonly("height", &Brick::height)
+      .def_readonly("mass", &Brick::mass)
+      .def_readonly("hsv", &Brick::hsv);
+
+  config_class<ModelConfig>(m, "ModelConfig", "Model generation options (eq. 1-2)")
+      .def_readwrite("base_interval", &ModelConfig::base_interval)
+      .def_readwrite("max_points", &ModelConfig::max_points)
+      .def_readwrite("grazing_angle", &ModelConfig::grazing_angle);
+  config_class<IcpConfig>(m, "IcpConfig", "PCL ICP options")
+      .def_readwrite("max_iterations", &IcpConfig::max_iterations)
+      .def_readwrite("max_correspondence_distance", &IcpConfig::max_correspondence_distance)
+      .def_readwrite("transformation_epsilon", &IcpConfig::transformation_epsilon)
+      .def_readwrite("euclidean_fitness_epsilon", &IcpConfig::euclidean_fitness_epsilon);
+  config_class<KalmanConfig>(m, "KalmanConfig", "Kalman filter options (eq. 5-6)")
+      .def_readwrite("q", &KalmanConfig::q)
+      .def_readwrite("r", &KalmanConfig::r)
+      .def_readwrite("p0", &KalmanConfig::p0)
+      .def_readwrite("reference_interval", &KalmanConfig::reference_interval)
+      .def_readwrite("outlier_angle", &KalmanConfig::outlier_angle);
+  config_class<TrackerConfig>(m, "TrackerConfig", "Tracker options")
+      .def_property(
+          "mode", [](const TrackerConfig& c) { return mode_name(c.mode); },
+          [](TrackerConfig& c, const std::string& s) { c.mode = parse_mode(s); })
+      .def_readwrite("model", &TrackerConfig::model)
+      .def_readwrite("icp", &TrackerConfig::icp)
+      .def_readwrite("kalman", &TrackerConfig::kalman)
+      .def_readwrite("min_pixels", &TrackerConfig::min_pixels)
+      .def_readwrite("min_points", &TrackerConfig::min_points)
+      .def_readwrite("max_points", &TrackerConfig::max_points)
+      .def_readwrite("min_depth", &TrackerConfig::min_depth)
+      .def_readwrite("max_depth", &TrackerConfig::max_depth)
+      .def_readwrite("max_rms", &TrackerConfig::max_rms)
+      .def_readwrite("min_inlier_ratio", &TrackerConfig::min_inlier_ratio)
+      .def_readwrite("roi_margin", &TrackerConfig::roi_margin)
+      .def_readwrite("roi_margin_pixels", &TrackerConfig::roi_margin_pixels)
+      .def_readwrite("frame_interval", &TrackerConfig::frame_interval)
+      .def_readwrite("yaw_hypotheses", &TrackerConfig::yaw_hypotheses)
+      .def_property(
+          "single_guess",
+          [](const TrackerConfig& c) -> py::object {
+            if (!c.single_guess) return py::none();
+            return brickfit::py_io::to_numpy(*c.single_guess);
+          },
+          [](TrackerConfig& c, const py::object& T) {
+            if (T.is_none()) {
+              c.single_guess.reset();
+            } else {
+              c.single_guess = brickfit::py_io::transform_from(T, "single_guess");
+            }
+          });
+}

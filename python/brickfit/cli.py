@@ -1,0 +1,29 @@
+"""The ``brickfit`` console command."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Optional, Sequence
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog="brickfit", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    demo = sub.add_parser("demo", help="track a brick on a rendered approach sequence")
+    demo.add_argument("--out", default="out/demo", help="folder for the picture and the JSON log")
+    demo.add_argument("--mode", default="kf", choices=("single", "init", "kf"))
+    demo.add_argument("--frames", type=int, default=60, help="frames from 2.0 m to 0.6 m")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--colour", default="red", choices=("red", "green", "blue", "orange"))
+    args = parser.parse_args(argv)
+    if args.command == "demo":
+        from brickfit.demo import run_demo
+
+        return run_demo(out=args.out, mode=args.mode, frames=args.frames, seed=args.seed,
+                        colour=args.colour)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

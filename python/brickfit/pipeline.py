@@ -1,0 +1,81 @@
+"""The pipeline's steps one at a time, for tests and for users who want a step alone."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+from brickfit import _core
+
+
+@dataclass(frozen=True)
+class Segmentation:
+    """The brick found in one frame (thesis sec. 3.1)."""
+
+    found: bool
+    mask: npt.NDArray[np.bool_]       # (H, W), the largest component of the brick's colour
+    bbox: tuple[int, int, int, int]   # x, y, width, height in pixels
+    pixel_count: int
+    points: npt.NDArray[np.float32]   # (N, 3) camera frame, metres; empty without depth
+
+
+def segment(
+    rgb: npt.NDArray[np.uint8],
+    brick: _core.Brick,
+    depth: Optional[npt.NDArray[np.float32]] = None,
+    camera: Optional[_core.CameraIntrinsics] = None,
+    roi: Optional[tuple[int, int, int, int]] = None,
+    min_pixels: int = 50,
+    max_points: int = 0,
+) -> Segmentation:
+    """HSV threshold of the brick's colour, largest connected component, and (with ``depth``
+    and ``camera``) its pixels back-projected to 3D. ``roi`` = (x, y, width, height) limits
+    the search; ``max_points`` > 0 sub-samples the points on a pixel grid."""
+    seg = _core.Segmenter()
+    result = seg.segment(rgb, brick.hsv, roi, min_pixels)
+    height, width = np.asarray(rgb).shape[:2]
+    mask = seg.mask(height, width)
+    points = np.zeros((0, 3), dtype=np.float32)
+    if depth is not None:
+        if camera is None:
+            raise ValueError("camera: expected CameraIntrinsics when depth is given, got None")
+        points = seg.back_project(depth, camera, max_points)
+    return Segmentation(result.found, mask, tuple(result.bbox), result.pixel_count, points)
+
+
+def generate_model(
+    brick: _core.Brick,
+    T_camera_brick: npt.ArrayLike,
+    config: Optional[_core.ModelConfig] = None,
+) -> tuple[npt.NDArray[np.float32], dict[str, Any]]:
+    """The brick model for a predicted pose (eq. 1-2): (M, 3) points in the brick frame and
+    ``{"view_angle": beta + gamma, "faces": [...], "intervals": [...]}``."""
+    return _core.generate_model(brick, np.asarray(T_camera_brick, dtype=np.float64),
+                                config if config is not None else _core.ModelConfig())
+
+
+def icp(
+    scene_camera: npt.ArrayLike,
+    model_brick: npt.ArrayLike,
+    T_camera_brick_guess: npt.ArrayLike,
+    config: Optional[_core.IcpConfig] = None,
+) -> _core.IcpResult:
+    """PCL point-to-point ICP of the segmented points to the model, from a guess."""
+    return _core.icp(scene_camera, model_brick, np.asarray(T_camera_brick_guess, dtype=np.float64),
+                     config if config is not None else _core.IcpConfig())
+
+
+def initial_yaw(points_camera: npt.ArrayLike, R_world_camera: npt.ArrayLike) -> float:
+    """eq. (8)-(10): the brick's yaw in the world from the SVD of its ground-plane footprint."""
+    return _core.initial_yaw(points_camera, np.asarray(R_world_camera, dtype=np.float64))
+
+
+def initial_pose(
+    points_camera: npt.ArrayLike, R_world_camera: npt.ArrayLike, yaw: float, brick: _core.Brick
+) -> npt.NDArray[np.float64]:
+    """eq. (7), (11): T_camera_brick of the brick lying flat with ``yaw`` at its points' mean
+    (corrected for the visible faces' offset from the centre)."""
+    return _core.initial_pose(points_camera, np.asarray(R_world_camera, dtype=np.float64), yaw, brick)

@@ -1,0 +1,102 @@
+"""The tracker: the whole pipeline frame by frame (thesis Fig. 7 and 9)."""
+
+from __future__ import annotations
+
+from typing import Literal, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+from brickfit import _core
+
+Mode = Literal["single", "init", "kf"]
+MODES: tuple[str, ...] = ("single", "init", "kf")
+
+
+class Tracker:
+    """Tracks one brick's pose ``T_camera_brick`` in a stream of aligned RGB-D frames.
+
+    Modes (the three methods of the thesis's Fig. 12):
+
+    - ``"single"``: ICP from a fixed guess every frame (the single-shot baseline). The guess
+      is ``config.single_guess`` when set, else the brick lying flat with yaw 0 at the mean of
+      its points.
+    - ``"init"``: the initialisation module (mean + SVD yaw, eq. 7-11) then ICP, every frame.
+    - ``"kf"``: multi-shot. The Kalman filter predicts the pose, the model is generated for
+      the predicted pose, the segmentation searches only the predicted region, ICP starts
+      from the prediction and its result updates the filter. The first frame, a frame after
+      an invalid one, and a frame whose ICP pose fails the matching step re-initialise.
+
+    A frame with no brick, too few valid depth points or a rejected fit gives an estimate
+    with ``valid == False`` (and ``status`` saying why); it never raises for that. Wrong
+    argument shapes, dtypes or sizes raise ``ValueError`` naming the argument.
+
+    The C++ work runs without the GIL; the arrays passed to :meth:`update` must not be
+    modified by another thread while it runs.
+    """
+
+    def __init__(
+        self,
+        camera: _core.CameraIntrinsics,
+        brick: _core.Brick,
+        mode: Mode = "kf",
+        config: Optional[_core.TrackerConfig] = None,
+    ) -> None:
+        if mode not in MODES:
+            raise ValueError(f"mode: expected one of {MODES}, got {mode!r}")
+        cfg = config if config is not None else _core.TrackerConfig()
+        cfg.mode = mode
+        self._raw = _core.Tracker(camera, brick, cfg)
+
+    def update(
+        self,
+        rgb: npt.NDArray[np.uint8],
+        depth: npt.NDArray[np.float32],
+        T_world_camera: Optional[npt.ArrayLike] = None,
+        stamp: Optional[float] = None,
+    ) -> _core.Estimate:
+        """Processes one frame.
+
+        Args:
+            rgb: uint8 array (H, W, 3), RGB order, of the intrinsics' size.
+            depth: float32 array (H, W) in metres, aligned with ``rgb``; 0 or NaN = no data.
+            T_world_camera: optional (4, 4) pose of the camera in a world frame whose z axis
+                points up. Its rotation replaces the default camera attitude (pitched down
+                pi/4, no roll) in the ground-plane assumptions of the initialisation.
+            stamp: optional time of the frame in seconds; the filter predicts over the
+                interval since the last stamped frame (else ``config.frame_interval``).
+        """
+        return self._raw.update(rgb, depth, T_world_camera, stamp)
+
+    def reset(self) -> None:
+        """Forgets the track: the next frame re-initialises."""
+        self._raw.reset()
+
+    def mask(self) -> npt.NDArray[np.bool_]:
+        """The last frame's brick pixels, (H, W) bool."""
+        return self._raw.mask()
+
+    def scene_points(self) -> npt.NDArray[np.float32]:
+        """The last frame's segmented points fed to ICP, (N, 3) in the camera frame."""
+        return self._raw.scene_points()
+
+    def model_points(self) -> npt.NDArray[np.float32]:
+        """The last model generated, (M, 3) in the brick frame."""
+        return self._raw.model_points()
+
+    @property
+    def camera(self) -> _core.CameraIntrinsics:
+        return self._raw.camera
+
+    @property
+    def brick(self) -> _core.Brick:
+        return self._raw.brick
+
+    @property
+    def config(self) -> _core.TrackerConfig:
+        """A copy of the configuration in use."""
+        return self._raw.config
+
+    @property
+    def mode(self) -> str:
+        return self._raw.config.mode
