@@ -1,0 +1,155 @@
+"""A pybullet world with a ground plane and MBZIRC bricks (sizes in REFERENCE.md)."""
+
+from __future__ import annotations
+
+import pkgutil
+from typing import Literal, Optional
+
+import numpy as np
+import numpy.typing as npt
+import pybullet
+
+from brickfit import _core
+
+# Display colours (linear RGBA) whose hues fall inside each brick's HSV window.
+BRICK_RGBA: dict[str, tuple[float, float, float, float]] = {
+    "red": (0.85, 0.08, 0.08, 1.0),
+    "green": (0.10, 0.70, 0.15, 1.0),
+    "blue": (0.10, 0.25, 0.85, 1.0),
+    "orange": (1.00, 0.50, 0.05, 1.0),
+}
+GROUND_RGBA = (0.55, 0.55, 0.50, 1.0)
+PLATE_RGBA = (0.95, 0.95, 0.95, 1.0)
+PLATE_THICKNESS = 0.0006  # m, the steel plate (REFERENCE.md)
+
+
+def transform_from_pybullet(position, orientation) -> npt.NDArray[np.float64]:
+    T = np.eye(4)
+    T[:3, :3] = np.asarray(pybullet.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+    T[:3, 3] = position
+    return T
+
+
+def pybullet_from_transform(T: npt.ArrayLike) -> tuple[list[float], list[float]]:
+    T = np.asarray(T, dtype=np.float64)
+    R = T[:3, :3]
+    # Rotation matrix to quaternion (x, y, z, w), robust branch on the trace.
+    tr = np.trace(R)
+    if tr > 0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        q = [(R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, 0.25 * s]
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        q = [0.0, 0.0, 0.0, (R[k, j] - R[j, k]) / s]
+        q[i] = 0.25 * s
+        q[j] = (R[j, i] + R[i, j]) / s
+        q[k] = (R[k, i] + R[i, k]) / s
+    return list(T[:3, 3]), q
+
+
+def brick_on_ground(brick: _core.Brick, x: float, y: float, yaw: float) -> npt.NDArray[np.float64]:
+    """T_world_brick of a brick lying flat (its z up) at (x, y) with the given yaw."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    T = np.eye(4)
+    T[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+    T[:3, 3] = [x, y, brick.height / 2]
+    return T
+
+
+def load_egl_renderer(client: int) -> bool:
+    """Loads pybullet's EGL renderer plugin into the client; False when it is not available.
+
+    It must be loaded before the bodies are created: the plugin only sees visual shapes that
+    are made after it."""
+    loader = pkgutil.get_loader("eglRenderer")
+    if loader is None:
+        return False
+    try:
+        return pybullet.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client) >= 0
+    except pybullet.error:
+        return False
+
+
+class BrickScene:
+    """Ground plane (world z = 0, z up) and bricks, in a headless pybullet client.
+
+    ``renderer``: ``"auto"`` loads the EGL renderer when it is available, ``"egl"`` requires
+    it, ``"tiny"`` does without (pybullet's software renderer only).
+    """
+
+    def __init__(
+        self,
+        client: Optional[int] = None,
+        gravity: float = -9.81,
+        renderer: Literal["auto", "egl", "tiny"] = "auto",
+    ) -> None:
+        if renderer not in ("auto", "egl", "tiny"):
+            raise ValueError(f"renderer: expected 'auto', 'egl' or 'tiny', got {renderer!r}")
+        self.owns_client = client is None
+        self.client = pybullet.connect(pybullet.DIRECT) if client is None else client
+        self.egl = renderer != "tiny" and load_egl_renderer(self.client)
+        if renderer == "egl" and not self.egl:
+            raise RuntimeError("renderer 'egl': pybullet's EGL renderer plugin could not be loaded")
+        pybullet.setGravity(0, 0, gravity, physicsClientId=self.client)
+        half = [25.0, 25.0, 0.05]
+        ground_col = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half,
+                                                   physicsClientId=self.client)
+        ground_vis = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=half,
+                                                rgbaColor=GROUND_RGBA, physicsClientId=self.client)
+        self.ground = pybullet.createMultiBody(0.0, ground_col, ground_vis, [0, 0, -half[2]],
+                                               physicsClientId=self.client)
+        self.bricks: dict[int, _core.Brick] = {}
+
+    def add_brick(
+        self,
+        brick: _core.Brick,
+        T_world_brick: npt.ArrayLike,
+        rgba: Optional[tuple[float, float, float, float]] = None,
+        plate: float = 0.0,
+    ) -> int:
+        """Adds a box of the brick's size and mass; returns its body id.
+
+        ``plate`` > 0 adds the white ferromagnetic plate on the top face, covering that share
+        of the face's length and width (0 = no plate, as in the thesis's detection tests).
+        """
+        if not 0.0 <= plate <= 1.0:
+            raise ValueError(f"plate: expected a share of the top face in [0, 1], got {plate}")
+        half = [brick.length / 2, brick.width / 2, brick.height / 2]
+        colour = rgba if rgba is not None else BRICK_RGBA.get(brick.name, BRICK_RGBA["red"])
+        col = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half, physicsClientId=self.client)
+        if plate > 0.0:
+            plate_half = [half[0] * plate, half[1] * plate, PLATE_THICKNESS / 2]
+            vis = pybullet.createVisualShapeArray(
+                shapeTypes=[pybullet.GEOM_BOX, pybullet.GEOM_BOX],
+                halfExtents=[half, plate_half],
+                rgbaColors=[colour, PLATE_RGBA],
+                visualFramePositions=[[0, 0, 0], [0, 0, half[2] + PLATE_THICKNESS / 2]],
+                physicsClientId=self.client)
+        else:
+            vis = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=colour,
+                                             physicsClientId=self.client)
+        position, orientation = pybullet_from_transform(T_world_brick)
+        body = pybullet.createMultiBody(brick.mass, col, vis, position, orientation,
+                                        physicsClientId=self.client)
+        self.bricks[body] = brick
+        return body
+
+    def T_world_brick(self, body: int) -> npt.NDArray[np.float64]:
+        position, orientation = pybullet.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        return transform_from_pybullet(position, orientation)
+
+    def set_T_world_brick(self, body: int, T_world_brick: npt.ArrayLike) -> None:
+        position, orientation = pybullet_from_transform(T_world_brick)
+        pybullet.resetBasePositionAndOrientation(body, position, orientation, physicsClientId=self.client)
+
+    def close(self) -> None:
+        if self.owns_client and pybullet.isConnected(self.client):
+            pybullet.disconnect(self.client)
+
+    def __enter__(self) -> "BrickScene":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
