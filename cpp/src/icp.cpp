@@ -1,6 +1,7 @@
 #include "brickfit/icp.hpp"
 
 #include <pcl/registration/icp.h>
+#include <pcl/search/kdtree.h>
 
 #include <cmath>
 #include <stdexcept>
@@ -32,15 +33,30 @@ class InspectableIcp : public pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::Poi
 struct IcpRegistration::Impl {
   InspectableIcp icp;
   Cloud aligned;
+  Cloud::ConstPtr model;
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree{new pcl::search::KdTree<pcl::PointXYZ>};
 };
 
 IcpRegistration::IcpRegistration() : impl_(std::make_unique<Impl>()) {}
 IcpRegistration::~IcpRegistration() = default;
 
+void IcpRegistration::set_model(const Cloud::ConstPtr& model_brick) {
+  impl_->model = model_brick;
+  if (model_brick && !model_brick->empty()) impl_->tree->setInputCloud(model_brick);
+}
+
 IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
                                  const Cloud::ConstPtr& model_brick,
                                  const Eigen::Isometry3d& T_camera_brick_guess,
                                  const IcpConfig& config) {
+  set_model(model_brick);
+  return align(scene_camera, T_camera_brick_guess, config);
+}
+
+IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
+                                 const Eigen::Isometry3d& T_camera_brick_guess,
+                                 const IcpConfig& config) {
+  const Cloud::ConstPtr& model_brick = impl_->model;
   config.validate();
   IcpResult result;
   result.T_camera_brick = T_camera_brick_guess;
@@ -53,7 +69,8 @@ IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
   icp.setTransformationEpsilon(config.transformation_epsilon);
   icp.setEuclideanFitnessEpsilon(config.euclidean_fitness_epsilon);
   icp.setInputSource(scene_camera);
-  icp.setInputTarget(model_brick);  // rebuilds the model's kd-tree
+  icp.setInputTarget(model_brick);
+  icp.setSearchMethodTarget(impl_->tree, true);  // the tree set_model() built: no rebuild
 
   const Eigen::Matrix4f guess_brick_camera = T_camera_brick_guess.inverse().matrix().cast<float>();
   icp.align(impl_->aligned, guess_brick_camera);

@@ -6,7 +6,7 @@
 namespace brickfit {
 
 SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range, cv::Rect roi,
-                                      int min_pixels) {
+                                      int min_pixels, int erosion) {
   last_ = SegmentationResult{};
   label_ = -1;
   const cv::Rect image(0, 0, rgb.cols, rgb.rows);
@@ -46,6 +46,12 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
                         stats_.at<int>(best, cv::CC_STAT_TOP) + roi_.y,
                         stats_.at<int>(best, cv::CC_STAT_WIDTH),
                         stats_.at<int>(best, cv::CC_STAT_HEIGHT));
+  const cv::Rect local(last_.bbox.x - roi_.x, last_.bbox.y - roi_.y, last_.bbox.width,
+                       last_.bbox.height);
+  cv::compare(labels_(local), best, core_, cv::CMP_EQ);
+  if (erosion > 0) {
+    cv::erode(core_, core_, cv::Mat(), cv::Point(-1, -1), erosion, cv::BORDER_CONSTANT, cv::Scalar(0));
+  }
   return last_;
 }
 
@@ -71,10 +77,10 @@ int Segmenter::back_project(const cv::Mat& depth, const CameraIntrinsics& camera
   const int u0 = ((box.x + stride - 1) / stride) * stride;
   const int v0 = ((box.y + stride - 1) / stride) * stride;
   for (int v = v0; v < box.y + box.height; v += stride) {
-    const int* label_row = labels_.ptr<int>(v - roi_.y);
+    const uchar* core_row = core_.ptr<uchar>(v - box.y);
     const float* depth_row = depth.ptr<float>(v);
     for (int u = u0; u < box.x + box.width; u += stride) {
-      if (label_row[u - roi_.x] != label_) continue;
+      if (!core_row[u - box.x]) continue;
       const float z = depth_row[u];
       if (!(z >= min_depth && z <= max_depth)) continue;  // also rejects NaN
       const Eigen::Vector3f p = camera.back_project(static_cast<float>(u), static_cast<float>(v), z);

@@ -50,6 +50,7 @@ void TrackerConfig::validate() const {
   icp.validate();
   kalman.validate();
   if (min_pixels < 1) throw std::invalid_argument("TrackerConfig.min_pixels: expected >= 1");
+  if (mask_erosion < 0) throw std::invalid_argument("TrackerConfig.mask_erosion: expected >= 0 pixels");
   if (min_points < 3) throw std::invalid_argument("TrackerConfig.min_points: expected >= 3");
   if (max_points < 0) throw std::invalid_argument("TrackerConfig.max_points: expected >= 0 (0 = all)");
   if (!(min_depth >= 0.0f) || !(max_depth > min_depth)) {
@@ -62,6 +63,7 @@ void TrackerConfig::validate() const {
   if (!(roi_margin >= 0.0) || roi_margin_pixels < 0) {
     throw std::invalid_argument("TrackerConfig.roi_margin: expected non-negative margins");
   }
+  if (!(model_reuse_angle >= 0.0)) throw std::invalid_argument("TrackerConfig.model_reuse_angle: expected >= 0 rad");
   if (!(frame_interval > 0.0)) throw std::invalid_argument("TrackerConfig.frame_interval: expected > 0 s");
   if (single_guess) validate_transform(*single_guess, "TrackerConfig.single_guess");
 }
@@ -83,6 +85,26 @@ Tracker::Tracker(const CameraIntrinsics& camera, const Brick& brick, const Track
 void Tracker::reset() {
   filter_ = KalmanFilter(config_.kalman);
   last_stamp_ = std::numeric_limits<double>::quiet_NaN();
+  model_cached_ = false;
+}
+
+void Tracker::prepare_model(const Eigen::Isometry3d& T_camera_brick, Estimate& est) {
+  const auto t0 = Clock::now();
+  const Eigen::Vector3d v = camera_in_brick(T_camera_brick);
+  const Eigen::Vector3i signs(v.x() >= 0 ? 1 : -1, v.y() >= 0 ? 1 : -1, v.z() >= 0 ? 1 : -1);
+  const double angle = view_angle(v);
+  if (model_cached_ && signs == model_signs_ &&
+      std::abs(angle - model_view_angle_) <= config_.model_reuse_angle) {
+    est.view_angle = model_view_angle_;
+    est.times.model += seconds_since(t0);
+    return;
+  }
+  est.view_angle = generate_model(brick_, T_camera_brick, config_.model, *model_).view_angle;
+  icp_.set_model(model_);  // builds the kd-tree once for the frames that reuse it
+  model_cached_ = config_.model_reuse_angle > 0.0;
+  model_signs_ = signs;
+  model_view_angle_ = angle;
+  est.times.model += seconds_since(t0);
 }
 
 bool Tracker::fit_ok(const IcpResult& r) const {
@@ -118,6 +140,7 @@ cv::Rect Tracker::predicted_roi(const Eigen::Isometry3d& T_camera_brick) const {
 
 bool Tracker::initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est) {
   auto t0 = Clock::now();
+  model_cached_ = false;  // the hypotheses overwrite the model
   const double yaw = initial_yaw(*scene_, R_world_camera);  // eq. (8)-(10)
   const int n_hyp = config_.yaw_hypotheses ? 2 : 1;
   IcpResult best;
@@ -191,12 +214,12 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
 
   // Detection (Fig. 2).
   t0 = Clock::now();
-  SegmentationResult seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels);
+  SegmentationResult seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels, config_.mask_erosion);
   est.used_roi = !est.roi.empty();
   if (!seg.found && est.used_roi) {  // lost from the predicted region: look everywhere
     est.roi = cv::Rect();
     est.used_roi = false;
-    seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels);
+    seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels, config_.mask_erosion);
   }
   if (est.roi.empty()) est.roi = cv::Rect(0, 0, camera_.width, camera_.height);
   est.times.segmentation = seconds_since(t0);
@@ -227,6 +250,7 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
     return finish(est.valid ? "ok" : "fit_rejected");
   }
   if (config_.mode == TrackerMode::single) {
+    model_cached_ = false;
     const Eigen::Isometry3d guess = config_.single_guess
                                         ? *config_.single_guess
                                         : initial_pose(*scene_, R_world_camera, 0.0, brick_);
@@ -246,11 +270,9 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
 
   // kf mode: model from the prediction (Fig. 6), ICP seeded by it, update (Fig. 7).
   if (tracking) {
+    prepare_model(T_predicted, est);
     t0 = Clock::now();
-    est.view_angle = generate_model(brick_, T_predicted, config_.model, *model_).view_angle;
-    est.times.model = seconds_since(t0);
-    t0 = Clock::now();
-    const IcpResult r = icp_.align(scene_, model_, T_predicted, config_.icp);
+    const IcpResult r = icp_.align(scene_, T_predicted, config_.icp);
     est.times.icp = seconds_since(t0);
     est.iterations = r.iterations;
     if (fit_ok(r)) {

@@ -52,7 +52,7 @@ void define_pipeline(py::module_& m) {
       .def(
           "segment",
           [](Segmenter& s, const py::handle& rgb, const HsvRange& hsv, const py::object& roi,
-             int min_pixels) {
+             int min_pixels, int erosion) {
             py::array a = py::array::ensure(rgb);
             if (!a || a.ndim() != 3) {
               throw std::invalid_argument("rgb: expected a uint8 array of shape (H, W, 3), got " +
@@ -63,9 +63,10 @@ void define_pipeline(py::module_& m) {
                                               static_cast<int>(a.shape(1)), keep);
             const cv::Rect r = rect_from(roi);
             py::gil_scoped_release release;
-            return s.segment(view, hsv, r, min_pixels);
+            return s.segment(view, hsv, r, min_pixels, erosion);
           },
-          py::arg("rgb"), py::arg("hsv"), py::arg("roi") = py::none(), py::arg("min_pixels") = 50)
+          py::arg("rgb"), py::arg("hsv"), py::arg("roi") = py::none(), py::arg("min_pixels") = 50,
+          py::arg("erosion") = 0)
       .def(
           "mask",
           [](const Segmenter& s, int height, int width) {

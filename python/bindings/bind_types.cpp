@@ -116,6 +116,7 @@ void define_types(py::module_& m) {
       .def_readwrite("icp", &TrackerConfig::icp)
       .def_readwrite("kalman", &TrackerConfig::kalman)
       .def_readwrite("min_pixels", &TrackerConfig::min_pixels)
+      .def_readwrite("mask_erosion", &TrackerConfig::mask_erosion)
       .def_readwrite("min_points", &TrackerConfig::min_points)
       .def_readwrite("max_points", &TrackerConfig::max_points)
       .def_readwrite("min_depth", &TrackerConfig::min_depth)
@@ -126,6 +127,7 @@ void define_types(py::module_& m) {
       .def_readwrite("roi_margin_pixels", &TrackerConfig::roi_margin_pixels)
       .def_readwrite("frame_interval", &TrackerConfig::frame_interval)
       .def_readwrite("yaw_hypotheses", &TrackerConfig::yaw_hypotheses)
+      .def_readwrite("model_reuse_angle", &TrackerConfig::model_reuse_angle)
       .def_property(
           "single_guess",
           [](const TrackerConfig& c) -> py::object {

@@ -11,8 +11,8 @@ namespace brickfit {
 struct IcpConfig {
   int max_iterations = 50;
   double max_correspondence_distance = 0.05;  // metres
-  double transformation_epsilon = 1e-9;       // squared change of the transform, PCL's meaning
-  double euclidean_fitness_epsilon = 1e-9;    // change of the mean squared error, m^2
+  double transformation_epsilon = 1e-8;       // squared change of the transform, PCL's meaning
+  double euclidean_fitness_epsilon = 1e-8;    // change of the mean squared error, m^2
   void validate() const;                      // throws std::invalid_argument naming the field
 };
 
@@ -38,7 +38,13 @@ class IcpRegistration {
   IcpRegistration(const IcpRegistration&) = delete;
   IcpRegistration& operator=(const IcpRegistration&) = delete;
 
-  // scene_camera: segmented points (camera frame). model_brick: model (brick frame).
+  // Sets the model (brick frame) and builds its kd-tree once; align() reuses both until the
+  // next set_model(). (PCL alone would rebuild the target's tree on every align call.)
+  void set_model(const Cloud::ConstPtr& model_brick);
+  // scene_camera: segmented points (camera frame), registered to the last model set.
+  IcpResult align(const Cloud::ConstPtr& scene_camera, const Eigen::Isometry3d& T_camera_brick_guess,
+                  const IcpConfig& config);
+  // set_model(model_brick) then align().
   IcpResult align(const Cloud::ConstPtr& scene_camera, const Cloud::ConstPtr& model_brick,
                   const Eigen::Isometry3d& T_camera_brick_guess, const IcpConfig& config);
 

@@ -26,14 +26,16 @@ class Segmenter {
  public:
   // rgb: CV_8UC3 in RGB order. roi: the region searched, in full-image pixels; an empty
   // rectangle means the whole image; it is clipped to the image. Components smaller than
-  // min_pixels do not count as a brick.
+  // min_pixels do not count as a brick. erosion: pixels taken off the component's border
+  // before back-projection (their depth often belongs to the ground behind: lateral noise
+  // and mixed pixels at the silhouette).
   SegmentationResult segment(const cv::Mat& rgb, const HsvRange& range, cv::Rect roi,
-                             int min_pixels);
+                             int min_pixels, int erosion = 0);
 
-  // The last result's component as a full-size CV_8U mask (255 = brick).
+  // The last result's component (before erosion) as a full-size CV_8U mask (255 = brick).
   void full_mask(cv::Mat& out, cv::Size image_size) const;
 
-  // Back-projects the last component's pixels with valid depth (finite, within
+  // Back-projects the last component's pixels (after erosion) with valid depth (finite, within
   // [min_depth, max_depth]) into out (camera frame, metres), on a regular pixel grid whose
   // stride keeps at most about max_points points (all pixels when max_points <= 0).
   // depth: CV_32FC1 in metres, aligned with the colour image. Returns the number of points.
@@ -44,6 +46,7 @@ class Segmenter {
 
  private:
   cv::Mat hsv_, bin_, bin_wrap_, labels_, stats_, centroids_;
+  cv::Mat core_;  // the eroded component inside its bounding box, CV_8U
   cv::Rect roi_;
   int label_ = -1;
   SegmentationResult last_;

@@ -30,8 +30,9 @@ struct TrackerConfig {
   IcpConfig icp;
   KalmanConfig kalman;
   int min_pixels = 50;       // smallest component that counts as a brick
+  int mask_erosion = 2;      // pixels taken off the component's border before back-projection
   int min_points = 30;       // fewest 3D points to attempt a fit
-  int max_points = 1000;     // the segmented points are sub-sampled on a pixel grid to this
+  int max_points = 500;      // the segmented points are sub-sampled on a pixel grid to this
   float min_depth = 0.2f;    // metres; depth outside [min_depth, max_depth] is no data
   float max_depth = 10.0f;
   double max_rms = 0.015;          // metres: a fit with a larger RMS is rejected
@@ -40,6 +41,9 @@ struct TrackerConfig {
   int roi_margin_pixels = 12;      // ...plus this many pixels on every side
   double frame_interval = 1.0 / 30.0;  // seconds, when update() gets no time stamp
   bool yaw_hypotheses = true;  // initialisation also tries yaw + pi/2 (beyond the thesis)
+  // kf: the last model (and its kd-tree) is reused while the view angle has moved less than
+  // this and the same faces face the camera; 0 regenerates it every frame, as the thesis.
+  double model_reuse_angle = 2.0 * M_PI / 180.0;
   // single mode: the fixed guess. Unset: the brick flat, yaw 0, at the points' mean.
   std::optional<Eigen::Isometry3d> single_guess;
   void validate() const;
@@ -97,6 +101,8 @@ class Tracker {
   // The initialisation module (Fig. 9) followed by ICP; false if no hypothesis fits.
   bool initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est);
   cv::Rect predicted_roi(const Eigen::Isometry3d& T_camera_brick) const;
+  // kf: generates the model for T (Fig. 6) unless the cached one still fits; sets the ICP's.
+  void prepare_model(const Eigen::Isometry3d& T_camera_brick, Estimate& est);
 
   CameraIntrinsics camera_;
   Brick brick_;
@@ -107,6 +113,9 @@ class Tracker {
   Cloud::Ptr scene_;
   Cloud::Ptr model_;
   double last_stamp_ = std::numeric_limits<double>::quiet_NaN();
+  bool model_cached_ = false;         // model_ and the ICP's kd-tree match the two below
+  Eigen::Vector3i model_signs_ = Eigen::Vector3i::Zero();  // signs of the camera in the brick frame
+  double model_view_angle_ = 0.0;
 };
 
 // Throws std::invalid_argument naming `name` unless T is a finite rigid transform.

@@ -1,0 +1,111 @@
+"""Estimates per second of the tracker on rendered 640x480 frames, per mode and stage.
+
+Frames are rendered first (Kinect-like noise on, fresh noise every frame); only the
+tracker's update() is timed. Two sequences: a static brick 1 m ahead of a camera 0.70 m
+high (yaw 30 deg), and the approach from 2.0 m to 0.6 m at 0.5 m/s. One thread.
+
+    python bench/tracking_rate.py [--frames 60] [--repeat 3] [--out bench/results/tracking_rate.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+import brickfit
+from brickfit.sim.protocols import approach_sequence, detection_sequence
+
+STAGES = ("segmentation", "back_projection", "model", "icp", "filter", "total")
+
+
+def render(seq) -> list:
+    frames = list(seq)
+    truths = [seq.truth(f) for f in frames]
+    seq.close()
+    return list(zip(frames, truths))
+
+
+def run(frames, mode: str, repeat: int, config: brickfit.TrackerConfig) -> dict:
+    tracker = brickfit.Tracker(brickfit.CameraIntrinsics(), brickfit.Brick.mbzirc("red"), mode=mode,
+                               config=config)
+    times = {s: [] for s in STAGES}
+    wall, iters, centre, axis, valid, reinit, steady = [], [], [], [], 0, 0, []
+    n = 0
+    for _ in range(repeat):
+        tracker.reset()
+        stamp0 = n / 30.0
+        for k, (f, T_true) in enumerate(frames):
+            t0 = time.perf_counter()
+            est = tracker.update(f.rgb, f.depth, f.T_world_camera, stamp0 + k / 30.0)
+            wall.append(time.perf_counter() - t0)
+            n += 1
+            for s in STAGES:
+                times[s].append(est.times[s])
+            iters.append(est.iterations)
+            valid += est.valid
+            reinit += est.reinitialized
+            steady.append(not est.reinitialized)
+            if est.valid:
+                centre.append(brickfit.centre_error(est.pose, T_true))
+                axis.append(brickfit.long_axis_error(est.pose, T_true))
+    steady_mask = np.array(steady)
+    wall = np.array(wall)
+    ss = wall[steady_mask] if steady_mask.any() else wall
+    return {
+        "mode": mode,
+        "frames": n,
+        "valid": int(valid),
+        "reinitialized": int(reinit),
+        "median_update_s": float(np.median(wall)),
+        "median_steady_update_s": float(np.median(ss)),
+        "estimates_per_s": float(1.0 / np.median(wall)),
+        "steady_estimates_per_s": float(1.0 / np.median(ss)),
+        "mean_estimates_per_s": float(n / wall.sum()),
+        "stage_median_s": {s: float(np.median(np.array(v)[steady_mask] if steady_mask.any() else v))
+                           for s, v in times.items()},
+        "median_icp_iterations": float(np.median(iters)),
+        "median_centre_error_m": float(np.median(centre)) if centre else None,
+        "median_long_axis_error_rad": float(np.median(axis)) if axis else None,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--frames", type=int, default=60)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--out", default="bench/results/tracking_rate.json")
+    args = ap.parse_args()
+
+    print(f"rendering {args.frames} static frames and the approach sequence...", flush=True)
+    sequences = {
+        "static_1m": render(detection_sequence(np.radians(30.0), frames=args.frames, seed=1)),
+        "approach_2m_to_0.6m": render(approach_sequence(seed=2)),
+    }
+    results = []
+    for name, frames in sequences.items():
+        for mode in ("kf", "init", "single"):
+            r = run(frames, mode, args.repeat if mode == "kf" else 1, brickfit.TrackerConfig())
+            r["sequence"] = name
+            results.append(r)
+            st = r["stage_median_s"]
+            print(f"{name:22s} {mode:6s} {r['steady_estimates_per_s']:7.0f} est/s (steady), "
+                  f"{r['estimates_per_s']:6.0f} overall | valid {r['valid']}/{r['frames']} | "
+                  f"seg {st['segmentation']*1e3:.2f} model {st['model']*1e3:.2f} icp {st['icp']*1e3:.2f} "
+                  f"kf {st['filter']*1e3:.3f} ms | iters {r['median_icp_iterations']:.0f} | "
+                  f"centre {1e3 * (r['median_centre_error_m'] or np.nan):.2f} mm", flush=True)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    meta = {"machine": platform.processor() or platform.machine(), "python": platform.python_version(),
+            "brickfit": brickfit.__version__, "date": time.strftime("%Y-%m-%d %H:%M:%S"),
+            "image": "640x480", "threads": 1}
+    out.write_text(json.dumps({"meta": meta, "results": results}, indent=2))
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

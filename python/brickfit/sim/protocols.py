@@ -1,0 +1,114 @@
+"""The thesis's test set-ups as frame sequences with ground truth (its sec. 5.1).
+
+- :func:`detection_sequence`: a brick on the ground about 1 m ahead of a camera 0.70 m high
+  (its Fig. 12), static, one yaw; the thesis tested 25 yaws from -90 to 90 degrees.
+- :func:`approach_sequence`: the camera approaching the brick at constant speed from 2 m
+  (its Figs. 13-14), with a fixed attitude, as on a moving base.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterator, Optional
+
+import numpy as np
+
+from brickfit import _core
+from brickfit.sim.camera import Frame, RgbdCamera, look_at
+from brickfit.sim.noise import KinectNoise
+from brickfit.sim.scene import BrickScene, brick_on_ground
+
+THESIS_CAMERA_HEIGHT = 0.70  # m
+THESIS_DISTANCE = 1.0        # m
+THESIS_YAWS_DEG = np.linspace(-90.0, 90.0, 25)
+CAMERA_FPS = 30.0
+
+
+@dataclass
+class Sequence:
+    """Frames of one brick (``body``) with the camera's poses; iterate to render them."""
+
+    scene: BrickScene
+    camera: RgbdCamera
+    body: int
+    T_world_cameras: list[np.ndarray]
+    fps: float = CAMERA_FPS
+
+    def __iter__(self) -> Iterator[Frame]:
+        for k, T in enumerate(self.T_world_cameras):
+            yield self.camera.render(self.scene, T, stamp=k / self.fps)
+
+    def __len__(self) -> int:
+        return len(self.T_world_cameras)
+
+    def truth(self, frame: Frame) -> np.ndarray:
+        """T_camera_brick of the tracked brick in that frame."""
+        return frame.T_camera_brick[self.body]
+
+    def close(self) -> None:
+        self.scene.close()
+
+
+def _scene_with_brick(brick: _core.Brick, distance: float, yaw: float, lateral: float,
+                      renderer: str, plate: float) -> tuple[BrickScene, int]:
+    scene = BrickScene(renderer=renderer)  # type: ignore[arg-type]
+    body = scene.add_brick(brick, brick_on_ground(brick, distance, lateral, yaw), plate=plate)
+    return scene, body
+
+
+def detection_sequence(
+    yaw: float,
+    frames: int = 5,
+    brick: Optional[_core.Brick] = None,
+    distance: float = THESIS_DISTANCE,
+    height: float = THESIS_CAMERA_HEIGHT,
+    intrinsics: Optional[_core.CameraIntrinsics] = None,
+    noise: Optional[KinectNoise] = KinectNoise(),
+    seed: int = 0,
+    renderer: str = "auto",
+    plate: float = 0.0,
+) -> Sequence:
+    """A static camera ``height`` above the ground looking at a brick ``distance`` ahead
+    (world x) with the given yaw (radians, about the world's z). The noise differs from
+    frame to frame (seeded)."""
+    brick = brick if brick is not None else _core.Brick.mbzirc("red")
+    intrinsics = intrinsics if intrinsics is not None else _core.CameraIntrinsics()
+    scene, body = _scene_with_brick(brick, distance, yaw, 0.0, renderer, plate)
+    camera = RgbdCamera(intrinsics, noise=noise, seed=seed, renderer=renderer)  # type: ignore[arg-type]
+    T = look_at([0.0, 0.0, height], [distance, 0.0, brick.height / 2])
+    return Sequence(scene, camera, body, [T] * frames)
+
+
+def approach_sequence(
+    start: float = 2.0,
+    end: float = 0.6,
+    speed: float = 0.5,
+    yaw: float = np.radians(30.0),
+    brick: Optional[_core.Brick] = None,
+    height: float = THESIS_CAMERA_HEIGHT,
+    pitch: float = np.arctan2(THESIS_CAMERA_HEIGHT, 1.0),
+    intrinsics: Optional[_core.CameraIntrinsics] = None,
+    noise: Optional[KinectNoise] = KinectNoise(),
+    seed: int = 0,
+    fps: float = CAMERA_FPS,
+    renderer: str = "auto",
+    plate: float = 0.0,
+) -> Sequence:
+    """The camera moves straight at the brick at ``speed`` m/s from ``start`` to ``end``
+    metres (horizontal distance to the brick's centre), keeping a fixed attitude pitched
+    down by ``pitch`` radians, one frame every 1/fps s."""
+    if not start > end > 0:
+        raise ValueError(f"start, end: expected start > end > 0 m, got {start}, {end}")
+    if speed <= 0:
+        raise ValueError(f"speed: expected > 0 m/s, got {speed}")
+    brick = brick if brick is not None else _core.Brick.mbzirc("red")
+    intrinsics = intrinsics if intrinsics is not None else _core.CameraIntrinsics()
+    scene, body = _scene_with_brick(brick, start, yaw, 0.0, renderer, plate)
+    camera = RgbdCamera(intrinsics, noise=noise, seed=seed, renderer=renderer)  # type: ignore[arg-type]
+    n = int(np.floor((start - end) / speed * fps)) + 1
+    poses = []
+    for k in range(n):
+        x = speed * k / fps
+        eye = np.array([x, 0.0, height])
+        poses.append(look_at(eye, eye + [np.cos(pitch), 0.0, -np.sin(pitch)]))
+    return Sequence(scene, camera, body, poses, fps)
