@@ -15,11 +15,14 @@ using State12 = Eigen::Matrix<double, 12, 1>;
 using Covariance12 = Eigen::Matrix<double, 12, 12>;
 
 struct KalmanConfig {
-  // eq. (5), added once per reference_interval and scaled with the actual frame interval.
-  std::array<double, 12> q{{0, 0, 0, 0.05, 0.05, 0.05, 0, 0, 0, 0.01, 0.1, 0.01}};
+  // eq. (5). The thesis's A couples each velocity with a 1, so its time step is one frame
+  // and its velocities are per frame. Here velocities are per second, so its values are
+  // divided by reference_interval^2: diag(0 0 0 .05 .05 .05 0 0 0 .01 .1 .01) / (1/30 s)^2.
+  // Q is added once per reference_interval, scaled with the actual frame interval.
+  std::array<double, 12> q{{0, 0, 0, 45.0, 45.0, 45.0, 0, 0, 0, 9.0, 90.0, 9.0}};
   // eq. (6): measurement noise of [X, Y, Z, alpha, beta, theta].
   std::array<double, 6> r{{0.01, 0.01, 0.01, M_PI / 18, M_PI / 18, M_PI / 18}};
-  // P0 (sec. 3.3).
+  // P0 (sec. 3.3); its velocity entries are 0, so no unit conversion is needed.
   std::array<double, 12> p0{{0.1, 0.1, 0.1, 0, 0, 0, 0.3, 0.1, 0.3, 0, 0, 0}};
   double reference_interval = 1.0 / 30.0;  // seconds
   // The matching step: an angle further than this from its prediction is an outlier.
