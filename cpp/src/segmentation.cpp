@@ -55,6 +55,26 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
   return last_;
 }
 
+double Segmenter::silhouette_iou(const std::vector<cv::Point>& polygon) {
+  if (label_ < 0 || polygon.size() < 3) return 0.0;
+  // Work inside the searched region, on the union of the component's and polygon's boxes.
+  const cv::Rect area = (last_.bbox | cv::boundingRect(polygon)) & roi_;
+  if (area.empty()) return 0.0;
+  poly_.create(area.size(), CV_8UC1);
+  poly_.setTo(0);
+  std::vector<cv::Point> shifted(polygon);
+  for (auto& p : shifted) p -= area.tl();
+  cv::fillConvexPoly(poly_, shifted, cv::Scalar(255));
+  const cv::Rect local(area.x - roi_.x, area.y - roi_.y, area.width, area.height);
+  cv::compare(labels_(local), label_, comp_, cv::CMP_EQ);
+  const int component = cv::countNonZero(comp_);
+  const int polygon_area = cv::countNonZero(poly_);
+  cv::bitwise_and(poly_, comp_, comp_);
+  const int inter = cv::countNonZero(comp_);
+  const int uni = component + polygon_area - inter;
+  return uni > 0 ? static_cast<double>(inter) / uni : 0.0;
+}
+
 void Segmenter::full_mask(cv::Mat& out, cv::Size image_size) const {
   out.create(image_size, CV_8UC1);
   out.setTo(0);

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <opencv2/imgproc.hpp>
 
 #include "brickfit/initialization.hpp"
 
@@ -57,6 +58,9 @@ void TrackerConfig::validate() const {
     throw std::invalid_argument("TrackerConfig.min_depth/max_depth: expected 0 <= min_depth < max_depth");
   }
   if (!(max_rms > 0.0)) throw std::invalid_argument("TrackerConfig.max_rms: expected > 0 m");
+  if (!(min_silhouette_iou >= 0.0 && min_silhouette_iou <= 1.0)) {
+    throw std::invalid_argument("TrackerConfig.min_silhouette_iou: expected a value in [0, 1]");
+  }
   if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0)) {
     throw std::invalid_argument("TrackerConfig.min_inlier_ratio: expected a value in [0, 1]");
   }
@@ -107,10 +111,32 @@ void Tracker::prepare_model(const Eigen::Isometry3d& T_camera_brick, Estimate& e
   est.times.model += seconds_since(t0);
 }
 
-bool Tracker::fit_ok(const IcpResult& r) const {
-  return std::isfinite(r.rms) && r.rms <= config_.max_rms &&
-         r.inlier_ratio >= config_.min_inlier_ratio && r.T_camera_brick.matrix().allFinite() &&
-         r.T_camera_brick.translation().z() > 0.0;
+double Tracker::silhouette_iou(const Eigen::Isometry3d& T_camera_brick) {
+  std::vector<cv::Point> corners;
+  corners.reserve(8);
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d corner(((i & 1) ? 0.5 : -0.5) * brick_.length,
+                                 ((i & 2) ? 0.5 : -0.5) * brick_.width,
+                                 ((i & 4) ? 0.5 : -0.5) * brick_.height);
+    const Eigen::Vector3d p = T_camera_brick * corner;
+    if (p.z() < 0.05) return 0.0;
+    const Eigen::Vector2d uv = camera_.project(p);
+    corners.emplace_back(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
+  }
+  std::vector<cv::Point> hull;
+  cv::convexHull(corners, hull);
+  return segmenter_.silhouette_iou(hull);
+}
+
+bool Tracker::fit_ok(const IcpResult& r, double& iou) {
+  iou = 0.0;
+  if (!(std::isfinite(r.rms) && r.rms <= config_.max_rms &&
+        r.inlier_ratio >= config_.min_inlier_ratio && r.T_camera_brick.matrix().allFinite() &&
+        r.T_camera_brick.translation().z() > 0.0)) {
+    return false;
+  }
+  iou = silhouette_iou(r.T_camera_brick);
+  return iou >= config_.min_silhouette_iou;
 }
 
 cv::Rect Tracker::predicted_roi(const Eigen::Isometry3d& T_camera_brick) const {
@@ -154,10 +180,12 @@ bool Tracker::initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate
     const IcpResult r = icp_.align(scene_, model_, guess, config_.icp);
     est.times.icp += seconds_since(t0);
     est.iterations += r.iterations;
-    if (fit_ok(r) && (!found || r.rms < best.rms)) {
+    double iou = 0.0;
+    if (fit_ok(r, iou) && (!found || r.rms < best.rms)) {
       best = r;
       found = true;
       est.view_angle = info.view_angle;
+      est.silhouette_iou = iou;
     }
   }
   if (!found) return false;
@@ -264,7 +292,7 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
     est.T_camera_brick = est.T_camera_brick_icp = r.T_camera_brick;
     est.rms = r.rms;
     est.inlier_ratio = r.inlier_ratio;
-    est.valid = fit_ok(r);
+    est.valid = fit_ok(r, est.silhouette_iou);
     return finish(est.valid ? "ok" : "fit_rejected");
   }
 
@@ -275,7 +303,9 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
     const IcpResult r = icp_.align(scene_, T_predicted, config_.icp);
     est.times.icp = seconds_since(t0);
     est.iterations = r.iterations;
-    if (fit_ok(r)) {
+    double iou = 0.0;
+    if (fit_ok(r, iou)) {
+      est.silhouette_iou = iou;
       t0 = Clock::now();
       const bool accepted = filter_.update(transform_to_pose(r.T_camera_brick));
       est.times.filter += seconds_since(t0);

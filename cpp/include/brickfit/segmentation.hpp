@@ -6,6 +6,7 @@
 #include <pcl/point_types.h>
 
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "brickfit/brick.hpp"
 #include "brickfit/camera.hpp"
@@ -42,11 +43,16 @@ class Segmenter {
   int back_project(const cv::Mat& depth, const CameraIntrinsics& camera, int max_points,
                    float min_depth, float max_depth, Cloud& out) const;
 
+  // Intersection over union of the last component (before erosion) and a convex polygon in
+  // full-image pixels (e.g. the silhouette of a fitted brick); 0 when nothing was found.
+  double silhouette_iou(const std::vector<cv::Point>& polygon);
+
   const SegmentationResult& last() const { return last_; }
 
  private:
   cv::Mat hsv_, bin_, bin_wrap_, labels_, stats_, centroids_;
   cv::Mat core_;  // the eroded component inside its bounding box, CV_8U
+  cv::Mat poly_, comp_;  // silhouette_iou's buffers
   cv::Rect roi_;
   int label_ = -1;
   SegmentationResult last_;

@@ -37,6 +37,9 @@ struct TrackerConfig {
   float max_depth = 10.0f;
   double max_rms = 0.015;          // metres: a fit with a larger RMS is rejected
   double min_inlier_ratio = 0.6;   // share of points within the correspondence distance
+  // The fitted brick's silhouette must overlap the segmented component this much
+  // (intersection over union): RMS alone passes a brick fitted turned by 90 degrees.
+  double min_silhouette_iou = 0.8;
   double roi_margin = 0.3;         // kf: predicted box grown by this share of its size...
   int roi_margin_pixels = 12;      // ...plus this many pixels on every side
   double frame_interval = 1.0 / 30.0;  // seconds, when update() gets no time stamp
@@ -66,6 +69,7 @@ struct Estimate {
   Covariance12 covariance = Covariance12::Zero();
   double rms = 0.0;            // metres, eq. (12)
   double inlier_ratio = 0.0;
+  double silhouette_iou = 0.0; // of the fitted brick's outline and the segmented pixels
   int iterations = 0;          // ICP iterations (all hypotheses together)
   int pixel_count = 0;
   int point_count = 0;
@@ -97,7 +101,9 @@ class Tracker {
   const KalmanFilter& filter() const { return filter_; }
 
  private:
-  bool fit_ok(const IcpResult& r) const;
+  // RMS, inlier share and silhouette overlap within bounds; writes the overlap to iou.
+  bool fit_ok(const IcpResult& r, double& iou);
+  double silhouette_iou(const Eigen::Isometry3d& T_camera_brick);
   // The initialisation module (Fig. 9) followed by ICP; false if no hypothesis fits.
   bool initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est);
   cv::Rect predicted_roi(const Eigen::Isometry3d& T_camera_brick) const;

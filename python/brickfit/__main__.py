@@ -1,0 +1,5 @@
+import sys
+
+from brickfit.cli import main
+
+sys.exit(main())
