@@ -42,10 +42,12 @@ build/core/.configured: CMakeLists.txt cpp/CMakeLists.txt cpp/tests/CMakeLists.t
 	touch $@
 test-cpp: system build/core/.configured
 	cmake --build build/core -j $(JOBS)
-	ctest --test-dir build/core --output-on-failure -j $(JOBS)
+	ctest --test-dir build/core --output-on-failure --no-tests=error -j $(JOBS)
 
+# pytest exits 5 when it collects no test: that is a failure here, not a pass.
 test-python: install
-	$(PY) -m pytest
+	@$(PY) -m pytest; rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc
 
 test: test-cpp test-python
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
@@ -13,18 +14,20 @@ from brickfit.draw import draw_estimate, save_rgb
 from brickfit.sim.protocols import approach_sequence
 
 
-def run_demo(out: str = "out/demo", mode: str = "kf", frames: int = 60, seed: int = 0,
-             colour: str = "red") -> int:
-    """Renders the approach from 2.0 m to 0.6 m, tracks every frame, prints the error
-    against ground truth and the rate, and writes ``overlay.png`` and ``track.json``."""
-    if frames < 2:
-        raise ValueError(f"frames: expected at least 2, got {frames}")
+def run_demo(out: str = "out/demo", mode: str = "kf", frames: Optional[int] = None, seed: int = 0,
+             colour: str = "red", speed: float = 0.5) -> int:
+    """Renders the approach from 2.0 m to 0.6 m at ``speed`` m/s and 30 frames/s (the first
+    ``frames`` frames only, when given), tracks every frame, prints the error against ground
+    truth and the rate, and writes ``overlay.png`` and ``track.json``."""
+    if frames is not None and frames < 1:
+        raise ValueError(f"frames: expected at least 1, got {frames}")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     brick = brickfit.Brick.mbzirc(colour)
     start, end, fps = 2.0, 0.6, 30.0
-    speed = (start - end) * fps / (frames - 1)
     seq = approach_sequence(start=start, end=end, speed=speed, brick=brick, seed=seed, fps=fps)
+    if frames is not None:
+        del seq.T_world_cameras[frames:]
     camera = seq.camera.intrinsics
     tracker = brickfit.Tracker(camera, brick, mode=mode)
     print(f"brickfit {brickfit.__version__}: {mode} tracking of the {colour} brick, camera "

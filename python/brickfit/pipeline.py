@@ -30,12 +30,15 @@ def segment(
     roi: Optional[tuple[int, int, int, int]] = None,
     min_pixels: int = 50,
     max_points: int = 0,
+    erosion: int = 2,
 ) -> Segmentation:
     """HSV threshold of the brick's colour, largest connected component, and (with ``depth``
     and ``camera``) its pixels back-projected to 3D. ``roi`` = (x, y, width, height) limits
-    the search; ``max_points`` > 0 sub-samples the points on a pixel grid."""
+    the search; ``max_points`` > 0 sub-samples the points on a pixel grid; ``erosion`` pixels
+    are taken off the component's border before back-projection (at the silhouette the
+    depth often belongs to the ground behind). The mask is the component before erosion."""
     seg = _core.Segmenter()
-    result = seg.segment(rgb, brick.hsv, roi, min_pixels)
+    result = seg.segment(rgb, brick.hsv, roi, min_pixels, erosion)
     height, width = np.asarray(rgb).shape[:2]
     mask = seg.mask(height, width)
     points = np.zeros((0, 3), dtype=np.float32)

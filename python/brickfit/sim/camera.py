@@ -11,7 +11,7 @@ import pybullet
 
 from brickfit import _core
 from brickfit.sim.noise import KinectNoise
-from brickfit.sim.scene import BrickScene
+from brickfit.sim.scene import BrickScene, quiet_native_output
 
 Renderer = Literal["auto", "egl", "tiny"]
 
@@ -101,10 +101,12 @@ class RgbdCamera:
             raise ValueError(f"T_world_camera: expected a finite (4, 4) array, got shape {T_world_camera.shape}")
         k = self.intrinsics
         view = _T_GL_CV @ np.linalg.inv(T_world_camera)
-        _, _, rgba, zbuf, _ = pybullet.getCameraImage(
-            k.width, k.height, viewMatrix=list(view.T.flatten()), projectionMatrix=self._projection,
-            renderer=self._renderer_flag(scene), shadow=0,
-            flags=pybullet.ER_NO_SEGMENTATION_MASK, physicsClientId=scene.client)
+        renderer = self._renderer_flag(scene)
+        with quiet_native_output(scene.quiet and renderer == pybullet.ER_BULLET_HARDWARE_OPENGL):
+            _, _, rgba, zbuf, _ = pybullet.getCameraImage(
+                k.width, k.height, viewMatrix=list(view.T.flatten()), projectionMatrix=self._projection,
+                renderer=renderer, shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK,
+                physicsClientId=scene.client)
         rgb = np.ascontiguousarray(np.reshape(rgba, (k.height, k.width, 4))[:, :, :3], dtype=np.uint8)
         zbuf = np.reshape(zbuf, (k.height, k.width)).astype(np.float64)
         depth = self.far * self.near / (self.far - (self.far - self.near) * zbuf)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
 import pkgutil
-from typing import Literal, Optional
+import sys
+from typing import Iterator, Literal, Optional
 
 import numpy as np
 import numpy.typing as npt
@@ -58,6 +61,30 @@ def brick_on_ground(brick: _core.Brick, x: float, y: float, yaw: float) -> npt.N
     return T
 
 
+@contextlib.contextmanager
+def quiet_native_output(enabled: bool = True) -> Iterator[None]:
+    """Silences what native code prints to the process's stdout and stderr meanwhile.
+
+    pybullet's EGL plugin prints its GL vendor on every rendered frame. This redirects the
+    file descriptors, so it applies to the whole process (other threads' output included)."""
+    if not enabled:
+        yield
+        return
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, devnull):
+            os.close(fd)
+
+
 def load_egl_renderer(client: int) -> bool:
     """Loads pybullet's EGL renderer plugin into the client; False when it is not available.
 
@@ -67,7 +94,8 @@ def load_egl_renderer(client: int) -> bool:
     if loader is None:
         return False
     try:
-        return pybullet.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client) >= 0
+        with quiet_native_output():
+            return pybullet.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client) >= 0
     except pybullet.error:
         return False
 
@@ -76,7 +104,8 @@ class BrickScene:
     """Ground plane (world z = 0, z up) and bricks, in a headless pybullet client.
 
     ``renderer``: ``"auto"`` loads the EGL renderer when it is available, ``"egl"`` requires
-    it, ``"tiny"`` does without (pybullet's software renderer only).
+    it, ``"tiny"`` does without (pybullet's software renderer only). ``quiet``: silence the
+    EGL plugin's console messages (see :func:`quiet_native_output`).
     """
 
     def __init__(
@@ -84,9 +113,11 @@ class BrickScene:
         client: Optional[int] = None,
         gravity: float = -9.81,
         renderer: Literal["auto", "egl", "tiny"] = "auto",
+        quiet: bool = True,
     ) -> None:
         if renderer not in ("auto", "egl", "tiny"):
             raise ValueError(f"renderer: expected 'auto', 'egl' or 'tiny', got {renderer!r}")
+        self.quiet = quiet
         self.owns_client = client is None
         self.client = pybullet.connect(pybullet.DIRECT) if client is None else client
         self.egl = renderer != "tiny" and load_egl_renderer(self.client)
@@ -146,7 +177,8 @@ class BrickScene:
 
     def close(self) -> None:
         if self.owns_client and pybullet.isConnected(self.client):
-            pybullet.disconnect(self.client)
+            with quiet_native_output(self.quiet and self.egl):
+                pybullet.disconnect(self.client)
 
     def __enter__(self) -> "BrickScene":
         return self

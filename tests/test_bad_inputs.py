@@ -1,0 +1,141 @@
+"""Bad input raises ValueError naming the argument; frames without a usable brick give an
+invalid estimate, never an exception or a crash."""
+
+import numpy as np
+import pytest
+
+import brickfit
+
+
+@pytest.fixture()
+def tracker(camera, red):
+    return brickfit.Tracker(camera, red, mode="kf")
+
+
+@pytest.mark.parametrize("rgb, message", [
+    (np.zeros((480, 640, 3), np.float32), "rgb: expected a uint8 array of shape (480, 640, 3)"),
+    (np.zeros((480, 640), np.uint8), "rgb"),
+    (np.zeros((480, 640, 4), np.uint8), "rgb"),
+    (np.zeros((240, 320, 3), np.uint8), "got uint8 array of shape (240, 320, 3)"),
+    (np.zeros((0, 0, 3), np.uint8), "rgb"),
+    ([[0, 0, 0]], "rgb: expected"),
+])
+def test_wrong_rgb(tracker, rgb, message):
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        tracker.update(rgb, np.ones((480, 640), np.float32))
+
+
+@pytest.mark.parametrize("depth", [np.ones((480, 640), np.float64), np.ones((480, 640), np.uint16),
+                                   np.ones((480, 641), np.float32), np.ones((480, 640, 1), np.float32)])
+def test_wrong_depth(tracker, depth):
+    with pytest.raises(ValueError, match="depth: expected a float32 array of shape"):
+        tracker.update(np.zeros((480, 640, 3), np.uint8), depth)
+
+
+@pytest.mark.parametrize("T, message", [
+    (np.eye(3), r"T_world_camera: expected a \(4, 4\)"),
+    (np.full((4, 4), np.nan), "T_world_camera: expected finite values"),
+    (np.diag([2.0, 1.0, 1.0, 1.0]), "T_world_camera: expected a rigid transform"),
+    (np.diag([-1.0, 1.0, 1.0, 1.0]), "T_world_camera: expected a rigid transform"),
+])
+def test_wrong_camera_pose(tracker, T, message):
+    with pytest.raises(ValueError, match=message):
+        tracker.update(np.zeros((480, 640, 3), np.uint8), np.ones((480, 640), np.float32), T)
+
+
+def test_stamps_must_not_go_back(tracker):
+    rgb, depth = np.zeros((480, 640, 3), np.uint8), np.ones((480, 640), np.float32)
+    tracker.update(rgb, depth, stamp=1.0)
+    with pytest.raises(ValueError, match="stamp"):
+        tracker.update(rgb, depth, stamp=0.5)
+    with pytest.raises(ValueError, match="stamp"):
+        tracker.update(rgb, depth, stamp=float("nan"))
+
+
+@pytest.mark.parametrize("kwargs, name", [({"fx": -1.0}, "fx"), ({"fy": float("nan")}, "fy"),
+                                          ({"width": 0}, "width"), ({"cx": float("inf")}, "cx")])
+def test_wrong_intrinsics(kwargs, name):
+    with pytest.raises(ValueError, match=f"CameraIntrinsics.{name}"):
+        brickfit.CameraIntrinsics(**kwargs)
+
+
+def test_wrong_names_and_options(camera, red):
+    with pytest.raises(ValueError, match="colour: expected one of"):
+        brickfit.Brick.mbzirc("purple")
+    with pytest.raises(ValueError, match="mode: expected one of"):
+        brickfit.Tracker(camera, red, mode="fast")
+    with pytest.raises(ValueError, match="unknown option 'max_rmss'"):
+        brickfit.TrackerConfig(max_rmss=0.1)
+    with pytest.raises(ValueError, match="min_inlier_ratio"):
+        brickfit.Tracker(camera, red, config=brickfit.TrackerConfig(min_inlier_ratio=2.0))
+    with pytest.raises(ValueError, match="max_iterations"):
+        brickfit.Tracker(camera, red, config=brickfit.TrackerConfig(icp=brickfit.IcpConfig(max_iterations=0)))
+    with pytest.raises(ValueError, match="Brick.length"):
+        brickfit.Brick("b", -0.3, 0.2, 0.2, 1.0, brickfit.HsvRange(0, 10))
+    with pytest.raises(ValueError, match="HsvRange.hue_max"):
+        brickfit.HsvRange(0, 200)
+
+
+def test_frame_without_brick_is_invalid(tracker):
+    est = tracker.update(np.full((480, 640, 3), 90, np.uint8), np.ones((480, 640), np.float32))
+    assert not est.valid and est.status == "no_brick"
+    assert est.pixel_count == 0
+
+
+def test_all_nan_and_all_zero_depth_are_invalid(tracker, one_frame):
+    frame, _ = one_frame
+    for depth in (np.full((480, 640), np.nan, np.float32), np.zeros((480, 640), np.float32),
+                  np.full((480, 640), np.inf, np.float32)):
+        est = tracker.update(frame.rgb, depth)
+        assert not est.valid and est.status == "too_few_points"
+        assert est.pixel_count > 1000
+
+
+def test_holes_in_depth_are_survived(camera, red, one_frame):
+    frame, truth = one_frame
+    rng = np.random.default_rng(3)
+    depth = frame.depth.copy()
+    depth[rng.random(depth.shape) < 0.4] = np.nan       # 40 % of pixels without data
+    depth[200:230, :] = 0.0                             # and a band of zeros
+    est = brickfit.Tracker(camera, red).update(frame.rgb, depth, frame.T_world_camera)
+    assert est.valid
+    assert brickfit.centre_error(est.pose, truth) < 0.005
+
+
+def test_tracker_recovers_after_bad_frames(thesis_frames, camera, red):
+    r = thesis_frames[45.0]
+    tracker = brickfit.Tracker(camera, red, mode="kf")
+    assert tracker.update(r.frames[0].rgb, r.frames[0].depth, r.frames[0].T_world_camera).valid
+    blank = np.zeros((480, 640, 3), np.uint8)
+    assert not tracker.update(blank, r.frames[1].depth).valid
+    est = tracker.update(r.frames[2].rgb, r.frames[2].depth, r.frames[2].T_world_camera)
+    assert est.valid and est.reinitialized
+    assert brickfit.centre_error(est.pose, r.truths[2]) < 0.01
+
+
+def test_non_contiguous_arrays_are_accepted(camera, red, one_frame):
+    frame, truth = one_frame
+    rgb = np.asfortranarray(frame.rgb)
+    depth = np.asfortranarray(frame.depth)
+    est = brickfit.Tracker(camera, red).update(rgb, depth, frame.T_world_camera)
+    assert est.valid and brickfit.centre_error(est.pose, truth) < 0.005
+
+
+def test_lower_level_functions_validate_too(red):
+    with pytest.raises(ValueError, match="scene_camera: expected an \\(N, 3\\) float array"):
+        brickfit.icp(np.zeros((10, 2)), np.zeros((10, 3)), np.eye(4))
+    with pytest.raises(ValueError, match="scene_camera: expected finite points"):
+        brickfit.icp(np.full((10, 3), np.nan), np.zeros((10, 3)), np.eye(4))
+    with pytest.raises(ValueError, match="T_camera_brick"):
+        brickfit.generate_model(red, np.eye(3))
+    with pytest.raises(ValueError, match="pose: expected 6 finite values"):
+        brickfit.pose_to_transform([0, 0, 1])
+    with pytest.raises(ValueError, match="points_camera: expected at least 3 points"):
+        brickfit.initial_yaw(np.zeros((2, 3)), np.eye(3))
+    with pytest.raises(ValueError, match="roi"):
+        brickfit.segment(np.zeros((10, 10, 3), np.uint8), red, roi=(0, 0, 0, 5))
+    with pytest.raises(ValueError, match="camera: expected CameraIntrinsics"):
+        brickfit.segment(np.zeros((10, 10, 3), np.uint8), red, depth=np.zeros((10, 10), np.float32))
+    kf = brickfit.KalmanFilter()
+    with pytest.raises(ValueError, match="dt"):
+        kf.predict(-1.0)
