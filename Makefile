@@ -11,7 +11,7 @@ OUT      ?= out/demo
 CORE_SRC := $(shell find cpp -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt) CMakeLists.txt
 PY_BIND  := $(wildcard python/bindings/*.cpp python/bindings/*.hpp)
 
-.PHONY: all demo test test-cpp test-python bench-cpp system venv install clean
+.PHONY: all demo test test-cpp test-python bench bench-cpp bench-python system venv install clean
 
 all: install
 
@@ -50,6 +50,26 @@ test-python: install
 	if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc
 
 test: test-cpp test-python
+
+# Benchmarks (not part of the tests): Google Benchmark microbenchmarks into JSON, and the
+# Python experiments (E1-E3, the tracking rate, the peers) with their extras: pip install .[bench]
+build/bench/.configured: CMakeLists.txt cpp/CMakeLists.txt bench/cpp/CMakeLists.txt | system
+	cmake -S . -B build/bench -G Ninja -DCMAKE_BUILD_TYPE=Release -DBRICKFIT_BUILD_BENCHMARKS=ON
+	touch $@
+bench-cpp: system build/bench/.configured
+	cmake --build build/bench -j $(JOBS)
+	mkdir -p bench/results
+	build/bench/bench/cpp/brickfit_microbench --benchmark_min_time=0.3 --benchmark_repetitions=3 \
+	  --benchmark_report_aggregates_only=true --benchmark_out=bench/results/cpp_microbench.json \
+	  --benchmark_out_format=json
+
+$(VENV)/.bench-deps: $(VENV)/.deps pyproject.toml
+	$(PY) -m pip install -q matplotlib scipy open3d small-gicp
+	touch $@
+bench-python: install $(VENV)/.bench-deps
+	$(PY) bench/run_all.py
+
+bench: bench-cpp bench-python
 
 clean:
 	rm -rf build $(VENV) out

@@ -51,6 +51,14 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(src/icp.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
 endif()
 
+# Synthetic RGB-D frames (a ray-cast brick on the ground) for the tests and benchmarks.
+if(BRICKFIT_BUILD_TESTS OR BRICKFIT_BUILD_BENCHMARKS)
+  add_library(brickfit_testing STATIC testing/synthetic.cpp)
+  add_library(brickfit::testing ALIAS brickfit_testing)
+  target_include_directories(brickfit_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
+  target_link_libraries(brickfit_testing PUBLIC brickfit::core)
+endif()
+
 if(BRICKFIT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -7,8 +7,7 @@ add_executable(brickfit_core_tests
   test_icp.cpp
   test_initialization.cpp
   test_kalman.cpp
-  test_tracker.cpp
-  synthetic.cpp)
-target_link_libraries(brickfit_core_tests PRIVATE brickfit::core GTest::gtest_main)
+  test_tracker.cpp)
+target_link_libraries(brickfit_core_tests PRIVATE brickfit::testing GTest::gtest_main)
 target_compile_options(brickfit_core_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 gtest_discover_tests(brickfit_core_tests DISCOVERY_TIMEOUT 60)

@@ -3,7 +3,7 @@
 #include "brickfit/initialization.hpp"
 #include "brickfit/pose.hpp"
 #include "brickfit/segmentation.hpp"
-#include "synthetic.hpp"
+#include "brickfit/testing/synthetic.hpp"
 
 using namespace brickfit;
 

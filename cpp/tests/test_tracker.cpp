@@ -2,7 +2,7 @@
 
 #include "brickfit/pose.hpp"
 #include "brickfit/tracker.hpp"
-#include "synthetic.hpp"
+#include "brickfit/testing/synthetic.hpp"
 
 using namespace brickfit;
 

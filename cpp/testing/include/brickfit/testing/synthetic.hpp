@@ -1,4 +1,5 @@
-// A tiny ray caster for the C++ tests: a brick on the ground seen by a pinhole RGB-D camera.
+// A tiny ray caster for the C++ tests and benchmarks: a brick on the ground seen by a pinhole
+// RGB-D camera.
 // (The Python tests use the pybullet renderer with the Kinect noise model instead.)
 #pragma once
 

@@ -1,4 +1,4 @@
-#include "synthetic.hpp"
+#include "brickfit/testing/synthetic.hpp"
 
 #include <cmath>
 #include <limits>

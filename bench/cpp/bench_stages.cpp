@@ -1,0 +1,116 @@
+// One benchmark per stage of the pipeline, on the frames of frames.hpp.
+#include <benchmark/benchmark.h>
+
+#include "brickfit/icp.hpp"
+#include "brickfit/initialization.hpp"
+#include "brickfit/kalman.hpp"
+#include "brickfit/model.hpp"
+#include "brickfit/pose.hpp"
+#include "brickfit/segmentation.hpp"
+#include "frames.hpp"
+
+using namespace brickfit;
+
+namespace {
+const Brick kBrick = Brick::mbzirc("red");
+constexpr int kErosion = 2;
+
+// The brick's bounding box grown as the tracker's predicted region is (30 % + 12 px).
+cv::Rect tracked_roi(const bench::Scene& s) {
+  Segmenter seg;
+  const cv::Rect b = seg.segment(s.frames[0].rgb, kBrick.hsv, {}, 50).bbox;
+  const int mx = static_cast<int>(0.3 * b.width) + 12, my = static_cast<int>(0.3 * b.height) + 12;
+  return cv::Rect(b.x - mx, b.y - my, b.width + 2 * mx, b.height + 2 * my) &
+         cv::Rect(0, 0, s.camera.width, s.camera.height);
+}
+
+Cloud::Ptr scene_points(const bench::Scene& s, int max_points, size_t frame = 0) {
+  Segmenter seg;
+  seg.segment(s.frames[frame].rgb, kBrick.hsv, {}, 50, kErosion);
+  auto cloud = std::make_shared<Cloud>();
+  seg.back_project(s.frames[frame].depth, s.camera, max_points, 0.2f, 10.0f, *cloud);
+  return cloud;
+}
+}  // namespace
+
+static void BM_Segmentation(benchmark::State& state) {
+  const auto& s = bench::scene(static_cast<int>(state.range(0)));
+  const cv::Rect roi = state.range(1) ? tracked_roi(s) : cv::Rect();
+  Segmenter seg;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(seg.segment(s.frames[0].rgb, kBrick.hsv, roi, 50, kErosion));
+  }
+  state.counters["pixels"] = roi.empty() ? s.camera.width * s.camera.height : roi.area();
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel(state.range(1) ? "tracked region" : "full frame");
+}
+BENCHMARK(BM_Segmentation)->Args({640, 0})->Args({320, 0})->Args({640, 1})->Unit(benchmark::kMicrosecond);
+
+static void BM_BackProjection(benchmark::State& state) {
+  const auto& s = bench::scene();
+  Segmenter seg;
+  seg.segment(s.frames[0].rgb, kBrick.hsv, {}, 50, kErosion);
+  Cloud cloud;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(seg.back_project(s.frames[0].depth, s.camera, static_cast<int>(state.range(0)),
+                                              0.2f, 10.0f, cloud));
+  }
+  state.counters["points"] = static_cast<double>(cloud.size());
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_BackProjection)->Arg(500)->Arg(0)->Unit(benchmark::kMicrosecond);
+
+static void BM_ModelGeneration(benchmark::State& state) {
+  const auto& s = bench::scene();
+  const Eigen::Isometry3d T = s.frames[0].T_camera_brick;
+  Cloud model;
+  for (auto _ : state) benchmark::DoNotOptimize(generate_model(kBrick, T, ModelConfig{}, model));
+  state.counters["points"] = static_cast<double>(model.size());
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ModelGeneration)->Unit(benchmark::kMicrosecond);
+
+// ICP from a cold guess (the initialisation module's pose) or a warm one (the previous
+// frame's result), 500 scene points, the kd-tree of the model built inside (set_model).
+static void BM_Icp(benchmark::State& state) {
+  const auto& s = bench::scene();
+  const bool warm = state.range(0) != 0;
+  const auto cloud = scene_points(s, 500, 1);
+  const Eigen::Matrix3d R_wc = s.T_world_camera.linear();
+  Eigen::Isometry3d guess = initial_pose(*cloud, R_wc, initial_yaw(*cloud, R_wc), kBrick);
+  IcpRegistration icp;
+  if (warm) {  // the pose fitted on another frame
+    auto model0 = std::make_shared<Cloud>();
+    generate_model(kBrick, guess, ModelConfig{}, *model0);
+    guess = icp.align(scene_points(s, 500, 0), model0, guess, IcpConfig{}).T_camera_brick;
+  }
+  auto model = std::make_shared<Cloud>();
+  generate_model(kBrick, guess, ModelConfig{}, *model);
+  int iterations = 0;
+  for (auto _ : state) {
+    const IcpResult r = icp.align(cloud, model, guess, IcpConfig{});
+    iterations = r.iterations;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["icp_iterations"] = iterations;
+  state.counters["model_points"] = static_cast<double>(model->size());
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel(warm ? "warm (tracked) guess" : "cold (initialisation) guess");
+}
+BENCHMARK(BM_Icp)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+static void BM_KalmanPredictUpdate(benchmark::State& state) {
+  KalmanFilter kf;
+  Pose6 z;
+  z << 0.0, 0.3, 1.0, 0.6, 0.4, 0.0;
+  kf.reset(z);
+  double t = 0.0;
+  for (auto _ : state) {
+    kf.predict(1.0 / 30.0);
+    t += 1.0 / 30.0;
+    z[2] = 1.0 - 0.01 * std::sin(t);
+    benchmark::DoNotOptimize(kf.update(z));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_KalmanPredictUpdate)->Unit(benchmark::kNanosecond);
