@@ -22,6 +22,36 @@ void IcpConfig::validate() const {
 }
 
 namespace {
+using Estimation = pcl::registration::CorrespondenceEstimation<pcl::PointXYZ, pcl::PointXYZ, float>;
+
+// PCL's correspondence estimation with the nearest neighbour taken from the model's face
+// grids (nearest_model_point) instead of a kd-tree: exact, and constant time per point.
+class FaceGridEstimation : public Estimation {
+ public:
+  ModelInfo grids;
+
+  void determineCorrespondences(pcl::Correspondences& correspondences,
+                                double max_distance = std::numeric_limits<double>::max()) override {
+    if (!initCompute()) return;
+    const float max_sqr = static_cast<float>(max_distance * max_distance);
+    correspondences.resize(indices_->size());
+    std::size_t n = 0;
+    for (const auto idx : *indices_) {
+      float d2 = 0.0f;
+      const int match = nearest_model_point(grids, (*input_)[idx].getVector3fMap(), d2);
+      if (match < 0 || d2 > max_sqr) continue;
+      correspondences[n++] = pcl::Correspondence(idx, match, d2);
+    }
+    correspondences.resize(n);
+    deinitCompute();
+  }
+
+  pcl::registration::CorrespondenceEstimationBase<pcl::PointXYZ, pcl::PointXYZ, float>::Ptr clone()
+      const override {
+    return std::make_shared<FaceGridEstimation>(*this);
+  }
+};
+
 // PCL keeps the iteration count and the final correspondences protected; expose them.
 class InspectableIcp : public pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ, float> {
  public:
@@ -34,15 +64,21 @@ struct IcpRegistration::Impl {
   InspectableIcp icp;
   Cloud aligned;
   Cloud::ConstPtr model;
+  bool has_grids = false;
+  bool tree_built = false;
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree{new pcl::search::KdTree<pcl::PointXYZ>};
+  std::shared_ptr<FaceGridEstimation> grid_estimation{new FaceGridEstimation};
+  Estimation::Ptr tree_estimation{new Estimation};
 };
 
 IcpRegistration::IcpRegistration() : impl_(std::make_unique<Impl>()) {}
 IcpRegistration::~IcpRegistration() = default;
 
-void IcpRegistration::set_model(const Cloud::ConstPtr& model_brick) {
+void IcpRegistration::set_model(const Cloud::ConstPtr& model_brick, const ModelInfo* grids) {
   impl_->model = model_brick;
-  if (model_brick && !model_brick->empty()) impl_->tree->setInputCloud(model_brick);
+  impl_->has_grids = grids != nullptr && grids->grid_count > 0;
+  if (impl_->has_grids) impl_->grid_estimation->grids = *grids;
+  impl_->tree_built = false;  // built on the first align() that needs it
 }
 
 IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
@@ -68,9 +104,20 @@ IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
   icp.setMaxCorrespondenceDistance(config.max_correspondence_distance);
   icp.setTransformationEpsilon(config.transformation_epsilon);
   icp.setEuclideanFitnessEpsilon(config.euclidean_fitness_epsilon);
+  const bool grids = impl_->has_grids && config.use_face_grids;
+  if (!grids && !impl_->tree_built) {
+    impl_->tree->setInputCloud(model_brick);
+    impl_->tree_built = true;
+  }
+  if (grids) {
+    icp.setCorrespondenceEstimation(impl_->grid_estimation);
+  } else {
+    icp.setCorrespondenceEstimation(impl_->tree_estimation);
+  }
   icp.setInputSource(scene_camera);
   icp.setInputTarget(model_brick);
-  icp.setSearchMethodTarget(impl_->tree, true);  // the tree set_model() built: no rebuild
+  // The tree built above (or none, with grids): PCL must not rebuild it on every call.
+  icp.setSearchMethodTarget(impl_->tree, true);
 
   const Eigen::Matrix4f guess_brick_camera = T_camera_brick_guess.inverse().matrix().cast<float>();
   icp.align(impl_->aligned, guess_brick_camera);

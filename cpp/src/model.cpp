@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace brickfit {
@@ -14,11 +15,21 @@ int samples(double extent, double interval) {
 
 // A regular grid over a rectangle; `fixed` is the axis (0, 1, 2) held at `offset`, the
 // other two span [-a/2, a/2] x [-b/2, b/2] with the given interval.
-void sample_face(int fixed, double offset, double a, double b, double interval, Cloud& out) {
+FaceGrid sample_face(int fixed, double offset, double a, double b, double interval, Cloud& out) {
   const int na = samples(a, interval);
   const int nb = samples(b, interval);
   const int ia = (fixed + 1) % 3;
   const int ib = (fixed + 2) % 3;
+  FaceGrid grid;
+  grid.axis = fixed;
+  grid.offset = static_cast<float>(offset);
+  grid.a_min = static_cast<float>(-a / 2);
+  grid.b_min = static_cast<float>(-b / 2);
+  grid.a_step = static_cast<float>(a / (na - 1));
+  grid.b_step = static_cast<float>(b / (nb - 1));
+  grid.na = na;
+  grid.nb = nb;
+  grid.first = static_cast<int>(out.size());
   for (int i = 0; i < na; ++i) {
     for (int j = 0; j < nb; ++j) {
       float p[3];
@@ -28,9 +39,32 @@ void sample_face(int fixed, double offset, double a, double b, double interval, 
       out.push_back(pcl::PointXYZ(p[0], p[1], p[2]));
     }
   }
+  return grid;
 }
 
 }  // namespace
+
+int nearest_model_point(const ModelInfo& model, const Eigen::Vector3f& q, float& squared_distance) {
+  int best = -1;
+  float best_d2 = std::numeric_limits<float>::infinity();
+  for (int g = 0; g < model.grid_count; ++g) {
+    const FaceGrid& f = model.grids[g];
+    const int ia = (f.axis + 1) % 3, ib = (f.axis + 2) % 3;
+    // The grid is separable: the nearest point takes the nearest index along each axis.
+    const int i = std::clamp(static_cast<int>(std::lround((q[ia] - f.a_min) / f.a_step)), 0, f.na - 1);
+    const int j = std::clamp(static_cast<int>(std::lround((q[ib] - f.b_min) / f.b_step)), 0, f.nb - 1);
+    const float dn = q[f.axis] - f.offset;
+    const float da = q[ia] - (f.a_min + i * f.a_step);
+    const float db = q[ib] - (f.b_min + j * f.b_step);
+    const float d2 = dn * dn + da * da + db * db;
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = f.first + i * f.nb + j;
+    }
+  }
+  squared_distance = best_d2;
+  return best;
+}
 
 Eigen::Vector3d camera_in_brick(const Eigen::Isometry3d& T_camera_brick) {
   return T_camera_brick.inverse().translation();
@@ -78,13 +112,13 @@ ModelInfo generate_model(const Brick& brick, const Eigen::Isometry3d& T_camera_b
   const double grazing = config.grazing_angle;
   out.clear();
   if (a < M_PI_2 - grazing) {
-    sample_face(1, side_y, H, L, info.intervals[0], out);  // spans z, x
+    info.grids[info.grid_count++] = sample_face(1, side_y, H, L, info.intervals[0], out);  // z, x
   } else {
     info.faces[0] = 0;
   }
-  sample_face(2, top_z, L, W, info.intervals[1], out);  // spans x, y
+  info.grids[info.grid_count++] = sample_face(2, top_z, L, W, info.intervals[1], out);  // x, y
   if (a > grazing) {
-    sample_face(0, end_x, W, H, info.intervals[2], out);  // spans y, z
+    info.grids[info.grid_count++] = sample_face(0, end_x, W, H, info.intervals[2], out);  // y, z
   } else {
     info.faces[2] = 0;
   }

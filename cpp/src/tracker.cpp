@@ -103,8 +103,9 @@ void Tracker::prepare_model(const Eigen::Isometry3d& T_camera_brick, Estimate& e
     est.times.model += seconds_since(t0);
     return;
   }
-  est.view_angle = generate_model(brick_, T_camera_brick, config_.model, *model_).view_angle;
-  icp_.set_model(model_);  // builds the kd-tree once for the frames that reuse it
+  const ModelInfo info = generate_model(brick_, T_camera_brick, config_.model, *model_);
+  est.view_angle = info.view_angle;
+  icp_.set_model(model_, &info);  // kept for the frames that reuse it
   model_cached_ = config_.model_reuse_angle > 0.0;
   model_signs_ = signs;
   model_view_angle_ = angle;
@@ -175,9 +176,10 @@ bool Tracker::initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate
     t0 = Clock::now();
     const Eigen::Isometry3d guess = initial_pose(*scene_, R_world_camera, yaw + h * M_PI_2, brick_);
     const ModelInfo info = generate_model(brick_, guess, config_.model, *model_);
+    icp_.set_model(model_, &info);
     est.times.model += seconds_since(t0);
     t0 = Clock::now();
-    const IcpResult r = icp_.align(scene_, model_, guess, config_.icp);
+    const IcpResult r = icp_.align(scene_, guess, config_.icp);
     est.times.icp += seconds_since(t0);
     est.iterations += r.iterations;
     double iou = 0.0;
@@ -283,10 +285,12 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
                                         ? *config_.single_guess
                                         : initial_pose(*scene_, R_world_camera, 0.0, brick_);
     t0 = Clock::now();
-    est.view_angle = generate_model(brick_, guess, config_.model, *model_).view_angle;
+    const ModelInfo info = generate_model(brick_, guess, config_.model, *model_);
+    icp_.set_model(model_, &info);
+    est.view_angle = info.view_angle;
     est.times.model = seconds_since(t0);
     t0 = Clock::now();
-    const IcpResult r = icp_.align(scene_, model_, guess, config_.icp);
+    const IcpResult r = icp_.align(scene_, guess, config_.icp);
     est.times.icp = seconds_since(t0);
     est.iterations = r.iterations;
     est.T_camera_brick = est.T_camera_brick_icp = r.T_camera_brick;

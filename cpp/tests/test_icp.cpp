@@ -65,3 +65,31 @@ TEST(Icp, RejectsABadConfig) {
   c.max_correspondence_distance = -1;
   EXPECT_THROW(c.validate(), std::invalid_argument);
 }
+
+TEST(Icp, FaceGridsAndTheKdTreeGiveTheSameFit) {
+  const Brick brick = Brick::mbzirc("red");
+  Pose6 truth;
+  truth << -0.05, 0.3, 1.2, 0.55, -0.7, 0.01;
+  Pose6 start = truth;
+  start[2] += 0.015;
+  start[4] -= 6.0 * M_PI / 180.0;
+  const Eigen::Isometry3d T_start = pose_to_transform(start);
+  auto model = std::make_shared<Cloud>();
+  const ModelInfo info = generate_model(brick, T_start, ModelConfig{}, *model);
+  const auto scene = scene_of(brick, pose_to_transform(truth), 0.0015);
+  IcpRegistration icp;
+  icp.set_model(model, &info);
+  const IcpResult grid = icp.align(scene, T_start, IcpConfig{});
+  IcpConfig tree_config;
+  tree_config.use_face_grids = false;
+  const IcpResult tree = icp.align(scene, T_start, tree_config);
+  // The same exact nearest neighbours, so the same fit up to float rounding and ties (which
+  // send the two down slightly different paths over ~20 iterations).
+  const Eigen::Isometry3d T_true = pose_to_transform(truth);
+  for (const IcpResult* r : {&grid, &tree}) {
+    EXPECT_LT((r->T_camera_brick.translation() - T_true.translation()).norm(), 0.004);
+    EXPECT_LT(long_axis_angle(r->T_camera_brick.linear(), T_true.linear()), 0.5 * M_PI / 180.0);
+  }
+  EXPECT_LT((grid.T_camera_brick.translation() - tree.T_camera_brick.translation()).norm(), 0.003);
+  EXPECT_NEAR(grid.rms, tree.rms, 1e-4);
+}

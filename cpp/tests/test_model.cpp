@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "brickfit/initialization.hpp"
 #include "brickfit/model.hpp"
 #include "brickfit/pose.hpp"
@@ -74,4 +76,23 @@ TEST(Model, LongBricksRespectThePointBudget) {
   const ModelInfo info = generate_model(Brick::mbzirc("orange"), level_view(0.0, 0.0, 3.0), cfg, cloud);
   EXPECT_LE(info.points, 2000);
   EXPECT_GT(info.points, 500);
+}
+
+TEST(Model, FaceGridNearestPointIsTheBruteForceNearestPoint) {
+  const Brick brick = Brick::mbzirc("red");
+  Cloud cloud;
+  const ModelInfo info = generate_model(brick, level_view(0.6), ModelConfig{}, cloud);
+  ASSERT_EQ(info.grid_count, 3);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-0.25f, 0.25f);
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3f q(u(rng), u(rng), u(rng));
+    float d2 = 0.0f;
+    const int i = nearest_model_point(info, q, d2);
+    float best = std::numeric_limits<float>::infinity();
+    for (const auto& p : cloud) best = std::min(best, (p.getVector3fMap() - q).squaredNorm());
+    ASSERT_GE(i, 0);
+    EXPECT_NEAR(d2, best, 1e-7f);  // ties on shared edges may pick another index
+    EXPECT_NEAR((cloud[i].getVector3fMap() - q).squaredNorm(), d2, 1e-7f);
+  }
 }

@@ -101,7 +101,8 @@ void define_types(py::module_& m) {
       .def_readwrite("max_iterations", &IcpConfig::max_iterations)
       .def_readwrite("max_correspondence_distance", &IcpConfig::max_correspondence_distance)
       .def_readwrite("transformation_epsilon", &IcpConfig::transformation_epsilon)
-      .def_readwrite("euclidean_fitness_epsilon", &IcpConfig::euclidean_fitness_epsilon);
+      .def_readwrite("euclidean_fitness_epsilon", &IcpConfig::euclidean_fitness_epsilon)
+      .def_readwrite("use_face_grids", &IcpConfig::use_face_grids);
   config_class<KalmanConfig>(m, "KalmanConfig", "Kalman filter options (eq. 5-6)")
       .def_readwrite("q", &KalmanConfig::q)
       .def_readwrite("r", &KalmanConfig::r)

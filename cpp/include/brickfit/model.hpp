@@ -32,12 +32,28 @@ struct ModelConfig {
 // (the thesis's beta + gamma; with pose.hpp's signs it is beta - atan2(x, z)). Computing it
 // from the geometry keeps it right for a pitched or rolled camera. It is positive when the
 // camera sits on the +x side of face 1 (folded to the camera's side).
+// One face's regular grid of model points: the face lies at `offset` along `axis` (0, 1, 2
+// for the brick's x, y, z); the points span the other two axes a = (axis + 1) % 3 and
+// b = (axis + 2) % 3 at a_min + i a_step, b_min + j b_step, and sit in the cloud at index
+// first + i nb + j. The closest grid point to any query is then found in constant time.
+struct FaceGrid {
+  int axis = 0;
+  float offset = 0, a_min = 0, b_min = 0, a_step = 1, b_step = 1;
+  int na = 0, nb = 0, first = 0;
+};
+
 struct ModelInfo {
   double view_angle = 0.0;                 // beta + gamma, radians
   std::array<int, 3> faces{{1, 3, 2}};     // eq. (1); 0 where a grazing face was left out
   std::array<double, 3> intervals{};       // eq. (2), metres, in the order of faces
   int points = 0;
+  std::array<FaceGrid, 3> grids{};         // the faces sampled, grids[0, grid_count)
+  int grid_count = 0;
 };
+
+// The index of the model point closest to q (brick frame) and its squared distance: exact
+// nearest neighbour over the model's face grids, in constant time. -1 without grids.
+int nearest_model_point(const ModelInfo& model, const Eigen::Vector3f& q, float& squared_distance);
 
 // The camera's position in the brick frame, given T_camera_brick.
 Eigen::Vector3d camera_in_brick(const Eigen::Isometry3d& T_camera_brick);
