@@ -11,23 +11,23 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-import brickfit
-from brickfit.sim.protocols import approach_sequence, detection_sequence
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import brickfit  # noqa: E402
+import common  # noqa: E402
+from brickfit.sim.protocols import approach_sequence, detection_sequence  # noqa: E402
 
 STAGES = ("segmentation", "back_projection", "model", "icp", "filter", "total")
 
 
-def render(seq) -> list:
-    frames = list(seq)
-    truths = [seq.truth(f) for f in frames]
-    seq.close()
-    return list(zip(frames, truths))
+def render(seq, label: str) -> list:
+    r = common.render(seq, label)
+    return list(zip(r.frames, r.truths))
 
 
 def run(frames, mode: str, repeat: int, config: brickfit.TrackerConfig) -> dict:
@@ -78,13 +78,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--frames", type=int, default=60)
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--out", default="bench/results/tracking_rate.json")
+    ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results" / "tracking_rate.json"))
     args = ap.parse_args()
 
     print(f"rendering {args.frames} static frames and the approach sequence...", flush=True)
     sequences = {
-        "static_1m": render(detection_sequence(np.radians(30.0), frames=args.frames, seed=1)),
-        "approach_2m_to_0.6m": render(approach_sequence(seed=2)),
+        "static_1m": render(detection_sequence(np.radians(30.0), frames=args.frames, seed=1), "static"),
+        "approach_2m_to_0.6m": render(approach_sequence(seed=2), "approach"),
     }
     results = []
     for name, frames in sequences.items():
@@ -100,10 +100,7 @@ def main() -> None:
                   f"centre {1e3 * (r['median_centre_error_m'] or np.nan):.2f} mm", flush=True)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    meta = {"machine": platform.processor() or platform.machine(), "python": platform.python_version(),
-            "brickfit": brickfit.__version__, "date": time.strftime("%Y-%m-%d %H:%M:%S"),
-            "image": "640x480", "threads": 1}
-    out.write_text(json.dumps({"meta": meta, "results": results}, indent=2))
+    out.write_text(json.dumps({"meta": {**common.metadata(), "image": "640x480"}, "results": results}, indent=2))
     print(f"wrote {out}")
 
 

@@ -131,7 +131,8 @@ double Tracker::silhouette_iou(const Eigen::Isometry3d& T_camera_brick) {
 
 bool Tracker::fit_ok(const IcpResult& r, double& iou) {
   iou = 0.0;
-  if (!(std::isfinite(r.rms) && r.rms <= config_.max_rms &&
+  const double limit = config_.max_rms * std::max(1.0, r.T_camera_brick.translation().norm());
+  if (!(std::isfinite(r.rms) && r.rms <= limit &&
         r.inlier_ratio >= config_.min_inlier_ratio && r.T_camera_brick.matrix().allFinite() &&
         r.T_camera_brick.translation().z() > 0.0)) {
     return false;
@@ -268,6 +269,9 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
     return est;
   };
   if (!seg.found) return finish("no_brick");
+  est.truncated = seg.bbox.x <= 0 || seg.bbox.y <= 0 || seg.bbox.x + seg.bbox.width >= camera_.width ||
+                  seg.bbox.y + seg.bbox.height >= camera_.height;
+  if (est.truncated && config_.reject_truncated) return finish("truncated");
 
   t0 = Clock::now();
   est.point_count = segmenter_.back_project(depth, camera_, config_.max_points, config_.min_depth,

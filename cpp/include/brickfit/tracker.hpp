@@ -35,11 +35,18 @@ struct TrackerConfig {
   int max_points = 500;      // the segmented points are sub-sampled on a pixel grid to this
   float min_depth = 0.2f;    // metres; depth outside [min_depth, max_depth] is no data
   float max_depth = 10.0f;
-  double max_rms = 0.015;          // metres: a fit with a larger RMS is rejected
+  // A fit whose RMS exceeds max_rms (metres) times max(1, distance to the brick in metres)
+  // is rejected: depth noise grows with distance (RMS measured 4.4 mm at 1 m, 7 mm at 2 m,
+  // 11-15 mm at 3 m; wrong fits at 1 m: 15-17 mm).
+  double max_rms = 0.015;
   double min_inlier_ratio = 0.6;   // share of points within the correspondence distance
   // The fitted brick's silhouette must overlap the segmented component this much
   // (intersection over union): RMS alone passes a brick fitted turned by 90 degrees.
   double min_silhouette_iou = 0.8;
+  // A brick cut by the image border has an unobservable extent: ICP slides it along the
+  // hidden part (measured: 10-15 cm on the 1.2 m and 1.8 m bricks at 1 m). Such frames are
+  // invalid ("truncated") unless this is false, when they are fitted and flagged.
+  bool reject_truncated = true;
   double roi_margin = 0.3;         // kf: predicted box grown by this share of its size...
   int roi_margin_pixels = 12;      // ...plus this many pixels on every side
   double frame_interval = 1.0 / 30.0;  // seconds, when update() gets no time stamp
@@ -62,7 +69,8 @@ struct Estimate {
   bool reinitialized = false;         // kf: the initialisation module ran this frame
   bool observation_rejected = false;  // kf: the matching step discarded the ICP pose
   bool used_roi = false;              // segmentation searched only the predicted region
-  std::string status = "no_brick";    // ok | no_brick | too_few_points | fit_rejected
+  bool truncated = false;             // the brick's pixels touch the image border
+  std::string status = "no_brick";    // ok | no_brick | truncated | too_few_points | fit_rejected
   Eigen::Isometry3d T_camera_brick = Eigen::Isometry3d::Identity();  // the estimate
   Eigen::Isometry3d T_camera_brick_icp = Eigen::Isometry3d::Identity();  // ICP's own
   State12 state = State12::Zero();            // kf: the filter's state after this frame

@@ -1,0 +1,160 @@
+"""Collects bench/results/*.json into bench/results/REPORT.md, with the figures.
+
+    python bench/report.py
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import common  # noqa: E402
+
+R = common.RESULTS
+
+
+def load(name: str) -> dict | None:
+    p = R / name
+    return json.loads(p.read_text()) if p.exists() else None
+
+
+def mm(v) -> str:
+    return "-" if v is None else f"{v * 1e3:.2f}"
+
+
+def deg(v) -> str:
+    return "-" if v is None else f"{np.degrees(v):.2f}"
+
+
+def section_machine(lines: list[str]) -> None:
+    meta = common.metadata()
+    lines += ["## Machine and versions", "", "| | |", "|---|---|"]
+    lines += [f"| {k} | {v} |" for k, v in meta.items()]
+    lines.append("")
+
+
+def section_cpp(lines: list[str]) -> None:
+    d = load("cpp_microbench.json")
+    lines += ["## C++ microbenchmarks (Google Benchmark, one thread)", ""]
+    if d is None:
+        lines += ["Not run: `make bench-cpp` writes `cpp_microbench.json`.", ""]
+        return
+    lines += ["| benchmark | variant | median time | per second | notes |", "|---|---|---|---|---|"]
+    for b in d["benchmarks"]:
+        if b.get("aggregate_name", "median") != "median":
+            continue
+        scale = {"ns": 1e-3, "us": 1.0, "ms": 1e3}[b["time_unit"]]
+        t_us = b["real_time"] * scale
+        notes = ", ".join(f"{k} {b[k]:.0f}" for k in ("icp_iterations", "points", "pixels", "model_points", "invalid") if k in b)
+        lines.append(f"| {b['run_name']} | {b.get('label', '')} | {t_us:.1f} us | {1e6 / t_us:.0f} | {notes} |")
+    ctx = d.get("context", {})
+    lines += ["", f"Run on {ctx.get('num_cpus')} CPUs at {ctx.get('mhz_per_cpu')} MHz, {ctx.get('date')}. "
+              "The tracked region is the brick's box grown by 30 % + 12 px.", ""]
+
+
+def section_rate(lines: list[str]) -> None:
+    d = load("tracking_rate.json")
+    lines += ["## Estimates per second (Python `Tracker.update`, 640x480, one thread)", ""]
+    if d is None:
+        lines += ["Not run.", ""]
+        return
+    lines += ["| sequence | mode | steady est/s | all frames est/s | valid | segmentation ms | model ms | ICP ms | filter ms | ICP iterations | median centre error mm |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in d["results"]:
+        st = r["stage_median_s"]
+        lines.append(f"| {r['sequence']} | {r['mode']} | {r['steady_estimates_per_s']:.0f} | {r['estimates_per_s']:.0f} | "
+                     f"{r['valid']}/{r['frames']} | {st['segmentation'] * 1e3:.2f} | {st['model'] * 1e3:.3f} | "
+                     f"{st['icp'] * 1e3:.2f} | {st['filter'] * 1e3:.3f} | {r['median_icp_iterations']:.0f} | "
+                     f"{mm(r['median_centre_error_m'])} |")
+    lines += ["", "The thesis: about 20 estimates/s static and 40 approaching (MATLAB, offline).", ""]
+
+
+def section_e1(lines: list[str]) -> None:
+    d = load("e1_detection.json")
+    lines += ["## E1: the thesis's Figure 12 with ground truth", ""]
+    if d is None:
+        lines += ["Not run.", ""]
+        return
+    lines += ["Red brick 1 m from a camera 0.70 m high, 25 yaws from -90 to 90 degrees, Kinect-like noise.",
+              "", "| method | valid yaws | median centre mm | max centre mm | median axis deg | max axis deg | mean RMS mm | median est/s |",
+              "|---|---|---|---|---|---|---|---|"]
+    for mode, s in d["summary"].items():
+        lines.append(f"| {mode} | {s['valid_yaws']}/25 | {mm(s['median_centre_error_m'])} | {mm(s['max_centre_error_m'])} | "
+                     f"{deg(s['median_long_axis_error_rad'])} | {deg(s['max_long_axis_error_rad'])} | "
+                     f"{s['mean_rms_m'] * 1e3:.2f} | {s['median_estimates_per_s']:.0f} |")
+    lines += ["", "![E1](e1_detection.png)", "", "<details><summary>Per yaw</summary>", "",
+              "| yaw deg | single valid / c mm / a deg | init valid / c mm / a deg | kf valid / c mm / a deg |", "|---|---|---|---|"]
+    for row in d["yaws"]:
+        cells = [f"{row[m]['valid']} / {mm(row[m]['centre_error_m'])} / {deg(row[m]['long_axis_error_rad'])}"
+                 for m in ("single", "init", "kf")]
+        lines.append(f"| {row['yaw_deg']:.1f} | " + " | ".join(cells) + " |")
+    lines += ["", "</details>", ""]
+
+
+def section_e2(lines: list[str]) -> None:
+    d = load("e2_approach.json")
+    lines += ["## E2: the approach, the thesis's Figures 13-14", ""]
+    if d is None:
+        lines += ["Not run.", ""]
+        return
+    s = d["summary"]
+    lines += [f"Camera approaching from 2.0 m to 0.6 m at {s['speed_m_s']} m/s, kf: {s['valid']}/{s['frames']} frames valid, "
+              f"{s['reinitialisations']} initialisation(s), median centre error {mm(s['median_centre_error_m'])} mm "
+              f"(90th percentile {mm(s['p90_centre_error_m'])}), median long-axis error {deg(s['median_long_axis_error_rad'])} deg, "
+              f"{s['estimates_per_s']:.0f} estimates/s (thesis: about 40).", "", "![E2](e2_approach.png)", ""]
+
+
+def section_e3(lines: list[str]) -> None:
+    d = load("e3_bricks_and_distances.json")
+    lines += ["## E3: the four bricks at 1, 2 and 3 m", ""]
+    if d is None:
+        lines += ["Not run.", ""]
+        return
+    lines += ["kf over 5 static frames (last frame) and init (first frame); camera 0.70 m high; "
+              "'corners in view' is the share of the brick's 8 corners inside the image.", "",
+              "| colour | distance m | yaw deg | corners in view | kf valid frames | kf centre mm | kf axis deg | kf RMS mm | init valid | init centre mm |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in d["rows"]:
+        k, i = r["kf"], r["init"]
+        lines.append(f"| {r['colour']} | {r['distance_m']:.0f} | {r['yaw_deg']:.0f} | {r['corners_in_view']:.2f} | "
+                     f"{k['valid_frames']}/5 {'' if k['valid'] else '(' + k['status'] + ')'} | "
+                     f"{mm(k['centre_error_m'])} | {deg(k['long_axis_error_rad'])} | {k['rms_m'] * 1e3:.1f} | "
+                     f"{i['valid']} | {mm(i['centre_error_m'])} |")
+    lines.append("")
+
+
+def section_peers(lines: list[str]) -> None:
+    d = load("peers.json")
+    lines += ["## Peers on the same frames, in the same run", ""]
+    if d is None:
+        lines += ["Not run.", ""]
+        return
+    lines += ["Same cv2 segmentation (full frame), the same 500-point sub-sampling, the same model and the same "
+              "first guess; each peer then starts from its own last estimate. brickfit kf uses its prediction, the "
+              "predicted region of interest and its filter. Median per frame, first frame excluded, one thread.", ""]
+    for seq, rows in d["sequences"].items():
+        lines += [f"**{seq}**", "", "| method | ms/frame | est/s | time / brickfit kf | median centre mm | p90 centre mm | median axis deg |",
+                  "|---|---|---|---|---|---|---|"]
+        for name, r in rows.items():
+            lines.append(f"| {name} | {r['median_wall_s'] * 1e3:.2f} | {r['estimates_per_s']:.0f} | {r['ratio_to_brickfit_kf']:.2f} | "
+                         f"{mm(r['median_centre_error_m'])} | {mm(r['p90_centre_error_m'])} | {deg(r['median_long_axis_error_rad'])} |")
+        lines.append("")
+
+
+def main() -> None:
+    lines = ["# brickfit benchmark report", "",
+             "Regenerate with `make bench` (C++ microbenchmarks, then `bench/run_all.py`). Timings are medians on "
+             "the machine below; ratios measured side by side in one run mean more than absolute times.", ""]
+    for section in (section_machine, section_cpp, section_rate, section_e1, section_e2, section_e3, section_peers):
+        section(lines)
+    out = R / "REPORT.md"
+    out.write_text("\n".join(lines) + "\n")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
