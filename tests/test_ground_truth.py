@@ -117,3 +117,28 @@ def test_kf_copes_with_a_fast_approach(approach, camera, red):
         est = tracker.update(f.rgb, f.depth, f.T_world_camera, f.stamp)
         assert est.valid
         assert brickfit.centre_error(est.pose, truth) < WORST_CENTRE_M
+
+
+def test_long_bricks(camera):
+    """Beyond the thesis (E3): the 1.2 m brick at 2 m is tracked; the 1.8 m brick at 1 m does
+    not fit the view and is reported truncated, not fitted to a wrong pose."""
+    from brickfit.sim.protocols import detection_sequence
+
+    blue = brickfit.Brick.mbzirc("blue")
+    seq = detection_sequence(np.radians(45.0), frames=3, brick=blue, distance=2.0, seed=5)
+    tracker = brickfit.Tracker(camera, blue)
+    for f in seq:
+        est = tracker.update(f.rgb, f.depth, f.T_world_camera, f.stamp)
+        assert est.valid, est.status
+        assert brickfit.centre_error(est.pose, seq.truth(f)) < WORST_CENTRE_M
+    seq.close()
+
+    orange = brickfit.Brick.mbzirc("orange")
+    seq = detection_sequence(np.radians(45.0), frames=1, brick=orange, distance=1.0, seed=6)
+    f = next(iter(seq))
+    seq.close()
+    est = brickfit.Tracker(camera, orange).update(f.rgb, f.depth, f.T_world_camera)
+    assert not est.valid and est.truncated and est.status == "truncated"
+    lenient = brickfit.Tracker(camera, orange, config=brickfit.TrackerConfig(reject_truncated=False))
+    est = lenient.update(f.rgb, f.depth, f.T_world_camera)
+    assert est.truncated and est.status != "truncated"

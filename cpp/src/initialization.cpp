@@ -1,6 +1,8 @@
 #include "brickfit/initialization.hpp"
 
 #include <Eigen/SVD>
+#include <algorithm>
+#include <vector>
 
 #include "brickfit/model.hpp"
 #include "brickfit/pose.hpp"
@@ -54,6 +56,29 @@ Eigen::Isometry3d initial_pose(const Cloud& points_camera, const Eigen::Matrix3d
   for (const auto& p : faces) centroid += p.getVector3fMap().cast<double>();
   centroid /= static_cast<double>(faces.size());
   T_camera_brick.translation() = mean - T_camera_brick.linear() * centroid;
+
+  // Along the brick's horizontal axes the top face spans the whole brick, so the middle of
+  // the points' extent is the centre, whatever the pixel density; the mean is pulled towards
+  // the near end by perspective (by 9 cm on a 1.2 m brick seen at 45 degrees from 2 m).
+  const Eigen::Matrix3d R_brick_camera = T_camera_brick.linear().transpose();
+  const Eigen::Vector3d origin = T_camera_brick.translation();
+  std::vector<double> along[2];
+  for (auto& v : along) v.reserve(points_camera.size());
+  for (const auto& p : points_camera) {
+    const Eigen::Vector3d q = R_brick_camera * (p.getVector3fMap().cast<double>() - origin);
+    along[0].push_back(q.x());
+    along[1].push_back(q.y());
+  }
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  for (int axis = 0; axis < 2; ++axis) {
+    auto& v = along[axis];
+    const size_t lo = v.size() / 100, hi = v.size() - 1 - v.size() / 100;  // 1st and 99th percentiles
+    std::nth_element(v.begin(), v.begin() + lo, v.end());
+    const double v_lo = v[lo];
+    std::nth_element(v.begin(), v.begin() + hi, v.end());
+    shift[axis] = 0.5 * (v_lo + v[hi]);
+  }
+  T_camera_brick.translation() += T_camera_brick.linear() * shift;
   return T_camera_brick;
 }
 

@@ -58,6 +58,9 @@ void TrackerConfig::validate() const {
     throw std::invalid_argument("TrackerConfig.min_depth/max_depth: expected 0 <= min_depth < max_depth");
   }
   if (!(max_rms > 0.0)) throw std::invalid_argument("TrackerConfig.max_rms: expected > 0 m");
+  if (!(max_silhouette_offset >= 0.0)) {
+    throw std::invalid_argument("TrackerConfig.max_silhouette_offset: expected a share >= 0");
+  }
   if (!(min_silhouette_iou >= 0.0 && min_silhouette_iou <= 1.0)) {
     throw std::invalid_argument("TrackerConfig.min_silhouette_iou: expected a value in [0, 1]");
   }
@@ -112,7 +115,7 @@ void Tracker::prepare_model(const Eigen::Isometry3d& T_camera_brick, Estimate& e
   est.times.model += seconds_since(t0);
 }
 
-double Tracker::silhouette_iou(const Eigen::Isometry3d& T_camera_brick) {
+Tracker::Silhouette Tracker::silhouette(const Eigen::Isometry3d& T_camera_brick) {
   std::vector<cv::Point> corners;
   corners.reserve(8);
   for (int i = 0; i < 8; ++i) {
@@ -120,25 +123,33 @@ double Tracker::silhouette_iou(const Eigen::Isometry3d& T_camera_brick) {
                                  ((i & 2) ? 0.5 : -0.5) * brick_.width,
                                  ((i & 4) ? 0.5 : -0.5) * brick_.height);
     const Eigen::Vector3d p = T_camera_brick * corner;
-    if (p.z() < 0.05) return 0.0;
+    if (p.z() < 0.05) return {};
     const Eigen::Vector2d uv = camera_.project(p);
     corners.emplace_back(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
   }
   std::vector<cv::Point> hull;
   cv::convexHull(corners, hull);
-  return segmenter_.silhouette_iou(hull);
+  Silhouette s;
+  s.iou = segmenter_.silhouette_iou(hull);
+  const cv::Rect fitted = cv::boundingRect(hull);
+  const cv::Rect& seen = segmenter_.last().bbox;
+  s.offset = std::max({std::abs(fitted.x - seen.x), std::abs(fitted.y - seen.y),
+                       std::abs(fitted.br().x - seen.br().x), std::abs(fitted.br().y - seen.br().y)});
+  return s;
 }
 
-bool Tracker::fit_ok(const IcpResult& r, double& iou) {
-  iou = 0.0;
+bool Tracker::fit_ok(const IcpResult& r, Silhouette& silhouette_out) {
+  silhouette_out = {};
   const double limit = config_.max_rms * std::max(1.0, r.T_camera_brick.translation().norm());
   if (!(std::isfinite(r.rms) && r.rms <= limit &&
         r.inlier_ratio >= config_.min_inlier_ratio && r.T_camera_brick.matrix().allFinite() &&
         r.T_camera_brick.translation().z() > 0.0)) {
     return false;
   }
-  iou = silhouette_iou(r.T_camera_brick);
-  return iou >= config_.min_silhouette_iou;
+  silhouette_out = silhouette(r.T_camera_brick);
+  const cv::Rect& seen = segmenter_.last().bbox;
+  const double max_offset = std::max(8.0, config_.max_silhouette_offset * std::max(seen.width, seen.height));
+  return silhouette_out.iou >= config_.min_silhouette_iou && silhouette_out.offset <= max_offset;
 }
 
 cv::Rect Tracker::predicted_roi(const Eigen::Isometry3d& T_camera_brick) const {
@@ -183,12 +194,13 @@ bool Tracker::initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate
     const IcpResult r = icp_.align(scene_, guess, config_.icp);
     est.times.icp += seconds_since(t0);
     est.iterations += r.iterations;
-    double iou = 0.0;
-    if (fit_ok(r, iou) && (!found || r.rms < best.rms)) {
+    Silhouette sil;
+    if (fit_ok(r, sil) && (!found || r.rms < best.rms)) {
       best = r;
       found = true;
       est.view_angle = info.view_angle;
-      est.silhouette_iou = iou;
+      est.silhouette_iou = sil.iou;
+      est.silhouette_offset = sil.offset;
     }
   }
   if (!found) return false;
@@ -300,7 +312,10 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
     est.T_camera_brick = est.T_camera_brick_icp = r.T_camera_brick;
     est.rms = r.rms;
     est.inlier_ratio = r.inlier_ratio;
-    est.valid = fit_ok(r, est.silhouette_iou);
+    Silhouette sil;
+    est.valid = fit_ok(r, sil);
+    est.silhouette_iou = sil.iou;
+    est.silhouette_offset = sil.offset;
     return finish(est.valid ? "ok" : "fit_rejected");
   }
 
@@ -311,9 +326,10 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
     const IcpResult r = icp_.align(scene_, T_predicted, config_.icp);
     est.times.icp = seconds_since(t0);
     est.iterations = r.iterations;
-    double iou = 0.0;
-    if (fit_ok(r, iou)) {
-      est.silhouette_iou = iou;
+    Silhouette sil;
+    if (fit_ok(r, sil)) {
+      est.silhouette_iou = sil.iou;
+      est.silhouette_offset = sil.offset;
       t0 = Clock::now();
       const bool accepted = filter_.update(transform_to_pose(r.T_camera_brick));
       est.times.filter += seconds_since(t0);

@@ -35,7 +35,7 @@ TEST(Initialization, CentreAndYawOfABrickSeenAlongItsSide) {
   // is rough, as the thesis expects: within 15 degrees here.
   EXPECT_LT(std::abs(wrap_half_turn(yaw - 0.3)), 15.0 * M_PI / 180.0);
   const Eigen::Isometry3d T0 = initial_pose(cloud, T_world_camera.linear(), yaw, brick);
-  EXPECT_LT((T0.translation() - f.T_camera_brick.translation()).norm(), 0.03);
+  EXPECT_LT((T0.translation() - f.T_camera_brick.translation()).norm(), 0.04);  // rough: ICP reaches 5 cm
   // The brick's up axis is the world's up.
   EXPECT_NEAR((T_world_camera.linear() * T0.linear()).col(2).z(), 1.0, 1e-9);
 }

@@ -31,6 +31,7 @@ void define_tracker(py::module_& m) {
       .def_readonly("rms", &Estimate::rms)
       .def_readonly("inlier_ratio", &Estimate::inlier_ratio)
       .def_readonly("silhouette_iou", &Estimate::silhouette_iou)
+      .def_readonly("silhouette_offset", &Estimate::silhouette_offset)
       .def_readonly("iterations", &Estimate::iterations)
       .def_readonly("pixel_count", &Estimate::pixel_count)
       .def_readonly("point_count", &Estimate::point_count)

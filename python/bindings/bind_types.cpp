@@ -125,6 +125,7 @@ void define_types(py::module_& m) {
       .def_readwrite("max_rms", &TrackerConfig::max_rms)
       .def_readwrite("min_inlier_ratio", &TrackerConfig::min_inlier_ratio)
       .def_readwrite("min_silhouette_iou", &TrackerConfig::min_silhouette_iou)
+      .def_readwrite("max_silhouette_offset", &TrackerConfig::max_silhouette_offset)
       .def_readwrite("reject_truncated", &TrackerConfig::reject_truncated)
       .def_readwrite("roi_margin", &TrackerConfig::roi_margin)
       .def_readwrite("roi_margin_pixels", &TrackerConfig::roi_margin_pixels)

@@ -24,6 +24,8 @@ double initial_yaw(const Cloud& points_camera, const Eigen::Matrix3d& R_world_ca
 // its centre at the mean of the points (eq. 7), moved back by the offset between the brick's
 // centre and the centroid of its visible faces (the model's own centroid): the mean of
 // surface points lies on the camera's side of the centre, by up to half the brick's width.
+// Then, along the brick's length and width, the centre is put at the middle of the points'
+// extent (1st to 99th percentile), which perspective does not bias as it biases the mean.
 Eigen::Isometry3d initial_pose(const Cloud& points_camera, const Eigen::Matrix3d& R_world_camera,
                                double yaw, const Brick& brick);
 

@@ -43,6 +43,10 @@ struct TrackerConfig {
   // The fitted brick's silhouette must overlap the segmented component this much
   // (intersection over union): RMS alone passes a brick fitted turned by 90 degrees.
   double min_silhouette_iou = 0.8;
+  // ...and each side of its bounding box must lie within this share of the segmented box's
+  // larger side (at least 8 px) of the segmented box's side: the overlap alone misses a long
+  // brick slid along its length (measured: 8-12 cm on the 1.8 m brick seen end-on).
+  double max_silhouette_offset = 0.1;
   // A brick cut by the image border has an unobservable extent: ICP slides it along the
   // hidden part (measured: 10-15 cm on the 1.2 m and 1.8 m bricks at 1 m). Such frames are
   // invalid ("truncated") unless this is false, when they are fitted and flagged.
@@ -78,6 +82,7 @@ struct Estimate {
   double rms = 0.0;            // metres, eq. (12)
   double inlier_ratio = 0.0;
   double silhouette_iou = 0.0; // of the fitted brick's outline and the segmented pixels
+  int silhouette_offset = 0;   // pixels, the largest gap between the two bounding boxes' sides
   int iterations = 0;          // ICP iterations (all hypotheses together)
   int pixel_count = 0;
   int point_count = 0;
@@ -109,9 +114,13 @@ class Tracker {
   const KalmanFilter& filter() const { return filter_; }
 
  private:
-  // RMS, inlier share and silhouette overlap within bounds; writes the overlap to iou.
-  bool fit_ok(const IcpResult& r, double& iou);
-  double silhouette_iou(const Eigen::Isometry3d& T_camera_brick);
+  struct Silhouette {
+    double iou = 0.0;
+    int offset = 0;
+  };
+  // RMS, inlier share and silhouette agreement within bounds; writes the silhouette's.
+  bool fit_ok(const IcpResult& r, Silhouette& silhouette);
+  Silhouette silhouette(const Eigen::Isometry3d& T_camera_brick);
   // The initialisation module (Fig. 9) followed by ICP; false if no hypothesis fits.
   bool initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est);
   cv::Rect predicted_roi(const Eigen::Isometry3d& T_camera_brick) const;
