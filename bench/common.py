@@ -63,7 +63,7 @@ def run_tracker(tracker: brickfit.Tracker, rendered: Rendered, frames: Iterable[
                "points": est.point_count}
         if est.valid:
             c, a = pose_errors(est.pose, T_true)
-            rec.update(centre_error_m=c, long_axis_error_rad=a)
+            rec.update(centre_error_m=c, long_axis_error_rad=a, position_camera_m=est.pose[:3, 3].tolist())
         out.append(rec)
     return out
 

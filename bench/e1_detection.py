@@ -109,7 +109,7 @@ def plot(rows: list[dict]) -> None:
         a.legend(fontsize=8)
     for a in ax[1]:
         a.set_xlabel("brick yaw [deg]")
-    fig.suptitle("E1 (thesis Fig. 12): red brick 1 m ahead, camera 0.70 m high; invalid estimates omitted")
+    fig.suptitle("E1 (thesis Fig. 12): red brick 1 m ahead, camera 0.70 m high (ground-truth errors of invalid estimates omitted)")
     fig.tight_layout()
     path = common.RESULTS / "e1_detection.png"
     fig.savefig(path, dpi=110)

@@ -54,12 +54,12 @@ def plot(rows: list[dict]) -> None:
 
     t = np.array([r["t_s"] for r in rows])
     fig, ax = plt.subplots(1, 3, figsize=(14, 4))
-    ax[0].plot(t, [r["distance_m"] for r in rows], "k-", label="distance to the brick (truth)")
-    z_true = [r["true_position_camera_m"][2] for r in rows]
-    ax[0].plot(t, z_true, "b-", lw=3, alpha=0.4, label="brick z in camera frame, truth")
+    ax[0].plot(t, [r["distance_m"] for r in rows], "k-", label="horizontal distance to the brick (truth)")
+    ax[0].plot(t, [r["true_position_camera_m"][2] for r in rows], "b-", lw=4, alpha=0.35,
+               label="brick centre z in the camera frame, truth")
     valid = [r for r in rows if r["valid"]]
-    ax[0].plot([r["t_s"] for r in valid],
-               [r["true_position_camera_m"][2] for r in valid], "r.", ms=3, label="(estimate valid)")
+    ax[0].plot([r["t_s"] for r in valid], [r["position_camera_m"][2] for r in valid], "r.", ms=3,
+               label="... estimated (kf)")
     ax[0].set_xlabel("time [s]")
     ax[0].set_ylabel("[m]")
     ax[0].legend(fontsize=8)
