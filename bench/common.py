@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.metadata
 import json
 import platform
 import subprocess
@@ -85,10 +86,10 @@ def summarise(records: list[dict], steady_only: bool = True) -> dict[str, Any]:
 
 
 def metadata() -> dict[str, Any]:
-    def version(mod: str) -> str | None:
+    def version(dist: str) -> str | None:
         try:
-            return __import__(mod).__version__
-        except Exception:  # noqa: BLE001 - optional peers
+            return importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:  # optional peers
             return None
 
     cpu = ""
@@ -105,10 +106,10 @@ def metadata() -> dict[str, Any]:
         "python": sys.version.split()[0],
         "brickfit": brickfit.__version__,
         "numpy": np.__version__,
-        "opencv_python": version("cv2"),
-        "pybullet": version("pybullet") or "3.x",
+        "opencv_python_headless": version("opencv-python-headless"),
+        "pybullet": version("pybullet"),
         "open3d": version("open3d"),
-        "small_gicp": version("small_gicp"),
+        "small_gicp": version("small-gicp"),
         "scipy": version("scipy"),
         "libpcl_dev": pcl or None,
         "threads": 1,

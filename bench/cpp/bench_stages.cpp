@@ -70,34 +70,39 @@ static void BM_ModelGeneration(benchmark::State& state) {
 }
 BENCHMARK(BM_ModelGeneration)->Unit(benchmark::kMicrosecond);
 
-// ICP from a cold guess (the initialisation module's pose) or a warm one (the previous
-// frame's result), 500 scene points, the kd-tree of the model built inside (set_model).
+// ICP from a cold guess (the initialisation module's pose) or a warm one (the pose fitted on
+// another frame), 500 scene points; correspondences from the model's face grids (the
+// tracker's default) or from PCL's kd-tree (built inside, once per call).
 static void BM_Icp(benchmark::State& state) {
   const auto& s = bench::scene();
   const bool warm = state.range(0) != 0;
+  IcpConfig config;
+  config.use_face_grids = state.range(1) != 0;
   const auto cloud = scene_points(s, 500, 1);
   const Eigen::Matrix3d R_wc = s.T_world_camera.linear();
   Eigen::Isometry3d guess = initial_pose(*cloud, R_wc, initial_yaw(*cloud, R_wc), kBrick);
   IcpRegistration icp;
-  if (warm) {  // the pose fitted on another frame
-    auto model0 = std::make_shared<Cloud>();
-    generate_model(kBrick, guess, ModelConfig{}, *model0);
-    guess = icp.align(scene_points(s, 500, 0), model0, guess, IcpConfig{}).T_camera_brick;
-  }
   auto model = std::make_shared<Cloud>();
-  generate_model(kBrick, guess, ModelConfig{}, *model);
+  if (warm) {
+    const ModelInfo info0 = generate_model(kBrick, guess, ModelConfig{}, *model);
+    icp.set_model(model, &info0);
+    guess = icp.align(scene_points(s, 500, 0), guess, IcpConfig{}).T_camera_brick;
+  }
+  const ModelInfo info = generate_model(kBrick, guess, ModelConfig{}, *model);
   int iterations = 0;
   for (auto _ : state) {
-    const IcpResult r = icp.align(cloud, model, guess, IcpConfig{});
+    icp.set_model(model, &info);
+    const IcpResult r = icp.align(cloud, guess, config);
     iterations = r.iterations;
     benchmark::DoNotOptimize(r);
   }
   state.counters["icp_iterations"] = iterations;
   state.counters["model_points"] = static_cast<double>(model->size());
   state.SetItemsProcessed(state.iterations());
-  state.SetLabel(warm ? "warm (tracked) guess" : "cold (initialisation) guess");
+  state.SetLabel(std::string(warm ? "warm (tracked) guess" : "cold (initialisation) guess") +
+                 (config.use_face_grids ? ", face grids" : ", PCL kd-tree"));
 }
-BENCHMARK(BM_Icp)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Icp)->Args({0, 1})->Args({1, 1})->Args({0, 0})->Args({1, 0})->Unit(benchmark::kMicrosecond);
 
 static void BM_KalmanPredictUpdate(benchmark::State& state) {
   KalmanFilter kf;
