@@ -62,3 +62,15 @@ def test_estimate_exposes_pose_state_and_timings(one_frame, camera, red):
     assert est.point_count > 100 and est.pixel_count > est.point_count
     x, y, w, h = est.bbox
     assert 0 <= x < 640 and 0 <= y < 480 and w > 20 and h > 20
+
+
+def test_the_typed_stub_matches_the_binding():
+    import ast
+    from pathlib import Path
+
+    import brickfit._core as core
+
+    stub = ast.parse((Path(brickfit.__file__).parent / "_core.pyi").read_text())
+    names = {n.name for n in stub.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
+    public = {n for n in dir(core) if not n.startswith("_")}
+    assert names == public

@@ -105,7 +105,7 @@ void define_pipeline(py::module_& m) {
         d["intervals"] = info.intervals;
         return py::make_tuple(io::to_numpy(cloud), d);
       },
-      py::arg("brick"), py::arg("T_camera_brick"), py::arg("config") = ModelConfig{});
+      py::arg("brick"), py::arg("T_camera_brick"), py::arg_v("config", ModelConfig{}, "ModelConfig()"));
   m.def(
       "view_angle",
       [](const py::handle& T) { return view_angle(camera_in_brick(io::transform_from(T, "T_camera_brick"))); },
@@ -130,7 +130,7 @@ void define_pipeline(py::module_& m) {
         return icp.align(s, mdl, g, config);
       },
       py::arg("scene_camera"), py::arg("model_brick"), py::arg("T_camera_brick_guess"),
-      py::arg("config") = IcpConfig{});
+      py::arg_v("config", IcpConfig{}, "IcpConfig()"));
 
   m.def("default_T_world_camera", [](double pitch) { return io::to_numpy(default_T_world_camera(pitch)); },
         py::arg("pitch") = kDefaultCameraPitch);
@@ -164,7 +164,7 @@ void define_pipeline(py::module_& m) {
         py::arg("R_a"), py::arg("R_b"));
 
   py::class_<KalmanFilter>(m, "KalmanFilter")
-      .def(py::init<const KalmanConfig&>(), py::arg("config") = KalmanConfig{})
+      .def(py::init<const KalmanConfig&>(), py::arg_v("config", KalmanConfig{}, "KalmanConfig()"))
       .def("reset", [](KalmanFilter& kf, const Eigen::VectorXd& p) { kf.reset(pose6_from(p, "pose")); },
            py::arg("pose"))
       .def("predict", &KalmanFilter::predict, py::arg("dt"))

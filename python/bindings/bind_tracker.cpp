@@ -51,7 +51,7 @@ void define_tracker(py::module_& m) {
 
   py::class_<Tracker>(m, "Tracker")
       .def(py::init<const CameraIntrinsics&, const Brick&, const TrackerConfig&>(), py::arg("camera"),
-           py::arg("brick"), py::arg("config") = TrackerConfig{})
+           py::arg("brick"), py::arg_v("config", TrackerConfig{}, "TrackerConfig()"))
       .def(
           "update",
           [](Tracker& t, const py::handle& rgb, const py::handle& depth, const py::object& T_world_camera,
