@@ -10,7 +10,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any, Iterable
 
 import numpy as np
 
@@ -124,7 +124,20 @@ def write_json(name: str, payload: dict[str, Any], out_dir: Path = RESULTS) -> P
     return path
 
 
-def timed(fn: Callable[[], Any]) -> tuple[Any, float]:
-    t0 = time.perf_counter()
-    out = fn()
-    return out, time.perf_counter() - t0
+def pyplot():
+    """matplotlib's pyplot on the headless Agg backend (a benchmark-only extra)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig, name: str, title: str) -> Path:
+    fig.suptitle(title)
+    fig.tight_layout()
+    path = RESULTS / name
+    fig.savefig(path, dpi=110)
+    print(f"wrote {path}")
+    return path

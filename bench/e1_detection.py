@@ -80,11 +80,7 @@ def main() -> None:
 
 
 def plot(rows: list[dict]) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = common.pyplot()
     yaw = [r["yaw_deg"] for r in rows]
     fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     style = {"single": ("tab:red", "ICP (single)"), "init": ("tab:orange", "Init+ICP"), "kf": ("tab:blue", "KF+ICP")}
@@ -109,11 +105,8 @@ def plot(rows: list[dict]) -> None:
         a.legend(fontsize=8)
     for a in ax[1]:
         a.set_xlabel("brick yaw [deg]")
-    fig.suptitle("E1 (thesis Fig. 12): red brick 1 m ahead, camera 0.70 m high (ground-truth errors of invalid estimates omitted)")
-    fig.tight_layout()
-    path = common.RESULTS / "e1_detection.png"
-    fig.savefig(path, dpi=110)
-    print(f"wrote {path}")
+    common.save_figure(fig, "e1_detection.png", "E1 (thesis Fig. 12): red brick 1 m ahead, camera 0.70 m high "
+                       "(ground-truth errors of invalid estimates omitted)")
 
 
 if __name__ == "__main__":

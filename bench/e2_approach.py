@@ -47,11 +47,7 @@ def main() -> None:
 
 
 def plot(rows: list[dict]) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = common.pyplot()
     t = np.array([r["t_s"] for r in rows])
     fig, ax = plt.subplots(1, 3, figsize=(14, 4))
     ax[0].plot(t, [r["distance_m"] for r in rows], "k-", label="horizontal distance to the brick (truth)")
@@ -78,11 +74,7 @@ def plot(rows: list[dict]) -> None:
     ax[2].legend(fontsize=8)
     for a in ax:
         a.grid(alpha=0.3)
-    fig.suptitle("E2 (thesis Figs. 13-14): camera approaching the brick from 2 m at 0.5 m/s")
-    fig.tight_layout()
-    path = common.RESULTS / "e2_approach.png"
-    fig.savefig(path, dpi=110)
-    print(f"wrote {path}")
+    common.save_figure(fig, "e2_approach.png", "E2 (thesis Figs. 13-14): camera approaching the brick from 2 m at 0.5 m/s")
 
 
 if __name__ == "__main__":
