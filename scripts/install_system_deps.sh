@@ -8,6 +8,7 @@ packages=(
   libpcl-dev libeigen3-dev libopencv-dev   # the C++ core
   libgtest-dev libbenchmark-dev            # C++ tests and microbenchmarks
   libegl1 libgl1-mesa-dri                  # pybullet's EGL renderer on the CPU (Mesa llvmpipe)
+  graphviz                                 # pictures of the strategies' Petri nets
 )
 # A machine without a usable python3 venv (no pyenv) needs Debian's.
 if ! python3 -c 'import venv, ensurepip' >/dev/null 2>&1; then
