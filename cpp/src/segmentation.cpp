@@ -49,6 +49,13 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
   const cv::Rect local(last_.bbox.x - roi_.x, last_.bbox.y - roi_.y, last_.bbox.width,
                        last_.bbox.height);
   cv::compare(labels_(local), best, core_, cv::CMP_EQ);
+  // Fill the component's holes: the white plate on a brick's top (or a specular spot) is
+  // enclosed by the brick's colour, and its pixels and depth are the brick's too.
+  contours_.clear();
+  cv::findContours(core_.clone(), contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::drawContours(core_, contours_, -1, cv::Scalar(255), cv::FILLED);
+  core_.copyTo(filled_);
+  last_.pixel_count = cv::countNonZero(filled_);
   if (erosion > 0) {
     cv::erode(core_, core_, cv::Mat(), cv::Point(-1, -1), erosion, cv::BORDER_CONSTANT, cv::Scalar(0));
   }
@@ -65,9 +72,10 @@ double Segmenter::silhouette_iou(const std::vector<cv::Point>& polygon) {
   std::vector<cv::Point> shifted(polygon);
   for (auto& p : shifted) p -= area.tl();
   cv::fillConvexPoly(poly_, shifted, cv::Scalar(255));
-  const cv::Rect local(area.x - roi_.x, area.y - roi_.y, area.width, area.height);
-  cv::compare(labels_(local), label_, comp_, cv::CMP_EQ);
-  const int component = cv::countNonZero(comp_);
+  comp_.create(area.size(), CV_8UC1);
+  comp_.setTo(0);
+  filled_.copyTo(comp_(last_.bbox - area.tl()));
+  const int component = last_.pixel_count;
   const int polygon_area = cv::countNonZero(poly_);
   cv::bitwise_and(poly_, comp_, comp_);
   const int inter = cv::countNonZero(comp_);
@@ -79,8 +87,7 @@ void Segmenter::full_mask(cv::Mat& out, cv::Size image_size) const {
   out.create(image_size, CV_8UC1);
   out.setTo(0);
   if (label_ < 0) return;
-  cv::Mat region = out(roi_);
-  cv::compare(labels_, label_, region, cv::CMP_EQ);
+  filled_.copyTo(out(last_.bbox));
 }
 
 int Segmenter::back_project(const cv::Mat& depth, const CameraIntrinsics& camera,

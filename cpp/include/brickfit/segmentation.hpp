@@ -17,7 +17,7 @@ using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 struct SegmentationResult {
   bool found = false;
-  int pixel_count = 0;   // pixels in the largest component
+  int pixel_count = 0;   // pixels in the largest component, its holes filled
   cv::Rect bbox;         // its bounding box, full-image pixel coordinates
 };
 
@@ -27,13 +27,13 @@ class Segmenter {
  public:
   // rgb: CV_8UC3 in RGB order. roi: the region searched, in full-image pixels; an empty
   // rectangle means the whole image; it is clipped to the image. Components smaller than
-  // min_pixels do not count as a brick. erosion: pixels taken off the component's border
-  // before back-projection (their depth often belongs to the ground behind: lateral noise
-  // and mixed pixels at the silhouette).
+  // min_pixels do not count as a brick. The component's holes are filled (a plate on the
+  // brick, a highlight). erosion: pixels taken off its border before back-projection (their
+  // depth often belongs to the ground behind: lateral noise and mixed pixels).
   SegmentationResult segment(const cv::Mat& rgb, const HsvRange& range, cv::Rect roi,
                              int min_pixels, int erosion = 0);
 
-  // The last result's component (before erosion) as a full-size CV_8U mask (255 = brick).
+  // The last result's component (holes filled, before erosion) as a full-size CV_8U mask.
   void full_mask(cv::Mat& out, cv::Size image_size) const;
 
   // Back-projects the last component's pixels (after erosion) with valid depth (finite, within
@@ -43,7 +43,7 @@ class Segmenter {
   int back_project(const cv::Mat& depth, const CameraIntrinsics& camera, int max_points,
                    float min_depth, float max_depth, Cloud& out) const;
 
-  // Intersection over union of the last component (before erosion) and a convex polygon in
+  // Intersection over union of the last component (filled, before erosion) and a polygon in
   // full-image pixels (e.g. the silhouette of a fitted brick); 0 when nothing was found.
   double silhouette_iou(const std::vector<cv::Point>& polygon);
 
@@ -51,7 +51,9 @@ class Segmenter {
 
  private:
   cv::Mat hsv_, bin_, bin_wrap_, labels_, stats_, centroids_;
-  cv::Mat core_;  // the eroded component inside its bounding box, CV_8U
+  cv::Mat filled_;  // the component with its holes filled, inside its bounding box, CV_8U
+  cv::Mat core_;    // the same, eroded: the pixels back-projected
+  std::vector<std::vector<cv::Point>> contours_;
   cv::Mat poly_, comp_;  // silhouette_iou's buffers
   cv::Rect roi_;
   int label_ = -1;

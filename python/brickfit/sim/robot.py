@@ -1,0 +1,237 @@
+"""The simulated mobile manipulator: an ATRV-like skid-steer base (0.80 x 0.55 m, four wheels of
+0.15 m radius), a 6-DoF arm, an electromagnet and an eye-in-hand RGB-D camera, in pybullet.
+
+Kinematics (``models/atrv_arm.urdf``; the base frame has x forward, z up, origin at the
+chassis centre, 0.25 m above the ground):
+
+| joint | axis | at (parent frame) | limits (rad) | max speed (rad/s) |
+|---|---|---|---|---|
+| arm_joint1 | yaw, z | (0.22, 0, 0.20) on the base | +-3.1 | 1.5 |
+| arm_joint2 | shoulder pitch, -y | 0.12 above joint 1 | -1.6 .. 1.9 | 1.5 |
+| arm_joint3 | elbow pitch, -y | 0.45 along the upper arm | +-2.8 | 1.8 |
+| arm_joint4 | wrist roll, x | 0.40 along the forearm | +-3.1 | 2.5 |
+| arm_joint5 | wrist pitch, -y | 0.06 further | +-2.2 | 2.5 |
+| arm_joint6 | tool roll, x | 0.06 further | +-3.1 | 3.0 |
+
+The magnet's face is 0.10 m beyond joint 6 along the tool axis (+x of the last link); the
+shoulder is 0.57 m above the ground, and the reach from it is about 1.0 m. Positive pitch
+raises the arm. The camera sits 0.13 m above the wrist (link 5), looking along the tool axis (the magnet
+stays out of its view).
+
+The base is driven by wheel velocity commands through the physics engine (never
+teleported), within speed and acceleration limits; the arm by joint position control within
+its speed limits. The magnet holds a brick with a fixed constraint, only when switched on with
+its face on the brick's top plate (see :meth:`Robot.magnet_on`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import numpy.typing as npt
+import pybullet
+
+from brickfit import _core
+from brickfit.sim.scene import BrickScene, pybullet_from_transform, transform_from_pybullet
+
+URDF = Path(__file__).resolve().parent / "models" / "atrv_arm.urdf"
+ARM_JOINTS = tuple(f"arm_joint{i}" for i in range(1, 7))
+WHEELS_LEFT = ("wheel_front_left_joint", "wheel_rear_left_joint")
+WHEELS_RIGHT = ("wheel_front_right_joint", "wheel_rear_right_joint")
+WHEEL_RADIUS = 0.15      # m
+TRACK_WIDTH = 0.66       # m, between the left and right wheels
+# The camera's optical frame (x right, y down, z forward) in the camera link (x forward).
+R_LINK_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+
+
+@dataclass
+class BaseLimits:
+    max_speed: float = 1.0         # m/s
+    max_turn_rate: float = 1.2     # rad/s
+    max_accel: float = 1.0         # m/s^2
+    max_turn_accel: float = 2.0    # rad/s^2
+
+
+@dataclass
+class MagnetTolerance:
+    """The magnet holds only with its face on the plate: its face's centre within ``gap`` of
+    the plate's surface, inside the plate's outline, and the face's normal within ``tilt``
+    of the plate's normal."""
+
+    gap: float = 0.02     # m
+    tilt: float = np.radians(20.0)
+
+
+class Robot:
+    """The robot in a :class:`BrickScene`, placed at (x, y) with a heading ``yaw`` (rad)."""
+
+    def __init__(self, scene: BrickScene, x: float = 0.0, y: float = 0.0, yaw: float = 0.0,
+                 limits: BaseLimits = BaseLimits(), magnet: MagnetTolerance = MagnetTolerance()) -> None:
+        self.scene, self.client = scene, scene.client
+        position, orientation = pybullet_from_transform(_planar(x, y, 0.25, yaw))
+        self.body = pybullet.loadURDF(str(URDF), position, orientation, physicsClientId=self.client)
+        self.joints = {}
+        self.links = {}
+        for j in range(pybullet.getNumJoints(self.body, physicsClientId=self.client)):
+            info = pybullet.getJointInfo(self.body, j, physicsClientId=self.client)
+            self.joints[info[1].decode()] = j
+            self.links[info[12].decode()] = j
+        self.arm = [self.joints[n] for n in ARM_JOINTS]
+        self.movable = [j for j in range(len(self.joints))
+                        if pybullet.getJointInfo(self.body, j, physicsClientId=self.client)[2] != pybullet.JOINT_FIXED]
+        info = [pybullet.getJointInfo(self.body, j, physicsClientId=self.client) for j in self.arm]
+        self.arm_lower = np.array([i[8] for i in info])
+        self.arm_upper = np.array([i[9] for i in info])
+        self.arm_max_speed = np.array([i[11] for i in info])
+        self.limits, self.magnet_tolerance = limits, magnet
+        self._v = self._w = 0.0
+        self._constraint: Optional[int] = None
+        self.held: Optional[int] = None
+        for w in (*WHEELS_LEFT, *WHEELS_RIGHT):
+            # Skid-steering slides the wheels along their axles (link y): less friction that way.
+            pybullet.changeDynamics(self.body, self.joints[w], lateralFriction=0.9, anisotropicFriction=[1.0, 0.15, 1.0],
+                                    physicsClientId=self.client)
+        self.set_arm([0.0, 1.2, -2.2, 0.0, 0.6, 0.0], hold=True)
+
+    # --- base --------------------------------------------------------------------------------
+    def drive(self, speed: float, turn_rate: float, dt: float) -> None:
+        """Commands a forward speed (m/s) and a turn rate (rad/s), reached within the base's
+        acceleration limits over ``dt`` seconds, through the wheels' velocity motors."""
+        lim = self.limits
+        speed = float(np.clip(speed, -lim.max_speed, lim.max_speed))
+        turn_rate = float(np.clip(turn_rate, -lim.max_turn_rate, lim.max_turn_rate))
+        self._v += float(np.clip(speed - self._v, -lim.max_accel * dt, lim.max_accel * dt))
+        self._w += float(np.clip(turn_rate - self._w, -lim.max_turn_accel * dt, lim.max_turn_accel * dt))
+        left = (self._v - self._w * TRACK_WIDTH / 2) / WHEEL_RADIUS
+        right = (self._v + self._w * TRACK_WIDTH / 2) / WHEEL_RADIUS
+        for names, rate in ((WHEELS_LEFT, left), (WHEELS_RIGHT, right)):
+            for n in names:
+                pybullet.setJointMotorControl2(self.body, self.joints[n], pybullet.VELOCITY_CONTROL,
+                                               targetVelocity=rate, force=120.0, physicsClientId=self.client)
+
+    def stop(self, dt: float) -> None:
+        self.drive(0.0, 0.0, dt)
+
+    @property
+    def commanded(self) -> tuple[float, float]:
+        return self._v, self._w
+
+    def T_world_base(self) -> npt.NDArray[np.float64]:
+        position, orientation = pybullet.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        return transform_from_pybullet(position, orientation)
+
+    def base_speed(self) -> float:
+        v, _ = pybullet.getBaseVelocity(self.body, physicsClientId=self.client)
+        return float(np.hypot(v[0], v[1]))
+
+    # --- arm ---------------------------------------------------------------------------------
+    def set_arm(self, q: npt.ArrayLike, hold: bool = False) -> None:
+        """Joint position targets (rad), clipped to the limits, reached at the joints' speed
+        limits; ``hold`` also resets the joints there at once (for the start of a trial)."""
+        q = np.clip(np.asarray(q, dtype=np.float64), self.arm_lower, self.arm_upper)
+        for j, qi, vmax in zip(self.arm, q, self.arm_max_speed):
+            if hold:
+                pybullet.resetJointState(self.body, j, qi, physicsClientId=self.client)
+            pybullet.setJointMotorControl2(self.body, j, pybullet.POSITION_CONTROL, targetPosition=qi,
+                                           maxVelocity=vmax, force=400.0, physicsClientId=self.client)
+
+    def arm_angles(self) -> npt.NDArray[np.float64]:
+        return np.array([pybullet.getJointState(self.body, j, physicsClientId=self.client)[0] for j in self.arm])
+
+    def solve_ik(self, p_world: npt.ArrayLike, tool_axis_world: npt.ArrayLike = (0.0, 0.0, -1.0),
+                 yaw: float = 0.0, iterations: int = 200) -> tuple[npt.NDArray[np.float64], float]:
+        """Joint angles that put the magnet's face at ``p_world`` with the tool axis along
+        ``tool_axis_world`` (default: pointing down) turned by ``yaw`` about it; and the
+        remaining position error (m) of that solution, from forward kinematics."""
+        a = np.asarray(tool_axis_world, dtype=np.float64)
+        a /= np.linalg.norm(a)
+        ref = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+        y_axis = np.cross(a, ref)
+        if np.linalg.norm(y_axis) < 1e-6:
+            y_axis = np.cross(a, [0.0, 1.0, 0.0])
+        y_axis /= np.linalg.norm(y_axis)
+        R = np.stack([a, y_axis, np.cross(a, y_axis)], axis=1)
+        _, q_xyzw = pybullet_from_transform(np.block([[R, np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]]))
+        face = self.links["magnet_face"]
+        lower = [pybullet.getJointInfo(self.body, j, physicsClientId=self.client)[8] for j in self.movable]
+        upper = [pybullet.getJointInfo(self.body, j, physicsClientId=self.client)[9] for j in self.movable]
+        ranges = [max(u - l, 1e-3) if u > l else 6.28 for l, u in zip(lower, upper)]
+        lower = [l if u > l else -3.14 for l, u in zip(lower, upper)]
+        upper = [u if u > l else 3.14 for l, u in zip(lower, upper)]
+        rest = [pybullet.getJointState(self.body, j, physicsClientId=self.client)[0] for j in self.movable]
+        sol = pybullet.calculateInverseKinematics(
+            self.body, face, list(map(float, p_world)), q_xyzw, lowerLimits=lower, upperLimits=upper,
+            jointRanges=ranges, restPoses=rest, maxNumIterations=iterations, residualThreshold=1e-5,
+            physicsClientId=self.client)
+        q_all = dict(zip(self.movable, sol))
+        q = np.clip(np.array([q_all[j] for j in self.arm]), self.arm_lower, self.arm_upper)
+        return q, self._fk_error(q, np.asarray(p_world, dtype=np.float64))
+
+    def _fk_error(self, q: npt.NDArray[np.float64], p_world: npt.NDArray[np.float64]) -> float:
+        saved = [pybullet.getJointState(self.body, j, physicsClientId=self.client)[:2] for j in self.arm]
+        for j, qi in zip(self.arm, q):
+            pybullet.resetJointState(self.body, j, qi, physicsClientId=self.client)
+        err = float(np.linalg.norm(self.T_world_link("magnet_face")[:3, 3] - p_world))
+        for j, (qi, vi) in zip(self.arm, saved):
+            pybullet.resetJointState(self.body, j, qi, vi, physicsClientId=self.client)
+        return err
+
+    # --- frames ------------------------------------------------------------------------------
+    def T_world_link(self, name: str) -> npt.NDArray[np.float64]:
+        state = pybullet.getLinkState(self.body, self.links[name], computeForwardKinematics=True,
+                                      physicsClientId=self.client)
+        return transform_from_pybullet(state[4], state[5])
+
+    def T_world_camera(self) -> npt.NDArray[np.float64]:
+        """The eye-in-hand camera's optical frame (x right, y down, z forward) in the world."""
+        T = self.T_world_link("camera_link")
+        T[:3, :3] = T[:3, :3] @ R_LINK_OPTICAL
+        return T
+
+    # --- magnet ------------------------------------------------------------------------------
+    def plate_contact(self, brick_body: int) -> bool:
+        """True when the magnet's face is on the brick's plate (its top face, as the brick lies),
+        within :class:`MagnetTolerance`."""
+        brick: _core.Brick = self.scene.bricks[brick_body]
+        T_world_brick = self.scene.T_world_brick(brick_body)
+        face = self.T_world_link("magnet_face")
+        p = np.linalg.inv(T_world_brick) @ np.append(face[:3, 3], 1.0)  # face centre in the brick frame
+        normal_face = T_world_brick[:3, :3].T @ face[:3, 0]             # tool axis in the brick frame
+        on_top = abs(p[2] - brick.height / 2) <= self.magnet_tolerance.gap
+        inside = abs(p[0]) <= brick.length / 2 and abs(p[1]) <= brick.width / 2
+        aligned = np.arccos(np.clip(-normal_face[2], -1.0, 1.0)) <= self.magnet_tolerance.tilt
+        return bool(on_top and inside and aligned)
+
+    def magnet_on(self, brick_body: int) -> bool:
+        """Switches the magnet on: it grips the brick (a fixed constraint at the current
+        relative pose) only with its face on the plate. Returns whether it holds."""
+        if self._constraint is not None:
+            return True
+        if not self.plate_contact(brick_body):
+            return False
+        face = self.T_world_link("magnet_face")
+        T_face_brick = np.linalg.inv(face) @ self.scene.T_world_brick(brick_body)
+        pos, orn = pybullet_from_transform(T_face_brick)
+        self._constraint = pybullet.createConstraint(
+            self.body, self.links["magnet_face"], brick_body, -1, pybullet.JOINT_FIXED, [0, 0, 0],
+            parentFramePosition=pos, childFramePosition=[0, 0, 0], parentFrameOrientation=orn,
+            physicsClientId=self.client)
+        pybullet.changeConstraint(self._constraint, maxForce=500.0, physicsClientId=self.client)
+        self.held = brick_body
+        return True
+
+    def magnet_off(self) -> None:
+        if self._constraint is not None:
+            pybullet.removeConstraint(self._constraint, physicsClientId=self.client)
+        self._constraint, self.held = None, None
+
+
+def _planar(x: float, y: float, z: float, yaw: float) -> npt.NDArray[np.float64]:
+    c, s = np.cos(yaw), np.sin(yaw)
+    T = np.eye(4)
+    T[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+    T[:3, 3] = [x, y, z]
+    return T
