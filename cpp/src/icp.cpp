@@ -1,5 +1,6 @@
 #include "brickfit/icp.hpp"
 
+#include <pcl/console/print.h>
 #include <pcl/registration/icp.h>
 #include <pcl/search/kdtree.h>
 
@@ -71,7 +72,11 @@ struct IcpRegistration::Impl {
   Estimation::Ptr tree_estimation{new Estimation};
 };
 
-IcpRegistration::IcpRegistration() : impl_(std::make_unique<Impl>()) {}
+IcpRegistration::IcpRegistration() : impl_(std::make_unique<Impl>()) {
+  // PCL reports a fit without enough correspondences on stderr; here it is an invalid
+  // estimate, said in the result, so PCL's console stays quiet (a process-wide setting).
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+}
 IcpRegistration::~IcpRegistration() = default;
 
 void IcpRegistration::set_model(const Cloud::ConstPtr& model_brick, const ModelInfo* grids) {
