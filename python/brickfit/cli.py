@@ -19,7 +19,26 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     demo.add_argument("--speed", type=float, default=0.5, help="approach speed, m/s (default 0.5)")
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--colour", default="red", choices=("red", "green", "blue", "orange"))
+    trials = sub.add_parser("trials", help="randomised grasp trials in the simulator")
+    trials.add_argument("--n", type=int, default=10, help="number of trials")
+    trials.add_argument("--strategy", default="nonstop", choices=("paper", "nonstop"))
+    trials.add_argument("--seed", type=int, default=0, help="first trial's seed (then +1 each)")
+    trials.add_argument("--out", default="out/trials", help="folder for trials.jsonl, summary.json, pictures")
+    trials.add_argument("--workers", type=int, default=1, help="trials run in parallel")
+    trials.add_argument("--colour", default="red", choices=("red", "green", "blue", "orange"))
+    trials.add_argument("--resolution", default="640x480", help="camera WIDTHxHEIGHT (default 640x480)")
     args = parser.parse_args(argv)
+    if args.command == "trials":
+        from brickfit.sim.trial import TrialConfig
+        from brickfit.trials import run_trials
+
+        try:
+            width, height = (int(v) for v in args.resolution.lower().split("x"))
+        except ValueError:
+            parser.error(f"--resolution: expected WIDTHxHEIGHT, got {args.resolution!r}")
+        summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers,
+                             TrialConfig(colour=args.colour, width=width, height=height))
+        return 0 if summary["successes"] == summary["n"] else 1
     if args.command == "demo":
         from brickfit.demo import run_demo
 

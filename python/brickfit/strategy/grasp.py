@@ -91,7 +91,7 @@ class GraspStrategy:
             and self.robot.time - self.phase_t0 > 2 * self.cfg.lost_timeout,
             "close": lambda r: self._distance() < self.cfg.stop_distance,
             "converged": lambda r: self._converged(),
-            "in_reach": lambda r: self._distance() < self.cfg.standoff + 0.35 and self._converged(loose=True),
+            "in_reach": lambda r: self._distance() < self.cfg.standoff + 0.6 and self._converged(loose=True),
             "at_grasp_pose": lambda r: self._reach_done(),
             "attached": lambda r: self.robot.magnet(True),
             "lifted": lambda r: self.lift_t0 is not None and self.robot.time - self.lift_t0 >= self.cfg.lift_hold,
@@ -134,7 +134,7 @@ class GraspStrategy:
             return False
         a = np.array(self.recent)
         yaw = np.unwrap(2 * a[:, 2]) / 2  # the brick's yaw modulo pi
-        k = 3.0 if loose else 1.0
+        k = 5.0 if loose else 1.0
         settled = self.kind == "nonstop" or self.robot.time - self.phase_t0 >= self.cfg.settle_min
         return bool(settled and np.max(np.std(a[:, :2], axis=0)) < k * self.cfg.converged_position
                     and np.std(yaw) < k * self.cfg.converged_yaw)
@@ -172,7 +172,10 @@ class GraspStrategy:
             return True
         q, err = self.robot.solve_ik(top + [0.0, 0.0, heights[self.reach_step]], yaw=yaw)
         self.robot.set_arm(q)
-        if self.robot.arm_settled(q) and self._base_at_goal():
+        # To the hover pose while the base still moves in; down onto the plate once it is there.
+        ready = self.robot.arm_settled(q, 0.05) if self.reach_step == 0 else \
+            self.robot.arm_settled(q) and self._base_at_goal()
+        if ready:
             self.reach_step += 1
         return self.reach_step >= len(heights)
 
@@ -194,13 +197,14 @@ class GraspStrategy:
         bearing = float(np.arctan2(d[1], d[0]) - heading)
         bearing = (bearing + np.pi) % (2 * np.pi) - np.pi
         remaining = float(np.linalg.norm(d)) - self.cfg.standoff
-        stopped = stage in ("settle", "grip", "lift", "done", "failed") or \
-            (stage == "reach" and self.kind == "paper" and self.reach_step > 0)
+        stopped = stage in ("settle", "grip", "lift", "done", "failed")
         if stopped:
             speed = turn = 0.0
         else:
-            speed = float(np.clip(1.2 * remaining, -0.3, self.cfg.cruise_speed)) * max(0.0, np.cos(bearing))
-            turn = 2.0 * bearing
+            # Trapezoidal: cruise, then brake at 0.8 m/s^2 to stop at the stand-off.
+            profile = np.sign(remaining) * min(self.cfg.cruise_speed, np.sqrt(2 * 0.8 * abs(remaining)))
+            speed = float(np.clip(profile, -0.3, self.cfg.cruise_speed)) * max(0.0, np.cos(bearing))
+            turn = 2.5 * bearing
         self.robot.drive(speed, turn)
         self.log.base_speed_cmd.append(speed)
 
