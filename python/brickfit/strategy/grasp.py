@@ -37,8 +37,9 @@ class RobotInterface(Protocol):
 @dataclass
 class StrategyConfig:
     standoff: float = 0.72           # m: the base stops with the brick this far ahead of its centre
+    observe_margin: float = 0.5      # m: before the reach, the base stays this much further away
     cruise_speed: float = 0.8        # m/s
-    stop_distance: float = 1.2       # paper: stop to settle when the brick is this far (m)
+    stop_distance: float = 1.3       # paper: stop to settle within this distance (m; >= standoff + observe_margin)
     settle_min: float = 0.25         # paper: s, shortest stop
     converged_position: float = 0.004  # m: std of the last estimates' centres
     converged_yaw: float = np.radians(1.5)
@@ -134,7 +135,7 @@ class GraspStrategy:
             return False
         a = np.array(self.recent)
         yaw = np.unwrap(2 * a[:, 2]) / 2  # the brick's yaw modulo pi
-        k = 5.0 if loose else 1.0
+        k = 3.0 if loose else 1.0
         settled = self.kind == "nonstop" or self.robot.time - self.phase_t0 >= self.cfg.settle_min
         return bool(settled and np.max(np.std(a[:, :2], axis=0)) < k * self.cfg.converged_position
                     and np.std(yaw) < k * self.cfg.converged_yaw)
@@ -196,7 +197,9 @@ class GraspStrategy:
         heading = np.arctan2(Tb[1, 0], Tb[0, 0])
         bearing = float(np.arctan2(d[1], d[0]) - heading)
         bearing = (bearing + np.pi) % (2 * np.pi) - np.pi
-        remaining = float(np.linalg.norm(d)) - self.cfg.standoff
+        # Until the reach, keep the brick where the camera still sees it whole.
+        standoff = self.cfg.standoff + (0.0 if stage == "reach" else self.cfg.observe_margin)
+        remaining = float(np.linalg.norm(d)) - standoff
         stopped = stage in ("settle", "grip", "lift", "done", "failed")
         if stopped:
             speed = turn = 0.0
