@@ -11,7 +11,7 @@ OUT      ?= out/demo
 CORE_SRC := $(shell find cpp -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt) CMakeLists.txt
 PY_BIND  := $(wildcard python/bindings/*.cpp python/bindings/*.hpp)
 
-.PHONY: all demo test test-cpp test-python bench bench-cpp bench-python system venv install clean
+.PHONY: all demo trial test test-cpp test-python bench bench-cpp bench-python system venv install clean
 
 all: install
 
@@ -35,6 +35,10 @@ install: venv $(VENV)/.installed
 
 demo: install
 	$(VENV)/bin/brickfit demo --out $(OUT)
+
+# One grasp trial of the improved (nonstop) strategy, pictures in out/trial (work in progress).
+trial: install
+	$(VENV)/bin/brickfit trials --n 1 --strategy nonstop --seed 2 --out out/trial
 
 # The C++ core and its GoogleTest tests, in their own build tree.
 build/core/.configured: CMakeLists.txt cpp/CMakeLists.txt cpp/tests/CMakeLists.txt | system
