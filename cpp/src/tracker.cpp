@@ -115,17 +115,26 @@ void Tracker::prepare_model(const Eigen::Isometry3d& T_camera_brick, Estimate& e
   est.times.model += seconds_since(t0);
 }
 
-Tracker::Silhouette Tracker::silhouette(const Eigen::Isometry3d& T_camera_brick) {
-  std::vector<cv::Point> corners;
-  corners.reserve(8);
+bool Tracker::project_corners(const Eigen::Isometry3d& T_camera_brick,
+                              std::array<Eigen::Vector2d, 8>& uv) const {
   for (int i = 0; i < 8; ++i) {
     const Eigen::Vector3d corner(((i & 1) ? 0.5 : -0.5) * brick_.length,
                                  ((i & 2) ? 0.5 : -0.5) * brick_.width,
                                  ((i & 4) ? 0.5 : -0.5) * brick_.height);
     const Eigen::Vector3d p = T_camera_brick * corner;
-    if (p.z() < 0.05) return {};
-    const Eigen::Vector2d uv = camera_.project(p);
-    corners.emplace_back(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
+    if (p.z() < 0.05) return false;
+    uv[i] = camera_.project(p);
+  }
+  return true;
+}
+
+Tracker::Silhouette Tracker::silhouette(const Eigen::Isometry3d& T_camera_brick) {
+  std::array<Eigen::Vector2d, 8> uv;
+  if (!project_corners(T_camera_brick, uv)) return {};
+  std::vector<cv::Point> corners;
+  corners.reserve(8);
+  for (const auto& c : uv) {
+    corners.emplace_back(static_cast<int>(std::lround(c.x())), static_cast<int>(std::lround(c.y())));
   }
   std::vector<cv::Point> hull;
   cv::convexHull(corners, hull);
@@ -153,18 +162,14 @@ bool Tracker::fit_ok(const IcpResult& r, Silhouette& silhouette_out) {
 }
 
 cv::Rect Tracker::predicted_roi(const Eigen::Isometry3d& T_camera_brick) const {
+  std::array<Eigen::Vector2d, 8> uv;
+  if (!project_corners(T_camera_brick, uv)) return {};  // behind or at the camera: search everything
   double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d corner(((i & 1) ? 0.5 : -0.5) * brick_.length,
-                                 ((i & 2) ? 0.5 : -0.5) * brick_.width,
-                                 ((i & 4) ? 0.5 : -0.5) * brick_.height);
-    const Eigen::Vector3d p = T_camera_brick * corner;
-    if (p.z() < 0.05) return {};  // behind or at the camera: search everything
-    const Eigen::Vector2d uv = camera_.project(p);
-    u0 = std::min(u0, uv.x());
-    v0 = std::min(v0, uv.y());
-    u1 = std::max(u1, uv.x());
-    v1 = std::max(v1, uv.y());
+  for (const auto& c : uv) {
+    u0 = std::min(u0, c.x());
+    v0 = std::min(v0, c.y());
+    u1 = std::max(u1, c.x());
+    v1 = std::max(v1, c.y());
   }
   const double mu = config_.roi_margin * (u1 - u0) + config_.roi_margin_pixels;
   const double mv = config_.roi_margin * (v1 - v0) + config_.roi_margin_pixels;

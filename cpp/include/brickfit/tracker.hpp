@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -124,6 +125,8 @@ class Tracker {
   // The initialisation module (Fig. 9) followed by ICP; false if no hypothesis fits.
   bool initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est);
   cv::Rect predicted_roi(const Eigen::Isometry3d& T_camera_brick) const;
+  // The brick's 8 corners in pixels; false if one is behind (or at) the camera.
+  bool project_corners(const Eigen::Isometry3d& T_camera_brick, std::array<Eigen::Vector2d, 8>& uv) const;
   // kf: generates the model for T (Fig. 6) unless the cached one still fits; sets the ICP's.
   void prepare_model(const Eigen::Isometry3d& T_camera_brick, Estimate& est);
 
