@@ -171,11 +171,16 @@ class GraspStrategy:
         heights = (self.cfg.hover, -self.cfg.press)
         if self.reach_step >= len(heights):
             return True
-        q, err = self.robot.solve_ik(top + [0.0, 0.0, heights[self.reach_step]], yaw=yaw)
+        # The brick is the same turned by pi, and the magnet is round: of the grasp yaws that fit
+        # the plate, take the one the arm reaches best (a yaw against the arm's joint limits
+        # left the magnet 9-10 cm short of the plate in the trials).
+        target = top + [0.0, 0.0, heights[self.reach_step]]
+        q, err = min((self.robot.solve_ik(target, yaw=yaw + k * np.pi / 2) for k in range(4)),
+                     key=lambda solution: solution[1])
         self.robot.set_arm(q)
         # To the hover pose while the base still moves in; down onto the plate once it is there.
-        ready = self.robot.arm_settled(q, 0.05) if self.reach_step == 0 else \
-            self.robot.arm_settled(q) and self._base_at_goal()
+        ready = err < 0.01 and (self.robot.arm_settled(q, 0.05) if self.reach_step == 0 else
+                                self.robot.arm_settled(q) and self._base_at_goal())
         if ready:
             self.reach_step += 1
         return self.reach_step >= len(heights)
