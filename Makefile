@@ -33,12 +33,14 @@ $(VENV)/.installed: $(VENV)/.deps $(CORE_SRC) $(PY_BIND) pyproject.toml
 	touch $@
 install: venv $(VENV)/.installed
 
+# The main job: one grasp trial of the improved (nonstop) strategy with its pictures and a
+# video from the robot's camera (out/demo/trial), then the tracking demo (out/demo/tracking).
 demo: install
-	$(VENV)/bin/brickfit demo --out $(OUT)
+	$(VENV)/bin/brickfit trials --n 1 --strategy nonstop --seed 2 --video --out $(OUT)/trial
+	$(VENV)/bin/brickfit demo --out $(OUT)/tracking
 
-# One grasp trial of the improved (nonstop) strategy, pictures in out/trial (work in progress).
 trial: install
-	$(VENV)/bin/brickfit trials --n 1 --strategy nonstop --seed 2 --out out/trial
+	$(VENV)/bin/brickfit trials --n 1 --strategy nonstop --seed 2 --video --out out/trial
 
 # The C++ core and its GoogleTest tests, in their own build tree.
 build/core/.configured: CMakeLists.txt cpp/CMakeLists.txt cpp/tests/CMakeLists.txt | system

@@ -41,13 +41,20 @@ def test_one_trial_grasps_and_lifts(strategy, seed, max_offset):
     json.dumps(r)  # the record is JSON as it is
 
 
-def test_runner_writes_lines_summary_and_pictures(tmp_path):
-    summary = run_trials(1, "paper", seed=2, out=str(tmp_path), base=TrialConfig(**SMALL), progress=False)
+def test_runner_writes_lines_summary_pictures_and_video(tmp_path):
+    import cv2
+
+    summary = run_trials(1, "paper", seed=2, out=str(tmp_path), base=TrialConfig(**SMALL), progress=False,
+                         video=True)
     assert summary["n"] == 1 and summary["successes"] == 1 and summary["success_rate"] == 1.0
     lines = (tmp_path / "trials.jsonl").read_text().splitlines()
     assert len(lines) == 1 and json.loads(lines[0])["seed"] == 2
     assert json.loads((tmp_path / "summary.json").read_text())["median_time_to_grasp_s"] > 0
     for name in ("distance.png", "offsets.png"):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
+    video = cv2.VideoCapture(str(tmp_path / "trial_2.avi"))
+    ok, frame = video.read()
+    assert ok and frame.shape == (240, 320, 3)
+    assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) > 10
     with pytest.raises(ValueError, match="n: expected at least 1"):
         run_trials(0, "paper")

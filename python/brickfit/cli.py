@@ -27,6 +27,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     trials.add_argument("--workers", type=int, default=1, help="trials run in parallel")
     trials.add_argument("--colour", default="red", choices=("red", "green", "blue", "orange"))
     trials.add_argument("--resolution", default="640x480", help="camera WIDTHxHEIGHT (default 640x480)")
+    trials.add_argument("--video", action="store_true", help="also a video of the first trial from the robot's camera")
     args = parser.parse_args(argv)
     if args.command == "trials":
         from brickfit.sim.trial import TrialConfig
@@ -37,7 +38,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         except ValueError:
             parser.error(f"--resolution: expected WIDTHxHEIGHT, got {args.resolution!r}")
         summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers,
-                             TrialConfig(colour=args.colour, width=width, height=height))
+                             TrialConfig(colour=args.colour, width=width, height=height), video=args.video)
         return 0 if summary["successes"] == summary["n"] else 1
     if args.command == "demo":
         from brickfit.demo import run_demo

@@ -20,6 +20,38 @@ def _run(cfg: TrialConfig) -> dict[str, Any]:
     return run_trial(cfg)
 
 
+def write_video(record: dict[str, Any], path: Path, brick_colour: str, fps: float = 10.0) -> Optional[Path]:
+    """The trial seen from the robot's camera, with the segmented pixels and the estimated brick
+    drawn over it, as an MJPG AVI (OpenCV). Returns the path, or None if OpenCV cannot write it."""
+    import cv2
+
+    from brickfit import Brick
+    from brickfit.draw import draw_estimate
+
+    frames = record.get("_frames") or []
+    if not frames:
+        return None
+    h, w = frames[0][1].shape[:2]
+    intr = _intrinsics(w, h)
+    brick = Brick.mbzirc(brick_colour)
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), fps, (w, h))
+    if not writer.isOpened():
+        return None
+    for t, rgb, mask, T_world_brick, T_world_camera in frames:
+        T = None if T_world_brick is None else np.linalg.inv(T_world_camera) @ T_world_brick
+        img = draw_estimate(rgb, intr, brick, mask, T, None, None, [f"t = {t:.1f} s, seed {record['seed']}"])
+        writer.write(cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
+    writer.release()
+    return path
+
+
+def _intrinsics(width: int, height: int):
+    from brickfit import CameraIntrinsics
+
+    return CameraIntrinsics(fx=525.0 * width / 640, fy=525.0 * width / 640, cx=(width - 1) / 2,
+                            cy=(height - 1) / 2, width=width, height=height)
+
+
 def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     ok = [r for r in records if r["success"]]
     times = [r["time_to_grasp_s"] for r in ok]
@@ -38,9 +70,10 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, workers: int = 1,
-               base: TrialConfig = TrialConfig(), progress: bool = True) -> dict[str, Any]:
+               base: TrialConfig = TrialConfig(), progress: bool = True, video: bool = False) -> dict[str, Any]:
     """Runs ``n`` trials with seeds seed .. seed + n - 1; writes ``trials.jsonl``,
-    ``summary.json`` and pictures into ``out`` when given. Returns the summary."""
+    ``summary.json`` and pictures into ``out`` when given, and with ``video`` a video of the
+    first trial from the robot's camera. Returns the summary."""
     if n < 1:
         raise ValueError(f"n: expected at least 1 trial, got {n}")
     if workers < 1:
@@ -52,8 +85,14 @@ def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, 
         (out_dir / "trials.jsonl").write_text("")
     records: list[dict[str, Any]] = []
     t0 = time.perf_counter()
+    first = None
+    if video and out_dir:
+        first = run_trial(configs[0], record_frames=True)
+        write_video(first, out_dir / f"trial_{configs[0].seed}.avi", base.colour)
+        first.pop("_frames", None)
+        configs = configs[1:]
     with ProcessPoolExecutor(max_workers=workers) if workers > 1 else _Serial() as pool:
-        for rec in pool.map(_run, configs):
+        for rec in _chain(first, pool.map(_run, configs)):
             records.append(rec)
             if out_dir:
                 with open(out_dir / "trials.jsonl", "a") as f:
@@ -91,6 +130,12 @@ def print_table(records: list[dict[str, Any]], summary: dict[str, Any]) -> None:
     print(f"{s['strategy'] if 'strategy' in s else ''}: {s['successes']}/{s['n']} grasped "
           f"({100 * s['success_rate']:.0f} %), time to grasp median {fmt(s['median_time_to_grasp_s'])} s, "
           f"p90 {fmt(s['p90_time_to_grasp_s'])} s, median offset {fmt(s['median_offset_m'], 100, '{:.1f}')} cm")
+
+
+def _chain(first, rest):
+    if first is not None:
+        yield first
+    yield from rest
 
 
 class _Serial:

@@ -79,7 +79,7 @@ class SimRobotInterface:
 
     def _capture(self) -> None:
         f = self._camera.render(self._robot.scene, self._robot.T_world_camera(), stamp=self.time)
-        self._frame = (f.rgb, f.depth, f.T_world_camera, f.stamp)
+        self._frame = self._camera_frame = (f.rgb, f.depth, f.T_world_camera, f.stamp)
 
 
 def run_trial(cfg: TrialConfig, strategy_config: StrategyConfig = StrategyConfig(),
@@ -112,9 +112,10 @@ def run_trial(cfg: TrialConfig, strategy_config: StrategyConfig = StrategyConfig
     for tick in range(int(cfg.timeout * cfg.fps) + 1):
         iface.time = tick * control_dt
         iface._capture()
-        if record_frames and tick % 3 == 0:
-            frames.append((iface._frame[0].copy(), strategy.tracker.mask(), strategy.T_world_brick, iface._frame[2]))
         stage = strategy.tick()
+        if record_frames and tick % 3 == 0:  # 10 frames per simulated second, after the tracker ran
+            frames.append((iface.time, iface._camera_frame[0], strategy.tracker.mask(), strategy.T_world_brick,
+                           iface._camera_frame[2]))
         for _ in range(steps_per_tick):
             pybullet.stepSimulation(physicsClientId=scene.client)
         if robot.base_speed() < 0.02:
