@@ -25,9 +25,11 @@ def test_the_strategy_cannot_see_the_world():
                       "magnet", "latest_frame"}
 
 
-@pytest.mark.parametrize("strategy, seed, max_offset", [("paper", 2, 0.08), ("nonstop", 2, 0.03)])
-def test_one_trial_grasps_and_lifts(strategy, seed, max_offset):
-    r = run_trial(TrialConfig(seed=seed, strategy=strategy, **SMALL))
+@pytest.mark.parametrize("strategy, seed, max_offset, delay", [("paper", 2, 0.08, False), ("nonstop", 2, 0.03, False),
+                                                              ("nonstop", 3, 0.03, True)])
+def test_one_trial_grasps_and_lifts(strategy, seed, max_offset, delay):
+    r = run_trial(TrialConfig(seed=seed, strategy=strategy, delay_by_compute=delay, **SMALL))
+    assert r["delay_by_compute"] is delay
     assert r["success"], (r["final_stage"], r["firings"])
     assert 1.0 < r["time_to_grasp_s"] < 8.0
     assert r["final_offset_norm_m"] < max_offset

@@ -28,6 +28,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     trials.add_argument("--colour", default="red", choices=("red", "green", "blue", "orange"))
     trials.add_argument("--resolution", default="640x480", help="camera WIDTHxHEIGHT (default 640x480)")
     trials.add_argument("--video", action="store_true", help="also a video of the first trial from the robot's camera")
+    trials.add_argument("--delay-by-compute", action="store_true",
+                        help="the tracker's output acts only after its measured compute time (simulation time)")
     args = parser.parse_args(argv)
     if args.command == "trials":
         from brickfit.sim.trial import TrialConfig
@@ -38,7 +40,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         except ValueError:
             parser.error(f"--resolution: expected WIDTHxHEIGHT, got {args.resolution!r}")
         summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers,
-                             TrialConfig(colour=args.colour, width=width, height=height), video=args.video)
+                             TrialConfig(colour=args.colour, width=width, height=height,
+                                         delay_by_compute=args.delay_by_compute), video=args.video)
         return 0 if summary["successes"] == summary["n"] else 1
     if args.command == "demo":
         from brickfit.demo import run_demo

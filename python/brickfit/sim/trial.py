@@ -38,6 +38,9 @@ class TrialConfig:
     fps: float = 30.0
     timeout: float = 25.0             # s of simulation time
     renderer: str = "auto"
+    # The strategy's commands (the tracker's output) act only after its measured compute time
+    # (wall clock) has passed in simulation time: what a slow tracker costs.
+    delay_by_compute: bool = False
 
 
 class SimRobotInterface:
@@ -47,15 +50,30 @@ class SimRobotInterface:
         self._robot, self._camera, self._dt = robot, camera, control_dt
         self.time = 0.0
         self._frame: Optional[tuple] = None
+        self._hold_commands = False  # queue motion commands until _release_commands() (runner only)
+        self._queued: list = []
 
     def T_world_base(self):
         return self._robot.T_world_base()
 
     def drive(self, speed: float, turn_rate: float) -> None:
-        self._robot.drive(speed, turn_rate, self._dt)
+        self._command(lambda: self._robot.drive(speed, turn_rate, self._dt))
 
     def set_arm(self, q) -> None:
-        self._robot.set_arm(q)
+        q = np.array(q, dtype=np.float64)
+        self._command(lambda: self._robot.set_arm(q))
+
+    def _command(self, fn) -> None:
+        if self._hold_commands:
+            self._queued.append(fn)
+        else:
+            fn()
+
+    def _release_commands(self) -> None:
+        self._hold_commands = False
+        for fn in self._queued:
+            fn()
+        self._queued.clear()
 
     def arm_settled(self, q, tolerance: float = 0.03) -> bool:
         return bool(np.max(np.abs(self._robot.arm_angles() - np.asarray(q))) < tolerance)
@@ -109,26 +127,41 @@ def run_trial(cfg: TrialConfig, strategy_config: StrategyConfig = StrategyConfig
     frames = []
     wall0 = wallclock.perf_counter()
     stage = "search"
-    for tick in range(int(cfg.timeout * cfg.fps) + 1):
-        iface.time = tick * control_dt
+    steps = 0  # physics steps so far: simulation time is steps / PHYSICS_HZ
+    tick = 0
+    while steps <= cfg.timeout * PHYSICS_HZ:
+        iface.time = steps / PHYSICS_HZ
         iface._capture()
+        iface._hold_commands = cfg.delay_by_compute
+        t0 = wallclock.perf_counter()
         stage = strategy.tick()
+        compute = wallclock.perf_counter() - t0
         if record_frames and tick % 3 == 0:  # 10 frames per simulated second, after the tracker ran
             frames.append((iface.time, iface._camera_frame[0], strategy.tracker.mask(), strategy.T_world_brick,
                            iface._camera_frame[2]))
-        for _ in range(steps_per_tick):
+        tick += 1
+        # With delay_by_compute the commands act only once the strategy's measured compute time
+        # has passed in simulation time, and the next frame waits for it (the thesis's slow loop).
+        delay = int(np.ceil(compute * PHYSICS_HZ)) if cfg.delay_by_compute else 0
+        step_count = max(steps_per_tick, delay)
+        for k in range(step_count):
+            if k == delay:
+                iface._release_commands()
             pybullet.stepSimulation(physicsClientId=scene.client)
+        iface._release_commands()
+        steps += step_count
         if robot.base_speed() < 0.02:
-            stopped_s += control_dt
+            stopped_s += step_count / PHYSICS_HZ
+        now = steps / PHYSICS_HZ
         if robot.held == body and t_attach is None:
-            t_attach = iface.time
+            t_attach = now
             T_world_brick = scene.T_world_brick(body)
             face = robot.T_world_link("magnet_face")[:3, 3]
             offset = (np.linalg.inv(T_world_brick) @ np.append(face, 1.0))[:3] - [0, 0, brick.height / 2]
         z = scene.T_world_brick(body)[2, 3]
         if robot.held == body and z >= brick.height / 2 + 0.10:
-            lifted_since = iface.time if lifted_since is None else lifted_since
-            if iface.time - lifted_since >= 1.0:
+            lifted_since = now if lifted_since is None else lifted_since
+            if now - lifted_since >= 1.0:
                 success = True
                 break
         else:
@@ -141,7 +174,8 @@ def run_trial(cfg: TrialConfig, strategy_config: StrategyConfig = StrategyConfig
     tracker_s = strategy.log.tracker_s
     record = {
         "seed": cfg.seed, "strategy": cfg.strategy, "colour": cfg.colour, "success": success,
-        "final_stage": stage, "time_to_grasp_s": t_attach, "sim_time_s": iface.time,
+        "final_stage": stage, "time_to_grasp_s": t_attach, "sim_time_s": steps / PHYSICS_HZ,
+        "delay_by_compute": cfg.delay_by_compute,
         "time_base_stopped_s": stopped_s,
         "final_offset_m": None if offset is None else [float(v) for v in offset],
         "final_offset_norm_m": None if offset is None else float(np.linalg.norm(offset[:2])),
