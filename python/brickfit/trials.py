@@ -13,7 +13,9 @@ from typing import Any, Optional
 
 import numpy as np
 
+from brickfit.sim.robot import BaseLimits
 from brickfit.sim.trial import TrialConfig, run_trial
+from brickfit.strategy.grasp import StrategyConfig
 
 
 def _run(cfg: TrialConfig) -> dict[str, Any]:
@@ -169,6 +171,21 @@ def draw_distance(records: list[dict[str, Any]], path: Path) -> None:
             continue
         pts = np.stack([x0 + (x1 - x0) * t / t_max, y1 - (y1 - y0) * d / d_max], axis=1).astype(np.int32)
         cv2.polylines(img, [pts], False, (40, 120, 220) if r["success"] else (30, 30, 200), 1, cv2.LINE_AA)
+    # The planned profile from the median start: accelerate at the base's limit, cruise, brake
+    # at 0.8 m/s^2 to the stand-off (the strategy's own numbers).
+    starts = [r["trace"]["distance_est_m"][0] for r in records if r["trace"]["t"]]
+    if starts:
+        cfg, limits = StrategyConfig(), BaseLimits()
+        d, v, t, dt, plan = float(np.median(starts)), 0.0, 0.0, 1.0 / 30.0, []
+        while t < t_max:
+            remaining = max(0.0, d - cfg.standoff)
+            v = min(v + limits.max_accel * dt, cfg.cruise_speed, np.sqrt(2 * 0.8 * remaining))
+            d -= v * dt
+            t += dt
+            plan.append((x0 + (x1 - x0) * t / t_max, y1 - (y1 - y0) * d / d_max))
+        cv2.polylines(img, [np.array(plan, np.int32)], False, (60, 60, 60), 2, cv2.LINE_AA)
+    cv2.putText(img, "grey: planned profile (median start); orange: trials (red: failed)", (x0 + 8, y0 + 18),
+                cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
     cv2.putText(img, f"distance base-brick (estimated), 0..{d_max:.1f} m  vs  time 0..{t_max:.1f} s",
                 (x0, y1 + 25), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
     cv2.imwrite(str(path), img)
