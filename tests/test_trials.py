@@ -60,3 +60,10 @@ def test_runner_writes_lines_summary_pictures_and_video(tmp_path):
     assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) > 10
     with pytest.raises(ValueError, match="n: expected at least 1"):
         run_trials(0, "paper")
+
+
+def test_a_trial_is_deterministic_for_its_seed():
+    a = run_trial(TrialConfig(seed=5, strategy="nonstop", **SMALL))
+    b = run_trial(TrialConfig(seed=5, strategy="nonstop", **SMALL))
+    for key in ("success", "time_to_grasp_s", "final_offset_m", "firings", "trace"):
+        assert a[key] == b[key], key
