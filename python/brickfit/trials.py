@@ -14,7 +14,7 @@ from typing import Any, Optional
 import numpy as np
 
 from brickfit.sim.robot import BaseLimits
-from brickfit.sim.trial import TrialConfig, run_trial
+from brickfit.sim.trial import TrialConfig, run_trial, scaled_intrinsics
 from brickfit.strategy.grasp import StrategyConfig
 
 
@@ -34,7 +34,7 @@ def write_video(record: dict[str, Any], path: Path, brick_colour: str, fps: floa
     if not frames:
         return None
     h, w = frames[0][1].shape[:2]
-    intr = _intrinsics(w, h)
+    intr = scaled_intrinsics(w, h)
     brick = Brick.mbzirc(brick_colour)
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), fps, (w, h))
     if not writer.isOpened():
@@ -45,13 +45,6 @@ def write_video(record: dict[str, Any], path: Path, brick_colour: str, fps: floa
         writer.write(cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
     writer.release()
     return path
-
-
-def _intrinsics(width: int, height: int):
-    from brickfit import CameraIntrinsics
-
-    return CameraIntrinsics(fx=525.0 * width / 640, fy=525.0 * width / 640, cx=(width - 1) / 2,
-                            cy=(height - 1) / 2, width=width, height=height)
 
 
 def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:

@@ -45,8 +45,8 @@ struct TrackerConfig {
   // (intersection over union): RMS alone passes a brick fitted turned by 90 degrees.
   double min_silhouette_iou = 0.8;
   // ...and each side of its bounding box must lie within this share of the segmented box's
-  // larger side (at least 8 px) of the segmented box's side: the overlap alone misses a long
-  // brick slid along its length (measured: 8-12 cm on the 1.8 m brick seen end-on).
+  // larger side (at least 8 px) of the matching side of the segmented box: the overlap alone
+  // misses a long brick slid along its length (measured: 8-12 cm on the 1.8 m brick end-on).
   double max_silhouette_offset = 0.1;
   // A brick cut by the image border has an unobservable extent: ICP slides it along the
   // hidden part (measured: 10-15 cm on the 1.2 m and 1.8 m bricks at 1 m). Such frames are

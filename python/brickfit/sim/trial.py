@@ -43,6 +43,13 @@ class TrialConfig:
     delay_by_compute: bool = False
 
 
+def scaled_intrinsics(width: int, height: int) -> brickfit.CameraIntrinsics:
+    """The Kinect-like camera (fx = fy = 525 px at 640 px wide) at another resolution."""
+    f = 525.0 * width / 640
+    return brickfit.CameraIntrinsics(fx=f, fy=f, cx=(width - 1) / 2, cy=(height - 1) / 2,
+                                     width=width, height=height)
+
+
 class SimRobotInterface:
     """The robot as the strategy sees it (see brickfit.strategy.grasp.RobotInterface)."""
 
@@ -111,9 +118,7 @@ def run_trial(cfg: TrialConfig, strategy_config: StrategyConfig = StrategyConfig
     err_dir = rng.uniform(0, 2 * np.pi)
     err_len = cfg.prior_error * np.sqrt(rng.uniform())
     prior = np.array([dist, lateral]) + err_len * np.array([np.cos(err_dir), np.sin(err_dir)])
-    intr = brickfit.CameraIntrinsics(fx=525.0 * cfg.width / 640, fy=525.0 * cfg.width / 640,
-                                     cx=(cfg.width - 1) / 2, cy=(cfg.height - 1) / 2,
-                                     width=cfg.width, height=cfg.height)
+    intr = scaled_intrinsics(cfg.width, cfg.height)
     scene = BrickScene(renderer=cfg.renderer)  # type: ignore[arg-type]
     pybullet.setTimeStep(1.0 / PHYSICS_HZ, physicsClientId=scene.client)
     body = scene.add_brick(brick, brick_on_ground(brick, dist, lateral, yaw), plate=0.8)
