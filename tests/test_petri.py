@@ -3,7 +3,7 @@
 import pytest
 
 from brickfit.strategy import PetriNet, Transition
-from brickfit.strategy.nets import nonstop_net, paper_net
+from brickfit.strategy.nets import STAGES, nonstop_net, paper_net
 
 
 def two_step_net(**kw):
@@ -74,22 +74,56 @@ def test_strategy_nets_are_safe_and_can_finish(build):
     assert net.violations() == []
     reachable = [dict(m) for m in net.reachable()]
     assert any(m["done"] == 1 for m in reachable) and any(m["failed"] == 1 for m in reachable)
-    stages = ("search", "track", "settle", "reach", "grip", "lift", "done", "failed")
-    assert all(sum(m.get(s, 0) for s in stages) == 1 for m in reachable)  # one stage token, always
+    assert all(sum(m.get(s, 0) for s in STAGES) == 1 for m in reachable)  # one stage token, always
+    # The retry counter is conserved (2 retries by default) and giving up is reachable only with none left.
+    assert all(m["retries_left"] + m["retries_used"] == 2 for m in reachable)
     dot = net.to_dot()
     assert dot.startswith(f'digraph "{net.name}"') and '"t:found"' in dot and "->" in dot
 
 
 def test_paper_net_runs_its_four_stages_in_order():
     flags = set()
-    guards = {name: (lambda n: (lambda c: n in c))(name)
-              for name in ("found", "close", "converged", "at_grasp_pose", "attached", "lifted")}
+    events = ["found", "close", "converged", "above_plate", "at_grasp_pose", "attached", "lifted"]
+    guards = {name: (lambda n: (lambda c: n in c))(name) for name in events}
     net = paper_net(guards)
-    for t, event in enumerate(["found", "close", "converged", "at_grasp_pose", "attached", "lifted"]):
+    for t, event in enumerate(events):
         flags.add(event)
         net.step(flags, time=float(t))
-    assert [f.transition for f in net.log] == ["found", "close", "converged", "at_grasp_pose", "attached", "lifted"]
-    assert net.marked() == {"done": 1, "base_moving": 1, "not_estimating": 1}
+    assert [f.transition for f in net.log] == events
+    assert net.marked() == {"done": 1, "base_moving": 1, "not_estimating": 1, "retries_left": 2}
+
+
+@pytest.mark.parametrize("build", [paper_net, nonstop_net])
+def test_failed_lifts_are_retried_then_the_net_gives_up(build):
+    """A lift that keeps failing: two retries (each back to search), then give_up_lift."""
+    path = {"paper": ["found", "close", "converged"], "nonstop": ["found", "in_reach"]}[build().name]
+    always = {"found", "close", "converged", "in_reach", "above_plate", "at_grasp_pose", "attached", "lift_failed",
+              "give_up_lift", "retreated"}
+    net = build({n: (lambda c: True) for n in always}, max_attempts=3)
+    fired = []
+    while not net.marked().get("failed") and len(fired) < 40:
+        first = net.enabled()[0]  # in the listed order, as step() fires them
+        net.fire(first)
+        fired.append(first.name)
+    attempt = path + ["above_plate", "at_grasp_pose", "attached"]
+    assert fired == (attempt + ["lift_failed", "retreated"]) * 2 + attempt + ["give_up_lift"]
+    assert net.marked()["failed"] == 1 and net.marked()["retries_used"] == 2
+
+
+def test_the_engine_catches_a_guard_with_a_side_effect():
+    state = {"magnet": False}
+
+    def impure(_):
+        state["magnet"] = True  # switching something on while being asked
+        return True
+
+    net = PetriNet("impure", {"a": 1}, [Transition("ab", {"a": 1}, {"b": 1}, guard=impure)],
+                   guard_state=lambda: dict(state))
+    with pytest.raises(RuntimeError, match="guard of 'ab' changed the state"):
+        net.step()
+    pure = PetriNet("pure", {"a": 1}, [Transition("ab", {"a": 1}, {"b": 1}, guard=lambda _: state["magnet"])],
+                    guard_state=lambda: dict(state))
+    assert pure.evaluate_guards() == {"ab": True} and pure.step() == ["ab"]
 
 
 def test_draw_writes_dot_and_png_when_graphviz_exists(tmp_path):

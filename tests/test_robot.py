@@ -6,7 +6,7 @@ import pytest
 
 import brickfit
 from brickfit.sim import BrickScene
-from brickfit.sim.robot import Robot
+from brickfit.sim.robot import MagnetTolerance, Robot
 from brickfit.sim.scene import brick_on_ground
 
 DT = 1.0 / 240.0
@@ -80,8 +80,8 @@ def test_magnet_holds_only_from_the_plate(world):
     robot.set_arm(q)
     run(scene, 2.0)
     assert not robot.plate_contact(brick) and not robot.magnet_on(brick)
-    # On the plate: it holds, and the brick rises with the arm.
-    q, _ = robot.solve_ik(top + [0, 0, 0.005], yaw=0.3)
+    # On the plate (pressed 3 mm into it): it holds, and the brick rises with the arm.
+    q, _ = robot.solve_ik(top + [0, 0, -0.003], yaw=0.3)
     robot.set_arm(q)
     run(scene, 1.5)
     assert robot.magnet_on(brick) and robot.held == brick
@@ -89,24 +89,48 @@ def test_magnet_holds_only_from_the_plate(world):
     robot.set_arm(q)
     run(scene, 2.5)
     assert scene.T_world_brick(brick)[2, 3] > red.height / 2 + 0.15
-    robot.magnet_off()
+    robot.set_magnet(False)
     run(scene, 1.5)
     assert scene.T_world_brick(brick)[2, 3] == pytest.approx(red.height / 2, abs=0.02)
+    assert robot.held is None and not robot.magnet_contact()
 
 
-def test_eye_in_hand_camera_sees_the_brick(world):
+def test_contact_sensor_needs_the_plate_not_just_the_top_face(world):
+    """The plate covers 80 % of the top face's length: the magnet pressed on the top face near
+    its end touches the brick but not the plate."""
     scene, robot, brick, red = world
-    from brickfit.sim import RgbdCamera
+    T = scene.T_world_brick(brick)
+    for along, expected in ((0.0, True), (0.5 * 0.8 * red.length / 2, True), (0.135, False)):
+        point = (T @ [along, 0.0, red.height / 2 - 0.003, 1.0])[:3]
+        for height in (0.06, 0.0):    # above it first, then down: the arm must not sweep the brick
+            q, err = robot.solve_ik(point + [0, 0, height], yaw=0.3)
+            assert err < 0.01
+            robot.set_arm(q)
+            run(scene, 1.5)
+        touching = pybullet.getClosestPoints(robot.body, brick, 0.002, linkIndexA=robot.links["magnet"],
+                                             physicsClientId=scene.client)
+        assert touching, along  # the face is on the brick in every case
+        assert robot.plate_contact(brick) is expected, along
+        assert robot.magnet_contact() is expected
+        lift, _ = robot.solve_ik(point + [0, 0, 0.08], yaw=0.3)  # off again before the next point
+        robot.set_arm(lift)
+        run(scene, 1.0)
+        assert not robot.magnet_contact()
 
-    # Point the tool (and the camera) at the brick from 0.6 m above it.
+
+def test_a_switched_on_magnet_grips_when_it_touches_and_drops_a_load_beyond_its_force(world):
+    scene, robot, brick, red = world
+    robot.magnet_tolerance = MagnetTolerance(max_force=3.0)  # N: less than the 1 kg brick's weight
     top = scene.T_world_brick(brick)[:3, 3] + [0, 0, red.height / 2]
-    q, _ = robot.solve_ik(top + [-0.25, 0.0, 0.45], tool_axis_world=(0.5, 0.0, -1.0))
-    robot.set_arm(q, hold=True)
-    camera = RgbdCamera(brickfit.CameraIntrinsics(), seed=0, renderer="tiny")
-    tracker = brickfit.Tracker(brickfit.CameraIntrinsics(), red)
-    for k in range(5):
-        frame = camera.render(scene, robot.T_world_camera(), stamp=k / 30)
-        est = tracker.update(frame.rgb, frame.depth, frame.T_world_camera, frame.stamp)
-        assert est.valid, est.status
-    # Seen steeply from above the sides show little: the same 2 cm bound as the edge-on views.
-    assert brickfit.centre_error(est.pose, frame.T_camera_brick[brick]) < 0.02
+    robot.set_magnet(True)            # on before it touches
+    assert robot.held is None
+    for height in (0.06, -0.003):
+        q, _ = robot.solve_ik(top + [0, 0, height], yaw=0.3)
+        robot.set_arm(q)
+        run(scene, 1.5, robot.update_magnet)
+    assert robot.held == brick
+    q, _ = robot.solve_ik(top + [0, 0, 0.25], yaw=0.3)
+    robot.set_arm(q)
+    run(scene, 2.0, robot.update_magnet)
+    assert robot.held is None and robot.magnet_switched_on and not robot.magnet_contact()
+    assert scene.T_world_brick(brick)[2, 3] < red.height / 2 + 0.05  # it stayed down (or fell back)

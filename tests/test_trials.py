@@ -1,46 +1,162 @@
-"""Grasp trials end to end (small camera for speed), and the strategy's blindness to the world."""
+"""Grasp trials end to end (small camera for speed): the checked lift, retries, the guards'
+purity, the strategy's blindness to the world, odometry drift, seeds, the runner."""
 
-import ast
+import gc
 import json
-from pathlib import Path
+import types
 
+import numpy as np
 import pytest
 
-import brickfit.strategy.grasp as grasp
-from brickfit.sim.trial import SimRobotInterface, TrialConfig, run_trial
-from brickfit.trials import run_trials
+import brickfit
+from brickfit.sim.camera import RgbdCamera
+from brickfit.sim.kinematics import ArmKinematics
+from brickfit.sim.robot import Robot
+from brickfit.sim.scene import BrickScene, brick_on_ground
+from brickfit.strategy import StrategyConfig, make_strategy
+from brickfit.strategy.interface import CameraFrame, Sensors
+from brickfit.trials import Scenario, TrialConfig, run_trial, run_trials, scaled_intrinsics
+from brickfit.trials.interface import SimRobotInterface
 
 SMALL = dict(width=320, height=240, timeout=12.0)
 
 
-def test_the_strategy_cannot_see_the_world():
-    """Structural: the strategy module imports neither pybullet nor the scene, and the robot
-    interface it gets holds no public handle on the world."""
-    tree = ast.parse(Path(grasp.__file__).read_text())
-    imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
-    imported |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
-    assert not any(m and ("pybullet" in m or m.startswith("brickfit.sim")) for m in imported), imported
-    public = {n for n in dir(SimRobotInterface) if not n.startswith("_")}
-    assert public == {"T_world_base", "drive", "set_arm", "arm_settled", "solve_ik", "T_world_magnet",
-                      "magnet", "latest_frame"}
+def reachable(root, limit=200_000):
+    """Every object reachable from ``root`` through attributes, containers, bound methods and
+    closures (not through modules: a module-level name is reachable by anyone)."""
+    seen, stack, found = set(), [root], []
+    while stack and len(seen) < limit:
+        obj = stack.pop()
+        if id(obj) in seen or isinstance(obj, (types.ModuleType, type, str, bytes, int, float, bool)) or obj is None:
+            continue
+        seen.add(id(obj))
+        found.append(obj)
+        if isinstance(obj, dict):
+            stack.extend(obj.keys())
+            stack.extend(obj.values())
+        elif isinstance(obj, (list, tuple, set, frozenset)) or type(obj).__name__ == "deque":
+            stack.extend(obj)
+        if isinstance(obj, types.MethodType):
+            stack.append(obj.__self__)
+        if isinstance(obj, types.FunctionType):
+            stack.extend(c.cell_contents for c in (obj.__closure__ or ()) if c.cell_contents is not None)
+            stack.extend(obj.__defaults__ or ())
+        if hasattr(obj, "__dict__") and not isinstance(obj, types.FunctionType):
+            stack.append(vars(obj))
+        for slot in getattr(type(obj), "__slots__", ()):
+            if hasattr(obj, slot):
+                stack.append(getattr(obj, slot))
+    return found
 
 
-@pytest.mark.parametrize("strategy, seed, max_offset, delay", [("paper", 2, 0.08, False), ("nonstop", 2, 0.03, False),
-                                                              ("nonstop", 3, 0.03, True)])
-def test_one_trial_grasps_and_lifts(strategy, seed, max_offset, delay):
-    r = run_trial(TrialConfig(seed=seed, strategy=strategy, delay_by_compute=delay, **SMALL))
+def test_the_strategy_cannot_reach_the_world():
+    """Walks everything the strategy object holds: no scene, no simulated robot, no camera,
+    and its kinematic model lives in a pybullet client other than the world's."""
+    red = brickfit.Brick.mbzirc("red")
+    intr = scaled_intrinsics(160, 120)
+    with BrickScene(renderer="tiny") as scene:
+        scene.add_brick(red, brick_on_ground(red, 1.5, 0.0, 0.0), plate=0.8)
+        robot = Robot(scene)
+        camera = RgbdCamera(intr, seed=0, renderer="tiny")
+        kinematics = ArmKinematics()
+        iface = SimRobotInterface(kinematics)
+        strategy = make_strategy("nonstop", iface, red, (1.5, 0.0), intr)
+        for k in range(3):
+            f = camera.render(scene, robot.T_world_camera(), stamp=k / 30)
+            iface.publish(Sensors(k / 30, robot.T_world_base(), robot.arm_angles(), False, False,
+                                  CameraFrame(f.rgb, f.depth, f.T_world_camera, f.stamp)))
+            strategy.tick()
+        objects = reachable(strategy)
+        kinds = {type(o).__name__ for o in objects}
+        # The walk does see what the strategy holds (so this test can fail) ...
+        assert {"SimRobotInterface", "ArmKinematics", "Tracker", "BrickEstimator", "PetriNet", "Sensors"} <= kinds
+        # ... and none of the world.
+        assert not any(isinstance(o, (BrickScene, Robot, RgbdCamera)) for o in objects)
+        assert all(o.client != scene.client for o in objects if isinstance(o, ArmKinematics))
+        assert iface.read().magnet_contact is False
+        robot.close()
+        kinematics.close()
+
+
+@pytest.mark.parametrize("strategy, seed, drift, max_offset, delay", [
+    ("paper", 2, 0.0, 0.08, False), ("nonstop", 2, 0.0, 0.04, False), ("nonstop", 3, 0.05, 0.06, True)])
+def test_one_trial_grasps_and_lifts(strategy, seed, drift, max_offset, delay):
+    """The magnet ends on the plate (its half-width is 8 cm): within 4 cm of its centre with
+    exact odometry, 6 cm with 5 cm/m of drift."""
+    r = run_trial(TrialConfig(seed=seed, strategy=strategy, delay_by_compute=delay, odometry_drift=drift, **SMALL))
     assert r["delay_by_compute"] is delay
-    assert r["success"], (r["final_stage"], r["firings"])
-    assert 1.0 < r["time_to_grasp_s"] < 8.0
+    assert r["success"] and r["strategy_says_done"], (r["final_stage"], r["reason"], r["firings"])
+    assert 1.0 < r["time_to_attach_s"] < r["time_to_lift_s"] < 8.0
     assert r["final_offset_norm_m"] < max_offset
     assert r["tracker_valid_share"] > 0.3
     names = [f["transition"] for f in r["firings"]]
-    assert names[0] == "found" and "attached" in names
+    assert names[0] == "found" and names[-3:] == ["at_grasp_pose", "attached", "lifted"]
     if strategy == "paper":
         assert names.index("close") < names.index("converged") < names.index("at_grasp_pose")
     else:
         assert "close" not in names and "in_reach" in names
     json.dumps(r)  # the record is JSON as it is
+
+
+def test_every_guard_evaluated_twice_changes_nothing():
+    """At every step of a whole trial, all guards of the net (enabled or not) evaluated twice
+    give the same answers and leave the strategy's state digest as it was; and the engine's
+    own check (``check_guards``) runs on every evaluation it makes."""
+    checked = []
+
+    def observe(policy):
+        before = policy.state_digest()
+        first = policy.net.evaluate_guards(policy)
+        second = policy.net.evaluate_guards(policy)
+        assert first == second
+        assert policy.state_digest() == before
+        checked.append(sum(first.values()))
+
+    r = run_trial(TrialConfig(seed=4, strategy="nonstop", **SMALL), check_guards=True, observer=observe)
+    assert r["success"], r["reason"]
+    assert len(checked) > 30 and max(checked) >= 1  # some guards did hold along the way
+
+
+def test_a_lost_grip_is_sensed_and_retried(monkeypatch):
+    """The simulated magnet lets the brick slip 0.2 s (6 control steps) after its first grip:
+    the strategy senses the lost contact, releases, backs off, finds the brick again and lifts
+    it at the second attempt."""
+    original = Robot.update_magnet
+    state = {"held_steps": 0, "slips": 0}
+
+    def slipping(self):
+        original(self)
+        state["held_steps"] = state["held_steps"] + 1 if self.held is not None else 0
+        if state["slips"] == 0 and state["held_steps"] > 6:
+            state["slips"] += 1
+            self._release()
+
+    monkeypatch.setattr(Robot, "update_magnet", slipping)
+    r = run_trial(TrialConfig(seed=2, strategy="nonstop", **{**SMALL, "timeout": 20.0}))
+    names = [f["transition"] for f in r["firings"]]
+    assert state["slips"] == 1
+    assert "lift_failed" in names and "retreated" in names and names.count("attached") == 2, names
+    assert r["success"] and r["attempts"] == 2 and "attempt 1" in r["reason"], r["reason"]
+    assert r["time_to_first_attach_s"] < r["time_to_attach_s"] < r["time_to_lift_s"]
+
+
+def test_the_net_gives_up_after_its_attempts(monkeypatch):
+    monkeypatch.setattr(Robot, "plate_contact", lambda self, body: False)  # the magnet never finds the plate
+    r = run_trial(TrialConfig(seed=2, strategy="nonstop", **{**SMALL, "timeout": 25.0}),
+                  StrategyConfig(max_attempts=2))
+    names = [f["transition"] for f in r["firings"]]
+    assert not r["success"] and r["final_stage"] == "failed"
+    assert names.count("grip_missed") == 1 and names[-1] == "give_up_grip", names
+    assert r["attempts"] == 2 and r["reason"] == "no magnet contact, attempt 2 of 2"
+    assert r["time_to_attach_s"] is None
+
+
+def test_seeds_are_independent_streams_and_recorded():
+    s = Scenario.sample(TrialConfig(seed=2000))
+    assert s.seeds["trial"] == 2000
+    assert len({s.seeds["scenario"], s.seeds["camera"], s.seeds["odometry"]}) == 3
+    assert Scenario.sample(TrialConfig(seed=2000)) .seeds == s.seeds
+    assert Scenario.sample(TrialConfig(seed=2001)).distance != s.distance
 
 
 def test_runner_writes_lines_summary_pictures_and_video(tmp_path):
@@ -49,9 +165,11 @@ def test_runner_writes_lines_summary_pictures_and_video(tmp_path):
     summary = run_trials(1, "paper", seed=2, out=str(tmp_path), base=TrialConfig(**SMALL), progress=False,
                          video=True)
     assert summary["n"] == 1 and summary["successes"] == 1 and summary["success_rate"] == 1.0
+    assert summary["first_seed"] == 2 and summary["config"]["odometry_drift"] == 0.02
     lines = (tmp_path / "trials.jsonl").read_text().splitlines()
     assert len(lines) == 1 and json.loads(lines[0])["seed"] == 2
-    assert json.loads((tmp_path / "summary.json").read_text())["median_time_to_grasp_s"] > 0
+    written = json.loads((tmp_path / "summary.json").read_text())
+    assert written["median_time_to_lift_s"] > written["median_time_to_attach_s"] > 0
     for name in ("distance.png", "offsets.png"):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
     video = cv2.VideoCapture(str(tmp_path / "trial_2.avi"))
@@ -65,5 +183,14 @@ def test_runner_writes_lines_summary_pictures_and_video(tmp_path):
 def test_a_trial_is_deterministic_for_its_seed():
     a = run_trial(TrialConfig(seed=5, strategy="nonstop", **SMALL))
     b = run_trial(TrialConfig(seed=5, strategy="nonstop", **SMALL))
-    for key in ("success", "time_to_grasp_s", "final_offset_m", "firings", "trace"):
+    for key in ("success", "time_to_attach_s", "final_offset_m", "firings", "trace", "odometry_error_m"):
         assert a[key] == b[key], key
+    gc.collect()
+
+
+@pytest.mark.parametrize("kwargs, message", [({"strategy": "fast"}, "strategy: expected"),
+                                             ({"colour": "pink"}, "colour: expected"),
+                                             ({"odometry_drift": -0.1}, "odometry_drift: expected")])
+def test_bad_trial_configs_are_rejected(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        TrialConfig(**kwargs)

@@ -21,7 +21,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     demo.add_argument("--colour", default="red", choices=("red", "green", "blue", "orange"))
     trials = sub.add_parser("trials", help="randomised grasp trials in the simulator")
     trials.add_argument("--n", type=int, default=10, help="number of trials")
-    trials.add_argument("--strategy", default="nonstop", choices=("paper", "nonstop"))
+    trials.add_argument("--strategy", default="nonstop", choices=("paper", "nonstop"),
+                        help="paper: the thesis's Fig. 11; nonstop: its Fig. 18 (default)")
     trials.add_argument("--seed", type=int, default=0, help="first trial's seed (then +1 each)")
     trials.add_argument("--out", default="out/trials", help="folder for trials.jsonl, summary.json, pictures")
     trials.add_argument("--workers", type=int, default=1, help="trials run in parallel")
@@ -30,18 +31,23 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     trials.add_argument("--video", action="store_true", help="also a video of the first trial from the robot's camera")
     trials.add_argument("--delay-by-compute", action="store_true",
                         help="the tracker's output acts only after its measured compute time (simulation time)")
+    trials.add_argument("--odometry-drift", type=float, default=0.02, metavar="D",
+                        help="wheel odometry error, metres per metre driven, heading drift in proportion "
+                             "(default 0.02; 0 = exact)")
     args = parser.parse_args(argv)
     if args.command == "trials":
-        from brickfit.sim.trial import TrialConfig
-        from brickfit.trials import run_trials
+        from brickfit.trials import TrialConfig, run_trials
 
         try:
             width, height = (int(v) for v in args.resolution.lower().split("x"))
         except ValueError:
             parser.error(f"--resolution: expected WIDTHxHEIGHT, got {args.resolution!r}")
-        summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers,
-                             TrialConfig(colour=args.colour, width=width, height=height,
-                                         delay_by_compute=args.delay_by_compute), video=args.video)
+        try:
+            base = TrialConfig(colour=args.colour, width=width, height=height, delay_by_compute=args.delay_by_compute,
+                               odometry_drift=args.odometry_drift)
+        except ValueError as e:
+            parser.error(str(e))
+        summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers, base, video=args.video)
         return 0 if summary["successes"] == summary["n"] else 1
     if args.command == "demo":
         from brickfit.demo import run_demo

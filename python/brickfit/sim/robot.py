@@ -21,30 +21,26 @@ stays out of its view).
 The base is driven by wheel velocity commands through the physics engine (never
 teleported), within speed and acceleration limits; the arm by joint position control within
 its speed limits. The magnet holds a brick with a fixed constraint, only when switched on with
-its face on the brick's top plate (see :meth:`Robot.magnet_on`).
+its face on the brick's plate (see :meth:`Robot.plate_contact`), which is also its contact
+sensor.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Optional
 
 import numpy as np
 import numpy.typing as npt
 import pybullet
 
-from brickfit import _core
+from brickfit.sim.kinematics import ARM_JOINTS, R_LINK_OPTICAL, URDF, ArmKinematics
 from brickfit.sim.scene import BrickScene, pybullet_from_transform, transform_from_pybullet
 
-URDF = Path(__file__).resolve().parent / "models" / "atrv_arm.urdf"
-ARM_JOINTS = tuple(f"arm_joint{i}" for i in range(1, 7))
 WHEELS_LEFT = ("wheel_front_left_joint", "wheel_rear_left_joint")
 WHEELS_RIGHT = ("wheel_front_right_joint", "wheel_rear_right_joint")
 WHEEL_RADIUS = 0.15      # m
 TRACK_WIDTH = 0.66       # m, between the left and right wheels
-# The camera's optical frame (x right, y down, z forward) in the camera link (x forward).
-R_LINK_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 
 
 @dataclass
@@ -57,19 +53,21 @@ class BaseLimits:
 
 @dataclass
 class MagnetTolerance:
-    """The magnet holds only with its face on the plate: its face's centre within ``gap`` of
-    the plate's surface, inside the plate's outline, and the face's normal within ``tilt``
-    of the plate's normal."""
+    """The magnet holds only with its face on the plate: touching the brick (within ``gap``),
+    its centre over the plate's outline, its normal within ``tilt`` of the plate's normal.
+    It holds with at most ``max_force``; a brick pulled ``release_gap`` away is lost."""
 
-    gap: float = 0.02     # m
-    tilt: float = np.radians(20.0)
+    gap: float = 0.002         # m
+    tilt: float = float(np.radians(15.0))
+    max_force: float = 500.0   # N
+    release_gap: float = 0.01  # m
 
 
 class Robot:
     """The robot in a :class:`BrickScene`, placed at (x, y) with a heading ``yaw`` (rad)."""
 
     def __init__(self, scene: BrickScene, x: float = 0.0, y: float = 0.0, yaw: float = 0.0,
-                 limits: BaseLimits = BaseLimits(), magnet: MagnetTolerance = MagnetTolerance()) -> None:
+                 limits: Optional[BaseLimits] = None, magnet: Optional[MagnetTolerance] = None) -> None:
         self.scene, self.client = scene, scene.client
         position, orientation = pybullet_from_transform(_planar(x, y, 0.25, yaw))
         self.body = pybullet.loadURDF(str(URDF), position, orientation, physicsClientId=self.client)
@@ -80,16 +78,17 @@ class Robot:
             self.joints[info[1].decode()] = j
             self.links[info[12].decode()] = j
         self.arm = [self.joints[n] for n in ARM_JOINTS]
-        self.movable = [j for j in range(len(self.joints))
-                        if pybullet.getJointInfo(self.body, j, physicsClientId=self.client)[2] != pybullet.JOINT_FIXED]
         info = [pybullet.getJointInfo(self.body, j, physicsClientId=self.client) for j in self.arm]
         self.arm_lower = np.array([i[8] for i in info])
         self.arm_upper = np.array([i[9] for i in info])
         self.arm_max_speed = np.array([i[11] for i in info])
-        self.limits, self.magnet_tolerance = limits, magnet
+        self.limits = limits if limits is not None else BaseLimits()
+        self.magnet_tolerance = magnet if magnet is not None else MagnetTolerance()
         self._v = self._w = 0.0
         self._constraint: Optional[int] = None
         self.held: Optional[int] = None
+        self.magnet_switched_on = False
+        self.kinematics = ArmKinematics()
         for w in (*WHEELS_LEFT, *WHEELS_RIGHT):
             # Skid-steering slides the wheels along their axles (link y): less friction that way.
             pybullet.changeDynamics(self.body, self.joints[w], lateralFriction=0.9, anisotropicFriction=[1.0, 0.15, 1.0],
@@ -144,40 +143,11 @@ class Robot:
     def solve_ik(self, p_world: npt.ArrayLike, tool_axis_world: npt.ArrayLike = (0.0, 0.0, -1.0),
                  yaw: float = 0.0, iterations: int = 200) -> tuple[npt.NDArray[np.float64], float]:
         """Joint angles that put the magnet's face at ``p_world`` with the tool axis along
-        ``tool_axis_world`` (default: pointing down) turned by ``yaw`` about it; and the
-        remaining position error (m) of that solution, from forward kinematics."""
-        a = np.asarray(tool_axis_world, dtype=np.float64)
-        a /= np.linalg.norm(a)
-        ref = np.array([np.cos(yaw), np.sin(yaw), 0.0])
-        y_axis = np.cross(a, ref)
-        if np.linalg.norm(y_axis) < 1e-6:
-            y_axis = np.cross(a, [0.0, 1.0, 0.0])
-        y_axis /= np.linalg.norm(y_axis)
-        R = np.stack([a, y_axis, np.cross(a, y_axis)], axis=1)
-        _, q_xyzw = pybullet_from_transform(np.block([[R, np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]]))
-        face = self.links["magnet_face"]
-        lower = [pybullet.getJointInfo(self.body, j, physicsClientId=self.client)[8] for j in self.movable]
-        upper = [pybullet.getJointInfo(self.body, j, physicsClientId=self.client)[9] for j in self.movable]
-        ranges = [max(u - l, 1e-3) if u > l else 6.28 for l, u in zip(lower, upper)]
-        lower = [l if u > l else -3.14 for l, u in zip(lower, upper)]
-        upper = [u if u > l else 3.14 for l, u in zip(lower, upper)]
-        rest = [pybullet.getJointState(self.body, j, physicsClientId=self.client)[0] for j in self.movable]
-        sol = pybullet.calculateInverseKinematics(
-            self.body, face, list(map(float, p_world)), q_xyzw, lowerLimits=lower, upperLimits=upper,
-            jointRanges=ranges, restPoses=rest, maxNumIterations=iterations, residualThreshold=1e-5,
-            physicsClientId=self.client)
-        q_all = dict(zip(self.movable, sol))
-        q = np.clip(np.array([q_all[j] for j in self.arm]), self.arm_lower, self.arm_upper)
-        return q, self._fk_error(q, np.asarray(p_world, dtype=np.float64))
-
-    def _fk_error(self, q: npt.NDArray[np.float64], p_world: npt.NDArray[np.float64]) -> float:
-        saved = [pybullet.getJointState(self.body, j, physicsClientId=self.client)[:2] for j in self.arm]
-        for j, qi in zip(self.arm, q):
-            pybullet.resetJointState(self.body, j, qi, physicsClientId=self.client)
-        err = float(np.linalg.norm(self.T_world_link("magnet_face")[:3, 3] - p_world))
-        for j, (qi, vi) in zip(self.arm, saved):
-            pybullet.resetJointState(self.body, j, qi, vi, physicsClientId=self.client)
-        return err
+        ``tool_axis_world`` (default: pointing down) turned by ``yaw`` about it, from the
+        robot's true pose and joint angles; and the remaining position error (m) of that
+        solution, from forward kinematics (:class:`ArmKinematics`)."""
+        return self.kinematics.solve_ik(self.T_world_base(), self.arm_angles(), p_world, tool_axis_world, yaw,
+                                        iterations)
 
     # --- frames ------------------------------------------------------------------------------
     def T_world_link(self, name: str) -> npt.NDArray[np.float64]:
@@ -193,25 +163,59 @@ class Robot:
 
     # --- magnet ------------------------------------------------------------------------------
     def plate_contact(self, brick_body: int) -> bool:
-        """True when the magnet's face is on the brick's plate (its top face, as the brick lies),
-        within :class:`MagnetTolerance`."""
-        brick: _core.Brick = self.scene.bricks[brick_body]
+        """The magnet's contact sensor for one brick: its face touches the brick (within
+        ``gap``, from the collision shapes), the face's centre is over the white plate (the
+        plate covers only part of the top face: :meth:`BrickScene.plate_outline`), and the
+        face is within ``tilt`` of the plate's plane."""
+        half = self.scene.plate_outline(brick_body)
+        if half is None:
+            return False
+        touching = pybullet.getClosestPoints(self.body, brick_body, self.magnet_tolerance.gap,
+                                             linkIndexA=self.links["magnet"], physicsClientId=self.client)
+        if not touching:
+            return False
         T_world_brick = self.scene.T_world_brick(brick_body)
         face = self.T_world_link("magnet_face")
         p = np.linalg.inv(T_world_brick) @ np.append(face[:3, 3], 1.0)  # face centre in the brick frame
         normal_face = T_world_brick[:3, :3].T @ face[:3, 0]             # tool axis in the brick frame
-        on_top = abs(p[2] - brick.height / 2) <= self.magnet_tolerance.gap
-        inside = abs(p[0]) <= brick.length / 2 and abs(p[1]) <= brick.width / 2
+        inside = abs(p[0]) <= half[0] and abs(p[1]) <= half[1] and p[2] > 0.0
         aligned = np.arccos(np.clip(-normal_face[2], -1.0, 1.0)) <= self.magnet_tolerance.tilt
-        return bool(on_top and inside and aligned)
+        return bool(inside and aligned)
+
+    def magnet_contact(self) -> bool:
+        """The contact sensor: the face is on some brick's plate (or holds one)."""
+        return self.held is not None or any(self.plate_contact(b) for b in self.scene.bricks)
+
+    def set_magnet(self, on: bool) -> None:
+        """Switches the magnet. Switched on, it grips the first brick whose plate its face
+        touches (now or later, see :meth:`update_magnet`); switched off, it lets go."""
+        self.magnet_switched_on = bool(on)
+        if not on:
+            self.magnet_off()
+        self.update_magnet()
+
+    def update_magnet(self) -> None:
+        """Once per control step: a magnet switched on grips a plate it touches; a held brick
+        pulled further than ``release_gap`` from the face is lost."""
+        if not self.magnet_switched_on:
+            return
+        if self.held is not None:
+            near = pybullet.getClosestPoints(self.body, self.held, self.magnet_tolerance.release_gap,
+                                             linkIndexA=self.links["magnet"], physicsClientId=self.client)
+            if not near:
+                self._release()  # lost it; the magnet stays switched on
+            return
+        for b in self.scene.bricks:
+            if self.plate_contact(b):
+                self._grip(b)
+                return
 
     def magnet_on(self, brick_body: int) -> bool:
-        """Switches the magnet on: it grips the brick (a fixed constraint at the current
-        relative pose) only with its face on the plate. Returns whether it holds."""
-        if self._constraint is not None:
-            return True
-        if not self.plate_contact(brick_body):
-            return False
+        """Switches the magnet on and returns whether it holds ``brick_body``."""
+        self.set_magnet(True)
+        return self.held == brick_body
+
+    def _grip(self, brick_body: int) -> None:
         face = self.T_world_link("magnet_face")
         T_face_brick = np.linalg.inv(face) @ self.scene.T_world_brick(brick_body)
         pos, orn = pybullet_from_transform(T_face_brick)
@@ -219,14 +223,22 @@ class Robot:
             self.body, self.links["magnet_face"], brick_body, -1, pybullet.JOINT_FIXED, [0, 0, 0],
             parentFramePosition=pos, childFramePosition=[0, 0, 0], parentFrameOrientation=orn,
             physicsClientId=self.client)
-        pybullet.changeConstraint(self._constraint, maxForce=500.0, physicsClientId=self.client)
+        pybullet.changeConstraint(self._constraint, maxForce=self.magnet_tolerance.max_force,
+                                  physicsClientId=self.client)
         self.held = brick_body
-        return True
 
     def magnet_off(self) -> None:
+        self.magnet_switched_on = False
+        self._release()
+
+    def _release(self) -> None:
         if self._constraint is not None:
             pybullet.removeConstraint(self._constraint, physicsClientId=self.client)
         self._constraint, self.held = None, None
+
+    def close(self) -> None:
+        """Releases the kinematic model's client (the scene closes its own)."""
+        self.kinematics.close()
 
 
 def _planar(x: float, y: float, z: float, yaw: float) -> npt.NDArray[np.float64]:

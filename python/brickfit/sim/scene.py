@@ -132,6 +132,7 @@ class BrickScene:
         self.ground = pybullet.createMultiBody(0.0, ground_col, ground_vis, [0, 0, -half[2]],
                                                physicsClientId=self.client)
         self.bricks: dict[int, _core.Brick] = {}
+        self.plates: dict[int, float] = {}  # the plate's share of the top face, per brick
 
     def add_brick(
         self,
@@ -165,15 +166,19 @@ class BrickScene:
         body = pybullet.createMultiBody(brick.mass, col, vis, position, orientation,
                                         physicsClientId=self.client)
         self.bricks[body] = brick
+        self.plates[body] = plate
         return body
+
+    def plate_outline(self, body: int) -> Optional[tuple[float, float]]:
+        """Half the plate's length and width (m, brick frame, on its +z face), or None
+        when the brick has no plate."""
+        share = self.plates[body]
+        brick = self.bricks[body]
+        return None if share <= 0.0 else (share * brick.length / 2, share * brick.width / 2)
 
     def T_world_brick(self, body: int) -> npt.NDArray[np.float64]:
         position, orientation = pybullet.getBasePositionAndOrientation(body, physicsClientId=self.client)
         return transform_from_pybullet(position, orientation)
-
-    def set_T_world_brick(self, body: int, T_world_brick: npt.ArrayLike) -> None:
-        position, orientation = pybullet_from_transform(T_world_brick)
-        pybullet.resetBasePositionAndOrientation(body, position, orientation, physicsClientId=self.client)
 
     def close(self) -> None:
         if self.owns_client and pybullet.isConnected(self.client):

@@ -1,10 +1,42 @@
 """Grasp strategies modelled as Petri nets (thesis sec. 4, Figs. 11 and 18).
 
-Present so far: the Petri net engine (:mod:`brickfit.strategy.petri`) and the two nets'
-structure (:mod:`brickfit.strategy.nets`). The simulated robot that runs them (the ATRV,
-the arm, the magnet, the trial runner) is not written yet: see the README.
+- :mod:`~brickfit.strategy.petri`: the Petri net engine (guards, actions, log, reachability,
+  forbidden markings, pictures);
+- :mod:`~brickfit.strategy.nets`: the two nets' structure;
+- :mod:`~brickfit.strategy.paper` and :mod:`~brickfit.strategy.nonstop`: one policy per net
+  (guards, actions, stage activities), sharing :mod:`~brickfit.strategy.grasp`;
+- :mod:`~brickfit.strategy.controller`: motion primitives; :mod:`~brickfit.strategy.perception`:
+  the tracker as the strategy uses it; :mod:`~brickfit.strategy.interface`: what the strategy
+  may know of the robot (no path to the world).
+
+The simulator that runs them is :mod:`brickfit.trials`.
 """
 
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy.typing as npt
+
+import brickfit
+from brickfit.strategy.config import StrategyConfig
+from brickfit.strategy.grasp import GraspPolicy
+from brickfit.strategy.interface import CameraFrame, Kinematics, RobotInterface, Sensors
+from brickfit.strategy.nets import STRATEGIES
+from brickfit.strategy.nonstop import NonstopPolicy
+from brickfit.strategy.paper import PaperPolicy
 from brickfit.strategy.petri import Firing, PetriNet, Transition
 
-__all__ = ["Firing", "PetriNet", "Transition"]
+
+def make_strategy(strategy: str, robot: RobotInterface, brick: brickfit.Brick, prior_xy: npt.ArrayLike,
+                  camera: brickfit.CameraIntrinsics, config: Optional[StrategyConfig] = None,
+                  check_guards: bool = False) -> GraspPolicy:
+    """The policy of ``strategy`` (``"paper"``: thesis Fig. 11; ``"nonstop"``: Fig. 18)."""
+    if strategy not in STRATEGIES:
+        raise ValueError(f"strategy: expected one of {STRATEGIES}, got {strategy!r}")
+    cls = PaperPolicy if strategy == "paper" else NonstopPolicy
+    return cls(robot, brick, prior_xy, camera, config, check_guards)
+
+
+__all__ = ["STRATEGIES", "CameraFrame", "Firing", "GraspPolicy", "Kinematics", "NonstopPolicy", "PaperPolicy",
+           "PetriNet", "RobotInterface", "Sensors", "StrategyConfig", "Transition", "make_strategy"]

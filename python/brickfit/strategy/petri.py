@@ -4,6 +4,11 @@ A transition is enabled when each of its input places holds at least the tokens 
 its guard (if any) is true for the context; firing it takes those tokens, puts its output
 tokens, runs its action and logs the firing with the (simulation) time. Guards and actions get
 one argument, a context object of the caller's choosing (the robot's interfaces, say).
+
+Guards must be pure predicates: the engine may evaluate a guard more than once per step, and
+every effect belongs to a transition's action. ``guard_state`` makes the engine enforce it: a
+callable returning a digest of everything the guards could change (compared with ``==``);
+with it, every guard evaluation is checked to leave the digest as it was.
 """
 
 from __future__ import annotations
@@ -45,6 +50,7 @@ class PetriNet:
     transitions: list[Transition]
     places: Optional[Iterable[str]] = None  # all places; default: those the transitions use
     forbidden: list[Mapping[str, int]] = field(default_factory=list)
+    guard_state: Optional[Callable[[], Any]] = None  # see the module's docstring
 
     def __post_init__(self) -> None:
         used = {p for t in self.transitions for p in (*t.inputs, *t.outputs)} | set(self.initial)
@@ -87,9 +93,25 @@ class PetriNet:
     def _has_tokens(self, t: Transition, marking: Mapping[str, int]) -> bool:
         return all(marking.get(p, 0) >= n for p, n in t.inputs.items())
 
+    def holds(self, t: Transition, context: Any = None) -> bool:
+        """Evaluates ``t``'s guard (True without one), checking it is pure when the net has
+        a ``guard_state``."""
+        if t.guard is None:
+            return True
+        if self.guard_state is None:
+            return bool(t.guard(context))
+        before = self.guard_state()
+        value = bool(t.guard(context))
+        if self.guard_state() != before:
+            raise RuntimeError(f"net {self.name!r}: the guard of {t.name!r} changed the state it was evaluated on")
+        return value
+
     def enabled(self, context: Any = None) -> list[Transition]:
-        return [t for t in self.transitions
-                if self._has_tokens(t, self.marking) and (t.guard is None or t.guard(context))]
+        return [t for t in self.transitions if self._has_tokens(t, self.marking) and self.holds(t, context)]
+
+    def evaluate_guards(self, context: Any = None) -> dict[str, bool]:
+        """Every transition's guard, whatever the marking (for tests and logs)."""
+        return {t.name: self.holds(t, context) for t in self.transitions}
 
     def fire(self, transition: str | Transition, context: Any = None, time: float = 0.0) -> None:
         t = transition if isinstance(transition, Transition) else self._by_name(transition)

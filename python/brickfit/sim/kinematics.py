@@ -1,0 +1,117 @@
+"""The arm's kinematic model: inverse and forward kinematics of ``models/atrv_arm.urdf`` in a
+pybullet client of its own, which holds the robot's model and nothing else.
+
+This is what the robot knows of itself, so a strategy may hold it without any path to the
+simulated world (the world is another client). The base is placed where the caller says
+(its odometry pose, say) and the joints at the given angles before each query, so nothing
+here has a state of its own between calls.
+"""
+
+from __future__ import annotations
+
+import weakref
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+import pybullet
+
+from brickfit.sim.scene import pybullet_from_transform, transform_from_pybullet
+
+URDF = Path(__file__).resolve().parent / "models" / "atrv_arm.urdf"
+ARM_JOINTS = tuple(f"arm_joint{i}" for i in range(1, 7))
+# The camera's optical frame (x right, y down, z forward) in the camera link (x forward).
+R_LINK_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+
+
+def tool_rotation(tool_axis: npt.ArrayLike, yaw: float) -> npt.NDArray[np.float64]:
+    """The magnet face's rotation with its x axis (the tool axis) along ``tool_axis``, turned
+    by ``yaw`` about it (the face's y axis is perpendicular to the horizontal ``yaw`` direction)."""
+    a = np.asarray(tool_axis, dtype=np.float64)
+    a = a / np.linalg.norm(a)
+    ref = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+    y_axis = np.cross(a, ref)
+    if np.linalg.norm(y_axis) < 1e-6:
+        y_axis = np.cross(a, [0.0, 1.0, 0.0])
+    y_axis /= np.linalg.norm(y_axis)
+    return np.stack([a, y_axis, np.cross(a, y_axis)], axis=1)
+
+
+class ArmKinematics:
+    """IK and FK of the arm. ``close()`` releases the pybullet client (also on collection)."""
+
+    def __init__(self, urdf: Path = URDF) -> None:
+        self.client = pybullet.connect(pybullet.DIRECT)
+        self._finalizer = weakref.finalize(self, _disconnect, self.client)
+        self.body = pybullet.loadURDF(str(urdf), useFixedBase=True, physicsClientId=self.client)
+        info = [pybullet.getJointInfo(self.body, j, physicsClientId=self.client)
+                for j in range(pybullet.getNumJoints(self.body, physicsClientId=self.client))]
+        self.joints = {i[1].decode(): i[0] for i in info}
+        self.links = {i[12].decode(): i[0] for i in info}
+        self.arm = [self.joints[n] for n in ARM_JOINTS]
+        self.movable = [i[0] for i in info if i[2] != pybullet.JOINT_FIXED]
+        self.arm_lower = np.array([info[j][8] for j in self.arm])
+        self.arm_upper = np.array([info[j][9] for j in self.arm])
+        self.arm_max_speed = np.array([info[j][11] for j in self.arm])
+        lower = [info[j][8] for j in self.movable]
+        upper = [info[j][9] for j in self.movable]
+        # Continuous joints (the wheels) have no limits: give IK a full turn.
+        self._ranges = [max(u - l, 1e-3) if u > l else 6.28 for l, u in zip(lower, upper)]
+        self._lower = [l if u > l else -3.14 for l, u in zip(lower, upper)]
+        self._upper = [u if u > l else 3.14 for l, u in zip(lower, upper)]
+
+    def close(self) -> None:
+        self._finalizer()
+
+    def _place(self, T_world_base: npt.ArrayLike, q: npt.ArrayLike) -> None:
+        position, orientation = pybullet_from_transform(T_world_base)
+        pybullet.resetBasePositionAndOrientation(self.body, position, orientation, physicsClientId=self.client)
+        for j, qi in zip(self.arm, np.asarray(q, dtype=np.float64)):
+            pybullet.resetJointState(self.body, j, float(qi), physicsClientId=self.client)
+
+    def _T_world_link(self, name: str) -> npt.NDArray[np.float64]:
+        state = pybullet.getLinkState(self.body, self.links[name], computeForwardKinematics=True,
+                                      physicsClientId=self.client)
+        return transform_from_pybullet(state[4], state[5])
+
+    def T_base_link(self, q: npt.ArrayLike, name: str) -> npt.NDArray[np.float64]:
+        """Forward kinematics: the link ``name`` in the base frame at joint angles ``q``."""
+        self._place(np.eye(4), q)
+        return self._T_world_link(name)
+
+    def T_base_magnet(self, q: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """The magnet's face (x along the tool axis) in the base frame."""
+        return self.T_base_link(q, "magnet_face")
+
+    def T_base_camera(self, q: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """The eye-in-hand camera's optical frame (x right, y down, z forward) in the base frame."""
+        T = self.T_base_link(q, "camera_link")
+        T[:3, :3] = T[:3, :3] @ R_LINK_OPTICAL
+        return T
+
+    def solve_ik(self, T_world_base: npt.ArrayLike, q_rest: npt.ArrayLike, p_world: npt.ArrayLike,
+                 tool_axis: npt.ArrayLike = (0.0, 0.0, -1.0), yaw: float = 0.0,
+                 iterations: int = 60) -> tuple[npt.NDArray[np.float64], float]:
+        """Joint angles that put the magnet's face at ``p_world`` with the tool axis along
+        ``tool_axis`` (default: pointing down) turned by ``yaw`` about it, for the base at
+        ``T_world_base`` and starting from ``q_rest``; and the remaining position error (m)
+        of that solution, from forward kinematics. ``world`` is whatever frame
+        ``T_world_base`` is given in (the odometry frame, for a strategy)."""
+        p_world = np.asarray(p_world, dtype=np.float64)
+        R = tool_rotation(tool_axis, yaw)
+        _, q_xyzw = pybullet_from_transform(np.block([[R, np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]]))
+        self._place(T_world_base, q_rest)
+        rest = [pybullet.getJointState(self.body, j, physicsClientId=self.client)[0] for j in self.movable]
+        sol = pybullet.calculateInverseKinematics(
+            self.body, self.links["magnet_face"], list(map(float, p_world)), q_xyzw, lowerLimits=self._lower,
+            upperLimits=self._upper, jointRanges=self._ranges, restPoses=rest, maxNumIterations=iterations,
+            residualThreshold=1e-5, physicsClientId=self.client)
+        q_all = dict(zip(self.movable, sol))
+        q = np.clip(np.array([q_all[j] for j in self.arm]), self.arm_lower, self.arm_upper)
+        self._place(T_world_base, q)
+        return q, float(np.linalg.norm(self._T_world_link("magnet_face")[:3, 3] - p_world))
+
+
+def _disconnect(client: int) -> None:
+    if pybullet.isConnected(client):
+        pybullet.disconnect(client)

@@ -1,0 +1,73 @@
+"""Every number the grasp strategies use, in one place (SI units)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class StrategyConfig:
+    """The strategies' settings. Distances are from the base's centre to the brick's centre
+    on the ground, in metres; times in seconds of the robot's clock."""
+
+    # Driving (thesis sec. 4, stages 1-2 and 4).
+    standoff: float = 0.72            # the base stops with the brick this far ahead
+    observe_margin: float = 0.5       # before the reach the base stays this much further away
+    cruise_speed: float = 0.8         # m/s
+    accel: float = 1.0                # m/s^2, the planned acceleration (the base's limit)
+    brake_decel: float = 0.8          # m/s^2, the planned braking to the stand-off
+    max_reverse: float = 0.3          # m/s, backing up to the stand-off
+    turn_gain: float = 2.5            # rad/s of turn rate per rad of bearing
+    # Paper strategy (Fig. 11): where the base stops to let the estimate converge.
+    stop_distance: float = 1.3        # within this distance (>= standoff + observe_margin)
+    settle_min: float = 0.25          # shortest stop
+    # Convergence of the estimate: std of the last estimates in the world (odometry) frame.
+    converged_position: float = 0.004
+    converged_yaw: float = float(np.radians(1.5))
+    converged_window: int = 8
+    loose_factor: float = 3.0         # "in reach" accepts this many times the bounds
+    in_reach_margin: float = 0.6      # nonstop: the reach starts within standoff + this
+    lost_timeout: float = 1.5         # without a valid estimate: back to searching
+    # The camera's look posture (the eye above the shoulder, looking at the target).
+    shoulder: tuple[float, float, float] = (0.22, 0.0, 0.32)  # in the base frame
+    eye_out: float = 0.35             # the eye this far out from the shoulder, horizontally
+    eye_up: float = 0.35              # ... and this far above it
+    look_ahead: float = 1.1           # paper: fixed look point ahead of the base
+    look_height: float = 0.1          # height of the look point when only the ground is known
+    # Reaching and gripping.
+    hover: float = 0.06               # above the plate before the last approach
+    press: float = 0.004              # into the plate when descending onto it
+    ik_tolerance: float = 0.01        # an IK solution counts within this position error
+    hover_tolerance: float = 0.05     # rad, joints near the hover pose (the base still moves in)
+    grasp_tolerance: float = 0.03     # rad, joints at the grasp pose
+    base_at_goal: float = 0.04        # stand-off error within which the arm descends
+    grip_timeout: float = 0.6         # magnet on without contact this long: a missed grip
+    # Lifting: the lift counts when the robot senses it (magnet contact kept, magnet raised).
+    lift: float = 0.25                # commanded rise of the magnet
+    lift_check: float = 0.10          # the magnet at least this much above where it gripped
+    lift_hold: float = 1.0            # ... for this long with the contact kept
+    lift_timeout: float = 4.0         # not lifted within this long: a failed lift
+    contact_debounce: float = 0.1     # contact lost this long: the grip is lost
+    # Retries: a failed grip or lift releases, backs off and tries again from a new estimate.
+    max_attempts: int = 3
+    retreat_time: float = 0.8         # s with the arm back in the look posture before searching
+    trial_timeout: float = 25.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "shoulder":
+                if len(v) != 3 or not all(np.isfinite(v)):
+                    raise ValueError(f"shoulder: expected 3 finite numbers (m), got {v!r}")
+                continue
+            if not np.isfinite(v) or v < 0:
+                raise ValueError(f"{f.name}: expected a finite value >= 0, got {v!r}")
+        if self.converged_window < 2:
+            raise ValueError(f"converged_window: expected at least 2 estimates, got {self.converged_window}")
+        if self.max_attempts < 1:
+            raise ValueError(f"max_attempts: expected at least 1, got {self.max_attempts}")
+        if self.stop_distance < self.standoff + self.observe_margin:
+            raise ValueError(f"stop_distance: expected >= standoff + observe_margin "
+                             f"({self.standoff + self.observe_margin} m), got {self.stop_distance}")

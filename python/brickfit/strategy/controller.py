@@ -1,0 +1,121 @@
+"""Motion primitives of the strategies: drive the base, aim the camera, reach, lift.
+
+The controller only commands; it decides nothing. The policies (``policies.py``) call it from
+the nets' actions and from the activities of the marked stage places.
+"""
+
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+import numpy.typing as npt
+
+from brickfit.strategy.config import StrategyConfig
+from brickfit.strategy.interface import RobotInterface, Sensors
+
+
+def planned_speed(remaining: float, config: StrategyConfig) -> float:
+    """The trapezoidal profile's speed with ``remaining`` metres to the stand-off: cruise, then
+    brake at ``brake_decel`` to stop there (negative: back up)."""
+    return float(np.sign(remaining) * min(config.cruise_speed, np.sqrt(2 * config.brake_decel * abs(remaining))))
+
+
+def planned_distance(start: float, config: StrategyConfig, duration: float, dt: float = 1 / 30,
+                     standoff: Optional[float] = None) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """The planned distance to the brick over time, from ``start`` metres: accelerate at
+    ``accel``, cruise, brake to the stand-off (the thesis's expected outcome, Fig. 16)."""
+    standoff = config.standoff if standoff is None else standoff
+    d, v, t, ts, ds = float(start), 0.0, 0.0, [0.0], [float(start)]
+    while t < duration:
+        v = min(v + config.accel * dt, planned_speed(max(0.0, d - standoff), config))
+        d -= v * dt
+        t += dt
+        ts.append(t)
+        ds.append(d)
+    return np.array(ts), np.array(ds)
+
+
+def heading(T: npt.NDArray[np.float64]) -> float:
+    return float(np.arctan2(T[1, 0], T[0, 0]))
+
+
+def wrap(angle: float) -> float:
+    return float((angle + np.pi) % (2 * np.pi) - np.pi)
+
+
+class MotionController:
+    """Commands the robot through its interface; keeps the last arm target it chose."""
+
+    def __init__(self, robot: RobotInterface, config: StrategyConfig) -> None:
+        self.robot, self.cfg = robot, config
+        self.commands_sent = 0  # every command goes through here (the guards' purity check counts them)
+
+    def _drive(self, speed: float, turn_rate: float) -> None:
+        self.commands_sent += 1
+        self.robot.drive(speed, turn_rate)
+
+    def set_arm(self, q: npt.ArrayLike) -> None:
+        self.commands_sent += 1
+        self.robot.set_arm(q)
+
+    def set_magnet(self, on: bool) -> None:
+        self.commands_sent += 1
+        self.robot.set_magnet(on)
+
+    # --- base --------------------------------------------------------------------------------
+    def drive_to(self, s: Sensors, target_xy: npt.ArrayLike, standoff: float) -> float:
+        """Towards ``target_xy`` (odometry frame), stopping ``standoff`` short of it; turning
+        to face it. Returns the commanded speed."""
+        d = np.asarray(target_xy, dtype=np.float64) - s.T_odom_base[:2, 3]
+        bearing = wrap(float(np.arctan2(d[1], d[0])) - heading(s.T_odom_base))
+        remaining = float(np.linalg.norm(d)) - standoff
+        speed = float(np.clip(planned_speed(remaining, self.cfg), -self.cfg.max_reverse, self.cfg.cruise_speed))
+        speed *= max(0.0, np.cos(bearing))
+        self._drive(speed, self.cfg.turn_gain * bearing)
+        return speed
+
+    def stop(self) -> float:
+        self._drive(0.0, 0.0)
+        return 0.0
+
+    # --- arm ---------------------------------------------------------------------------------
+    def look_at(self, s: Sensors, target: npt.ArrayLike) -> None:
+        """The camera's look posture: the eye above and out from the shoulder, towards the
+        target, looking at it."""
+        Tb = s.T_odom_base
+        target = np.asarray(target, dtype=np.float64)
+        shoulder = Tb[:3, :3] @ np.asarray(self.cfg.shoulder) + Tb[:3, 3]
+        d = target - shoulder
+        d_h = d[:2] / max(np.linalg.norm(d[:2]), 1e-6)
+        eye = shoulder + np.array([self.cfg.eye_out * d_h[0], self.cfg.eye_out * d_h[1], self.cfg.eye_up])
+        q, _ = self.robot.kinematics.solve_ik(Tb, s.arm_q, eye, tool_axis=target - eye, yaw=0.0)
+        self.set_arm(q)
+
+    def grasp_solution(self, s: Sensors, point: npt.ArrayLike, yaw: float) -> tuple[npt.NDArray[np.float64], float, float]:
+        """Joint angles that put the magnet, pointing down, at ``point``. The brick is the same
+        turned by pi and the magnet is round: of the yaws ``yaw + k pi/2`` that fit the plate,
+        the one the arm reaches best (a yaw against the joint limits left the magnet 9-10 cm
+        short in the first trials). Returns (q, position error, the yaw used)."""
+        best = None
+        for k in range(4):
+            y = yaw + k * np.pi / 2
+            q, err = self.robot.kinematics.solve_ik(s.T_odom_base, s.arm_q, point, yaw=y)
+            if best is None or err < best[1]:
+                best = (q, err, y)
+        return best  # type: ignore[return-value]
+
+    def magnet_height(self, s: Sensors) -> float:
+        """The magnet's face height in the odometry frame, from the encoders."""
+        return float((s.T_odom_base @ self.robot.kinematics.T_base_magnet(s.arm_q))[2, 3])
+
+    def lift_solution(self, s: Sensors, yaw: float) -> npt.NDArray[np.float64]:
+        """Straight up by ``lift`` from where the magnet is, keeping the grasp yaw (the wrist
+        must not roll with the brick on it)."""
+        p = (s.T_odom_base @ self.robot.kinematics.T_base_magnet(s.arm_q))[:3, 3] + [0.0, 0.0, self.cfg.lift]
+        q, _ = self.robot.kinematics.solve_ik(s.T_odom_base, s.arm_q, p, yaw=yaw)
+        return q
+
+    @staticmethod
+    def settled(s: Sensors, q: Optional[npt.ArrayLike], tolerance: float) -> bool:
+        return q is not None and bool(np.max(np.abs(s.arm_q - np.asarray(q))) < tolerance)

@@ -1,0 +1,146 @@
+"""One grasp trial in lockstep simulation: physics at 240 Hz, the camera and the strategy at
+30 Hz, everything random fixed by the trial's seed. Times are simulation time.
+
+Each control step: the true robot's sensors are read (odometry with drift, encoders, the
+magnet's contact, a rendered frame whose camera pose is given in the odometry frame) and
+published to the strategy's interface; the strategy ticks; its queued commands are applied
+(after its measured compute time with ``delay_by_compute``); the physics steps; the truth is
+scored.
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from dataclasses import replace
+from typing import Any, Callable, Optional
+
+import numpy as np
+import pybullet
+
+import brickfit
+from brickfit.sim.camera import RgbdCamera
+from brickfit.sim.kinematics import ArmKinematics
+from brickfit.sim.robot import Robot
+from brickfit.sim.scene import BrickScene, brick_on_ground
+from brickfit.strategy import GraspPolicy, StrategyConfig, make_strategy
+from brickfit.strategy.interface import CameraFrame, Sensors
+from brickfit.trials.interface import ArmTarget, Command, Drive, MagnetSwitch, SimRobotInterface
+from brickfit.trials.odometry import WheelOdometry
+from brickfit.trials.scenario import Scenario, TrialConfig, scaled_intrinsics
+from brickfit.trials.scoring import Score
+
+PHYSICS_HZ = 240
+HOLD_AFTER_DONE = 0.25  # s the loop goes on after the strategy says done, before scoring
+
+
+def _apply(robot: Robot, commands: list[Command], dt: float) -> None:
+    for c in commands:
+        if isinstance(c, Drive):
+            robot.drive(c.speed, c.turn_rate, dt)
+        elif isinstance(c, ArmTarget):
+            robot.set_arm(c.q)
+        elif isinstance(c, MagnetSwitch):
+            robot.set_magnet(c.on)
+
+
+def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None, record_frames: bool = False,
+              check_guards: bool = False, observer: Optional[Callable[[GraspPolicy], None]] = None) -> dict[str, Any]:
+    """Runs one trial and scores it against the truth. Returns a JSON-ready record (with
+    ``record_frames``, also ``_frames``: every third step's image, mask and estimate).
+    ``check_guards`` makes the net verify that no guard changes the strategy's state;
+    ``observer`` is called with the strategy after each of its steps (for tests and tools)."""
+    scenario = Scenario.sample(cfg)
+    brick = brickfit.Brick.mbzirc(cfg.colour)
+    intr = scaled_intrinsics(cfg.width, cfg.height)
+    scene = BrickScene(renderer=cfg.renderer)  # type: ignore[arg-type]
+    kinematics = ArmKinematics()  # the strategy's own model of the arm, apart from the simulated robot
+    robot: Optional[Robot] = None
+    try:
+        pybullet.setTimeStep(1.0 / PHYSICS_HZ, physicsClientId=scene.client)
+        body = scene.add_brick(brick, brick_on_ground(brick, scenario.distance, scenario.lateral, scenario.yaw),
+                               plate=0.8)
+        robot = Robot(scene)
+        camera = RgbdCamera(intr, seed=scenario.seeds["camera"], renderer=cfg.renderer)
+        odometry = WheelOdometry(robot.T_world_base(), cfg.odometry_drift,
+                                 np.random.default_rng(scenario.seeds["odometry"]))
+        iface = SimRobotInterface(kinematics)
+        strategy = make_strategy(cfg.strategy, iface, brick, scenario.prior_xy, intr,
+                                 replace(strategy_config or StrategyConfig(), trial_timeout=cfg.timeout), check_guards)
+        score = Score(brick)
+        control_dt = 1.0 / cfg.fps
+        steps_per_tick = int(round(PHYSICS_HZ / cfg.fps))
+        frames: list[tuple] = []
+        steps, tick, stage, end_at = 0, 0, "search", None
+        wall0 = wallclock.perf_counter()
+        while steps <= cfg.timeout * PHYSICS_HZ:
+            now = steps / PHYSICS_HZ
+            T_world_base = robot.T_world_base()
+            T_odom_base = odometry.update(T_world_base)
+            f = camera.render(scene, robot.T_world_camera(), stamp=now)
+            T_odom_camera = T_odom_base @ np.linalg.inv(T_world_base) @ f.T_world_camera
+            iface.publish(Sensors(now, T_odom_base, robot.arm_angles(), robot.magnet_switched_on,
+                                  robot.magnet_contact(), CameraFrame(f.rgb, f.depth, T_odom_camera, now)))
+            t0 = wallclock.perf_counter()
+            stage = strategy.tick()
+            compute = wallclock.perf_counter() - t0
+            if observer is not None:
+                observer(strategy)
+            if record_frames and tick % 3 == 0:  # 10 frames per simulated second, after the tracker ran
+                T = strategy.estimator.T_odom_brick
+                T_camera_brick = None if T is None else np.linalg.inv(T_odom_camera) @ T
+                frames.append((now, f.rgb, strategy.estimator.tracker.mask(), T_camera_brick))
+            tick += 1
+            # With delay_by_compute the commands act only once the strategy's measured compute
+            # time has passed in simulation time, and the next frame waits for it.
+            commands = iface.take_commands()
+            delay = int(np.ceil(compute * PHYSICS_HZ)) if cfg.delay_by_compute else 0
+            step_count = max(steps_per_tick, delay)
+            for k in range(step_count):
+                if k == delay:
+                    _apply(robot, commands, control_dt)
+                pybullet.stepSimulation(physicsClientId=scene.client)
+            robot.update_magnet()
+            steps += step_count
+            now = steps / PHYSICS_HZ
+            score.update(now, step_count / PHYSICS_HZ, robot.held == body, scene.T_world_brick(body),
+                         robot.T_world_link("magnet_face"), robot.base_speed())
+            if stage == "failed":
+                break
+            if stage == "done":
+                end_at = now + HOLD_AFTER_DONE if end_at is None else end_at
+                if now >= end_at:
+                    break
+        wall = wallclock.perf_counter() - wall0
+        odo_error, odo_heading = odometry.error(robot.T_world_base())
+        success = score.success(now)
+        est = strategy.estimator
+        record: dict[str, Any] = {
+            "seed": cfg.seed, "seeds": scenario.seeds, "strategy": cfg.strategy, "colour": cfg.colour,
+            "success": success, **strategy.outcome(), "strategy_says_done": stage == "done",
+            "time_to_attach_s": score.time_to_attach, "time_to_first_attach_s": score.first_attach,
+            "time_to_lift_s": score.up_since if success else None, "sim_time_s": now,
+            "delay_by_compute": cfg.delay_by_compute, "odometry_drift": cfg.odometry_drift,
+            "odometry_error_m": odo_error, "odometry_heading_error_rad": odo_heading,
+            "distance_driven_m": odometry.distance_driven, "time_base_stopped_s": score.stopped_s,
+            "final_offset_m": None if score.offset is None else [float(v) for v in score.offset],
+            "final_offset_norm_m": None if score.offset is None else float(np.linalg.norm(score.offset[:2])),
+            "tracker_estimates_per_s": float(1.0 / np.median(est.tracker_s)) if est.tracker_s else None,
+            "tracker_valid_share": float(np.mean(est.valid)) if est.valid else 0.0,
+            "reinitialisations": est.reinitialisations,
+            "brick": {"distance_m": scenario.distance, "lateral_m": scenario.lateral, "yaw_rad": scenario.yaw},
+            "prior_error_m": scenario.prior_error, "wall_s": wall,
+            "firings": [{"t": f.time, "transition": f.transition} for f in strategy.net.log],
+            "trace": {"t": strategy.log.t, "distance_est_m": strategy.log.distance_est,
+                      "speed_cmd_m_s": strategy.log.base_speed_cmd},
+        }
+        if not success and not record["reason"]:
+            record["reason"] = "the strategy said done but the brick was not held up" if stage == "done" else \
+                f"trial time out in {stage}"
+        if record_frames:
+            record["_frames"] = frames
+        return record
+    finally:
+        if robot is not None:
+            robot.close()
+        kinematics.close()
+        scene.close()

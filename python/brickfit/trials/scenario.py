@@ -1,0 +1,82 @@
+"""A trial's settings and its random draws: where the brick lies, what the robot is told, and
+the seeds of the independent random streams (scenario, camera noise, odometry)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+import brickfit
+from brickfit.strategy.nets import STRATEGIES
+
+COLOURS = ("red", "green", "blue", "orange")
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    seed: int = 0
+    strategy: str = "nonstop"        # "paper" | "nonstop"
+    colour: str = "red"
+    distance: tuple[float, float] = (1.5, 2.5)    # m, brick ahead of the base
+    lateral: float = 0.4              # m, +- offset
+    yaw_deg: float = 90.0             # +- brick yaw
+    prior_error: float = 0.3          # m, at most, on the prior location given to the robot
+    width: int = 640
+    height: int = 480
+    fps: float = 30.0
+    timeout: float = 25.0             # s of simulation time
+    renderer: str = "auto"
+    # The strategy's commands act only after its measured compute time (wall clock) has passed
+    # in simulation time: what a slow tracker costs.
+    delay_by_compute: bool = False
+    # Wheel odometry's error, metres per metre driven (with heading drift in proportion, see
+    # brickfit.trials.odometry). 0: exact odometry.
+    odometry_drift: float = 0.02
+
+    def __post_init__(self) -> None:
+        if self.strategy not in STRATEGIES:
+            raise ValueError(f"strategy: expected one of {STRATEGIES}, got {self.strategy!r}")
+        if self.colour not in COLOURS:
+            raise ValueError(f"colour: expected one of {COLOURS}, got {self.colour!r}")
+        if self.width < 16 or self.height < 16:
+            raise ValueError(f"width, height: expected at least 16 px, got {self.width}x{self.height}")
+        if not 0.0 <= self.odometry_drift < 1.0:
+            raise ValueError(f"odometry_drift: expected metres per metre in [0, 1), got {self.odometry_drift}")
+        if not self.fps > 0 or not self.timeout > 0:
+            raise ValueError(f"fps, timeout: expected > 0, got {self.fps}, {self.timeout}")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """What one seed draws. ``seeds`` are the integer seeds of the independent streams."""
+
+    distance: float
+    lateral: float
+    yaw: float
+    prior_xy: npt.NDArray[np.float64]
+    prior_error: float
+    seeds: dict[str, int]
+
+    @staticmethod
+    def sample(cfg: TrialConfig) -> "Scenario":
+        """Independent streams from one seed (``numpy.random.SeedSequence.spawn``): the
+        scenario's draws, the camera's noise and the odometry's errors never share numbers."""
+        children = np.random.SeedSequence(cfg.seed).spawn(3)
+        seeds = {name: int(c.generate_state(1)[0]) for name, c in zip(("scenario", "camera", "odometry"), children)}
+        rng = np.random.default_rng(seeds["scenario"])
+        dist = float(rng.uniform(*cfg.distance))
+        lateral = float(rng.uniform(-cfg.lateral, cfg.lateral))
+        yaw = float(np.radians(rng.uniform(-cfg.yaw_deg, cfg.yaw_deg)))
+        err_dir = rng.uniform(0, 2 * np.pi)
+        err_len = float(cfg.prior_error * np.sqrt(rng.uniform()))
+        prior = np.array([dist, lateral]) + err_len * np.array([np.cos(err_dir), np.sin(err_dir)])
+        return Scenario(dist, lateral, yaw, prior, err_len, {"trial": cfg.seed, **seeds})
+
+
+def scaled_intrinsics(width: int, height: int) -> brickfit.CameraIntrinsics:
+    """The Kinect-like camera (fx = fy = 525 px at 640 px wide) at another resolution."""
+    f = 525.0 * width / 640
+    return brickfit.CameraIntrinsics(fx=f, fy=f, cx=(width - 1) / 2, cy=(height - 1) / 2,
+                                     width=width, height=height)
