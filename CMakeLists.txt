@@ -3,7 +3,8 @@
 # tests and the Google Benchmark microbenchmarks, each behind its own option.
 cmake_minimum_required(VERSION 3.18...3.31)
 
-project(brickfit VERSION 0.1.0 LANGUAGES C CXX)
+include(cpp/cmake/brickfit_version.cmake)
+project(brickfit VERSION ${BRICKFIT_VERSION} LANGUAGES C CXX)
 
 if(DEFINED SKBUILD)
   set(_bf_python_default ON)

@@ -11,25 +11,27 @@ OUT      ?= out/demo
 CORE_SRC := $(shell find cpp -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt) CMakeLists.txt
 PY_BIND  := $(wildcard python/bindings/*.cpp python/bindings/*.hpp)
 
-.PHONY: all demo trial test test-cpp test-python bench bench-cpp bench-python system venv install clean
+.PHONY: all demo trial test test-cpp test-python bench bench-cpp bench-python stubs system venv install clean
 
 all: install
 
 system:
 	@bash scripts/install_system_deps.sh
 
-# The virtual environment with the build and run-time Python packages.
+# The virtual environment with the build requirements (pyproject.toml's [build-system]); the
+# run-time and test packages come with brickfit itself (.[test]). The lists live in pyproject.toml only.
+REQS = $(PY) scripts/requirements.py
 $(VENV)/.deps: pyproject.toml | system
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q numpy opencv-python-headless pybullet pytest "scikit-build-core>=0.10" "pybind11>=2.12"
+	eval $(PY) -m pip install -q $$($(REQS) build)
 	touch $@
 venv: system $(VENV)/.deps
 
 # brickfit itself, editable: the Python files are used in place; the C++ module is rebuilt
 # incrementally (scikit-build-core's build-dir is kept under build/) when a source changes.
 $(VENV)/.installed: $(VENV)/.deps $(CORE_SRC) $(PY_BIND) pyproject.toml
-	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation --no-deps -e .
+	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation -e ".[test]"
 	touch $@
 install: venv $(VENV)/.installed
 
@@ -70,12 +72,19 @@ bench-cpp: system build/bench/.configured
 	  --benchmark_out_format=json
 
 $(VENV)/.bench-deps: $(VENV)/.deps pyproject.toml
-	$(PY) -m pip install -q matplotlib scipy open3d small-gicp
+	eval $(PY) -m pip install -q $$($(REQS) bench)
 	touch $@
 bench-python: install $(VENV)/.bench-deps
 	$(PY) bench/run_all.py
 
 bench: bench-cpp bench-python
+
+# Regenerates the typed stub of the binding (python/brickfit/_core.pyi) with pybind11-stubgen
+# (the dev extra); tests/test_api.py checks it against the module, signatures included.
+stubs: install
+	eval $(PY) -m pip install -q $$($(REQS) dev)
+	$(VENV)/bin/pybind11-stubgen brickfit._core -o build/stubs
+	cp build/stubs/brickfit/_core.pyi python/brickfit/_core.pyi
 
 clean:
 	rm -rf build $(VENV) out

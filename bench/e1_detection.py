@@ -18,7 +18,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import common  # noqa: E402
 from brickfit.sim.protocols import THESIS_YAWS_DEG, detection_sequence  # noqa: E402
 
-MODES = ("single", "init", "kf")
+MODES = brickfit.MODES
 
 
 def main() -> None:

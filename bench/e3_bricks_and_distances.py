@@ -17,7 +17,7 @@ import brickfit  # noqa: E402
 import common  # noqa: E402
 from brickfit.sim.protocols import detection_sequence  # noqa: E402
 
-COLOURS = ("red", "green", "blue", "orange")
+COLOURS = brickfit.COLOURS
 DISTANCES = (1.0, 2.0, 3.0)
 YAWS_DEG = (0.0, 45.0, 90.0)
 FRAMES = 5

@@ -2,7 +2,8 @@
 # initialisation, Kalman filter, tracker). Builds on its own: cmake -S cpp -B build/core
 cmake_minimum_required(VERSION 3.18...3.31)
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
-  project(brickfit_core VERSION 0.1.0 LANGUAGES C CXX)
+  include(cmake/brickfit_version.cmake)
+  project(brickfit_core VERSION ${BRICKFIT_VERSION} LANGUAGES C CXX)
   option(BRICKFIT_BUILD_TESTS "Build the GoogleTest tests of the C++ core" ON)
 endif()
 
@@ -32,6 +33,7 @@ add_library(brickfit_core STATIC
   src/icp.cpp
   src/initialization.cpp
   src/kalman.cpp
+  src/checks.cpp
   src/tracker.cpp)
 add_library(brickfit::core ALIAS brickfit_core)
 target_compile_features(brickfit_core PUBLIC cxx_std_17)

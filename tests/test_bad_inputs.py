@@ -16,7 +16,7 @@ def tracker(camera, red):
     (np.zeros((480, 640, 3), np.float32), "rgb: expected a uint8 array of shape (480, 640, 3)"),
     (np.zeros((480, 640), np.uint8), "rgb"),
     (np.zeros((480, 640, 4), np.uint8), "rgb"),
-    (np.zeros((240, 320, 3), np.uint8), "got uint8 array of shape (240, 320, 3)"),
+    (np.zeros((240, 320, 3), np.uint8), "rgb: expected a uint8 (H, W, 3) image of 480x640 pixels, got a uint8 (H, W, 3) image of 240x320"),
     (np.zeros((0, 0, 3), np.uint8), "rgb"),
     ([[0, 0, 0]], "rgb: expected"),
 ])
@@ -28,7 +28,8 @@ def test_wrong_rgb(tracker, rgb, message):
 @pytest.mark.parametrize("depth", [np.ones((480, 640), np.float64), np.ones((480, 640), np.uint16),
                                    np.ones((480, 641), np.float32), np.ones((480, 640, 1), np.float32)])
 def test_wrong_depth(tracker, depth):
-    with pytest.raises(ValueError, match="depth: expected a float32 array of shape"):
+    # Of the wrong kind, the binding says so in numpy's terms; of the wrong size, the core.
+    with pytest.raises(ValueError, match=r"depth: expected a float32 (array of shape|\(H, W\) image of 480x640)"):
         tracker.update(np.zeros((480, 640, 3), np.uint8), depth)
 
 

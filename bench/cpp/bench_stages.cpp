@@ -81,18 +81,19 @@ static void BM_Icp(benchmark::State& state) {
   const auto cloud = scene_points(s, 500, 1);
   const Eigen::Matrix3d R_wc = s.T_world_camera.linear();
   Eigen::Isometry3d guess = initial_pose(*cloud, R_wc, initial_yaw(*cloud, R_wc), kBrick);
-  IcpRegistration icp;
+  IcpRegistration icp(config);
   auto model = std::make_shared<Cloud>();
   if (warm) {
+    IcpRegistration warm_up;  // default config, as the tracker's previous frame
     const ModelInfo info0 = generate_model(kBrick, guess, ModelConfig{}, *model);
-    icp.set_model(model, &info0);
-    guess = icp.align(scene_points(s, 500, 0), guess, IcpConfig{}).T_camera_brick;
+    warm_up.set_model(model, &info0);
+    guess = warm_up.align(scene_points(s, 500, 0), guess).T_camera_brick;
   }
   const ModelInfo info = generate_model(kBrick, guess, ModelConfig{}, *model);
   int iterations = 0;
   for (auto _ : state) {
     icp.set_model(model, &info);
-    const IcpResult r = icp.align(cloud, guess, config);
+    const IcpResult r = icp.align(cloud, guess);
     iterations = r.iterations;
     benchmark::DoNotOptimize(r);
   }

@@ -5,6 +5,7 @@
 #include <pcl/search/kdtree.h>
 
 #include <cmath>
+#include <mutex>
 #include <stdexcept>
 
 namespace brickfit {
@@ -61,7 +62,33 @@ class InspectableIcp : public pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::Poi
 };
 }  // namespace
 
+// PCL reports a fit without enough correspondences on stderr; here that is an invalid
+// estimate, said in the result. Its console is quietened only while brickfit aligns, and put
+// back as it was after: the process's other PCL users keep their verbosity.
+class QuietPcl {
+ public:
+  QuietPcl() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (depth_++ == 0) {
+      saved_ = pcl::console::getVerbosityLevel();
+      pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    }
+  }
+  ~QuietPcl() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (--depth_ == 0) pcl::console::setVerbosityLevel(saved_);
+  }
+  QuietPcl(const QuietPcl&) = delete;
+  QuietPcl& operator=(const QuietPcl&) = delete;
+
+ private:
+  static inline std::mutex mutex_;
+  static inline int depth_ = 0;
+  static inline pcl::console::VERBOSITY_LEVEL saved_ = pcl::console::L_INFO;
+};
+
 struct IcpRegistration::Impl {
+  IcpConfig config;
   InspectableIcp icp;
   Cloud aligned;
   Cloud::ConstPtr model;
@@ -72,11 +99,12 @@ struct IcpRegistration::Impl {
   Estimation::Ptr tree_estimation{new Estimation};
 };
 
-IcpRegistration::IcpRegistration() : impl_(std::make_unique<Impl>()) {
-  // PCL reports a fit without enough correspondences on stderr; here it is an invalid
-  // estimate, said in the result, so PCL's console stays quiet (a process-wide setting).
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+IcpRegistration::IcpRegistration(const IcpConfig& config) : impl_(std::make_unique<Impl>()) {
+  config.validate();
+  impl_->config = config;
 }
+
+const IcpConfig& IcpRegistration::config() const { return impl_->config; }
 IcpRegistration::~IcpRegistration() = default;
 
 void IcpRegistration::set_model(const Cloud::ConstPtr& model_brick, const ModelInfo* grids) {
@@ -88,17 +116,15 @@ void IcpRegistration::set_model(const Cloud::ConstPtr& model_brick, const ModelI
 
 IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
                                  const Cloud::ConstPtr& model_brick,
-                                 const Eigen::Isometry3d& T_camera_brick_guess,
-                                 const IcpConfig& config) {
+                                 const Eigen::Isometry3d& T_camera_brick_guess) {
   set_model(model_brick);
-  return align(scene_camera, T_camera_brick_guess, config);
+  return align(scene_camera, T_camera_brick_guess);
 }
 
 IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
-                                 const Eigen::Isometry3d& T_camera_brick_guess,
-                                 const IcpConfig& config) {
+                                 const Eigen::Isometry3d& T_camera_brick_guess) {
   const Cloud::ConstPtr& model_brick = impl_->model;
-  config.validate();
+  const IcpConfig& config = impl_->config;
   IcpResult result;
   result.T_camera_brick = T_camera_brick_guess;
   if (!scene_camera || !model_brick || scene_camera->size() < 3 || model_brick->size() < 3) {
@@ -125,7 +151,10 @@ IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
   icp.setSearchMethodTarget(impl_->tree, true);
 
   const Eigen::Matrix4f guess_brick_camera = T_camera_brick_guess.inverse().matrix().cast<float>();
-  icp.align(impl_->aligned, guess_brick_camera);
+  {
+    const QuietPcl quiet;
+    icp.align(impl_->aligned, guess_brick_camera);
+  }
 
   const Eigen::Matrix4d T_brick_camera = icp.getFinalTransformation().cast<double>();
   result.T_camera_brick = Eigen::Isometry3d(T_brick_camera).inverse();

@@ -39,7 +39,7 @@ double initial_yaw(const Cloud& points_camera, const Eigen::Matrix3d& R_world_ca
 }
 
 Eigen::Isometry3d initial_pose(const Cloud& points_camera, const Eigen::Matrix3d& R_world_camera,
-                               double yaw, const Brick& brick) {
+                               double yaw, const Brick& brick, const ModelConfig& model) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();  // eq. (7)
   for (const auto& p : points_camera) mean += p.getVector3fMap().cast<double>();
   mean /= static_cast<double>(points_camera.size());
@@ -51,7 +51,7 @@ Eigen::Isometry3d initial_pose(const Cloud& points_camera, const Eigen::Matrix3d
 
   // Where the visible faces' centroid sits relative to the centre, seen from this camera.
   Cloud faces;
-  generate_model(brick, T_camera_brick, ModelConfig{}, faces);
+  generate_model(brick, T_camera_brick, model, faces);
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (const auto& p : faces) centroid += p.getVector3fMap().cast<double>();
   centroid /= static_cast<double>(faces.size());

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace brickfit {
 
@@ -76,14 +77,24 @@ double view_angle(const Eigen::Vector3d& v) {
   return std::atan2(s * v.x(), s * v.y());
 }
 
+void ModelConfig::validate() const {
+  if (!(base_interval > 0.0) || !std::isfinite(base_interval)) {
+    throw std::invalid_argument("ModelConfig.base_interval: expected a positive number of metres, got " +
+                                std::to_string(base_interval));
+  }
+  if (max_points < 0) {
+    throw std::invalid_argument("ModelConfig.max_points: expected >= 0 (0 = no limit), got " +
+                                std::to_string(max_points));
+  }
+  if (!(grazing_angle >= 0.0 && grazing_angle < M_PI_4)) {
+    throw std::invalid_argument("ModelConfig.grazing_angle: expected radians in [0, pi/4), got " +
+                                std::to_string(grazing_angle));
+  }
+}
+
 ModelInfo generate_model(const Brick& brick, const Eigen::Isometry3d& T_camera_brick,
                          const ModelConfig& config, Cloud& out) {
-  if (!(config.base_interval > 0.0) || !std::isfinite(config.base_interval)) {
-    throw std::invalid_argument("ModelConfig.base_interval: expected a positive number of metres");
-  }
-  if (!(config.grazing_angle >= 0.0 && config.grazing_angle < M_PI_4)) {
-    throw std::invalid_argument("ModelConfig.grazing_angle: expected radians in [0, pi/4)");
-  }
+  config.validate();  // a free function has no construction to do it at; two comparisons
   const Eigen::Vector3d v = camera_in_brick(T_camera_brick);
   ModelInfo info;
   info.view_angle = view_angle(v);

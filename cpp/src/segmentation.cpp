@@ -2,6 +2,10 @@
 
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "brickfit/checks.hpp"
 
 namespace brickfit {
 
@@ -9,6 +13,10 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
                                       int min_pixels, int erosion) {
   last_ = SegmentationResult{};
   label_ = -1;
+  if (rgb.type() != CV_8UC3 || rgb.empty()) {
+    throw std::invalid_argument("rgb: expected a non-empty uint8 (H, W, 3) image, got a " + describe_image(rgb));
+  }
+  image_size_ = rgb.size();
   const cv::Rect image(0, 0, rgb.cols, rgb.rows);
   roi_ = roi.empty() ? image : (roi & image);
   if (roi_.empty()) return last_;
@@ -87,6 +95,11 @@ void Segmenter::full_mask(cv::Mat& out, cv::Size image_size) const {
   out.create(image_size, CV_8UC1);
   out.setTo(0);
   if (label_ < 0) return;
+  if (image_size != image_size_) {
+    throw std::invalid_argument("image_size: expected the segmented image's " + std::to_string(image_size_.height) +
+                                "x" + std::to_string(image_size_.width) + ", got " +
+                                std::to_string(image_size.height) + "x" + std::to_string(image_size.width));
+  }
   filled_.copyTo(out(last_.bbox));
 }
 
@@ -94,6 +107,13 @@ int Segmenter::back_project(const cv::Mat& depth, const CameraIntrinsics& camera
                             int max_points, float min_depth, float max_depth, Cloud& out) const {
   out.clear();
   if (label_ < 0) return 0;
+  // The component's pixels index the depth image: it must be the segmented image's size.
+  validate_image(depth, CV_32FC1, image_size_.height, image_size_.width, "depth");
+  if (camera.width != depth.cols || camera.height != depth.rows) {
+    throw std::invalid_argument("camera: expected intrinsics of the depth image's " + std::to_string(depth.rows) +
+                                "x" + std::to_string(depth.cols) + ", got " + std::to_string(camera.height) + "x" +
+                                std::to_string(camera.width));
+  }
   int stride = 1;
   if (max_points > 0 && last_.pixel_count > max_points) {
     stride = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(last_.pixel_count) /

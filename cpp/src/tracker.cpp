@@ -11,43 +11,45 @@ namespace brickfit {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+
+// Adds the seconds from its construction to its destruction to `out`.
+class StageTimer {
+ public:
+  explicit StageTimer(double& out) : out_(out), t0_(Clock::now()) {}
+  ~StageTimer() { out_ += std::chrono::duration<double>(Clock::now() - t0_).count(); }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  double& out_;
+  Clock::time_point t0_;
+};
 }  // namespace
 
+const char* const kModeNames[3] = {"single", "init", "kf"};
+
 TrackerMode parse_mode(const std::string& name) {
-  if (name == "single") return TrackerMode::single;
-  if (name == "init") return TrackerMode::init;
-  if (name == "kf") return TrackerMode::kf;
+  for (int i = 0; i < 3; ++i) {
+    if (name == kModeNames[i]) return static_cast<TrackerMode>(i);
+  }
   throw std::invalid_argument("mode: expected 'single', 'init' or 'kf', got '" + name + "'");
 }
 
-std::string mode_name(TrackerMode mode) {
-  switch (mode) {
-    case TrackerMode::single: return "single";
-    case TrackerMode::init: return "init";
-    case TrackerMode::kf: return "kf";
+std::string mode_name(TrackerMode mode) { return kModeNames[static_cast<int>(mode)]; }
+
+std::string status_name(Status status) {
+  switch (status) {
+    case Status::ok: return "ok";
+    case Status::no_brick: return "no_brick";
+    case Status::truncated: return "truncated";
+    case Status::too_few_points: return "too_few_points";
+    case Status::fit_rejected: return "fit_rejected";
   }
   return "?";
 }
 
-void validate_transform(const Eigen::Isometry3d& T, const char* name) {
-  if (!T.matrix().allFinite()) {
-    throw std::invalid_argument(std::string(name) + ": expected finite values");
-  }
-  const Eigen::Matrix3d R = T.linear();
-  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0.0) {
-    throw std::invalid_argument(std::string(name) +
-                                ": expected a rigid transform (its 3x3 block a rotation matrix)");
-  }
-  const auto last = T.matrix().row(3);
-  if ((last - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9) {
-    throw std::invalid_argument(std::string(name) + ": expected the last row to be [0, 0, 0, 1]");
-  }
-}
-
 void TrackerConfig::validate() const {
+  model.validate();
   icp.validate();
   kalman.validate();
   if (min_pixels < 1) throw std::invalid_argument("TrackerConfig.min_pixels: expected >= 1");
@@ -72,6 +74,10 @@ void TrackerConfig::validate() const {
   }
   if (!(model_reuse_angle >= 0.0)) throw std::invalid_argument("TrackerConfig.model_reuse_angle: expected >= 0 rad");
   if (!(frame_interval > 0.0)) throw std::invalid_argument("TrackerConfig.frame_interval: expected > 0 s");
+  if (min_silhouette_offset_pixels < 0) {
+    throw std::invalid_argument("TrackerConfig.min_silhouette_offset_pixels: expected >= 0 pixels");
+  }
+  if (!(min_corner_depth >= 0.0)) throw std::invalid_argument("TrackerConfig.min_corner_depth: expected >= 0 m");
   if (single_guess) validate_transform(*single_guess, "TrackerConfig.single_guess");
 }
 
@@ -79,6 +85,7 @@ Tracker::Tracker(const CameraIntrinsics& camera, const Brick& brick, const Track
     : camera_(camera),
       brick_(brick),
       config_(config),
+      icp_(config.icp),
       filter_(config.kalman),
       scene_(new Cloud),
       model_(new Cloud) {
@@ -96,14 +103,13 @@ void Tracker::reset() {
 }
 
 void Tracker::prepare_model(const Eigen::Isometry3d& T_camera_brick, Estimate& est) {
-  const auto t0 = Clock::now();
+  const StageTimer timer(est.times.model);
   const Eigen::Vector3d v = camera_in_brick(T_camera_brick);
   const Eigen::Vector3i signs(v.x() >= 0 ? 1 : -1, v.y() >= 0 ? 1 : -1, v.z() >= 0 ? 1 : -1);
   const double angle = view_angle(v);
   if (model_cached_ && signs == model_signs_ &&
       std::abs(angle - model_view_angle_) <= config_.model_reuse_angle) {
     est.view_angle = model_view_angle_;
-    est.times.model += seconds_since(t0);
     return;
   }
   const ModelInfo info = generate_model(brick_, T_camera_brick, config_.model, *model_);
@@ -112,7 +118,6 @@ void Tracker::prepare_model(const Eigen::Isometry3d& T_camera_brick, Estimate& e
   model_cached_ = config_.model_reuse_angle > 0.0;
   model_signs_ = signs;
   model_view_angle_ = angle;
-  est.times.model += seconds_since(t0);
 }
 
 bool Tracker::project_corners(const Eigen::Isometry3d& T_camera_brick,
@@ -122,7 +127,7 @@ bool Tracker::project_corners(const Eigen::Isometry3d& T_camera_brick,
                                  ((i & 2) ? 0.5 : -0.5) * brick_.width,
                                  ((i & 4) ? 0.5 : -0.5) * brick_.height);
     const Eigen::Vector3d p = T_camera_brick * corner;
-    if (p.z() < 0.05) return false;
+    if (p.z() < config_.min_corner_depth) return false;
     uv[i] = camera_.project(p);
   }
   return true;
@@ -157,7 +162,8 @@ bool Tracker::fit_ok(const IcpResult& r, Silhouette& silhouette_out) {
   }
   silhouette_out = silhouette(r.T_camera_brick);
   const cv::Rect& seen = segmenter_.last().bbox;
-  const double max_offset = std::max(8.0, config_.max_silhouette_offset * std::max(seen.width, seen.height));
+  const double max_offset = std::max<double>(config_.min_silhouette_offset_pixels,
+                                             config_.max_silhouette_offset * std::max(seen.width, seen.height));
   return silhouette_out.iou >= config_.min_silhouette_iou && silhouette_out.offset <= max_offset;
 }
 
@@ -183,21 +189,25 @@ cv::Rect Tracker::predicted_roi(const Eigen::Isometry3d& T_camera_brick) const {
 }
 
 bool Tracker::initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est) {
-  auto t0 = Clock::now();
   model_cached_ = false;  // the hypotheses overwrite the model
   const double yaw = initial_yaw(*scene_, R_world_camera);  // eq. (8)-(10)
   const int n_hyp = config_.yaw_hypotheses ? 2 : 1;
   IcpResult best;
   bool found = false;
   for (int h = 0; h < n_hyp; ++h) {
-    t0 = Clock::now();
-    const Eigen::Isometry3d guess = initial_pose(*scene_, R_world_camera, yaw + h * M_PI_2, brick_);
-    const ModelInfo info = generate_model(brick_, guess, config_.model, *model_);
-    icp_.set_model(model_, &info);
-    est.times.model += seconds_since(t0);
-    t0 = Clock::now();
-    const IcpResult r = icp_.align(scene_, guess, config_.icp);
-    est.times.icp += seconds_since(t0);
+    Eigen::Isometry3d guess;
+    ModelInfo info;
+    {
+      const StageTimer timer(est.times.model);
+      guess = initial_pose(*scene_, R_world_camera, yaw + h * M_PI_2, brick_, config_.model);
+      info = generate_model(brick_, guess, config_.model, *model_);
+      icp_.set_model(model_, &info);
+    }
+    IcpResult r;
+    {
+      const StageTimer timer(est.times.icp);
+      r = icp_.align(scene_, guess);
+    }
     est.iterations += r.iterations;
     Silhouette sil;
     if (fit_ok(r, sil) && (!found || r.rms < best.rms)) {
@@ -216,25 +226,11 @@ bool Tracker::initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate
   return true;
 }
 
-Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
-                         const Eigen::Isometry3d* T_world_camera, double stamp) {
-  const auto t_start = Clock::now();
-  if (rgb.type() != CV_8UC3 || rgb.cols != camera_.width || rgb.rows != camera_.height) {
-    throw std::invalid_argument("rgb: expected a " + std::to_string(camera_.height) + "x" +
-                                std::to_string(camera_.width) + " 8-bit 3-channel image, got " +
-                                std::to_string(rgb.rows) + "x" + std::to_string(rgb.cols) +
-                                " of OpenCV type " + std::to_string(rgb.type()));
-  }
-  if (depth.type() != CV_32FC1 || depth.cols != camera_.width || depth.rows != camera_.height) {
-    throw std::invalid_argument("depth: expected a " + std::to_string(camera_.height) + "x" +
-                                std::to_string(camera_.width) + " float32 image, got " +
-                                std::to_string(depth.rows) + "x" + std::to_string(depth.cols) +
-                                " of OpenCV type " + std::to_string(depth.type()));
-  }
+double Tracker::check_inputs(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::Isometry3d* T_world_camera,
+                             double stamp) {
+  validate_image(rgb, CV_8UC3, camera_.height, camera_.width, "rgb");
+  validate_image(depth, CV_32FC1, camera_.height, camera_.width, "depth");
   if (T_world_camera) validate_transform(*T_world_camera, "T_world_camera");
-  const Eigen::Matrix3d R_world_camera =
-      T_world_camera ? Eigen::Matrix3d(T_world_camera->linear()) : default_T_world_camera().linear();
-
   double dt = config_.frame_interval;
   if (std::isfinite(stamp)) {
     if (std::isfinite(last_stamp_)) {
@@ -246,22 +242,11 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
     }
     last_stamp_ = stamp;
   }
+  return dt;
+}
 
-  Estimate est;
-  const bool tracking = config_.mode == TrackerMode::kf && filter_.initialized();
-
-  // Prediction (Fig. 7): the region to search and the pose to generate the model from.
-  Eigen::Isometry3d T_predicted = Eigen::Isometry3d::Identity();
-  auto t0 = Clock::now();
-  if (tracking) {
-    filter_.predict(dt);
-    T_predicted = pose_to_transform(filter_.pose());
-    est.roi = predicted_roi(T_predicted);
-  }
-  est.times.filter += seconds_since(t0);
-
-  // Detection (Fig. 2).
-  t0 = Clock::now();
+SegmentationResult Tracker::detect(const cv::Mat& rgb, Estimate& est) {
+  const StageTimer timer(est.times.segmentation);
   SegmentationResult seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels, config_.mask_erosion);
   est.used_roi = !est.roi.empty();
   if (!seg.found && est.used_roi) {  // lost from the predicted region: look everywhere
@@ -270,81 +255,83 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
     seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels, config_.mask_erosion);
   }
   if (est.roi.empty()) est.roi = cv::Rect(0, 0, camera_.width, camera_.height);
-  est.times.segmentation = seconds_since(t0);
   est.pixel_count = seg.pixel_count;
   est.bbox = seg.bbox;
+  return seg;
+}
 
-  auto finish = [&](const char* status) {
-    est.status = status;
-    if (!est.valid) {
-      filter_ = KalmanFilter(config_.kalman);  // the next good frame re-initialises
-      scene_->clear();
-    }
-    est.state = filter_.state();
-    est.covariance = filter_.covariance();
-    est.times.total = seconds_since(t_start);
-    return est;
-  };
-  if (!seg.found) return finish("no_brick");
-  est.truncated = seg.bbox.x <= 0 || seg.bbox.y <= 0 || seg.bbox.x + seg.bbox.width >= camera_.width ||
-                  seg.bbox.y + seg.bbox.height >= camera_.height;
-  if (est.truncated && config_.reject_truncated) return finish("truncated");
+void Tracker::lose_track() {
+  filter_ = KalmanFilter(config_.kalman);  // the next good frame re-initialises
+  scene_->clear();
+}
 
-  t0 = Clock::now();
-  est.point_count = segmenter_.back_project(depth, camera_, config_.max_points, config_.min_depth,
-                                            config_.max_depth, *scene_);
-  est.times.back_projection = seconds_since(t0);
-  if (est.point_count < config_.min_points) return finish("too_few_points");
+Estimate& Tracker::finish(Status status, Estimate& est) {
+  est.status = status;
+  if (!est.valid) lose_track();
+  est.state = filter_.state();
+  est.covariance = filter_.covariance();
+  return est;
+}
 
-  if (config_.mode == TrackerMode::init) {
-    est.valid = initialise_and_fit(R_world_camera, est);
-    return finish(est.valid ? "ok" : "fit_rejected");
-  }
-  if (config_.mode == TrackerMode::single) {
-    model_cached_ = false;
-    const Eigen::Isometry3d guess = config_.single_guess
-                                        ? *config_.single_guess
-                                        : initial_pose(*scene_, R_world_camera, 0.0, brick_);
-    t0 = Clock::now();
+Status Tracker::fit_init(const Eigen::Matrix3d& R_world_camera, Estimate& est) {
+  est.valid = initialise_and_fit(R_world_camera, est);
+  return est.valid ? Status::ok : Status::fit_rejected;
+}
+
+Status Tracker::fit_single(const Eigen::Matrix3d& R_world_camera, Estimate& est) {
+  model_cached_ = false;
+  const Eigen::Isometry3d guess = config_.single_guess
+                                      ? *config_.single_guess
+                                      : initial_pose(*scene_, R_world_camera, 0.0, brick_, config_.model);
+  {
+    const StageTimer timer(est.times.model);
     const ModelInfo info = generate_model(brick_, guess, config_.model, *model_);
     icp_.set_model(model_, &info);
     est.view_angle = info.view_angle;
-    est.times.model = seconds_since(t0);
-    t0 = Clock::now();
-    const IcpResult r = icp_.align(scene_, guess, config_.icp);
-    est.times.icp = seconds_since(t0);
-    est.iterations = r.iterations;
-    est.T_camera_brick = est.T_camera_brick_icp = r.T_camera_brick;
-    est.rms = r.rms;
-    est.inlier_ratio = r.inlier_ratio;
-    Silhouette sil;
-    est.valid = fit_ok(r, sil);
-    est.silhouette_iou = sil.iou;
-    est.silhouette_offset = sil.offset;
-    return finish(est.valid ? "ok" : "fit_rejected");
   }
+  IcpResult r;
+  {
+    const StageTimer timer(est.times.icp);
+    r = icp_.align(scene_, guess);
+  }
+  est.iterations = r.iterations;
+  est.T_camera_brick = est.T_camera_brick_icp = r.T_camera_brick;
+  est.rms = r.rms;
+  est.inlier_ratio = r.inlier_ratio;
+  Silhouette sil;
+  est.valid = fit_ok(r, sil);
+  est.silhouette_iou = sil.iou;
+  est.silhouette_offset = sil.offset;
+  return est.valid ? Status::ok : Status::fit_rejected;
+}
 
-  // kf mode: model from the prediction (Fig. 6), ICP seeded by it, update (Fig. 7).
+Status Tracker::fit_kf(const Eigen::Matrix3d& R_world_camera, const Eigen::Isometry3d& T_predicted, bool tracking,
+                       Estimate& est) {
+  // Model from the prediction (Fig. 6), ICP seeded by it, update (Fig. 7).
   if (tracking) {
     prepare_model(T_predicted, est);
-    t0 = Clock::now();
-    const IcpResult r = icp_.align(scene_, T_predicted, config_.icp);
-    est.times.icp = seconds_since(t0);
+    IcpResult r;
+    {
+      const StageTimer timer(est.times.icp);
+      r = icp_.align(scene_, T_predicted);
+    }
     est.iterations = r.iterations;
     Silhouette sil;
     if (fit_ok(r, sil)) {
       est.silhouette_iou = sil.iou;
       est.silhouette_offset = sil.offset;
-      t0 = Clock::now();
-      const bool accepted = filter_.update(transform_to_pose(r.T_camera_brick));
-      est.times.filter += seconds_since(t0);
+      bool accepted = false;
+      {
+        const StageTimer timer(est.times.filter);
+        accepted = filter_.update(transform_to_pose(r.T_camera_brick));  // eq. (6) and the matching step
+      }
       if (accepted) {
         est.valid = true;
         est.T_camera_brick_icp = r.T_camera_brick;
         est.rms = r.rms;
         est.inlier_ratio = r.inlier_ratio;
         est.T_camera_brick = pose_to_transform(filter_.pose());
-        return finish("ok");
+        return Status::ok;
       }
       est.observation_rejected = true;  // the matching step flagged an outlier (Fig. 9)
     }
@@ -352,13 +339,55 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth,
   // (Re-)initialisation (Fig. 9): the first frame, after a lost frame, or after an outlier.
   est.reinitialized = true;
   est.valid = initialise_and_fit(R_world_camera, est);
-  if (est.valid) {
-    t0 = Clock::now();
+  if (!est.valid) return Status::fit_rejected;
+  {
+    const StageTimer timer(est.times.filter);
     filter_.reset(transform_to_pose(est.T_camera_brick));
-    est.times.filter += seconds_since(t0);
-    est.T_camera_brick = pose_to_transform(filter_.pose());
   }
-  return finish(est.valid ? "ok" : "fit_rejected");
+  est.T_camera_brick = pose_to_transform(filter_.pose());
+  return Status::ok;
+}
+
+Status Tracker::measure(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::Matrix3d& R_world_camera,
+                        const Eigen::Isometry3d& T_predicted, bool tracking, Estimate& est) {
+  const SegmentationResult seg = detect(rgb, est);  // Fig. 2
+  if (!seg.found) return Status::no_brick;
+  est.truncated = seg.bbox.x <= 0 || seg.bbox.y <= 0 || seg.bbox.x + seg.bbox.width >= camera_.width ||
+                  seg.bbox.y + seg.bbox.height >= camera_.height;
+  if (est.truncated && config_.reject_truncated) return Status::truncated;
+  {
+    const StageTimer timer(est.times.back_projection);
+    est.point_count = segmenter_.back_project(depth, camera_, config_.max_points, config_.min_depth,
+                                              config_.max_depth, *scene_);
+  }
+  if (est.point_count < config_.min_points) return Status::too_few_points;
+  switch (config_.mode) {
+    case TrackerMode::single: return fit_single(R_world_camera, est);
+    case TrackerMode::init: return fit_init(R_world_camera, est);
+    case TrackerMode::kf: break;
+  }
+  return fit_kf(R_world_camera, T_predicted, tracking, est);
+}
+
+Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::Isometry3d* T_world_camera,
+                         double stamp) {
+  const auto t_start = Clock::now();
+  const double dt = check_inputs(rgb, depth, T_world_camera, stamp);
+  const Eigen::Matrix3d R_world_camera =
+      T_world_camera ? Eigen::Matrix3d(T_world_camera->linear()) : default_T_world_camera().linear();
+  Estimate est;
+  // Prediction (Fig. 7): the region to search and the pose to generate the model from.
+  const bool tracking = config_.mode == TrackerMode::kf && filter_.initialized();
+  Eigen::Isometry3d T_predicted = Eigen::Isometry3d::Identity();
+  if (tracking) {
+    const StageTimer timer(est.times.filter);
+    filter_.predict(dt);  // eq. (3)-(5)
+    T_predicted = pose_to_transform(filter_.pose());
+    est.roi = predicted_roi(T_predicted);
+  }
+  finish(measure(rgb, depth, R_world_camera, T_predicted, tracking, est), est);
+  est.times.total = std::chrono::duration<double>(Clock::now() - t_start).count();
+  return est;
 }
 
 }  // namespace brickfit

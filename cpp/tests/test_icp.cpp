@@ -40,7 +40,7 @@ TEST(Icp, RecoversAPoseStartedTenDegreesAndTwoCentimetresOff) {
   auto model = std::make_shared<Cloud>();
   generate_model(brick, T_start, ModelConfig{}, *model);
   IcpRegistration icp;
-  const IcpResult r = icp.align(scene_of(brick, T_true, 0.001), model, T_start, IcpConfig{});
+  const IcpResult r = icp.align(scene_of(brick, T_true, 0.001), model, T_start);
   EXPECT_TRUE(r.converged);
   EXPECT_GT(r.iterations, 1);
   // Point-to-point ICP on a sampled model settles within a few mm / tenths of a degree.
@@ -53,7 +53,7 @@ TEST(Icp, RecoversAPoseStartedTenDegreesAndTwoCentimetresOff) {
 TEST(Icp, EmptyInputGivesAnUnconvergedResult) {
   IcpRegistration icp;
   auto empty = std::make_shared<Cloud>();
-  const IcpResult r = icp.align(empty, empty, Eigen::Isometry3d::Identity(), IcpConfig{});
+  const IcpResult r = icp.align(empty, empty, Eigen::Isometry3d::Identity());
   EXPECT_FALSE(r.converged);
 }
 
@@ -79,10 +79,12 @@ TEST(Icp, FaceGridsAndTheKdTreeGiveTheSameFit) {
   const auto scene = scene_of(brick, pose_to_transform(truth), 0.0015);
   IcpRegistration icp;
   icp.set_model(model, &info);
-  const IcpResult grid = icp.align(scene, T_start, IcpConfig{});
+  const IcpResult grid = icp.align(scene, T_start);
   IcpConfig tree_config;
   tree_config.use_face_grids = false;
-  const IcpResult tree = icp.align(scene, T_start, tree_config);
+  IcpRegistration icp_tree(tree_config);
+  icp_tree.set_model(model, &info);
+  const IcpResult tree = icp_tree.align(scene, T_start);
   // The same exact nearest neighbours, so the same fit up to float rounding and ties (which
   // send the two down slightly different paths over ~20 iterations).
   const Eigen::Isometry3d T_true = pose_to_transform(truth);

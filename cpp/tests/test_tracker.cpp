@@ -29,7 +29,7 @@ TEST_P(TrackerYaw, KfModeFindsTheBrickAtOneMetre) {
   for (unsigned k = 0; k < 5; ++k) {
     f = test::thesis_frame(brick, GetParam() * kDeg, 1.0, 0.0015, k, &T_world_camera);
     e = tracker.update(f.rgb, f.depth, &T_world_camera);
-    ASSERT_TRUE(e.valid) << "frame " << k << ": " << e.status;
+    ASSERT_TRUE(e.valid) << "frame " << k << ": " << status_name(e.status);
   }
   EXPECT_FALSE(e.reinitialized);
   EXPECT_TRUE(e.used_roi);
@@ -48,13 +48,13 @@ TEST(Tracker, NoBrickAndNoDepthAreInvalidNotErrors) {
   cv::Mat depth(480, 640, CV_32FC1, cv::Scalar(1.0f));
   Estimate e = tracker.update(rgb, depth);
   EXPECT_FALSE(e.valid);
-  EXPECT_EQ(e.status, "no_brick");
+  EXPECT_EQ(e.status, Status::no_brick);
 
   const test::Frame f = test::thesis_frame(brick, 0.0);
   cv::Mat nan_depth(480, 640, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
   e = tracker.update(f.rgb, nan_depth);
   EXPECT_FALSE(e.valid);
-  EXPECT_EQ(e.status, "too_few_points");
+  EXPECT_EQ(e.status, Status::too_few_points);
   // The next good frame re-initialises.
   e = tracker.update(f.rgb, f.depth);
   EXPECT_TRUE(e.valid);

@@ -10,6 +10,7 @@
 #include "brickfit/model.hpp"
 #include "brickfit/pose.hpp"
 #include "brickfit/segmentation.hpp"
+#include "brickfit/tracker.hpp"
 #include "numpy_io.hpp"
 
 namespace py = pybind11;
@@ -65,8 +66,9 @@ void define_pipeline(py::module_& m) {
             py::gil_scoped_release release;
             return s.segment(view, hsv, r, min_pixels, erosion);
           },
-          py::arg("rgb"), py::arg("hsv"), py::arg("roi") = py::none(), py::arg("min_pixels") = 50,
-          py::arg("erosion") = 0)
+          py::arg("rgb"), py::arg("hsv"), py::arg("roi") = py::none(),
+          py::arg("min_pixels") = TrackerConfig{}.min_pixels, py::arg("erosion") = TrackerConfig{}.mask_erosion,
+          "HSV threshold, largest connected component (holes filled), then `erosion` pixels off its border.")
       .def(
           "mask",
           [](const Segmenter& s, int height, int width) {
@@ -91,8 +93,9 @@ void define_pipeline(py::module_& m) {
             }
             return io::to_numpy(cloud);
           },
-          py::arg("depth"), py::arg("camera"), py::arg("max_points") = 0,
-          py::arg("min_depth") = 0.2f, py::arg("max_depth") = 10.0f);
+          py::arg("depth"), py::arg("camera"), py::arg("max_points") = TrackerConfig{}.max_points,
+          py::arg("min_depth") = TrackerConfig{}.min_depth, py::arg("max_depth") = TrackerConfig{}.max_depth,
+          "The last component's pixels with depth, as (N, 3) float32 points in the camera frame (metres).");
 
   m.def(
       "generate_model",
@@ -124,10 +127,9 @@ void define_pipeline(py::module_& m) {
         const Cloud::Ptr s = io::cloud_from(scene, "scene_camera");
         const Cloud::Ptr mdl = io::cloud_from(model, "model_brick");
         const Eigen::Isometry3d g = io::transform_from(guess, "T_camera_brick_guess");
-        config.validate();
+        IcpRegistration icp(config);  // validates it
         py::gil_scoped_release release;
-        IcpRegistration icp;
-        return icp.align(s, mdl, g, config);
+        return icp.align(s, mdl, g);
       },
       py::arg("scene_camera"), py::arg("model_brick"), py::arg("T_camera_brick_guess"),
       py::arg_v("config", IcpConfig{}, "IcpConfig()"));
@@ -144,12 +146,14 @@ void define_pipeline(py::module_& m) {
       py::arg("points_camera"), py::arg("R_world_camera"));
   m.def(
       "initial_pose",
-      [](const py::handle& pts, const py::handle& R, double yaw, const Brick& brick) {
+      [](const py::handle& pts, const py::handle& R, double yaw, const Brick& brick, const ModelConfig& model) {
         const Cloud::Ptr c = io::cloud_from(pts, "points_camera");
         if (c->size() < 3) throw std::invalid_argument("points_camera: expected at least 3 points");
-        return io::to_numpy(initial_pose(*c, io::rotation_from(R, "R_world_camera"), yaw, brick));
+        model.validate();
+        return io::to_numpy(initial_pose(*c, io::rotation_from(R, "R_world_camera"), yaw, brick, model));
       },
-      py::arg("points_camera"), py::arg("R_world_camera"), py::arg("yaw"), py::arg("brick"));
+      py::arg("points_camera"), py::arg("R_world_camera"), py::arg("yaw"), py::arg("brick"),
+      py::arg_v("model", ModelConfig{}, "ModelConfig()"));
 
   m.def("pose_to_transform",
         [](const Eigen::VectorXd& p) { return io::to_numpy(pose_to_transform(pose6_from(p, "pose"))); },

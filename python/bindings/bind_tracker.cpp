@@ -23,7 +23,8 @@ void define_tracker(py::module_& m) {
       .def_readonly("observation_rejected", &Estimate::observation_rejected)
       .def_readonly("used_roi", &Estimate::used_roi)
       .def_readonly("truncated", &Estimate::truncated)
-      .def_readonly("status", &Estimate::status)
+      .def_property_readonly("status", [](const Estimate& e) { return status_name(e.status); },
+                             "ok, no_brick, truncated, too_few_points or fit_rejected")
       .def_property_readonly("pose", [](const Estimate& e) { return io::to_numpy(e.T_camera_brick); })
       .def_property_readonly("pose_icp", [](const Estimate& e) { return io::to_numpy(e.T_camera_brick_icp); })
       .def_property_readonly("state", [](const Estimate& e) { return Eigen::VectorXd(e.state); })

@@ -32,6 +32,7 @@ py::class_<T> config_class(py::module_& m, const char* name, const char* doc) {
           apply_kwargs<T>(obj, kwargs, name);
           return obj.template cast<T>();
         }));
+  c.def("__repr__", [](const py::object& self) { return brickfit::py_io::repr_properties(self); });
   return c;
 }
 }  // namespace
@@ -51,8 +52,11 @@ void define_types(py::module_& m) {
              c.validate();
              return c;
            }),
-           py::arg("fx") = 525.0, py::arg("fy") = 525.0, py::arg("cx") = 319.5,
-           py::arg("cy") = 239.5, py::arg("width") = 640, py::arg("height") = 480)
+           py::arg("fx") = CameraIntrinsics{}.fx, py::arg("fy") = CameraIntrinsics{}.fy,
+           py::arg("cx") = CameraIntrinsics{}.cx, py::arg("cy") = CameraIntrinsics{}.cy,
+           py::arg("width") = CameraIntrinsics{}.width, py::arg("height") = CameraIntrinsics{}.height,
+           "A pinhole camera in OpenCV's optical frame (x right, y down, z forward), pixels.")
+      .def("__repr__", [](const py::object& self) { return brickfit::py_io::repr_properties(self); })
       .def_readonly("fx", &CameraIntrinsics::fx)
       .def_readonly("fy", &CameraIntrinsics::fy)
       .def_readonly("cx", &CameraIntrinsics::cx)
@@ -66,8 +70,11 @@ void define_types(py::module_& m) {
              r.validate();
              return r;
            }),
-           py::arg("hue_min"), py::arg("hue_max"), py::arg("sat_min") = 120,
-           py::arg("sat_max") = 255, py::arg("val_min") = 50, py::arg("val_max") = 255)
+           py::arg("hue_min"), py::arg("hue_max"), py::arg("sat_min") = HsvRange{}.sat_min,
+           py::arg("sat_max") = HsvRange{}.sat_max, py::arg("val_min") = HsvRange{}.val_min,
+           py::arg("val_max") = HsvRange{}.val_max,
+           "A window in OpenCV's 8-bit HSV (H in [0, 180), S, V in [0, 255]); hue_min > hue_max wraps around 0.")
+      .def("__repr__", [](const py::object& self) { return brickfit::py_io::repr_properties(self); })
       .def_readonly("hue_min", &HsvRange::hue_min)
       .def_readonly("hue_max", &HsvRange::hue_max)
       .def_readonly("sat_min", &HsvRange::sat_min)
@@ -84,14 +91,24 @@ void define_types(py::module_& m) {
              return b;
            }),
            py::arg("name"), py::arg("length"), py::arg("width"), py::arg("height"),
-           py::arg("mass"), py::arg("hsv"))
-      .def_static("mbzirc", &Brick::mbzirc, py::arg("colour"))
+           py::arg("mass"), py::arg("hsv"), "A brick: sizes in metres (brick frame: x length, y width, z height), kg.")
+      .def("__repr__", [](const py::object& self) { return brickfit::py_io::repr_properties(self); })
+      .def_static("mbzirc", &Brick::mbzirc, py::arg("colour"),
+                  "The MBZIRC 2020 brick of that colour: 'red', 'green', 'blue' or 'orange'.")
       .def_readonly("name", &Brick::name)
       .def_readonly("length", &Brick::length)
       .def_readonly("width", &Brick::width)
       .def_readonly("height", &Brick::height)
       .def_readonly("mass", &Brick::mass)
       .def_readonly("hsv", &Brick::hsv);
+
+  // The names the core accepts, from the core (one list each).
+  py::list modes;
+  for (const char* name : kModeNames) modes.append(name);
+  m.attr("MODES") = py::tuple(modes);
+  py::list colours;
+  for (const char* name : kColourNames) colours.append(name);
+  m.attr("COLOURS") = py::tuple(colours);
 
   config_class<ModelConfig>(m, "ModelConfig", "Model generation options (eq. 1-2)")
       .def_readwrite("base_interval", &ModelConfig::base_interval)
@@ -132,6 +149,8 @@ void define_types(py::module_& m) {
       .def_readwrite("frame_interval", &TrackerConfig::frame_interval)
       .def_readwrite("yaw_hypotheses", &TrackerConfig::yaw_hypotheses)
       .def_readwrite("model_reuse_angle", &TrackerConfig::model_reuse_angle)
+      .def_readwrite("min_silhouette_offset_pixels", &TrackerConfig::min_silhouette_offset_pixels)
+      .def_readwrite("min_corner_depth", &TrackerConfig::min_corner_depth)
       .def_property(
           "single_guess",
           [](const TrackerConfig& c) -> py::object {

@@ -1,5 +1,7 @@
 #include "numpy_io.hpp"
 
+#include "brickfit/checks.hpp"
+
 #include <cmath>
 
 namespace brickfit::py_io {
@@ -17,17 +19,20 @@ std::string describe(const py::array& a) {
 cv::Mat rgb_view(const py::handle& obj, int height, int width, py::object& keep) {
   const std::string expected = "a uint8 array of shape (" + std::to_string(height) + ", " +
                                std::to_string(width) + ", 3) in RGB order";
-  auto a = checked<std::uint8_t>(obj, "rgb", {height, width, 3}, expected.c_str());
+  // Only the array's kind here; its size against the camera is the core's check (checks.hpp).
+  auto a = checked<std::uint8_t>(obj, "rgb", {-1, -1, 3}, expected.c_str());
   keep = a;
-  return cv::Mat(height, width, CV_8UC3, const_cast<std::uint8_t*>(a.data()));
+  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8UC3,
+                 const_cast<std::uint8_t*>(a.data()));
 }
 
 cv::Mat depth_view(const py::handle& obj, int height, int width, py::object& keep) {
   const std::string expected = "a float32 array of shape (" + std::to_string(height) + ", " +
                                std::to_string(width) + ") in metres";
-  auto a = checked<float>(obj, "depth", {height, width}, expected.c_str());
+  auto a = checked<float>(obj, "depth", {-1, -1}, expected.c_str());
   keep = a;
-  return cv::Mat(height, width, CV_32FC1, const_cast<float*>(a.data()));
+  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_32FC1,
+                 const_cast<float*>(a.data()));
 }
 
 Eigen::Isometry3d transform_from(const py::handle& obj, const char* name) {
@@ -41,13 +46,7 @@ Eigen::Isometry3d transform_from(const py::handle& obj, const char* name) {
   Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(d.data());
   Eigen::Isometry3d T;
   T.matrix() = M;
-  if (!M.allFinite()) throw std::invalid_argument(std::string(name) + ": expected finite values");
-  const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
-  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0 ||
-      (M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9) {
-    throw std::invalid_argument(std::string(name) +
-                                ": expected a rigid transform (rotation block, last row [0, 0, 0, 1])");
-  }
+  validate_transform(T, name);
   return T;
 }
 
@@ -59,10 +58,8 @@ Eigen::Matrix3d rotation_from(const py::handle& obj, const char* name) {
                                 (a ? describe(a) : std::string("something else")));
   }
   auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-  Eigen::Matrix3d R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d.data());
-  if (!R.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0) {
-    throw std::invalid_argument(std::string(name) + ": expected a rotation matrix");
-  }
+  const Eigen::Matrix3d R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d.data());
+  validate_rotation(R, name);
   return R;
 }
 
@@ -90,6 +87,24 @@ Cloud::Ptr cloud_from(const py::handle& obj, const char* name) {
     cloud->push_back(pcl::PointXYZ(p[0], p[1], p[2]));
   }
   return cloud;
+}
+
+py::str repr_properties(const py::object& self) {
+  const py::object type = py::type::of(self);
+  const py::object property = py::module_::import("builtins").attr("property");
+  std::string out = std::string(py::str(type.attr("__name__"))) + "(";
+  bool first = true;
+  for (const auto& item : py::reinterpret_borrow<py::list>(py::module_::import("builtins").attr("dir")(type))) {
+    const std::string key = py::str(item);
+    if (key.rfind("_", 0) == 0 || !py::isinstance(type.attr(key.c_str()), property)) continue;
+    const py::object value = self.attr(key.c_str());
+    const std::string text = py::isinstance<py::array>(value)
+                                 ? "<" + describe(py::reinterpret_borrow<py::array>(value)) + ">"
+                                 : std::string(py::repr(value));
+    out += (first ? "" : ", ") + key + "=" + text;
+    first = false;
+  }
+  return py::str(out + ")");
 }
 
 py::array_t<float> to_numpy(const Cloud& cloud) {

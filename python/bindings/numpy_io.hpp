@@ -9,7 +9,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "brickfit/segmentation.hpp"
+#include "brickfit/cloud.hpp"
 
 namespace brickfit::py_io {
 
@@ -50,6 +50,9 @@ py::array_t<double> to_numpy(const Eigen::Isometry3d& T);
 Eigen::Matrix3d rotation_from(const py::handle& obj, const char* name);
 
 Cloud::Ptr cloud_from(const py::handle& obj, const char* name);
+
+// "Name(a=1, b=2)" from the object's class's properties (numpy arrays summarised by shape).
+py::str repr_properties(const py::object& self);
 py::array_t<float> to_numpy(const Cloud& cloud);
 
 }  // namespace brickfit::py_io

@@ -23,6 +23,7 @@ Example::
 from __future__ import annotations
 
 from brickfit._core import (
+    COLOURS,
     Brick,
     CameraIntrinsics,
     Estimate,
@@ -48,6 +49,7 @@ from brickfit.pipeline import generate_model, icp, initial_pose, initial_yaw, se
 from brickfit.tracking import MODES, Tracker
 
 __all__ = [
+    "COLOURS",
     "MODES",
     "Brick",
     "CameraIntrinsics",

@@ -6,9 +6,13 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Brick', 'CameraIntrinsics', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'ModelConfig', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'transform_to_pose', 'view_angle']
+__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MODES', 'ModelConfig', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'transform_to_pose', 'view_angle']
 class CameraIntrinsics:
     def __init__(self, fx: typing.SupportsFloat | typing.SupportsIndex = 525.0, fy: typing.SupportsFloat | typing.SupportsIndex = 525.0, cx: typing.SupportsFloat | typing.SupportsIndex = 319.5, cy: typing.SupportsFloat | typing.SupportsIndex = 239.5, width: typing.SupportsInt | typing.SupportsIndex = 640, height: typing.SupportsInt | typing.SupportsIndex = 480) -> None:
+        """
+        A pinhole camera in OpenCV's optical frame (x right, y down, z forward), pixels.
+        """
+    def __repr__(self) -> str:
         ...
     @property
     def cx(self) -> float:
@@ -30,6 +34,10 @@ class CameraIntrinsics:
         ...
 class HsvRange:
     def __init__(self, hue_min: typing.SupportsInt | typing.SupportsIndex, hue_max: typing.SupportsInt | typing.SupportsIndex, sat_min: typing.SupportsInt | typing.SupportsIndex = 120, sat_max: typing.SupportsInt | typing.SupportsIndex = 255, val_min: typing.SupportsInt | typing.SupportsIndex = 50, val_max: typing.SupportsInt | typing.SupportsIndex = 255) -> None:
+        """
+        A window in OpenCV's 8-bit HSV (H in [0, 180), S, V in [0, 255]); hue_min > hue_max wraps around 0.
+        """
+    def __repr__(self) -> str:
         ...
     @property
     def hue_max(self) -> int:
@@ -55,8 +63,14 @@ class HsvRange:
 class Brick:
     @staticmethod
     def mbzirc(colour: str) -> Brick:
-        ...
+        """
+        The MBZIRC 2020 brick of that colour: 'red', 'green', 'blue' or 'orange'.
+        """
     def __init__(self, name: str, length: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsFloat | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, mass: typing.SupportsFloat | typing.SupportsIndex, hsv: HsvRange) -> None:
+        """
+        A brick: sizes in metres (brick frame: x length, y width, z height), kg.
+        """
+    def __repr__(self) -> str:
         ...
     @property
     def height(self) -> float:
@@ -82,6 +96,8 @@ class ModelConfig:
     """
     def __init__(self, **kwargs) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     @property
     def base_interval(self) -> float:
         ...
@@ -106,6 +122,8 @@ class IcpConfig:
     """
     use_face_grids: bool
     def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     @property
     def euclidean_fitness_epsilon(self) -> float:
@@ -136,6 +154,8 @@ class KalmanConfig:
     Kalman filter options (eq. 5-6)
     """
     def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     @property
     def outlier_angle(self) -> float:
@@ -180,6 +200,8 @@ class TrackerConfig:
     yaw_hypotheses: bool
     def __init__(self, **kwargs) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     @property
     def frame_interval(self) -> float:
         ...
@@ -217,6 +239,12 @@ class TrackerConfig:
     def max_silhouette_offset(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def min_corner_depth(self) -> float:
+        ...
+    @min_corner_depth.setter
+    def min_corner_depth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def min_depth(self) -> float:
         ...
     @min_depth.setter
@@ -245,6 +273,12 @@ class TrackerConfig:
         ...
     @min_silhouette_iou.setter
     def min_silhouette_iou(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_silhouette_offset_pixels(self) -> int:
+        ...
+    @min_silhouette_offset_pixels.setter
+    def min_silhouette_offset_pixels(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def model_reuse_angle(self) -> float:
@@ -277,12 +311,16 @@ class SegmentationResult:
 class Segmenter:
     def __init__(self) -> None:
         ...
-    def back_project(self, depth: typing.Any, camera: CameraIntrinsics, max_points: typing.SupportsInt | typing.SupportsIndex = 0, min_depth: typing.SupportsFloat | typing.SupportsIndex = 0.20000000298023224, max_depth: typing.SupportsFloat | typing.SupportsIndex = 10.0) -> numpy.typing.NDArray[numpy.float32]:
-        ...
+    def back_project(self, depth: typing.Any, camera: CameraIntrinsics, max_points: typing.SupportsInt | typing.SupportsIndex = 500, min_depth: typing.SupportsFloat | typing.SupportsIndex = 0.20000000298023224, max_depth: typing.SupportsFloat | typing.SupportsIndex = 10.0) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        The last component's pixels with depth, as (N, 3) float32 points in the camera frame (metres).
+        """
     def mask(self, height: typing.SupportsInt | typing.SupportsIndex, width: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.bool]:
         ...
-    def segment(self, rgb: typing.Any, hsv: HsvRange, roi: typing.Any = None, min_pixels: typing.SupportsInt | typing.SupportsIndex = 50, erosion: typing.SupportsInt | typing.SupportsIndex = 0) -> SegmentationResult:
-        ...
+    def segment(self, rgb: typing.Any, hsv: HsvRange, roi: typing.Any = None, min_pixels: typing.SupportsInt | typing.SupportsIndex = 50, erosion: typing.SupportsInt | typing.SupportsIndex = 2) -> SegmentationResult:
+        """
+        HSV threshold, largest connected component (holes filled), then `erosion` pixels off its border.
+        """
 class IcpResult:
     @property
     def T_camera_brick(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -370,7 +408,9 @@ class Estimate:
         ...
     @property
     def status(self) -> str:
-        ...
+        """
+        ok, no_brick, truncated, too_few_points or fit_rejected
+        """
     @property
     def times(self) -> dict:
         ...
@@ -414,7 +454,7 @@ def generate_model(brick: Brick, T_camera_brick: typing.Any, config: ModelConfig
     ...
 def icp(scene_camera: typing.Any, model_brick: typing.Any, T_camera_brick_guess: typing.Any, config: IcpConfig = ...) -> IcpResult:
     ...
-def initial_pose(points_camera: typing.Any, R_world_camera: typing.Any, yaw: typing.SupportsFloat | typing.SupportsIndex, brick: Brick) -> numpy.typing.NDArray[numpy.float64]:
+def initial_pose(points_camera: typing.Any, R_world_camera: typing.Any, yaw: typing.SupportsFloat | typing.SupportsIndex, brick: Brick, model: ModelConfig = ...) -> numpy.typing.NDArray[numpy.float64]:
     ...
 def initial_yaw(points_camera: typing.Any, R_world_camera: typing.Any) -> float:
     ...
@@ -426,4 +466,6 @@ def transform_to_pose(T_camera_brick: typing.Any) -> typing.Annotated[numpy.typi
     ...
 def view_angle(T_camera_brick: typing.Any) -> float:
     ...
+COLOURS: tuple = ('red', 'green', 'blue', 'orange')
+MODES: tuple = ('single', 'init', 'kf')
 __version__: str = '0.1.0'

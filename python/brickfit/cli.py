@@ -8,25 +8,28 @@ from typing import Optional, Sequence
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
+    from brickfit._core import COLOURS, MODES
+    from brickfit.strategy.nets import STRATEGIES
+
     parser = argparse.ArgumentParser(
         prog="brickfit", description="brickfit: brick tracking in RGB-D frames and grasp trials")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="track a brick on a rendered approach sequence")
     demo.add_argument("--out", default="out/demo", help="folder for the picture and the JSON log")
-    demo.add_argument("--mode", default="kf", choices=("single", "init", "kf"))
+    demo.add_argument("--mode", default="kf", choices=MODES)
     demo.add_argument("--frames", type=int, default=None,
                       help="stop after this many frames (default: the whole approach, 2.0 m to 0.6 m)")
     demo.add_argument("--speed", type=float, default=0.5, help="approach speed, m/s (default 0.5)")
     demo.add_argument("--seed", type=int, default=0)
-    demo.add_argument("--colour", default="red", choices=("red", "green", "blue", "orange"))
+    demo.add_argument("--colour", default="red", choices=COLOURS)
     trials = sub.add_parser("trials", help="randomised grasp trials in the simulator")
     trials.add_argument("--n", type=int, default=10, help="number of trials")
-    trials.add_argument("--strategy", default="nonstop", choices=("paper", "nonstop"),
+    trials.add_argument("--strategy", default="nonstop", choices=STRATEGIES,
                         help="paper: the thesis's Fig. 11; nonstop: its Fig. 18 (default)")
     trials.add_argument("--seed", type=int, default=0, help="first trial's seed (then +1 each)")
     trials.add_argument("--out", default="out/trials", help="folder for trials.jsonl, summary.json, pictures")
     trials.add_argument("--workers", type=int, default=1, help="trials run in parallel")
-    trials.add_argument("--colour", default="red", choices=("red", "green", "blue", "orange"))
+    trials.add_argument("--colour", default="red", choices=COLOURS)
     trials.add_argument("--resolution", default="640x480", help="camera WIDTHxHEIGHT (default 640x480)")
     trials.add_argument("--video", action="store_true", help="also a video of the first trial from the robot's camera")
     trials.add_argument("--delay-by-compute", action="store_true",

@@ -22,15 +22,19 @@ class Segmentation:
     points: npt.NDArray[np.float32]   # (N, 3) camera frame, metres; empty without depth
 
 
+# The tracker's own defaults (read from the C++ core): the steps alone behave as in the tracker.
+_TRACKER = _core.TrackerConfig()
+
+
 def segment(
     rgb: npt.NDArray[np.uint8],
     brick: _core.Brick,
     depth: Optional[npt.NDArray[np.float32]] = None,
     camera: Optional[_core.CameraIntrinsics] = None,
     roi: Optional[tuple[int, int, int, int]] = None,
-    min_pixels: int = 50,
+    min_pixels: int = _TRACKER.min_pixels,
     max_points: int = 0,
-    erosion: int = 2,
+    erosion: int = _TRACKER.mask_erosion,
 ) -> Segmentation:
     """HSV threshold of the brick's colour, largest connected component, and (with ``depth``
     and ``camera``) its pixels back-projected to 3D. ``roi`` = (x, y, width, height) limits
@@ -77,8 +81,11 @@ def initial_yaw(points_camera: npt.ArrayLike, R_world_camera: npt.ArrayLike) -> 
 
 
 def initial_pose(
-    points_camera: npt.ArrayLike, R_world_camera: npt.ArrayLike, yaw: float, brick: _core.Brick
+    points_camera: npt.ArrayLike, R_world_camera: npt.ArrayLike, yaw: float, brick: _core.Brick,
+    model: Optional[_core.ModelConfig] = None,
 ) -> npt.NDArray[np.float64]:
     """eq. (7), (11): T_camera_brick of the brick lying flat with ``yaw`` at its points' mean
-    (corrected for the visible faces' offset from the centre)."""
-    return _core.initial_pose(points_camera, np.asarray(R_world_camera, dtype=np.float64), yaw, brick)
+    (corrected for the visible faces' offset from the centre, computed with ``model``, the
+    tracker's model options by default)."""
+    return _core.initial_pose(points_camera, np.asarray(R_world_camera, dtype=np.float64), yaw, brick,
+                              model if model is not None else _TRACKER.model)

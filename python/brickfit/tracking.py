@@ -10,7 +10,7 @@ import numpy.typing as npt
 from brickfit import _core
 
 Mode = Literal["single", "init", "kf"]
-MODES: tuple[str, ...] = ("single", "init", "kf")
+MODES: tuple[str, ...] = tuple(_core.MODES)  # the core's list
 
 
 class Tracker:

@@ -7,12 +7,13 @@ namespace brickfit {
 
 // A hue/saturation/value window in OpenCV's 8-bit HSV (H in [0, 180), S and V in [0, 255]).
 // When hue_min > hue_max the window wraps around 0, as red does.
+// The defaults are the red brick's window (Brick::mbzirc("red")).
 struct HsvRange {
   int hue_min = 170;
-  int hue_max = 10;
+  int hue_max = 8;
   int sat_min = 120;
   int sat_max = 255;
-  int val_min = 60;
+  int val_min = 50;
   int val_max = 255;
 
   bool wraps() const { return hue_min > hue_max; }
@@ -31,8 +32,10 @@ struct Brick {
 
   void validate() const;  // throws std::invalid_argument naming the field
 
-  // The MBZIRC brick of that colour: "red", "green", "blue" or "orange".
+  // The MBZIRC brick of that colour: one of kColourNames.
   static Brick mbzirc(const std::string& colour);
 };
+
+extern const char* const kColourNames[4];  // "red", "green", "blue", "orange"
 
 }  // namespace brickfit

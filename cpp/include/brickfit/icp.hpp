@@ -4,8 +4,8 @@
 #include <Eigen/Geometry>
 #include <memory>
 
+#include "brickfit/cloud.hpp"
 #include "brickfit/model.hpp"
-#include "brickfit/segmentation.hpp"
 
 namespace brickfit {
 
@@ -37,7 +37,8 @@ struct IcpResult {
 // to its closest model point, within max_correspondence_distance.
 class IcpRegistration {
  public:
-  IcpRegistration();
+  // The configuration is validated here, once (std::invalid_argument naming the field).
+  explicit IcpRegistration(const IcpConfig& config = {});
   ~IcpRegistration();
   IcpRegistration(const IcpRegistration&) = delete;
   IcpRegistration& operator=(const IcpRegistration&) = delete;
@@ -47,11 +48,11 @@ class IcpRegistration {
   // grids; otherwise a kd-tree is built here, once (PCL alone would rebuild it every call).
   void set_model(const Cloud::ConstPtr& model_brick, const ModelInfo* grids = nullptr);
   // scene_camera: segmented points (camera frame), registered to the last model set.
-  IcpResult align(const Cloud::ConstPtr& scene_camera, const Eigen::Isometry3d& T_camera_brick_guess,
-                  const IcpConfig& config);
+  IcpResult align(const Cloud::ConstPtr& scene_camera, const Eigen::Isometry3d& T_camera_brick_guess);
   // set_model(model_brick) (a kd-tree) then align().
   IcpResult align(const Cloud::ConstPtr& scene_camera, const Cloud::ConstPtr& model_brick,
-                  const Eigen::Isometry3d& T_camera_brick_guess, const IcpConfig& config);
+                  const Eigen::Isometry3d& T_camera_brick_guess);
+  const IcpConfig& config() const;
 
  private:
   struct Impl;

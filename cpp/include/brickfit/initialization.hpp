@@ -5,7 +5,8 @@
 #include <Eigen/Geometry>
 
 #include "brickfit/brick.hpp"
-#include "brickfit/segmentation.hpp"
+#include "brickfit/cloud.hpp"
+#include "brickfit/model.hpp"
 
 namespace brickfit {
 
@@ -26,7 +27,8 @@ double initial_yaw(const Cloud& points_camera, const Eigen::Matrix3d& R_world_ca
 // surface points lies on the camera's side of the centre, by up to half the brick's width.
 // Then, along the brick's length and width, the centre is put at the middle of the points'
 // extent (1st to 99th percentile), which perspective does not bias as it biases the mean.
+// model: the configuration of the model whose centroid is used (the tracker's own).
 Eigen::Isometry3d initial_pose(const Cloud& points_camera, const Eigen::Matrix3d& R_world_camera,
-                               double yaw, const Brick& brick);
+                               double yaw, const Brick& brick, const ModelConfig& model = {});
 
 }  // namespace brickfit

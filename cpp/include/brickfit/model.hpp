@@ -5,18 +5,19 @@
 #include <array>
 
 #include "brickfit/brick.hpp"
-#include "brickfit/segmentation.hpp"
+#include "brickfit/cloud.hpp"
 
 namespace brickfit {
 
 struct ModelConfig {
   // The base sampling interval st of eq. (2), metres.
   double base_interval = 0.01;
-  // If the faces would take more points than this (long bricks), st grows to fit.
+  // If the faces would take more points than this (long bricks), st grows to fit; 0: no limit.
   int max_points = 3000;
   // Face 1 (or face 2/4) is left out while the view angle is within this of +-pi/2 (or 0),
   // i.e. while the camera sees it edge-on. 0 keeps eq. (1)'s three faces always.
   double grazing_angle = 5.0 * M_PI / 180.0;
+  void validate() const;  // throws std::invalid_argument naming the field
 };
 
 // Face numbering (thesis Fig. 4), on the brick as the camera sees it. The brick's

@@ -2,18 +2,15 @@
 // largest component is the brick; its pixels' 3D points come from the aligned depth image.
 #pragma once
 
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
 
 #include <opencv2/core.hpp>
 #include <vector>
 
 #include "brickfit/brick.hpp"
 #include "brickfit/camera.hpp"
+#include "brickfit/cloud.hpp"
 
 namespace brickfit {
-
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 struct SegmentationResult {
   bool found = false;
@@ -39,7 +36,8 @@ class Segmenter {
   // Back-projects the last component's pixels (after erosion) with valid depth (finite, within
   // [min_depth, max_depth]) into out (camera frame, metres), on a regular pixel grid whose
   // stride keeps at most about max_points points (all pixels when max_points <= 0).
-  // depth: CV_32FC1 in metres, aligned with the colour image. Returns the number of points.
+  // depth: CV_32FC1 in metres, aligned with the colour image (so of its size; the camera's
+  // size too, else std::invalid_argument). Returns the number of points.
   int back_project(const cv::Mat& depth, const CameraIntrinsics& camera, int max_points,
                    float min_depth, float max_depth, Cloud& out) const;
 
@@ -56,6 +54,7 @@ class Segmenter {
   std::vector<std::vector<cv::Point>> contours_;
   cv::Mat poly_, comp_;  // silhouette_iou's buffers
   cv::Rect roi_;
+  cv::Size image_size_;  // of the last image segmented
   int label_ = -1;
   SegmentationResult last_;
 };

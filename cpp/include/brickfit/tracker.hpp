@@ -10,6 +10,7 @@
 
 #include "brickfit/brick.hpp"
 #include "brickfit/camera.hpp"
+#include "brickfit/checks.hpp"
 #include "brickfit/icp.hpp"
 #include "brickfit/kalman.hpp"
 #include "brickfit/model.hpp"
@@ -24,6 +25,17 @@ enum class TrackerMode {
 };
 TrackerMode parse_mode(const std::string& name);  // "single" | "init" | "kf"
 std::string mode_name(TrackerMode mode);
+extern const char* const kModeNames[3];  // the modes' names, in the enum's order
+
+// What became of a frame.
+enum class Status {
+  ok,              // a valid estimate
+  no_brick,        // no component of the brick's colour large enough
+  truncated,       // the brick touches the image border (TrackerConfig.reject_truncated)
+  too_few_points,  // too few of its pixels have depth
+  fit_rejected,    // the fit failed the checks (RMS, inliers, silhouette)
+};
+std::string status_name(Status status);
 
 struct TrackerConfig {
   TrackerMode mode = TrackerMode::kf;
@@ -48,6 +60,10 @@ struct TrackerConfig {
   // larger side (at least 8 px) of the matching side of the segmented box: the overlap alone
   // misses a long brick slid along its length (measured: 8-12 cm on the 1.8 m brick end-on).
   double max_silhouette_offset = 0.1;
+  int min_silhouette_offset_pixels = 8;  // ...but never less than this
+  // A fitted or predicted brick with a corner nearer than this (metres, along the optical
+  // axis) is behind or at the camera: no silhouette, no predicted region.
+  double min_corner_depth = 0.05;
   // A brick cut by the image border has an unobservable extent: ICP slides it along the
   // hidden part (measured: 10-15 cm on the 1.2 m and 1.8 m bricks at 1 m). Such frames are
   // invalid ("truncated") unless this is false, when they are fitted and flagged.
@@ -75,7 +91,7 @@ struct Estimate {
   bool observation_rejected = false;  // kf: the matching step discarded the ICP pose
   bool used_roi = false;              // segmentation searched only the predicted region
   bool truncated = false;             // the brick's pixels touch the image border
-  std::string status = "no_brick";    // ok | no_brick | truncated | too_few_points | fit_rejected
+  Status status = Status::no_brick;
   Eigen::Isometry3d T_camera_brick = Eigen::Isometry3d::Identity();  // the estimate
   Eigen::Isometry3d T_camera_brick_icp = Eigen::Isometry3d::Identity();  // ICP's own
   State12 state = State12::Zero();            // kf: the filter's state after this frame
@@ -112,7 +128,6 @@ class Tracker {
   const CameraIntrinsics& camera() const { return camera_; }
   const Brick& brick() const { return brick_; }
   const TrackerConfig& config() const { return config_; }
-  const KalmanFilter& filter() const { return filter_; }
 
  private:
   struct Silhouette {
@@ -130,6 +145,21 @@ class Tracker {
   // kf: generates the model for T (Fig. 6) unless the cached one still fits; sets the ICP's.
   void prepare_model(const Eigen::Isometry3d& T_camera_brick, Estimate& est);
 
+  // The steps of update(): check the inputs and return the prediction interval; segment
+  // (the predicted region first, kf); then one fit per mode, each returning the status.
+  double check_inputs(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::Isometry3d* T_world_camera,
+                      double stamp);
+  SegmentationResult detect(const cv::Mat& rgb, Estimate& est);
+  Status measure(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::Matrix3d& R_world_camera,
+                 const Eigen::Isometry3d& T_predicted, bool tracking, Estimate& est);
+  Status fit_single(const Eigen::Matrix3d& R_world_camera, Estimate& est);
+  Status fit_init(const Eigen::Matrix3d& R_world_camera, Estimate& est);
+  Status fit_kf(const Eigen::Matrix3d& R_world_camera, const Eigen::Isometry3d& T_predicted, bool tracking,
+                Estimate& est);
+  // Stamps the status and the filter's state on the estimate; an invalid frame loses the track.
+  Estimate& finish(Status status, Estimate& est);
+  void lose_track();
+
   CameraIntrinsics camera_;
   Brick brick_;
   TrackerConfig config_;
@@ -143,8 +173,5 @@ class Tracker {
   Eigen::Vector3i model_signs_ = Eigen::Vector3i::Zero();  // signs of the camera in the brick frame
   double model_view_angle_ = 0.0;
 };
-
-// Throws std::invalid_argument naming `name` unless T is a finite rigid transform.
-void validate_transform(const Eigen::Isometry3d& T, const char* name);
 
 }  // namespace brickfit

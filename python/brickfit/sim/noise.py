@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 
-@dataclass
+@dataclass(frozen=True)
 class KinectNoise:
     baseline: float = 0.075          # m
     disparity_step: float = 0.125    # px (1/8)

@@ -77,11 +77,11 @@ def _initial(max_attempts: int, **places: int) -> dict[str, int]:
     return {**places, **({"retries_left": max_attempts - 1} if max_attempts > 1 else {})}
 
 
-def paper_net(guards: Mapping[str, Hook] = {}, actions: Mapping[str, Hook] = {},  # noqa: B006
+def paper_net(guards: Optional[Mapping[str, Hook]] = None, actions: Optional[Mapping[str, Hook]] = None,
               max_attempts: int = 3) -> PetriNet:
     """The thesis's strategy (Fig. 11): found, approach while estimating, stop until the
     estimate converges, then stop estimating and reach with a pre-set arm configuration."""
-    g, a = guards, actions
+    g, a = guards or {}, actions or {}
     transitions = [
         _t("found", {"search": 1}, {"track": 1}, g, a, "valid estimate"),
         _t("lost_tracking", {"track": 1}, {"search": 1}, g, a, "lost too long"),
@@ -97,11 +97,11 @@ def paper_net(guards: Mapping[str, Hook] = {}, actions: Mapping[str, Hook] = {},
                     forbidden=[*forbidden, {"settle": 1, "base_moving": 1}, {"done": 1, "failed": 1}])
 
 
-def nonstop_net(guards: Mapping[str, Hook] = {}, actions: Mapping[str, Hook] = {},  # noqa: B006
+def nonstop_net(guards: Optional[Mapping[str, Hook]] = None, actions: Optional[Mapping[str, Hook]] = None,
                 max_attempts: int = 3) -> PetriNet:
     """The improved strategy (Fig. 18): the camera keeps the brick centred, the grasp pose is
     computed at run time from the estimate, and the base does not stop."""
-    g, a = guards, actions
+    g, a = guards or {}, actions or {}
     transitions = [
         _t("found", {"search": 1}, {"track": 1}, g, a, "valid estimate"),
         _t("lost_tracking", {"track": 1}, {"search": 1}, g, a, "lost too long"),
@@ -113,8 +113,8 @@ def nonstop_net(guards: Mapping[str, Hook] = {}, actions: Mapping[str, Hook] = {
     return PetriNet("nonstop", _initial(max_attempts, search=1), transitions, forbidden=[{"done": 1, "failed": 1}])
 
 
-def net_for(strategy: str, guards: Mapping[str, Hook] = {}, actions: Mapping[str, Hook] = {},  # noqa: B006
-            max_attempts: int = 3) -> PetriNet:
+def net_for(strategy: str, guards: Optional[Mapping[str, Hook]] = None,
+            actions: Optional[Mapping[str, Hook]] = None, max_attempts: int = 3) -> PetriNet:
     if strategy not in STRATEGIES:
         raise ValueError(f"strategy: expected one of {STRATEGIES}, got {strategy!r}")
     return (paper_net if strategy == "paper" else nonstop_net)(guards, actions, max_attempts)

@@ -11,7 +11,7 @@ import numpy.typing as npt
 import brickfit
 from brickfit.strategy.nets import STRATEGIES
 
-COLOURS = ("red", "green", "blue", "orange")
+COLOURS: tuple[str, ...] = tuple(brickfit._core.COLOURS)
 
 
 @dataclass(frozen=True)
