@@ -194,3 +194,26 @@ def test_a_trial_is_deterministic_for_its_seed():
 def test_bad_trial_configs_are_rejected(kwargs, message):
     with pytest.raises(ValueError, match=message):
         TrialConfig(**kwargs)
+
+
+@pytest.mark.parametrize("drift", [0.0, 0.02, 0.05])
+def test_odometry_drifts_by_its_metres_per_metre(drift):
+    """Driven 1 m straight in 100 steps, then turned by 90 degrees in place: the position is off
+    by about 1.1 D (D along, D/2 across), and the heading by about D (per metre) plus D of the turn."""
+    from brickfit.geometry import planar_transform
+    from brickfit.trials.odometry import WheelOdometry
+
+    start = planar_transform(1.0, 2.0, 0.25, 0.3)
+    odo = WheelOdometry(start, drift, np.random.default_rng(7))
+    for k in range(1, 101):
+        odo.update(start @ planar_transform(k / 100, 0.0, 0.0, 0.0))
+    error, heading = odo.error(start @ planar_transform(1.0, 0.0, 0.0, 0.0))
+    assert error == pytest.approx(np.hypot(drift, drift / 2), abs=0.1 * drift + 1e-9)
+    assert abs(heading) == pytest.approx(drift, abs=0.1 * drift + 1e-9)
+    assert odo.distance_driven == pytest.approx(1.0)
+    for k in range(1, 31):
+        odo.update(start @ planar_transform(1.0, 0.0, 0.0, np.pi / 2 * k / 30))
+    _, heading = odo.error(start @ planar_transform(1.0, 0.0, 0.0, np.pi / 2))
+    assert abs(heading) <= drift + np.pi / 2 * drift + 1e-9
+    with pytest.raises(ValueError, match="drift: expected"):
+        WheelOdometry(start, -0.1, np.random.default_rng(0))

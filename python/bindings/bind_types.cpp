@@ -13,7 +13,6 @@ using namespace brickfit;
 namespace {
 // Sets the keyword arguments as attributes, so that a config can be built in one call and a
 // misspelt option raises instead of being ignored.
-template <typename T>
 void apply_kwargs(py::object self, const py::kwargs& kwargs, const char* type_name) {
   for (const auto& item : kwargs) {
     const std::string key = py::str(item.first);
@@ -29,7 +28,7 @@ py::class_<T> config_class(py::module_& m, const char* name, const char* doc) {
   py::class_<T> c(m, name, doc);
   c.def(py::init([name](const py::kwargs& kwargs) {
           auto obj = py::cast(T{});
-          apply_kwargs<T>(obj, kwargs, name);
+          apply_kwargs(obj, kwargs, name);
           return obj.template cast<T>();
         }));
   c.def("__repr__", [](const py::object& self) { return brickfit::py_io::repr_properties(self); });

@@ -8,6 +8,15 @@ import numpy.typing as npt
 from brickfit import _core
 
 
+def planar_transform(x: float, y: float, z: float, yaw: float) -> npt.NDArray[np.float64]:
+    """The (4, 4) transform at (x, y, z) turned by ``yaw`` (rad) about z: a pose on the ground."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    T = np.eye(4)
+    T[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+    T[:3, 3] = [x, y, z]
+    return T
+
+
 def pose_to_transform(pose: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """[x, y, z, alpha, beta, theta] (the filter's pose, eq. 4) to T_camera_brick (4, 4)."""
     return _core.pose_to_transform(np.asarray(pose, dtype=np.float64))

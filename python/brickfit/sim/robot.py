@@ -34,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 import pybullet
 
+from brickfit.geometry import planar_transform
 from brickfit.sim.kinematics import ARM_JOINTS, R_LINK_OPTICAL, URDF, ArmKinematics
 from brickfit.sim.scene import BrickScene, pybullet_from_transform, transform_from_pybullet
 
@@ -69,7 +70,7 @@ class Robot:
     def __init__(self, scene: BrickScene, x: float = 0.0, y: float = 0.0, yaw: float = 0.0,
                  limits: Optional[BaseLimits] = None, magnet: Optional[MagnetTolerance] = None) -> None:
         self.scene, self.client = scene, scene.client
-        position, orientation = pybullet_from_transform(_planar(x, y, 0.25, yaw))
+        position, orientation = pybullet_from_transform(planar_transform(x, y, 0.25, yaw))
         self.body = pybullet.loadURDF(str(URDF), position, orientation, physicsClientId=self.client)
         self.joints = {}
         self.links = {}
@@ -239,11 +240,3 @@ class Robot:
     def close(self) -> None:
         """Releases the kinematic model's client (the scene closes its own)."""
         self.kinematics.close()
-
-
-def _planar(x: float, y: float, z: float, yaw: float) -> npt.NDArray[np.float64]:
-    c, s = np.cos(yaw), np.sin(yaw)
-    T = np.eye(4)
-    T[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
-    T[:3, 3] = [x, y, z]
-    return T

@@ -13,6 +13,7 @@ import numpy.typing as npt
 import pybullet
 
 from brickfit import _core
+from brickfit.geometry import planar_transform
 
 # Display colours (linear RGBA) whose hues fall inside each brick's HSV window.
 BRICK_RGBA: dict[str, tuple[float, float, float, float]] = {
@@ -54,11 +55,7 @@ def pybullet_from_transform(T: npt.ArrayLike) -> tuple[list[float], list[float]]
 
 def brick_on_ground(brick: _core.Brick, x: float, y: float, yaw: float) -> npt.NDArray[np.float64]:
     """T_world_brick of a brick lying flat (its z up) at (x, y) with the given yaw."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    T = np.eye(4)
-    T[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
-    T[:3, 3] = [x, y, brick.height / 2]
-    return T
+    return planar_transform(x, y, brick.height / 2, yaw)
 
 
 @contextlib.contextmanager

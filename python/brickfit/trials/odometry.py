@@ -14,13 +14,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-
-def planar(x: float, y: float, z: float, yaw: float) -> npt.NDArray[np.float64]:
-    c, s = np.cos(yaw), np.sin(yaw)
-    T = np.eye(4)
-    T[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
-    T[:3, 3] = [x, y, z]
-    return T
+from brickfit.geometry import planar_transform
 
 
 def _yaw(T: npt.NDArray[np.float64]) -> float:
@@ -57,8 +51,8 @@ class WheelOdometry:
         self.distance_driven += length
         self._last = T
         # z, roll and pitch as sensed: the true attitude with the true heading taken out.
-        R_tilt = planar(0, 0, 0, -_yaw(T))[:3, :3] @ T[:3, :3]
-        self.T_odom_base = planar(self._x, self._y, T[2, 3], self._yaw)
+        R_tilt = planar_transform(0, 0, 0, -_yaw(T))[:3, :3] @ T[:3, :3]
+        self.T_odom_base = planar_transform(self._x, self._y, T[2, 3], self._yaw)
         self.T_odom_base[:3, :3] = self.T_odom_base[:3, :3] @ R_tilt
         return self.T_odom_base
 
