@@ -8,7 +8,7 @@ VENV     ?= .venv
 PY       := $(VENV)/bin/python
 JOBS     ?= 2
 OUT      ?= out/demo
-CORE_SRC := $(shell find cpp -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt) CMakeLists.txt
+CORE_SRC := $(shell find cpp -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt -o -name '*.cmake') CMakeLists.txt
 PY_BIND  := $(wildcard python/bindings/*.cpp python/bindings/*.hpp)
 
 .PHONY: all demo trial test test-cpp test-python bench bench-cpp bench-python stubs system venv install clean
@@ -24,7 +24,7 @@ REQS = $(PY) scripts/requirements.py
 $(VENV)/.deps: pyproject.toml | system
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	eval $(PY) -m pip install -q $$($(REQS) build)
+	reqs=$$($(REQS) build) && eval $(PY) -m pip install -q $$reqs
 	touch $@
 venv: system $(VENV)/.deps
 
@@ -72,7 +72,7 @@ bench-cpp: system build/bench/.configured
 	  --benchmark_out_format=json
 
 $(VENV)/.bench-deps: $(VENV)/.deps pyproject.toml
-	eval $(PY) -m pip install -q $$($(REQS) bench)
+	reqs=$$($(REQS) bench) && eval $(PY) -m pip install -q $$reqs
 	touch $@
 bench-python: install $(VENV)/.bench-deps
 	$(PY) bench/run_all.py
@@ -82,7 +82,7 @@ bench: bench-cpp bench-python
 # Regenerates the typed stub of the binding (python/brickfit/_core.pyi) with pybind11-stubgen
 # (the dev extra); tests/test_api.py checks it against the module, signatures included.
 stubs: install
-	eval $(PY) -m pip install -q $$($(REQS) dev)
+	reqs=$$($(REQS) dev) && eval $(PY) -m pip install -q $$reqs
 	$(VENV)/bin/pybind11-stubgen brickfit._core -o build/stubs
 	cp build/stubs/brickfit/_core.pyi python/brickfit/_core.pyi
 

@@ -11,7 +11,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-# PCL's config drags in VTK, whose Debian targets need MPI::MPI_C (REFERENCE.md); we use
+# PCL's config drags in VTK, whose Debian targets need MPI::MPI_C (enabled only with the C language); we use
 # none of VTK, so keep it out. CMake 4 policies raised by PCL's and Boost's configs:
 set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
 foreach(_policy CMP0144 CMP0167 CMP0074)

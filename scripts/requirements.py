@@ -4,9 +4,14 @@
     python scripts/requirements.py EXTRA     # [project.optional-dependencies] EXTRA
 """
 
+import shlex
 import sys
-import tomllib
 from pathlib import Path
+
+try:
+    import tomllib  # Python 3.11+
+except ModuleNotFoundError:  # pragma: no cover
+    sys.exit("scripts/requirements.py: needs Python 3.11 or newer (tomllib) to read pyproject.toml")
 
 PYPROJECT = Path(__file__).resolve().parent.parent / "pyproject.toml"
 
@@ -24,7 +29,10 @@ def main(argv: list[str]) -> int:
             print(f"extra: expected one of {sorted(extras)}, got {argv[1]!r}", file=sys.stderr)
             return 2
         reqs = extras[argv[1]]
-    print(" ".join(f'"{r}"' for r in reqs))
+    if not reqs:
+        print(f"{argv[1]}: no requirements listed in pyproject.toml", file=sys.stderr)
+        return 2
+    print(" ".join(shlex.quote(r) for r in reqs))
     return 0
 
 

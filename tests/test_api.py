@@ -108,6 +108,8 @@ def _stub_signature(fn):
     defaults = [None] * (len(a.args) - len(a.defaults)) + [ast.unparse(d) for d in a.defaults]
     defaults = defaults[len(a.args) - len(names):]
     out = [(n, d is not None, d) for n, d in zip(names, defaults)]
+    kw_defaults = [None if d is None else ast.unparse(d) for d in a.kw_defaults]
+    out += [(x.arg, d is not None, d) for x, d in zip(a.kwonlyargs, kw_defaults)]
     if a.vararg:
         out.append(("*" + a.vararg.arg, False, None))
     if a.kwarg:
@@ -130,10 +132,7 @@ def test_the_typed_stub_matches_the_binding():
     scopes = [(core, stub.body)] + [(getattr(core, n.name), n.body) for n in stub.body if isinstance(n, ast.ClassDef)]
     for owner, body in scopes:
         for fn in (n for n in body if isinstance(n, ast.FunctionDef)):
-            if fn.name.startswith("__") and fn.name != "__init__" or any(
-                    isinstance(d, ast.Name) and d.id in ("property", "staticmethod") for d in fn.decorator_list):
-                continue
-            if isinstance(getattr(owner, fn.name), property):
+            if fn.name.startswith("__") and fn.name != "__init__" or isinstance(getattr(owner, fn.name), property):
                 continue
             runtime = _runtime_signatures(getattr(owner, fn.name))
             assert runtime, f"{owner.__name__}.{fn.name}: no signature in its docstring"
@@ -145,3 +144,9 @@ def test_the_typed_stub_matches_the_binding():
                     assert d_stub == d_run, f"{owner.__name__}.{fn.name}({n}=...): stub {d_stub} vs binding {d_run}"
             checked += 1
     assert checked > 20
+    # ... and the other way: every public method of a bound class is in the stub.
+    for cls in (n for n in stub.body if isinstance(n, ast.ClassDef)):
+        in_stub = {f.name for f in cls.body if isinstance(f, ast.FunctionDef)}
+        bound = {k for k, v in vars(getattr(core, cls.name)).items()
+                 if not k.startswith("_") and not isinstance(v, property) and callable(getattr(getattr(core, cls.name), k))}
+        assert bound <= in_stub, f"{cls.name}: not in the stub: {sorted(bound - in_stub)}"

@@ -134,3 +134,21 @@ def test_a_switched_on_magnet_grips_when_it_touches_and_drops_a_load_beyond_its_
     run(scene, 2.0, robot.update_magnet)
     assert robot.held is None and robot.magnet_switched_on and not robot.magnet_contact()
     assert scene.T_world_brick(brick)[2, 3] < red.height / 2 + 0.05  # it stayed down (or fell back)
+
+
+def test_eye_in_hand_camera_sees_the_brick(world):
+    scene, robot, brick, red = world
+    from brickfit.sim import RgbdCamera
+
+    # Point the tool (and the camera) at the brick from 0.6 m above it.
+    top = scene.T_world_brick(brick)[:3, 3] + [0, 0, red.height / 2]
+    q, _ = robot.solve_ik(top + [-0.25, 0.0, 0.45], tool_axis_world=(0.5, 0.0, -1.0))
+    robot.set_arm(q, hold=True)
+    camera = RgbdCamera(brickfit.CameraIntrinsics(), seed=0, renderer="tiny")
+    tracker = brickfit.Tracker(brickfit.CameraIntrinsics(), red)
+    for k in range(5):
+        frame = camera.render(scene, robot.T_world_camera(), stamp=k / 30)
+        est = tracker.update(frame.rgb, frame.depth, frame.T_world_camera, frame.stamp)
+        assert est.valid, est.status
+    # Seen steeply from above the sides show little: the same 2 cm bound as the edge-on views.
+    assert brickfit.centre_error(est.pose, frame.T_camera_brick[brick]) < 0.02

@@ -22,31 +22,54 @@ SMALL = dict(width=320, height=240, timeout=12.0)
 
 
 def reachable(root, limit=200_000):
-    """Every object reachable from ``root`` through attributes, containers, bound methods and
-    closures (not through modules: a module-level name is reachable by anyone)."""
+    """Every object reachable from ``root`` through attributes (``__dict__`` and slots, of
+    functions too), containers, bound methods, closures, defaults, partials, weak references and
+    numpy arrays' bases; not through modules (a module-level name is reachable by anyone).
+    pybullet's API is process-wide, so a client's number is all it takes to reach a world: the
+    test below checks the only number the strategy holds is its own model's."""
+    import collections
+    import functools
+    import weakref
+
     seen, stack, found = set(), [root], []
-    while stack and len(seen) < limit:
+    while stack:
+        assert len(seen) < limit, "the walk did not finish"
         obj = stack.pop()
         if id(obj) in seen or isinstance(obj, (types.ModuleType, type, str, bytes, int, float, bool)) or obj is None:
             continue
         seen.add(id(obj))
         found.append(obj)
-        if isinstance(obj, dict):
+        if isinstance(obj, (dict, types.MappingProxyType)):
             stack.extend(obj.keys())
             stack.extend(obj.values())
-        elif isinstance(obj, (list, tuple, set, frozenset)) or type(obj).__name__ == "deque":
+        elif isinstance(obj, (list, tuple, set, frozenset, collections.deque)):
             stack.extend(obj)
         if isinstance(obj, types.MethodType):
-            stack.append(obj.__self__)
+            stack.extend([obj.__self__, obj.__func__])
         if isinstance(obj, types.FunctionType):
             stack.extend(c.cell_contents for c in (obj.__closure__ or ()) if c.cell_contents is not None)
             stack.extend(obj.__defaults__ or ())
-        if hasattr(obj, "__dict__") and not isinstance(obj, types.FunctionType):
+            stack.extend((obj.__kwdefaults__ or {}).values())
+        if isinstance(obj, functools.partial):
+            stack.extend([obj.func, obj.args, obj.keywords])
+        if isinstance(obj, weakref.ref) and obj() is not None:
+            stack.append(obj())
+        if isinstance(obj, weakref.finalize):
+            info = obj.peek()
+            if info:
+                stack.extend(info)
+        if isinstance(obj, np.ndarray) and obj.base is not None:
+            stack.append(obj.base)
+        if hasattr(obj, "__dict__"):
             stack.append(vars(obj))
-        for slot in getattr(type(obj), "__slots__", ()):
-            if hasattr(obj, slot):
-                stack.append(getattr(obj, slot))
+        for klass in type(obj).__mro__:
+            for slot in getattr(klass, "__slots__", ()):
+                if isinstance(slot, str) and hasattr(obj, slot):
+                    stack.append(getattr(obj, slot))
     return found
+
+
+WORLD = (BrickScene, Robot, RgbdCamera)
 
 
 def test_the_strategy_cannot_reach_the_world():
@@ -71,7 +94,7 @@ def test_the_strategy_cannot_reach_the_world():
         # The walk does see what the strategy holds (so this test can fail) ...
         assert {"SimRobotInterface", "ArmKinematics", "Tracker", "BrickEstimator", "PetriNet", "Sensors"} <= kinds
         # ... and none of the world.
-        assert not any(isinstance(o, (BrickScene, Robot, RgbdCamera)) for o in objects)
+        assert not any(isinstance(o, WORLD) for o in objects)
         assert all(o.client != scene.client for o in objects if isinstance(o, ArmKinematics))
         assert iface.read().magnet_contact is False
         robot.close()
@@ -86,6 +109,7 @@ def test_one_trial_grasps_and_lifts(strategy, seed, drift, max_offset, delay):
     r = run_trial(TrialConfig(seed=seed, strategy=strategy, delay_by_compute=delay, odometry_drift=drift, **SMALL))
     assert r["delay_by_compute"] is delay
     assert r["success"] and r["strategy_says_done"], (r["final_stage"], r["reason"], r["firings"])
+    assert r["attempts"] == 1, r["reason"]  # no silent retry
     assert 1.0 < r["time_to_attach_s"] < r["time_to_lift_s"] < 8.0
     assert r["final_offset_norm_m"] < max_offset
     assert r["tracker_valid_share"] > 0.3
@@ -96,6 +120,24 @@ def test_one_trial_grasps_and_lifts(strategy, seed, drift, max_offset, delay):
     else:
         assert "close" not in names and "in_reach" in names
     json.dumps(r)  # the record is JSON as it is
+
+
+def test_at_the_end_of_a_real_trial_the_strategy_holds_nothing_of_the_world():
+    """The same walk from the strategy of a whole trial (lifted, after retries' code paths
+    were set up): no scene, robot, camera, odometry or score, and every array it was handed
+    read-only (a copy, not the simulator's memory)."""
+    from brickfit.trials.odometry import WheelOdometry
+    from brickfit.trials.scoring import Score
+
+    held = {}
+    r = run_trial(TrialConfig(seed=3, strategy="nonstop", **SMALL), observer=lambda p: held.setdefault("p", p))
+    assert r["success"], r["reason"]
+    objects = reachable(held["p"])
+    assert {"SimRobotInterface", "ArmKinematics", "Sensors", "CameraFrame"} <= {type(o).__name__ for o in objects}
+    assert not any(isinstance(o, (*WORLD, WheelOdometry, Score)) for o in objects)
+    sensors = held["p"].sensors
+    for a in (sensors.T_odom_base, sensors.arm_q, sensors.frame.rgb, sensors.frame.depth, sensors.frame.T_odom_camera):
+        assert not a.flags.writeable
 
 
 def test_every_guard_evaluated_twice_changes_nothing():

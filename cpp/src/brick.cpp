@@ -44,7 +44,7 @@ void Brick::validate() const {
 const char* const kColourNames[4] = {"red", "green", "blue", "orange"};
 
 Brick Brick::mbzirc(const std::string& colour) {
-  // Sizes and masses: MBZIRC 2020 challenge 2 (REFERENCE.md). Hue windows are OpenCV hue
+  // Sizes and masses: MBZIRC 2020 challenge 2 (docs/bricks_and_sensor.md). Hue windows are OpenCV hue
   // (degrees / 2) around each colour, wide enough for shading but disjoint from each other.
   Brick b;
   b.name = colour;

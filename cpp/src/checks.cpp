@@ -17,19 +17,22 @@ std::string type_name(int type) {
     default: return "OpenCV type " + std::to_string(type);
   }
 }
+
+bool is_rotation(const Eigen::Matrix3d& R) {
+  return (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() <= 1e-4 && R.determinant() > 0.0;
+}
 }  // namespace
 
 void validate_rotation(const Eigen::Matrix3d& R, const char* name) {
   if (!R.allFinite()) throw std::invalid_argument(std::string(name) + ": expected finite values");
-  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0.0) {
+  if (!is_rotation(R)) {
     throw std::invalid_argument(std::string(name) + ": expected a rotation matrix (orthonormal, determinant +1)");
   }
 }
 
 void validate_transform(const Eigen::Isometry3d& T, const char* name) {
   if (!T.matrix().allFinite()) throw std::invalid_argument(std::string(name) + ": expected finite values");
-  const Eigen::Matrix3d R = T.linear();
-  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0.0) {
+  if (!is_rotation(T.linear())) {
     throw std::invalid_argument(std::string(name) +
                                 ": expected a rigid transform (its 3x3 block a rotation matrix)");
   }

@@ -60,8 +60,6 @@ class InspectableIcp : public pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::Poi
   int iterations() const { return nr_iterations_; }
   const pcl::Correspondences& correspondences() const { return *correspondences_; }
 };
-}  // namespace
-
 // PCL reports a fit without enough correspondences on stderr; here that is an invalid
 // estimate, said in the result. Its console is quietened only while brickfit aligns, and put
 // back as it was after: the process's other PCL users keep their verbosity.
@@ -86,6 +84,8 @@ class QuietPcl {
   static inline int depth_ = 0;
   static inline pcl::console::VERBOSITY_LEVEL saved_ = pcl::console::L_INFO;
 };
+
+}  // namespace
 
 struct IcpRegistration::Impl {
   IcpConfig config;

@@ -44,7 +44,7 @@ void KalmanFilter::predict(double dt) {
                                 std::to_string(dt));
   }
   // A of eq. (3)-(4), with the omega_theta coupling that the printed matrix lacks
-  // (REFERENCE.md): every pose variable integrates its own velocity.
+  // (docs/bricks_and_sensor.md): every pose variable integrates its own velocity.
   Covariance12 A = Covariance12::Identity();
   for (int i : {0, 1, 2, 6, 7, 8}) A(i, i + 3) = dt;
   x_ = A * x_;

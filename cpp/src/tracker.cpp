@@ -35,7 +35,10 @@ TrackerMode parse_mode(const std::string& name) {
   throw std::invalid_argument("mode: expected 'single', 'init' or 'kf', got '" + name + "'");
 }
 
-std::string mode_name(TrackerMode mode) { return kModeNames[static_cast<int>(mode)]; }
+std::string mode_name(TrackerMode mode) {
+  const int i = static_cast<int>(mode);
+  return i >= 0 && i < 3 ? kModeNames[i] : "?";
+}
 
 std::string status_name(Status status) {
   switch (status) {

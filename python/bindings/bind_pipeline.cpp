@@ -46,7 +46,8 @@ void define_pipeline(py::module_& m) {
       .def_readonly("pixel_count", &SegmentationResult::pixel_count)
       .def_property_readonly("bbox", [](const SegmentationResult& r) {
         return py::make_tuple(r.bbox.x, r.bbox.y, r.bbox.width, r.bbox.height);
-      });
+      })
+      .def("__repr__", [](const py::object& self) { return io::repr_properties(self); });
 
   py::class_<Segmenter>(m, "Segmenter")
       .def(py::init<>())
@@ -119,7 +120,8 @@ void define_pipeline(py::module_& m) {
       .def_readonly("rms", &IcpResult::rms)
       .def_readonly("iterations", &IcpResult::iterations)
       .def_readonly("converged", &IcpResult::converged)
-      .def_readonly("inlier_ratio", &IcpResult::inlier_ratio);
+      .def_readonly("inlier_ratio", &IcpResult::inlier_ratio)
+      .def("__repr__", [](const py::object& self) { return io::repr_properties(self); });
   m.def(
       "icp",
       [](const py::handle& scene, const py::handle& model, const py::handle& guess,
@@ -182,5 +184,8 @@ void define_pipeline(py::module_& m) {
       .def_property_readonly("initialized", &KalmanFilter::initialized)
       .def_property_readonly("pose", [](const KalmanFilter& kf) { return Eigen::VectorXd(kf.pose()); })
       .def_property_readonly("state", [](const KalmanFilter& kf) { return Eigen::VectorXd(kf.state()); })
-      .def_property_readonly("covariance", [](const KalmanFilter& kf) { return Eigen::MatrixXd(kf.covariance()); });
+      .def_property_readonly("covariance", [](const KalmanFilter& kf) { return Eigen::MatrixXd(kf.covariance()); })
+      .def("__repr__", [](const KalmanFilter& kf) {
+        return std::string("KalmanFilter(initialized=") + (kf.initialized() ? "True" : "False") + ")";
+      });
 }

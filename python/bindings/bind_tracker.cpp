@@ -48,6 +48,12 @@ void define_tracker(py::module_& m) {
         d["filter"] = e.times.filter;
         d["total"] = e.times.total;
         return d;
+      })
+      .def("__repr__", [](const Estimate& e) {
+        const auto p = e.T_camera_brick.translation();
+        return std::string("Estimate(valid=") + (e.valid ? "True" : "False") + ", status='" + status_name(e.status) +
+               "', centre=(" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) +
+               ") m, rms=" + std::to_string(e.rms) + " m, points=" + std::to_string(e.point_count) + ")";
       });
 
   py::class_<Tracker>(m, "Tracker")
@@ -88,5 +94,10 @@ void define_tracker(py::module_& m) {
       .def("model_points", [](const Tracker& t) { return io::to_numpy(t.model_points()); })
       .def_property_readonly("camera", &Tracker::camera)
       .def_property_readonly("brick", &Tracker::brick)
-      .def_property_readonly("config", &Tracker::config);
+      .def_property_readonly("config", &Tracker::config, py::return_value_policy::copy,
+                             "A copy of the configuration in use (changing it changes nothing).")
+      .def("__repr__", [](const Tracker& t) {
+        return "Tracker(mode='" + mode_name(t.config().mode) + "', brick='" + t.brick().name + "', " +
+               std::to_string(t.camera().width) + "x" + std::to_string(t.camera().height) + ")";
+      });
 }

@@ -1,6 +1,6 @@
 """brickfit: fast 6-DoF tracking of bricks in RGB-D frames.
 
-The pipeline of the thesis (``shared/seed``, sec. 3): HSV segmentation of the brick's colour
+The pipeline of the thesis *Vision-based detection and grasping by a mobile manipulator* (sec. 3): HSV segmentation of the brick's colour
 (largest connected component), its surface points from the aligned depth image, a brick
 model generated from the predicted pose (face selection and sampling, eq. 1-2), PCL's
 point-to-point ICP, and a 12-state constant-velocity Kalman filter (eq. 3-6) with outlier

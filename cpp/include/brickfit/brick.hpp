@@ -1,4 +1,4 @@
-// Brick geometry and colour (MBZIRC 2020 challenge 2 bricks, REFERENCE.md).
+// Brick geometry and colour (MBZIRC 2020 challenge 2 bricks, docs/bricks_and_sensor.md).
 #pragma once
 
 #include <string>

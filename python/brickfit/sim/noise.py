@@ -1,4 +1,4 @@
-"""A Kinect v1-like depth noise model (REFERENCE.md; Nguyen, Izadi, Lovell 2012).
+"""A Kinect v1-like depth noise model (docs/bricks_and_sensor.md; Nguyen, Izadi, Lovell 2012).
 
 - axial: sigma_z(z, theta) = 0.0012 + 0.0019 (z - 0.4)^2
                              + (0.0001 / sqrt(z)) theta^2 / (pi/2 - theta)^2   [metres]

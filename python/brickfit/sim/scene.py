@@ -1,4 +1,4 @@
-"""A pybullet world with a ground plane and MBZIRC bricks (sizes in REFERENCE.md)."""
+"""A pybullet world with a ground plane and MBZIRC bricks (sizes: docs/bricks_and_sensor.md)."""
 
 from __future__ import annotations
 
@@ -24,7 +24,8 @@ BRICK_RGBA: dict[str, tuple[float, float, float, float]] = {
 }
 GROUND_RGBA = (0.55, 0.55, 0.50, 1.0)
 PLATE_RGBA = (0.95, 0.95, 0.95, 1.0)
-PLATE_THICKNESS = 0.0006  # m, the steel plate (REFERENCE.md)
+PLATE_THICKNESS = 0.0006  # m, the steel plate (MBZIRC's 0.6 mm, docs)
+PLATE_SHARE = 0.8         # of the top face's length and width the plate covers in the trials
 
 
 def transform_from_pybullet(position, orientation) -> npt.NDArray[np.float64]:

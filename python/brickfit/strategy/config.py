@@ -30,6 +30,8 @@ class StrategyConfig:
     loose_factor: float = 3.0         # "in reach" accepts this many times the bounds
     in_reach_margin: float = 0.6      # nonstop: the reach starts within standoff + this
     lost_timeout: float = 1.5         # without a valid estimate: back to searching
+    lost_reaching: float = 3.0        # nonstop: ... once reaching (the wrist camera is too close to see)
+    fresh_estimate: float = 0.1       # the newest estimate at most this old for "found" and "converged"
     # The camera's look posture (the eye above the shoulder, looking at the target).
     shoulder: tuple[float, float, float] = (0.22, 0.0, 0.32)  # in the base frame
     eye_out: float = 0.35             # the eye this far out from the shoulder, horizontally

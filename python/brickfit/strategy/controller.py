@@ -1,7 +1,7 @@
 """Motion primitives of the strategies: drive the base, aim the camera, reach, lift.
 
-The controller only commands; it decides nothing. The policies (``policies.py``) call it from
-the nets' actions and from the activities of the marked stage places.
+The controller only commands; it decides nothing. The policies (``grasp.py``, ``paper.py``,
+``nonstop.py``) call it from the nets' actions and from the activities of the marked stage places.
 """
 
 from __future__ import annotations
@@ -92,17 +92,17 @@ class MotionController:
         q, _ = self.robot.kinematics.solve_ik(Tb, s.arm_q, eye, tool_axis=target - eye, yaw=0.0)
         self.set_arm(q)
 
-    def grasp_solution(self, s: Sensors, point: npt.ArrayLike, yaw: float) -> tuple[npt.NDArray[np.float64], float, float]:
+    def grasp_solution(self, s: Sensors, point: npt.ArrayLike, yaw: float, turns: tuple[int, ...] = (0, 1, 2, 3)
+                       ) -> tuple[npt.NDArray[np.float64], float, int]:
         """Joint angles that put the magnet, pointing down, at ``point``. The brick is the same
-        turned by pi and the magnet is round: of the yaws ``yaw + k pi/2`` that fit the plate,
-        the one the arm reaches best (a yaw against the joint limits left the magnet 9-10 cm
-        short in the first trials). Returns (q, position error, the yaw used)."""
+        turned by pi and the magnet is round: of the yaws ``yaw + k pi/2`` (k in ``turns``)
+        that fit the plate, the one the arm reaches best (a yaw against the joint limits left
+        the magnet 9-10 cm short in the first trials). Returns (q, position error, k)."""
         best = None
-        for k in range(4):
-            y = yaw + k * np.pi / 2
-            q, err = self.robot.kinematics.solve_ik(s.T_odom_base, s.arm_q, point, yaw=y)
+        for k in turns:
+            q, err = self.robot.kinematics.solve_ik(s.T_odom_base, s.arm_q, point, yaw=yaw + k * np.pi / 2)
             if best is None or err < best[1]:
-                best = (q, err, y)
+                best = (q, err, k)
         return best  # type: ignore[return-value]
 
     def magnet_height(self, s: Sensors) -> float:

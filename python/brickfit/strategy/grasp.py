@@ -57,10 +57,10 @@ class GraspPolicy:
         self.estimator = BrickEstimator(camera, brick, self.cfg)
         self.control = MotionController(robot, self.cfg)
         self.sensors: Optional[Sensors] = None
-        self.stage_t0 = 0.0
         self.reach_q: Optional[np.ndarray] = None
         self.reach_err = np.inf
         self.grasp_yaw = 0.0
+        self.grasp_turn = 0   # of the yaws yaw + k pi/2 that fit the plate, the k chosen
         self.grip_height: Optional[float] = None
         self.lift_q: Optional[np.ndarray] = None
         self.up_since: Optional[float] = None
@@ -77,11 +77,8 @@ class GraspPolicy:
         """One control step: read the sensors, track, fire the net, act. Returns the stage."""
         s = self.sensors = self.control.robot.read()
         self.estimator.update(s.frame, s.time)
-        before = self.stage()
         self.net.step(self, time=s.time)
         stage = self.stage()
-        if stage != before:
-            self.stage_t0 = s.time
         speed = self._activity(stage, s)
         self.log.t.append(s.time)
         self.log.distance_est.append(self.distance())
@@ -101,7 +98,9 @@ class GraspPolicy:
         return self.sensors.time if self.sensors is not None else 0.0
 
     def in_stage_for(self) -> float:
-        return self.now - self.stage_t0
+        """Time since the stage token entered its place: the last firing's (every transition of
+        the nets moves it), so a guard evaluated right after a firing in the same step sees 0."""
+        return self.now - (self.net.log[-1].time if self.net.log else 0.0)
 
     def target_xy(self) -> npt.NDArray[np.float64]:
         T = self.estimator.T_odom_brick
@@ -127,7 +126,7 @@ class GraspPolicy:
     def _guards(self) -> dict[str, Callable[["GraspPolicy"], bool]]:
         c = self.cfg
         guards: dict[str, Callable[[GraspPolicy], bool]] = {
-            "found": lambda p: p.estimator.seen_within(p.now, 0.0),
+            "found": lambda p: p.estimator.seen_within(p.now, c.fresh_estimate),
             "lost_tracking": lambda p: p.estimator.lost(p.now),
             "above_plate": lambda p: p.reach_err < c.ik_tolerance and p.control.settled(p.sensors, p.reach_q,
                                                                                          c.hover_tolerance),
@@ -142,13 +141,15 @@ class GraspPolicy:
             "retreated": lambda p: p.in_stage_for() >= c.retreat_time,
         }
         for stage in STAGES:
-            guards[f"timeout_{stage}"] = lambda p: p.now > c.trial_timeout
+            guards[f"timeout_{stage}"] = lambda p: p.now >= c.trial_timeout
         return guards
 
     # --- actions -----------------------------------------------------------------------------
     def _actions(self) -> dict[str, Callable[["GraspPolicy"], None]]:
         actions: dict[str, Callable[[GraspPolicy], None]] = {
+            "above_plate": lambda p: p._start_reach(),  # the descent computes its own target
             "at_grasp_pose": lambda p: p.control.set_magnet(True),
+            "retreated": lambda p: p.estimator.restart(),  # look again: the brick may have moved
             "attached": lambda p: p._start_lift(),
             "grip_missed": lambda p: p._retry("no magnet contact after the descent"),
             "lift_failed": lambda p: p._retry("grip lost or not lifted in time"),
@@ -174,7 +175,6 @@ class GraspPolicy:
         self.attempts += 1
         if self.estimator.T_odom_brick is not None:
             self.goal_xy = self.estimator.T_odom_brick[:2, 3].copy()  # look where it was last seen
-        self.estimator.restart()
         self._start_reach()
 
     def _give_up(self, why: str) -> None:
@@ -193,7 +193,11 @@ class GraspPolicy:
         if stage in ("reach", "descend"):
             point, yaw = self.grasp_target(s)
             height = c.hover if stage == "reach" else -c.press
-            self.reach_q, self.reach_err, self.grasp_yaw = self.control.grasp_solution(s, point + [0, 0, height], yaw)
+            # The descent keeps the quarter turn chosen above the plate (no flip on the way down).
+            turns = (self.grasp_turn,) if stage == "descend" else (0, 1, 2, 3)
+            self.reach_q, self.reach_err, self.grasp_turn = self.control.grasp_solution(
+                s, point + [0, 0, height], yaw, turns)
+            self.grasp_yaw = yaw + self.grasp_turn * np.pi / 2
             self.control.set_arm(self.reach_q)
             return self.control.drive_to(s, self.target_xy(), c.standoff)
         if stage == "lift":
@@ -226,10 +230,11 @@ class GraspPolicy:
         estimator's fields, the number of commands sent."""
         h = hashlib.blake2b(digest_size=16)
         e = self.estimator
-        values = [tuple(sorted(self.net.marking.items())), self.stage_t0, self.reach_q, self.reach_err,
-                  self.grasp_yaw, self.grip_height, self.lift_q, self.up_since, self.contact_lost_since,
+        values = [tuple(sorted(self.net.marking.items())), self.reach_q, self.reach_err,
+                  self.grasp_yaw, self.grasp_turn, self.grip_height, self.lift_q, self.up_since, self.contact_lost_since,
                   self.attempts, self.reason, self.goal_xy, e.T_odom_brick, e.last_valid_t, tuple(e.recent),
-                  e.running, len(e.tracker_s), self.control.commands_sent, len(self.log.t), len(self.net.log)]
+                  e.running, len(e.tracker_s), self.control.commands_sent,
+                  getattr(self.control.robot, "commands_sent", None), len(self.log.t), len(self.net.log)]
         for v in values:
             h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
         return h.digest()

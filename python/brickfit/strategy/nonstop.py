@@ -19,10 +19,10 @@ class NonstopPolicy(GraspPolicy):
         guards = super()._guards()
         guards.update({
             "in_reach": lambda p: (p.distance() < c.standoff + c.in_reach_margin
-                                   and p.estimator.converged(loose=True)),
+                                   and p.estimator.converged(p.now, loose=True)),
             # Near the plate the wrist camera is closer than the sensor's range: the reach goes
             # on from the last estimate, and only a brick lost for long is searched for again.
-            "lost_reaching": lambda p: p.estimator.lost(p.now) and p.in_stage_for() > 2 * c.lost_timeout,
+            "lost_reaching": lambda p: p.estimator.lost(p.now) and p.in_stage_for() > c.lost_reaching,
         })
         return guards
 

@@ -19,7 +19,7 @@ class PaperPolicy(GraspPolicy):
         guards = super()._guards()
         guards.update({
             "close": lambda p: p.distance() < c.stop_distance,
-            "converged": lambda p: p.in_stage_for() >= c.settle_min and p.estimator.converged(),
+            "converged": lambda p: p.in_stage_for() >= c.settle_min and p.estimator.converged(p.now),
             "lost_settling": lambda p: p.estimator.lost(p.now),
         })
         return guards

@@ -54,14 +54,15 @@ class BrickEstimator:
         return float(np.arctan2(T[1, 0], T[0, 0]))
 
     def seen_within(self, time: float, within: float) -> bool:
-        return self.T_odom_brick is not None and time - self.last_valid_t <= max(within, 0.05)
+        return self.T_odom_brick is not None and time - self.last_valid_t <= within
 
     def lost(self, time: float) -> bool:
         return self.running and time - self.last_valid_t > self.cfg.lost_timeout
 
-    def converged(self, loose: bool = False) -> bool:
-        """The last ``converged_window`` estimates agree (std of centre and of yaw mod pi)."""
-        if len(self.recent) < self.cfg.converged_window:
+    def converged(self, time: float, loose: bool = False) -> bool:
+        """The last ``converged_window`` estimates agree (std of centre and of yaw mod pi), the
+        newest of them no older than ``fresh_estimate``."""
+        if len(self.recent) < self.cfg.converged_window or not self.seen_within(time, self.cfg.fresh_estimate):
             return False
         a = np.array(self.recent)
         yaw = np.unwrap(2 * a[:, 2]) / 2  # the brick's yaw modulo pi

@@ -45,6 +45,7 @@ class SimRobotInterface:
         self.kinematics = kinematics
         self._sensors: Optional[Sensors] = None
         self._commands: list[Command] = []
+        self.commands_sent = 0  # every command ever queued (the guards' purity check reads it)
 
     # --- the strategy's side -----------------------------------------------------------------
     def read(self) -> Sensors:
@@ -52,17 +53,21 @@ class SimRobotInterface:
             raise RuntimeError("read: no sensor snapshot published yet")
         return self._sensors
 
+    def _queue(self, command: Command) -> None:
+        self.commands_sent += 1
+        self._commands.append(command)
+
     def drive(self, speed: float, turn_rate: float) -> None:
-        self._commands.append(Drive(float(speed), float(turn_rate)))
+        self._queue(Drive(float(speed), float(turn_rate)))
 
     def set_arm(self, q: npt.ArrayLike) -> None:
         q = np.asarray(q, dtype=np.float64).reshape(-1)
         if q.shape != (6,) or not np.all(np.isfinite(q)):
             raise ValueError(f"q: expected 6 finite joint angles (rad), got {q!r}")
-        self._commands.append(ArmTarget(tuple(float(v) for v in q)))
+        self._queue(ArmTarget(tuple(float(v) for v in q)))
 
     def set_magnet(self, on: bool) -> None:
-        self._commands.append(MagnetSwitch(bool(on)))
+        self._queue(MagnetSwitch(bool(on)))
 
     # --- the simulator's side ----------------------------------------------------------------
     def publish(self, sensors: Sensors) -> None:

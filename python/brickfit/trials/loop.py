@@ -21,7 +21,7 @@ import brickfit
 from brickfit.sim.camera import RgbdCamera
 from brickfit.sim.kinematics import ArmKinematics
 from brickfit.sim.robot import Robot
-from brickfit.sim.scene import BrickScene, brick_on_ground
+from brickfit.sim.scene import PLATE_SHARE, BrickScene, brick_on_ground
 from brickfit.strategy import GraspPolicy, StrategyConfig, make_strategy
 from brickfit.strategy.interface import CameraFrame, Sensors
 from brickfit.trials.interface import ArmTarget, Command, Drive, MagnetSwitch, SimRobotInterface
@@ -31,6 +31,13 @@ from brickfit.trials.scoring import Score
 
 PHYSICS_HZ = 240
 HOLD_AFTER_DONE = 0.25  # s the loop goes on after the strategy says done, before scoring
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """A read-only copy: what the strategy gets shares no memory with the simulator."""
+    out = np.array(a, copy=True)
+    out.setflags(write=False)
+    return out
 
 
 def _apply(robot: Robot, commands: list[Command], dt: float) -> None:
@@ -58,7 +65,7 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
     try:
         pybullet.setTimeStep(1.0 / PHYSICS_HZ, physicsClientId=scene.client)
         body = scene.add_brick(brick, brick_on_ground(brick, scenario.distance, scenario.lateral, scenario.yaw),
-                               plate=0.8)
+                               plate=PLATE_SHARE)
         robot = Robot(scene)
         camera = RgbdCamera(intr, seed=scenario.seeds["camera"], renderer=cfg.renderer)
         odometry = WheelOdometry(robot.T_world_base(), cfg.odometry_drift,
@@ -78,8 +85,9 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
             T_odom_base = odometry.update(T_world_base)
             f = camera.render(scene, robot.T_world_camera(), stamp=now)
             T_odom_camera = T_odom_base @ np.linalg.inv(T_world_base) @ f.T_world_camera
-            iface.publish(Sensors(now, T_odom_base, robot.arm_angles(), robot.magnet_switched_on,
-                                  robot.magnet_contact(), CameraFrame(f.rgb, f.depth, T_odom_camera, now)))
+            iface.publish(Sensors(now, _frozen(T_odom_base), _frozen(robot.arm_angles()), robot.magnet_switched_on,
+                                  robot.magnet_contact(),
+                                  CameraFrame(_frozen(f.rgb), _frozen(f.depth), _frozen(T_odom_camera), now)))
             t0 = wallclock.perf_counter()
             stage = strategy.tick()
             compute = wallclock.perf_counter() - t0
@@ -94,7 +102,7 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
             # time has passed in simulation time, and the next frame waits for it.
             commands = iface.take_commands()
             delay = int(np.ceil(compute * PHYSICS_HZ)) if cfg.delay_by_compute else 0
-            step_count = max(steps_per_tick, delay)
+            step_count = max(steps_per_tick, delay + 1)  # the commands are applied at step `delay`
             for k in range(step_count):
                 if k == delay:
                     _apply(robot, commands, control_dt)

@@ -9,6 +9,7 @@ from typing import Any, Optional
 import numpy as np
 
 import brickfit
+from brickfit.sim.scene import PLATE_SHARE
 from brickfit.strategy import StrategyConfig
 from brickfit.strategy.controller import planned_distance
 from brickfit.trials.scenario import TrialConfig, scaled_intrinsics
@@ -74,14 +75,14 @@ def draw_distance(records: list[dict[str, Any]], path: Path, config: Optional[St
 
 def draw_offsets(records: list[dict[str, Any]], path: Path, colour: str = "red") -> None:
     """Fig. 17: the magnet's final position relative to the plate's centre, from above (brick
-    frame), with the brick's top face and the plate (80 % of it) drawn to scale."""
+    frame), with the brick's top face and the plate (``PLATE_SHARE`` of it) drawn to scale."""
     import cv2
 
     brick = brickfit.Brick.mbzirc(colour)
     img = _canvas(520, 420)
     c = (260, 200)
     scale = min(1200.0, 440.0 / brick.length)  # px per metre
-    for share, colour_bgr in ((1.0, (60, 60, 200)), (0.8, (160, 160, 160))):
+    for share, colour_bgr in ((1.0, (60, 60, 200)), (PLATE_SHARE, (160, 160, 160))):
         hx, hy = share * brick.length / 2 * scale, share * brick.width / 2 * scale
         cv2.rectangle(img, (int(c[0] - hx), int(c[1] - hy)), (int(c[0] + hx), int(c[1] + hy)), colour_bgr, 2)
     cv2.drawMarker(img, c, (0, 0, 255), cv2.MARKER_CROSS, 16, 2)
