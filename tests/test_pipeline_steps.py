@@ -31,7 +31,8 @@ def test_segmentation_finds_the_brick_and_its_surface_points(one_frame, camera, 
 
 def test_roi_and_point_budget(one_frame, camera, red):
     frame, _ = one_frame
-    full = brickfit.segment(frame.rgb, red, frame.depth, camera)
+    full = brickfit.segment(frame.rgb, red, frame.depth, camera, max_points=0)  # 0: every pixel with depth
+    assert len(brickfit.segment(frame.rgb, red, frame.depth, camera).points) <= brickfit.TrackerConfig().max_points
     x, y, w, h = full.bbox
     inside = brickfit.segment(frame.rgb, red, roi=(x - 5, y - 5, w + 10, h + 10))
     assert inside.pixel_count == full.pixel_count

@@ -29,6 +29,12 @@ void KalmanConfig::validate() const {
 
 KalmanFilter::KalmanFilter(const KalmanConfig& config) : config_(config) { config_.validate(); }
 
+void KalmanFilter::forget() {
+  x_.setZero();
+  P_.setZero();
+  initialized_ = false;
+}
+
 void KalmanFilter::reset(const Pose6& pose) {
   x_.setZero();
   for (int i = 0; i < 6; ++i) x_[kPose[i]] = pose[i];

@@ -100,7 +100,7 @@ Tracker::Tracker(const CameraIntrinsics& camera, const Brick& brick, const Track
 }
 
 void Tracker::reset() {
-  filter_ = KalmanFilter(config_.kalman);
+  filter_.forget();
   last_stamp_ = std::numeric_limits<double>::quiet_NaN();
   model_cached_ = false;
 }
@@ -264,7 +264,7 @@ SegmentationResult Tracker::detect(const cv::Mat& rgb, Estimate& est) {
 }
 
 void Tracker::lose_track() {
-  filter_ = KalmanFilter(config_.kalman);  // the next good frame re-initialises
+  filter_.forget();  // the next good frame re-initialises (the config was validated at construction)
   scene_->clear();
 }
 

@@ -73,3 +73,17 @@ TEST(Kalman, RejectsBadIntervalsAndConfigs) {
   c.r[0] = 0.0;
   EXPECT_THROW(KalmanFilter{c}, std::invalid_argument);
 }
+
+TEST(Kalman, ForgetLeavesItUninitialisedUntilTheNextReset) {
+  KalmanFilter kf;
+  Pose6 p;
+  p << 0.1, 0.2, 1.0, 0.3, 0.4, 0.0;
+  kf.reset(p);
+  kf.predict(0.1);
+  kf.forget();
+  EXPECT_FALSE(kf.initialized());
+  EXPECT_EQ(kf.state().norm(), 0.0);
+  kf.reset(p);
+  EXPECT_TRUE(kf.initialized());
+  EXPECT_NEAR((kf.pose() - p).norm(), 0.0, 1e-12);
+}

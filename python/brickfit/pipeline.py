@@ -33,12 +33,13 @@ def segment(
     camera: Optional[_core.CameraIntrinsics] = None,
     roi: Optional[tuple[int, int, int, int]] = None,
     min_pixels: int = _TRACKER.min_pixels,
-    max_points: int = 0,
+    max_points: int = _TRACKER.max_points,
     erosion: int = _TRACKER.mask_erosion,
 ) -> Segmentation:
     """HSV threshold of the brick's colour, largest connected component, and (with ``depth``
     and ``camera``) its pixels back-projected to 3D. ``roi`` = (x, y, width, height) limits
-    the search; ``max_points`` > 0 sub-samples the points on a pixel grid; ``erosion`` pixels
+    the search; ``max_points`` > 0 sub-samples the points on a pixel grid (0: all of them); the
+    defaults are the tracker's (``TrackerConfig``); ``erosion`` pixels
     are taken off the component's border before back-projection (at the silhouette the
     depth often belongs to the ground behind). The mask is the component before erosion."""
     seg = _core.Segmenter()

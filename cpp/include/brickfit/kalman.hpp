@@ -36,6 +36,8 @@ class KalmanFilter {
 
   // x0 of eq. (11) (or any pose), zero velocity, P = P0.
   void reset(const Pose6& pose);
+  // Forgets the state: not initialised until the next reset(pose). The config stays.
+  void forget();
   // eq. (3): x_k = x_{k-1} + v dt, v_k = v_{k-1} + w, over dt seconds.
   void predict(double dt);
   // The measured pose minus the predicted one, angles wrapped (beta modulo pi: symmetry).
