@@ -140,3 +140,21 @@ def test_lower_level_functions_validate_too(red):
     kf = brickfit.KalmanFilter()
     with pytest.raises(ValueError, match="dt"):
         kf.predict(-1.0)
+
+
+def test_the_segmenter_checks_what_it_is_given_between_calls(red):
+    """A mask or points asked for another image size than the one segmented: a ValueError
+    naming the argument, not a crash (it used to index the first image's box in the second)."""
+    from brickfit import _core
+
+    rgb = np.zeros((2000, 2000, 3), np.uint8)
+    rgb[900:1100, 900:1100] = (220, 20, 20)
+    s = _core.Segmenter()
+    assert s.segment(rgb, red.hsv).found
+    small = brickfit.CameraIntrinsics(fx=50.0, fy=50.0, cx=31.5, cy=23.5, width=64, height=48)
+    with pytest.raises(ValueError, match="depth: expected a float32 .* of 2000x2000 pixels"):
+        s.back_project(np.ones((48, 64), np.float32), small)
+    with pytest.raises(ValueError, match="height, width: expected a positive image size"):
+        s.mask(-5, 10)
+    with pytest.raises(ValueError, match="image_size: expected the segmented image's 2000x2000"):
+        s.mask(48, 64)

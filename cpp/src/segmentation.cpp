@@ -92,6 +92,10 @@ double Segmenter::silhouette_iou(const std::vector<cv::Point>& polygon) {
 }
 
 void Segmenter::full_mask(cv::Mat& out, cv::Size image_size) const {
+  if (image_size.width < 1 || image_size.height < 1) {
+    throw std::invalid_argument("height, width: expected a positive image size, got " +
+                                std::to_string(image_size.height) + "x" + std::to_string(image_size.width));
+  }
   out.create(image_size, CV_8UC1);
   out.setTo(0);
   if (label_ < 0) return;
