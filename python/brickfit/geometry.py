@@ -17,6 +17,18 @@ def planar_transform(x: float, y: float, z: float, yaw: float) -> npt.NDArray[np
     return T
 
 
+def planar_yaw(T: npt.ArrayLike) -> float:
+    """The heading of a transform's x axis on the ground (about z, rad): the inverse of
+    :func:`planar_transform`'s yaw."""
+    T = np.asarray(T, dtype=np.float64)
+    return float(np.arctan2(T[1, 0], T[0, 0]))
+
+
+def wrap_angle(angle: float) -> float:
+    """``angle`` wrapped into [-pi, pi)."""
+    return float((angle + np.pi) % (2 * np.pi) - np.pi)
+
+
 def pose_to_transform(pose: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """[x, y, z, alpha, beta, theta] (the filter's pose, eq. 4) to T_camera_brick (4, 4)."""
     return _core.pose_to_transform(np.asarray(pose, dtype=np.float64))

@@ -11,6 +11,7 @@ from typing import Optional
 import numpy as np
 import numpy.typing as npt
 
+from brickfit.geometry import planar_yaw, wrap_angle
 from brickfit.strategy.config import StrategyConfig
 from brickfit.strategy.interface import RobotInterface, Sensors
 
@@ -36,16 +37,8 @@ def planned_distance(start: float, config: StrategyConfig, duration: float, dt: 
     return np.array(ts), np.array(ds)
 
 
-def heading(T: npt.NDArray[np.float64]) -> float:
-    return float(np.arctan2(T[1, 0], T[0, 0]))
-
-
-def wrap(angle: float) -> float:
-    return float((angle + np.pi) % (2 * np.pi) - np.pi)
-
-
 class MotionController:
-    """Commands the robot through its interface; keeps the last arm target it chose."""
+    """Commands the robot through its interface and counts the commands it sends."""
 
     def __init__(self, robot: RobotInterface, config: StrategyConfig) -> None:
         self.robot, self.cfg = robot, config
@@ -68,7 +61,7 @@ class MotionController:
         """Towards ``target_xy`` (odometry frame), stopping ``standoff`` short of it; turning
         to face it. Returns the commanded speed."""
         d = np.asarray(target_xy, dtype=np.float64) - s.T_odom_base[:2, 3]
-        bearing = wrap(float(np.arctan2(d[1], d[0])) - heading(s.T_odom_base))
+        bearing = wrap_angle(float(np.arctan2(d[1], d[0])) - planar_yaw(s.T_odom_base))
         remaining = float(np.linalg.norm(d)) - standoff
         speed = float(np.clip(planned_speed(remaining, self.cfg), -self.cfg.max_reverse, self.cfg.cruise_speed))
         speed *= max(0.0, np.cos(bearing))
@@ -105,14 +98,17 @@ class MotionController:
                 best = (q, err, k)
         return best  # type: ignore[return-value]
 
+    def magnet_position(self, s: Sensors) -> npt.NDArray[np.float64]:
+        """The magnet face's centre in the odometry frame, from the odometry and the encoders."""
+        return (s.T_odom_base @ self.robot.kinematics.T_base_magnet(s.arm_q))[:3, 3]
+
     def magnet_height(self, s: Sensors) -> float:
-        """The magnet's face height in the odometry frame, from the encoders."""
-        return float((s.T_odom_base @ self.robot.kinematics.T_base_magnet(s.arm_q))[2, 3])
+        return float(self.magnet_position(s)[2])
 
     def lift_solution(self, s: Sensors, yaw: float) -> npt.NDArray[np.float64]:
         """Straight up by ``lift`` from where the magnet is, keeping the grasp yaw (the wrist
         must not roll with the brick on it)."""
-        p = (s.T_odom_base @ self.robot.kinematics.T_base_magnet(s.arm_q))[:3, 3] + [0.0, 0.0, self.cfg.lift]
+        p = self.magnet_position(s) + [0.0, 0.0, self.cfg.lift]
         q, _ = self.robot.kinematics.solve_ik(s.T_odom_base, s.arm_q, p, yaw=yaw)
         return q
 

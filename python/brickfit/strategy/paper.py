@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from brickfit.strategy.controller import heading
+from brickfit.geometry import planar_yaw
 from brickfit.strategy.grasp import GraspPolicy
 from brickfit.strategy.interface import Sensors
 
@@ -45,4 +45,4 @@ class PaperPolicy(GraspPolicy):
         along the base's heading (the estimate only chose where the base stops)."""
         Tb = s.T_odom_base
         ahead = Tb[:3, :3] @ np.array([self.cfg.standoff, 0.0, 0.0]) + Tb[:3, 3]
-        return np.array([ahead[0], ahead[1], self.brick.height]), heading(Tb)
+        return np.array([ahead[0], ahead[1], self.brick.height]), planar_yaw(Tb)

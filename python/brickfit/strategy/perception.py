@@ -10,6 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 import brickfit
+from brickfit.geometry import planar_yaw
 from brickfit.strategy.config import StrategyConfig
 from brickfit.strategy.interface import CameraFrame
 
@@ -50,8 +51,7 @@ class BrickEstimator:
 
     def yaw(self) -> float:
         """The brick's yaw in the odometry frame: its long axis projected on the ground."""
-        T = self.T_odom_brick
-        return float(np.arctan2(T[1, 0], T[0, 0]))
+        return planar_yaw(self.T_odom_brick)
 
     def seen_within(self, time: float, within: float) -> bool:
         return self.T_odom_brick is not None and time - self.last_valid_t <= within

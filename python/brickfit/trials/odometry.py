@@ -14,11 +14,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from brickfit.geometry import planar_transform
-
-
-def _yaw(T: npt.NDArray[np.float64]) -> float:
-    return float(np.arctan2(T[1, 0], T[0, 0]))
+from brickfit.geometry import planar_transform, planar_yaw, wrap_angle
 
 
 class WheelOdometry:
@@ -34,7 +30,7 @@ class WheelOdometry:
         self.heading_per_m = signs[1] * drift        # rad per metre driven
         self.turn_scale = 1.0 + signs[2] * drift     # on turns
         self._last = T0
-        self._x, self._y, self._yaw = T0[0, 3], T0[1, 3], _yaw(T0)
+        self._x, self._y, self._yaw = T0[0, 3], T0[1, 3], planar_yaw(T0)
         self.distance_driven = 0.0
         self.T_odom_base = T0.copy()
 
@@ -43,7 +39,7 @@ class WheelOdometry:
         step = np.linalg.inv(self._last) @ T          # the motion in the base frame
         forward, left = step[0, 3], step[1, 3]
         length = float(np.hypot(forward, left))
-        turn = _yaw(step) * self.turn_scale + self.heading_per_m * length
+        turn = planar_yaw(step) * self.turn_scale + self.heading_per_m * length
         c, s = np.cos(self._yaw), np.sin(self._yaw)
         self._x += self.scale * (c * forward - s * left)
         self._y += self.scale * (s * forward + c * left)
@@ -51,7 +47,7 @@ class WheelOdometry:
         self.distance_driven += length
         self._last = T
         # z, roll and pitch as sensed: the true attitude with the true heading taken out.
-        R_tilt = planar_transform(0, 0, 0, -_yaw(T))[:3, :3] @ T[:3, :3]
+        R_tilt = planar_transform(0, 0, 0, -planar_yaw(T))[:3, :3] @ T[:3, :3]
         self.T_odom_base = planar_transform(self._x, self._y, T[2, 3], self._yaw)
         self.T_odom_base[:3, :3] = self.T_odom_base[:3, :3] @ R_tilt
         return self.T_odom_base
@@ -59,5 +55,5 @@ class WheelOdometry:
     def error(self, T_world_base: npt.ArrayLike) -> tuple[float, float]:
         """(position error on the ground in m, heading error in rad) against the truth."""
         T = np.asarray(T_world_base, dtype=np.float64)
-        d_yaw = (self._yaw - _yaw(T) + np.pi) % (2 * np.pi) - np.pi
-        return float(np.hypot(self._x - T[0, 3], self._y - T[1, 3])), float(d_yaw)
+        d_yaw = wrap_angle(self._yaw - planar_yaw(T))
+        return float(np.hypot(self._x - T[0, 3], self._y - T[1, 3])), d_yaw
