@@ -31,6 +31,7 @@ add_library(brickfit_core STATIC
   src/segmentation.cpp
   src/model.cpp
   src/icp.cpp
+  src/refine.cpp
   src/initialization.cpp
   src/kalman.cpp
   src/checks.cpp

@@ -61,8 +61,12 @@ def test_estimate_exposes_pose_state_and_timings(one_frame, camera, red):
     assert est.valid and est.status == "ok"
     assert est.pose.shape == (4, 4) and est.pose.dtype == np.float64
     assert est.state.shape == (12,) and est.covariance.shape == (12, 12)
-    assert set(est.times) == {"segmentation", "back_projection", "model", "icp", "filter", "total"}
-    assert est.times["total"] >= est.times["icp"] > 0
+    assert set(est.times) == {"segmentation", "back_projection", "model", "icp", "refine", "filter", "total"}
+    assert est.times["total"] >= est.times["icp"] > 0 and est.times["refine"] > 0
+    assert est.refined and est.world_filter and est.outline_points > 50
+    assert est.pose_covariance.shape == (6, 6) and est.depth_only_sigma.shape == (6,)
+    assert np.all(np.linalg.eigvalsh(est.pose_covariance) > 0)
+    np.testing.assert_allclose(est.pose_world, frame.T_world_camera @ est.pose, atol=1e-12)
     assert est.point_count > 100 and est.pixel_count > est.point_count
     x, y, w, h = est.bbox
     assert 0 <= x < 640 and 0 <= y < 480 and w > 20 and h > 20

@@ -161,7 +161,13 @@ IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
   // Re-orthonormalise: the float SVD solution drifts from a rotation by ~1e-7.
   const Eigen::Quaterniond q(result.T_camera_brick.linear());
   result.T_camera_brick.linear() = q.normalized().toRotationMatrix();
-  result.converged = icp.hasConverged();
+  // PCL calls a run that hit max_iterations converged; here only a run that stopped on its
+  // own criteria (transform or fitness change) is.
+  using Criteria = pcl::registration::DefaultConvergenceCriteria<float>;
+  const auto state = icp.getConvergeCriteria()->getConvergenceState();
+  result.converged = icp.hasConverged() && state != Criteria::CONVERGENCE_CRITERIA_ITERATIONS &&
+                     state != Criteria::CONVERGENCE_CRITERIA_FAILURE_AFTER_MAX_ITERATIONS &&
+                     state != Criteria::CONVERGENCE_CRITERIA_NO_CORRESPONDENCES;
   result.iterations = icp.iterations();
 
   const auto& corr = icp.correspondences();

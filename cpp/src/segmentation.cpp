@@ -1,5 +1,6 @@
 #include "brickfit/segmentation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -136,6 +137,38 @@ int Segmenter::back_project(const cv::Mat& depth, const CameraIntrinsics& camera
       if (!(z >= min_depth && z <= max_depth)) continue;  // also rejects NaN
       const Eigen::Vector3f p = camera.back_project(static_cast<float>(u), static_cast<float>(v), z);
       out.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    }
+  }
+  return static_cast<int>(out.size());
+}
+
+bool Segmenter::clipped_by_region() const {
+  if (label_ < 0) return false;
+  const cv::Rect& b = last_.bbox;
+  return (b.x <= roi_.x && roi_.x > 0) || (b.y <= roi_.y && roi_.y > 0) ||
+         (b.br().x >= roi_.br().x && roi_.br().x < image_size_.width) ||
+         (b.br().y >= roi_.br().y && roi_.br().y < image_size_.height);
+}
+
+int Segmenter::outline(std::vector<Eigen::Vector2f>& out) const {
+  out.clear();
+  if (label_ < 0) return 0;
+  const cv::Rect& box = last_.bbox;
+  // Where the component is cut: the searched region's border (the image's at most).
+  const int u_min = roi_.x + 1, v_min = roi_.y + 1;
+  const int u_max = roi_.br().x - 2, v_max = roi_.br().y - 2;
+  for (int y = 0; y < box.height; ++y) {
+    const int v = box.y + y;
+    if (v < v_min || v > v_max) continue;
+    const uchar* row = filled_.ptr<uchar>(y);
+    const uchar* up = y > 0 ? filled_.ptr<uchar>(y - 1) : nullptr;
+    const uchar* down = y + 1 < box.height ? filled_.ptr<uchar>(y + 1) : nullptr;
+    for (int x = 0; x < box.width; ++x) {
+      if (!row[x]) continue;
+      const int u = box.x + x;
+      if (u < u_min || u > u_max) continue;
+      const bool inner = x > 0 && row[x - 1] && x + 1 < box.width && row[x + 1] && up && up[x] && down && down[x];
+      if (!inner) out.emplace_back(static_cast<float>(u), static_cast<float>(v));
     }
   }
   return static_cast<int>(out.size());

@@ -28,6 +28,16 @@ class StageTimer {
 
 const char* const kModeNames[3] = {"single", "init", "kf"};
 
+Eigen::Isometry3d filter_frame_T_world() {
+  Eigen::Matrix3d R_world_filter;
+  R_world_filter.col(0) = -Eigen::Vector3d::UnitY();
+  R_world_filter.col(1) = -Eigen::Vector3d::UnitZ();
+  R_world_filter.col(2) = Eigen::Vector3d::UnitX();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R_world_filter.transpose();
+  return T;
+}
+
 TrackerMode parse_mode(const std::string& name) {
   for (int i = 0; i < 3; ++i) {
     if (name == kModeNames[i]) return static_cast<TrackerMode>(i);
@@ -47,6 +57,7 @@ std::string status_name(Status status) {
     case Status::truncated: return "truncated";
     case Status::too_few_points: return "too_few_points";
     case Status::fit_rejected: return "fit_rejected";
+    case Status::not_converged: return "not_converged";
   }
   return "?";
 }
@@ -54,6 +65,7 @@ std::string status_name(Status status) {
 void TrackerConfig::validate() const {
   model.validate();
   icp.validate();
+  refine.validate();
   kalman.validate();
   if (min_pixels < 1) throw std::invalid_argument("TrackerConfig.min_pixels: expected >= 1");
   if (mask_erosion < 0) throw std::invalid_argument("TrackerConfig.mask_erosion: expected >= 0 pixels");
@@ -101,6 +113,7 @@ Tracker::Tracker(const CameraIntrinsics& camera, const Brick& brick, const Track
 
 void Tracker::reset() {
   filter_.forget();
+  filter_in_world_ = false;
   last_stamp_ = std::numeric_limits<double>::quiet_NaN();
   model_cached_ = false;
 }
@@ -155,19 +168,58 @@ Tracker::Silhouette Tracker::silhouette(const Eigen::Isometry3d& T_camera_brick)
   return s;
 }
 
-bool Tracker::fit_ok(const IcpResult& r, Silhouette& silhouette_out) {
-  silhouette_out = {};
-  const double limit = config_.max_rms * std::max(1.0, r.T_camera_brick.translation().norm());
-  if (!(std::isfinite(r.rms) && r.rms <= limit &&
-        r.inlier_ratio >= config_.min_inlier_ratio && r.T_camera_brick.matrix().allFinite() &&
-        r.T_camera_brick.translation().z() > 0.0)) {
-    return false;
+Tracker::Fit Tracker::register_points(const Eigen::Isometry3d& guess, Estimate& est) {
+  Fit fit;
+  {
+    const StageTimer timer(est.times.icp);
+    fit.icp = icp_.align(scene_, guess);
   }
-  silhouette_out = silhouette(r.T_camera_brick);
+  est.iterations += fit.icp.iterations;
+  fit.T_camera_brick = fit.icp.T_camera_brick;
+  fit.converged = fit.icp.converged;
+  if (config_.refine.enabled) {
+    const StageTimer timer(est.times.refine);
+    fit.refine = refine_pose(*scene_, outline_, brick_, camera_, fit.icp.T_camera_brick, config_.refine);
+    if (fit.refine.ok) fit.T_camera_brick = fit.refine.T_camera_brick;
+    fit.converged = fit.converged && fit.refine.ok && fit.refine.converged;
+  }
+  return fit;
+}
+
+Status Tracker::check_fit(const Fit& fit, Silhouette& silhouette_out) {
+  silhouette_out = {};
+  const IcpResult& r = fit.icp;
+  const Eigen::Isometry3d& T = fit.T_camera_brick;
+  const double limit = config_.max_rms * std::max(1.0, T.translation().norm());
+  if (!(std::isfinite(r.rms) && r.rms <= limit && r.inlier_ratio >= config_.min_inlier_ratio &&
+        T.matrix().allFinite() && T.translation().z() > 0.0)) {
+    return Status::fit_rejected;
+  }
+  silhouette_out = silhouette(T);
   const cv::Rect& seen = segmenter_.last().bbox;
   const double max_offset = std::max<double>(config_.min_silhouette_offset_pixels,
                                              config_.max_silhouette_offset * std::max(seen.width, seen.height));
-  return silhouette_out.iou >= config_.min_silhouette_iou && silhouette_out.offset <= max_offset;
+  if (!(silhouette_out.iou >= config_.min_silhouette_iou && silhouette_out.offset <= max_offset)) {
+    return Status::fit_rejected;
+  }
+  return fit.converged ? Status::ok : Status::not_converged;
+}
+
+void Tracker::accept_fit(const Fit& fit, const Silhouette& silhouette, Estimate& est) {
+  est.T_camera_brick_icp = fit.icp.T_camera_brick;
+  est.T_camera_brick_fit = fit.T_camera_brick;
+  est.T_camera_brick = fit.T_camera_brick;
+  est.rms = fit.icp.rms;
+  est.inlier_ratio = fit.icp.inlier_ratio;
+  est.silhouette_iou = silhouette.iou;
+  est.silhouette_offset = silhouette.offset;
+  est.refined = config_.refine.enabled && fit.refine.ok;
+  if (est.refined) {
+    est.pose_covariance = fit.refine.covariance;
+    est.depth_only_sigma = fit.refine.depth_only_sigma;
+    est.outline_points = fit.refine.edge_points;
+    est.edge_rms = fit.refine.edge_rms;
+  }
 }
 
 cv::Rect Tracker::predicted_roi(const Eigen::Isometry3d& T_camera_brick) const {
@@ -191,12 +243,13 @@ cv::Rect Tracker::predicted_roi(const Eigen::Isometry3d& T_camera_brick) const {
                   static_cast<int>(y1 - y0));
 }
 
-bool Tracker::initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est) {
+Status Tracker::initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est) {
   model_cached_ = false;  // the hypotheses overwrite the model
   const double yaw = initial_yaw(*scene_, R_world_camera);  // eq. (8)-(10)
   const int n_hyp = config_.yaw_hypotheses ? 2 : 1;
-  IcpResult best;
-  bool found = false;
+  Fit best;
+  Silhouette best_silhouette;
+  Status status = Status::fit_rejected;
   for (int h = 0; h < n_hyp; ++h) {
     Eigen::Isometry3d guess;
     ModelInfo info;
@@ -206,27 +259,19 @@ bool Tracker::initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate
       info = generate_model(brick_, guess, config_.model, *model_);
       icp_.set_model(model_, &info);
     }
-    IcpResult r;
-    {
-      const StageTimer timer(est.times.icp);
-      r = icp_.align(scene_, guess);
-    }
-    est.iterations += r.iterations;
+    const Fit fit = register_points(guess, est);
     Silhouette sil;
-    if (fit_ok(r, sil) && (!found || r.rms < best.rms)) {
-      best = r;
-      found = true;
+    const Status s = check_fit(fit, sil);
+    if (s == Status::not_converged && status == Status::fit_rejected) status = s;
+    if (s == Status::ok && (status != Status::ok || fit.icp.rms < best.icp.rms)) {
+      best = fit;
+      best_silhouette = sil;
+      status = Status::ok;
       est.view_angle = info.view_angle;
-      est.silhouette_iou = sil.iou;
-      est.silhouette_offset = sil.offset;
     }
   }
-  if (!found) return false;
-  est.T_camera_brick_icp = best.T_camera_brick;
-  est.T_camera_brick = best.T_camera_brick;
-  est.rms = best.rms;
-  est.inlier_ratio = best.inlier_ratio;
-  return true;
+  if (status == Status::ok) accept_fit(best, best_silhouette, est);
+  return status;
 }
 
 double Tracker::check_inputs(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::Isometry3d* T_world_camera,
@@ -252,7 +297,9 @@ SegmentationResult Tracker::detect(const cv::Mat& rgb, Estimate& est) {
   const StageTimer timer(est.times.segmentation);
   SegmentationResult seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels, config_.mask_erosion);
   est.used_roi = !est.roi.empty();
-  if (!seg.found && est.used_roi) {  // lost from the predicted region: look everywhere
+  // Lost from the predicted region, or cut by its border (the region was predicted too
+  // small, and the brick's extent would be wrong): look everywhere.
+  if (est.used_roi && (!seg.found || segmenter_.clipped_by_region())) {
     est.roi = cv::Rect();
     est.used_roi = false;
     seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels, config_.mask_erosion);
@@ -260,7 +307,22 @@ SegmentationResult Tracker::detect(const cv::Mat& rgb, Estimate& est) {
   if (est.roi.empty()) est.roi = cv::Rect(0, 0, camera_.width, camera_.height);
   est.pixel_count = seg.pixel_count;
   est.bbox = seg.bbox;
+  if (seg.found && config_.refine.enabled && config_.refine.use_silhouette) segmenter_.outline(outline_);
   return seg;
+}
+
+Status Tracker::segment_and_project(const cv::Mat& rgb, const cv::Mat& depth, Estimate& est) {
+  const SegmentationResult seg = detect(rgb, est);  // Fig. 2
+  if (!seg.found) return Status::no_brick;
+  est.truncated = seg.bbox.x <= 0 || seg.bbox.y <= 0 || seg.bbox.x + seg.bbox.width >= camera_.width ||
+                  seg.bbox.y + seg.bbox.height >= camera_.height;
+  if (est.truncated && config_.reject_truncated) return Status::truncated;
+  {
+    const StageTimer timer(est.times.back_projection);
+    est.point_count = segmenter_.back_project(depth, camera_, config_.max_points, config_.min_depth,
+                                              config_.max_depth, *scene_);
+  }
+  return est.point_count < config_.min_points ? Status::too_few_points : Status::ok;
 }
 
 void Tracker::lose_track() {
@@ -276,11 +338,6 @@ Estimate& Tracker::finish(Status status, Estimate& est) {
   return est;
 }
 
-Status Tracker::fit_init(const Eigen::Matrix3d& R_world_camera, Estimate& est) {
-  est.valid = initialise_and_fit(R_world_camera, est);
-  return est.valid ? Status::ok : Status::fit_rejected;
-}
-
 Status Tracker::fit_single(const Eigen::Matrix3d& R_world_camera, Estimate& est) {
   model_cached_ = false;
   const Eigen::Isometry3d guess = config_.single_guess
@@ -292,84 +349,73 @@ Status Tracker::fit_single(const Eigen::Matrix3d& R_world_camera, Estimate& est)
     icp_.set_model(model_, &info);
     est.view_angle = info.view_angle;
   }
-  IcpResult r;
-  {
-    const StageTimer timer(est.times.icp);
-    r = icp_.align(scene_, guess);
-  }
-  est.iterations = r.iterations;
-  est.T_camera_brick = est.T_camera_brick_icp = r.T_camera_brick;
-  est.rms = r.rms;
-  est.inlier_ratio = r.inlier_ratio;
+  const Fit fit = register_points(guess, est);
   Silhouette sil;
-  est.valid = fit_ok(r, sil);
-  est.silhouette_iou = sil.iou;
-  est.silhouette_offset = sil.offset;
-  return est.valid ? Status::ok : Status::fit_rejected;
+  const Status status = check_fit(fit, sil);
+  accept_fit(fit, sil, est);  // reported even when invalid: the single-shot baseline's own result
+  est.valid = status == Status::ok;
+  return status;
 }
 
-Status Tracker::fit_kf(const Eigen::Matrix3d& R_world_camera, const Eigen::Isometry3d& T_predicted, bool tracking,
-                       Estimate& est) {
+bool Tracker::fit_tracked(const Eigen::Isometry3d& T_predicted, Estimate& est) {
   // Model from the prediction (Fig. 6), ICP seeded by it, update (Fig. 7).
-  if (tracking) {
-    prepare_model(T_predicted, est);
-    IcpResult r;
-    {
-      const StageTimer timer(est.times.icp);
-      r = icp_.align(scene_, T_predicted);
-    }
-    est.iterations = r.iterations;
-    Silhouette sil;
-    if (fit_ok(r, sil)) {
-      est.silhouette_iou = sil.iou;
-      est.silhouette_offset = sil.offset;
-      bool accepted = false;
-      {
-        const StageTimer timer(est.times.filter);
-        accepted = filter_.update(transform_to_pose(r.T_camera_brick));  // eq. (6) and the matching step
-      }
-      if (accepted) {
-        est.valid = true;
-        est.T_camera_brick_icp = r.T_camera_brick;
-        est.rms = r.rms;
-        est.inlier_ratio = r.inlier_ratio;
-        est.T_camera_brick = pose_to_transform(filter_.pose());
-        return Status::ok;
-      }
-      est.observation_rejected = true;  // the matching step flagged an outlier (Fig. 9)
-    }
-  }
-  // (Re-)initialisation (Fig. 9): the first frame, after a lost frame, or after an outlier.
-  est.reinitialized = true;
-  est.valid = initialise_and_fit(R_world_camera, est);
-  if (!est.valid) return Status::fit_rejected;
+  prepare_model(T_predicted, est);
+  const Fit fit = register_points(T_predicted, est);
+  Silhouette sil;
+  if (check_fit(fit, sil) != Status::ok) return false;
+  bool accepted = false;
   {
     const StageTimer timer(est.times.filter);
-    filter_.reset(transform_to_pose(est.T_camera_brick));
+    // eq. (6) and the matching step, in the filter's frame.
+    accepted = filter_.update(transform_to_pose(T_filter_camera_ * fit.T_camera_brick));
   }
-  est.T_camera_brick = pose_to_transform(filter_.pose());
+  if (!accepted) {
+    est.observation_rejected = true;  // the matching step flagged an outlier (Fig. 9)
+    return false;
+  }
+  accept_fit(fit, sil, est);
+  est.valid = true;
+  est.T_camera_brick = T_filter_camera_.inverse() * pose_to_transform(filter_.pose());
+  return true;
+}
+
+Status Tracker::fit_reinitialise(const Eigen::Matrix3d& R_world_camera, Estimate& est) {
+  // (Re-)initialisation (Fig. 9): the first frame, after a lost frame, or after an outlier.
+  est.reinitialized = true;
+  const Status status = initialise_and_fit(R_world_camera, est);
+  if (status != Status::ok) return status;
+  est.valid = true;
+  {
+    const StageTimer timer(est.times.filter);
+    filter_.reset(transform_to_pose(T_filter_camera_ * est.T_camera_brick));
+  }
+  est.T_camera_brick = T_filter_camera_.inverse() * pose_to_transform(filter_.pose());
   return Status::ok;
 }
 
 Status Tracker::measure(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::Matrix3d& R_world_camera,
                         const Eigen::Isometry3d& T_predicted, bool tracking, Estimate& est) {
-  const SegmentationResult seg = detect(rgb, est);  // Fig. 2
-  if (!seg.found) return Status::no_brick;
-  est.truncated = seg.bbox.x <= 0 || seg.bbox.y <= 0 || seg.bbox.x + seg.bbox.width >= camera_.width ||
-                  seg.bbox.y + seg.bbox.height >= camera_.height;
-  if (est.truncated && config_.reject_truncated) return Status::truncated;
-  {
-    const StageTimer timer(est.times.back_projection);
-    est.point_count = segmenter_.back_project(depth, camera_, config_.max_points, config_.min_depth,
-                                              config_.max_depth, *scene_);
-  }
-  if (est.point_count < config_.min_points) return Status::too_few_points;
+  Status status = segment_and_project(rgb, depth, est);
+  if (status != Status::ok) return status;
   switch (config_.mode) {
     case TrackerMode::single: return fit_single(R_world_camera, est);
-    case TrackerMode::init: return fit_init(R_world_camera, est);
+    case TrackerMode::init: {
+      status = initialise_and_fit(R_world_camera, est);
+      est.valid = status == Status::ok;
+      return status;
+    }
     case TrackerMode::kf: break;
   }
-  return fit_kf(R_world_camera, T_predicted, tracking, est);
+  if (tracking) {
+    if (fit_tracked(T_predicted, est)) return Status::ok;
+    // The re-initialisation starts from the whole frame, not from the predicted region.
+    if (est.used_roi) {
+      est.roi = cv::Rect();
+      status = segment_and_project(rgb, depth, est);
+      if (status != Status::ok) return status;
+    }
+  }
+  return fit_reinitialise(R_world_camera, est);
 }
 
 Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::Isometry3d* T_world_camera,
@@ -379,16 +425,24 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::
   const Eigen::Matrix3d R_world_camera =
       T_world_camera ? Eigen::Matrix3d(T_world_camera->linear()) : default_T_world_camera().linear();
   Estimate est;
+  // The filter's frame: the world's, seen as a level camera, when the camera's pose in it is
+  // known (the brick is static there), else the camera's. A change of frame starts again.
+  const bool world = config_.mode == TrackerMode::kf && config_.world_frame_filter && T_world_camera;
+  if (filter_.initialized() && world != filter_in_world_) filter_.forget();
+  filter_in_world_ = world;
+  T_filter_camera_ = world ? filter_frame_T_world() * *T_world_camera : Eigen::Isometry3d::Identity();
+  est.world_filter = world;
   // Prediction (Fig. 7): the region to search and the pose to generate the model from.
   const bool tracking = config_.mode == TrackerMode::kf && filter_.initialized();
   Eigen::Isometry3d T_predicted = Eigen::Isometry3d::Identity();
   if (tracking) {
     const StageTimer timer(est.times.filter);
     filter_.predict(dt);  // eq. (3)-(5)
-    T_predicted = pose_to_transform(filter_.pose());
+    T_predicted = T_filter_camera_.inverse() * pose_to_transform(filter_.pose());
     est.roi = predicted_roi(T_predicted);
   }
   finish(measure(rgb, depth, R_world_camera, T_predicted, tracking, est), est);
+  if (T_world_camera) est.T_world_brick = *T_world_camera * est.T_camera_brick;
   est.times.total = std::chrono::duration<double>(Clock::now() - t_start).count();
   return est;
 }

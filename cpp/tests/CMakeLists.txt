@@ -5,6 +5,7 @@ add_executable(brickfit_core_tests
   test_segmentation.cpp
   test_model.cpp
   test_icp.cpp
+  test_refine.cpp
   test_initialization.cpp
   test_kalman.cpp
   test_tracker.cpp)

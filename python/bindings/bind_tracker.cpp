@@ -24,9 +24,22 @@ void define_tracker(py::module_& m) {
       .def_readonly("used_roi", &Estimate::used_roi)
       .def_readonly("truncated", &Estimate::truncated)
       .def_property_readonly("status", [](const Estimate& e) { return status_name(e.status); },
-                             "ok, no_brick, truncated, too_few_points or fit_rejected")
+                             "ok, no_brick, truncated, too_few_points, fit_rejected or not_converged")
       .def_property_readonly("pose", [](const Estimate& e) { return io::to_numpy(e.T_camera_brick); })
       .def_property_readonly("pose_icp", [](const Estimate& e) { return io::to_numpy(e.T_camera_brick_icp); })
+      .def_property_readonly("pose_fit", [](const Estimate& e) { return io::to_numpy(e.T_camera_brick_fit); },
+                             "T_camera_brick of this frame's fit (ICP, then the refinement), before the filter")
+      .def_property_readonly("pose_world", [](const Estimate& e) { return io::to_numpy(e.T_world_brick); },
+                             "T_world_brick, when update() was given T_world_camera (else the identity)")
+      .def_property_readonly("pose_covariance", [](const Estimate& e) { return Eigen::MatrixXd(e.pose_covariance); },
+                             "(6, 6) covariance of the fit in the brick frame, [x y z rx ry rz] (m, rad); "
+                             "zeros without the refinement")
+      .def_property_readonly("depth_only_sigma", [](const Estimate& e) { return Eigen::VectorXd(e.depth_only_sigma); },
+                             "(6,) standard deviations depth alone would give (brick frame): its weak axes")
+      .def_readonly("refined", &Estimate::refined)
+      .def_readonly("world_filter", &Estimate::world_filter)
+      .def_readonly("outline_points", &Estimate::outline_points)
+      .def_readonly("edge_rms", &Estimate::edge_rms)
       .def_property_readonly("state", [](const Estimate& e) { return Eigen::VectorXd(e.state); })
       .def_property_readonly("covariance", [](const Estimate& e) { return Eigen::MatrixXd(e.covariance); })
       .def_readonly("rms", &Estimate::rms)
@@ -45,6 +58,7 @@ void define_tracker(py::module_& m) {
         d["back_projection"] = e.times.back_projection;
         d["model"] = e.times.model;
         d["icp"] = e.times.icp;
+        d["refine"] = e.times.refine;
         d["filter"] = e.times.filter;
         d["total"] = e.times.total;
         return d;

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MODES', 'ModelConfig', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'transform_to_pose', 'view_angle']
+__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MODES', 'ModelConfig', 'RefineConfig', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'transform_to_pose', 'view_angle']
 class CameraIntrinsics:
     def __init__(self, fx: typing.SupportsFloat | typing.SupportsIndex = 525.0, fy: typing.SupportsFloat | typing.SupportsIndex = 525.0, cx: typing.SupportsFloat | typing.SupportsIndex = 319.5, cy: typing.SupportsFloat | typing.SupportsIndex = 239.5, width: typing.SupportsInt | typing.SupportsIndex = 640, height: typing.SupportsInt | typing.SupportsIndex = 480) -> None:
         """
@@ -149,6 +149,64 @@ class IcpConfig:
     @transformation_epsilon.setter
     def transformation_epsilon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class RefineConfig:
+    """
+    Refinement against the box and the silhouette (refine.hpp)
+    """
+    enabled: bool
+    use_silhouette: bool
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def depth_sigma_a(self) -> float:
+        ...
+    @depth_sigma_a.setter
+    def depth_sigma_a(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def depth_sigma_b(self) -> float:
+        ...
+    @depth_sigma_b.setter
+    def depth_sigma_b(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def huber(self) -> float:
+        ...
+    @huber.setter
+    def huber(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_distance(self) -> float:
+        ...
+    @max_distance.setter
+    def max_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_edge_points(self) -> int:
+        ...
+    @max_edge_points.setter
+    def max_edge_points(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_iterations(self) -> int:
+        ...
+    @max_iterations.setter
+    def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pixel_sigma(self) -> float:
+        ...
+    @pixel_sigma.setter
+    def pixel_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_tolerance(self) -> float:
+        ...
+    @step_tolerance.setter
+    def step_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class KalmanConfig:
     """
     Kalman filter options (eq. 5-6)
@@ -195,8 +253,10 @@ class TrackerConfig:
     kalman: KalmanConfig
     mode: str
     model: ModelConfig
+    refine: RefineConfig
     reject_truncated: bool
     single_guess: typing.Any
+    world_frame_filter: bool
     yaw_hypotheses: bool
     def __init__(self, **kwargs) -> None:
         ...
@@ -299,6 +359,8 @@ class TrackerConfig:
     def roi_margin_pixels(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class SegmentationResult:
+    def __repr__(self) -> str:
+        ...
     @property
     def bbox(self) -> tuple[int, int, int, int]:
         ...
@@ -322,6 +384,8 @@ class Segmenter:
         HSV threshold, largest connected component (holes filled), then `erosion` pixels off its border.
         """
 class IcpResult:
+    def __repr__(self) -> str:
+        ...
     @property
     def T_camera_brick(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
@@ -339,6 +403,8 @@ class IcpResult:
         ...
 class KalmanFilter:
     def __init__(self, config: KalmanConfig = ...) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def innovation(self, measured: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
@@ -361,11 +427,21 @@ class KalmanFilter:
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
 class Estimate:
+    def __repr__(self) -> str:
+        ...
     @property
     def bbox(self) -> tuple:
         ...
     @property
     def covariance(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def depth_only_sigma(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (6,) standard deviations depth alone would give (brick frame): its weak axes
+        """
+    @property
+    def edge_rms(self) -> float:
         ...
     @property
     def inlier_ratio(self) -> float:
@@ -377,6 +453,9 @@ class Estimate:
     def observation_rejected(self) -> bool:
         ...
     @property
+    def outline_points(self) -> int:
+        ...
+    @property
     def pixel_count(self) -> int:
         ...
     @property
@@ -386,7 +465,25 @@ class Estimate:
     def pose(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
     @property
+    def pose_covariance(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (6, 6) covariance of the fit in the brick frame, [x y z rx ry rz] (m, rad); zeros without the refinement
+        """
+    @property
+    def pose_fit(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        T_camera_brick of this frame's fit (ICP, then the refinement), before the filter
+        """
+    @property
     def pose_icp(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def pose_world(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        T_world_brick, when update() was given T_world_camera (else the identity)
+        """
+    @property
+    def refined(self) -> bool:
         ...
     @property
     def reinitialized(self) -> bool:
@@ -409,7 +506,7 @@ class Estimate:
     @property
     def status(self) -> str:
         """
-        ok, no_brick, truncated, too_few_points or fit_rejected
+        ok, no_brick, truncated, too_few_points, fit_rejected or not_converged
         """
     @property
     def times(self) -> dict:
@@ -426,8 +523,13 @@ class Estimate:
     @property
     def view_angle(self) -> float:
         ...
+    @property
+    def world_filter(self) -> bool:
+        ...
 class Tracker:
     def __init__(self, camera: CameraIntrinsics, brick: Brick, config: TrackerConfig = ...) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def mask(self) -> numpy.typing.NDArray[numpy.bool]:
         ...
@@ -447,7 +549,9 @@ class Tracker:
         ...
     @property
     def config(self) -> TrackerConfig:
-        ...
+        """
+        A copy of the configuration in use (changing it changes nothing).
+        """
 def default_T_world_camera(pitch: typing.SupportsFloat | typing.SupportsIndex = 0.7853981633974483) -> numpy.typing.NDArray[numpy.float64]:
     ...
 def generate_model(brick: Brick, T_camera_brick: typing.Any, config: ModelConfig = ...) -> tuple[numpy.typing.NDArray[numpy.float32], dict]:

@@ -25,7 +25,14 @@ class Tracker:
     - ``"kf"``: multi-shot. The Kalman filter predicts the pose, the model is generated for
       the predicted pose, the segmentation searches only the predicted region, ICP starts
       from the prediction and its result updates the filter. The first frame, a frame after
-      an invalid one, and a frame whose ICP pose fails the matching step re-initialise.
+      an invalid one, and a frame whose ICP pose fails the matching step re-initialise
+      (from the whole frame).
+
+    Beyond the thesis, by default, every registration is refined against the exact box and
+    the colour silhouette's outline (``config.refine``; docs/weak_axis.md), which fixes the
+    directions depth alone leaves weak (the brick's length seen broadside), and reports the
+    pose's covariance (``est.pose_covariance``). ``config.refine.enabled = False`` gives
+    the thesis's registration alone.
 
     A frame with no brick, too few valid depth points or a rejected fit gives an estimate
     with ``valid == False`` (and ``status`` saying why); it never raises for that. Wrong
@@ -61,8 +68,11 @@ class Tracker:
             rgb: uint8 array (H, W, 3), RGB order, of the intrinsics' size.
             depth: float32 array (H, W) in metres, aligned with ``rgb``; 0 or NaN = no data.
             T_world_camera: optional (4, 4) pose of the camera in a world frame whose z axis
-                points up. Its rotation replaces the default camera attitude (pitched down
-                pi/4, no roll) in the ground-plane assumptions of the initialisation.
+                points up (odometry will do). Its rotation replaces the default camera
+                attitude (pitched down pi/4, no roll) in the ground-plane assumptions of the
+                initialisation, and in ``kf`` mode the filter then runs in the world frame
+                (``config.world_frame_filter``), where the brick is static while the camera
+                sways and turns; ``est.pose_world`` is the estimate there.
             stamp: optional time of the frame in seconds; the filter predicts over the
                 interval since the last stamped frame (else ``config.frame_interval``).
         """

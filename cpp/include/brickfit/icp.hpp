@@ -24,7 +24,7 @@ struct IcpResult {
   Eigen::Isometry3d T_camera_brick = Eigen::Isometry3d::Identity();
   double rms = 0.0;          // metres, eq. (12)
   int iterations = 0;
-  bool converged = false;    // PCL's verdict (also true when max_iterations is reached)
+  bool converged = false;    // stopped on its criteria, before max_iterations
   double inlier_ratio = 0.0; // share of segmented points with a model point within reach
 };
 

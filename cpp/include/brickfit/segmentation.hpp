@@ -3,6 +3,7 @@
 #pragma once
 
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -44,6 +45,16 @@ class Segmenter {
   // Intersection over union of the last component (filled, before erosion) and a polygon in
   // full-image pixels (e.g. the silhouette of a fitted brick); 0 when nothing was found.
   double silhouette_iou(const std::vector<cv::Point>& polygon);
+
+  // The last component's outline (filled, before erosion): the centres of its pixels that
+  // have a 4-neighbour outside it, full-image coordinates, written into out (cleared first).
+  // Pixels on the image's border or on the searched region's border are left out: the
+  // component is cut there, so they are not the brick's edge. Returns their number.
+  int outline(std::vector<Eigen::Vector2f>& out) const;
+
+  // True when the last component touches a border of the searched region that is not the
+  // image's border: the brick may continue beyond it (a region predicted too small).
+  bool clipped_by_region() const;
 
   const SegmentationResult& last() const { return last_; }
 

@@ -14,6 +14,7 @@
 #include "brickfit/icp.hpp"
 #include "brickfit/kalman.hpp"
 #include "brickfit/model.hpp"
+#include "brickfit/refine.hpp"
 #include "brickfit/segmentation.hpp"
 
 namespace brickfit {
@@ -34,14 +35,26 @@ enum class Status {
   truncated,       // the brick touches the image border (TrackerConfig.reject_truncated)
   too_few_points,  // too few of its pixels have depth
   fit_rejected,    // the fit failed the checks (RMS, inliers, silhouette)
+  not_converged,   // ICP stopped at its iteration cap, or the refinement did not converge
 };
 std::string status_name(Status status);
+
+// The filter frame of a world-frame filter: the world (z up) seen as a level camera looking
+// along the world's x (x = -y_world, y = -z_world, z = x_world), so that a brick lying on the
+// ground has the filter's regular angles (pose.hpp) there as in front of a level camera.
+Eigen::Isometry3d filter_frame_T_world();
 
 struct TrackerConfig {
   TrackerMode mode = TrackerMode::kf;
   ModelConfig model;
   IcpConfig icp;
+  // The registered pose refined against the box and the colour silhouette, with a pose
+  // covariance (refine.hpp); refine.enabled = false is the thesis's registration alone.
+  RefineConfig refine;
   KalmanConfig kalman;
+  // kf: when update() is given T_world_camera, the filter runs in the world frame (the brick
+  // is static there while the camera moves); without it, in the camera frame (the thesis's).
+  bool world_frame_filter = true;
   int min_pixels = 50;       // smallest component that counts as a brick
   int mask_erosion = 2;      // pixels taken off the component's border before back-projection
   int min_points = 30;       // fewest 3D points to attempt a fit
@@ -82,7 +95,7 @@ struct TrackerConfig {
 
 // Seconds spent in each stage of the last update.
 struct StageTimes {
-  double segmentation = 0, back_projection = 0, model = 0, icp = 0, filter = 0, total = 0;
+  double segmentation = 0, back_projection = 0, model = 0, icp = 0, refine = 0, filter = 0, total = 0;
 };
 
 struct Estimate {
@@ -94,8 +107,21 @@ struct Estimate {
   Status status = Status::no_brick;
   Eigen::Isometry3d T_camera_brick = Eigen::Isometry3d::Identity();  // the estimate
   Eigen::Isometry3d T_camera_brick_icp = Eigen::Isometry3d::Identity();  // ICP's own
-  State12 state = State12::Zero();            // kf: the filter's state after this frame
+  Eigen::Isometry3d T_camera_brick_fit = Eigen::Isometry3d::Identity();  // refined (= ICP's if not)
+  // The estimate in the world frame, when update() was given T_world_camera (else identity).
+  Eigen::Isometry3d T_world_brick = Eigen::Isometry3d::Identity();
+  // kf: the filter's state after this frame, in its frame: the camera's, or (world_filter)
+  // the world's seen as a level camera, frames.md's "filter frame".
+  State12 state = State12::Zero();
   Covariance12 covariance = Covariance12::Zero();
+  bool world_filter = false;
+  // The fitted pose's covariance, brick frame, [x y z rx ry rz] (refine.hpp); zero when the
+  // refinement is off. depth_only_sigma: what depth alone would have given (its weak axes).
+  Matrix6d pose_covariance = Matrix6d::Zero();
+  Vector6d depth_only_sigma = Vector6d::Zero();
+  bool refined = false;
+  int outline_points = 0;      // silhouette pixels used by the refinement
+  double edge_rms = 0.0;       // pixels, outline to fitted outline
   double rms = 0.0;            // metres, eq. (12)
   double inlier_ratio = 0.0;
   double silhouette_iou = 0.0; // of the fitted brick's outline and the segmented pixels
@@ -115,8 +141,10 @@ class Tracker {
 
   // rgb: CV_8UC3 in RGB order; depth: CV_32FC1 in metres (0 or NaN = no data), aligned;
   // both of the intrinsics' size. T_world_camera: the camera's pose in a world frame whose
-  // z axis points up (only its rotation is used), or null for the default attitude.
-  // stamp: the frame's time in seconds, or NaN to assume config.frame_interval.
+  // z axis points up (odometry will do: the filter tolerates its drift), or null: then the
+  // default attitude (default_T_world_camera) is assumed for the initialisation and the
+  // filter runs in the camera frame. stamp: the frame's time in seconds, or NaN to assume
+  // config.frame_interval.
   Estimate update(const cv::Mat& rgb, const cv::Mat& depth,
                   const Eigen::Isometry3d* T_world_camera = nullptr,
                   double stamp = std::numeric_limits<double>::quiet_NaN());
@@ -134,11 +162,21 @@ class Tracker {
     double iou = 0.0;
     int offset = 0;
   };
-  // RMS, inlier share and silhouette agreement within bounds; writes the silhouette's.
-  bool fit_ok(const IcpResult& r, Silhouette& silhouette);
+  // One registration: ICP from a guess, then the refinement (when enabled).
+  struct Fit {
+    IcpResult icp;
+    RefineResult refine;
+    Eigen::Isometry3d T_camera_brick = Eigen::Isometry3d::Identity();  // the refined pose
+    bool converged = false;  // ICP before its cap, and the refinement
+  };
+  Fit register_points(const Eigen::Isometry3d& guess, Estimate& est);
+  // ok when converged, with RMS, inlier share and silhouette agreement within bounds;
+  // writes the silhouette's figures.
+  Status check_fit(const Fit& fit, Silhouette& silhouette);
+  void accept_fit(const Fit& fit, const Silhouette& silhouette, Estimate& est);
   Silhouette silhouette(const Eigen::Isometry3d& T_camera_brick);
-  // The initialisation module (Fig. 9) followed by ICP; false if no hypothesis fits.
-  bool initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est);
+  // The initialisation module (Fig. 9) followed by ICP; the status of the best hypothesis.
+  Status initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estimate& est);
   cv::Rect predicted_roi(const Eigen::Isometry3d& T_camera_brick) const;
   // The brick's 8 corners in pixels; false if one is behind (or at) the camera.
   bool project_corners(const Eigen::Isometry3d& T_camera_brick, std::array<Eigen::Vector2d, 8>& uv) const;
@@ -150,12 +188,16 @@ class Tracker {
   double check_inputs(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::Isometry3d* T_world_camera,
                       double stamp);
   SegmentationResult detect(const cv::Mat& rgb, Estimate& est);
+  // Segments (the region in est.roi, then the whole frame if the brick is not there or is
+  // cut by the region's border) and back-projects the brick's pixels.
+  Status segment_and_project(const cv::Mat& rgb, const cv::Mat& depth, Estimate& est);
   Status measure(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::Matrix3d& R_world_camera,
                  const Eigen::Isometry3d& T_predicted, bool tracking, Estimate& est);
   Status fit_single(const Eigen::Matrix3d& R_world_camera, Estimate& est);
-  Status fit_init(const Eigen::Matrix3d& R_world_camera, Estimate& est);
-  Status fit_kf(const Eigen::Matrix3d& R_world_camera, const Eigen::Isometry3d& T_predicted, bool tracking,
-                Estimate& est);
+  // kf: the fit seeded by the prediction and the filter's update; false if not accepted.
+  bool fit_tracked(const Eigen::Isometry3d& T_predicted, Estimate& est);
+  // kf: the initialisation module, and the filter restarted from its pose.
+  Status fit_reinitialise(const Eigen::Matrix3d& R_world_camera, Estimate& est);
   // Stamps the status and the filter's state on the estimate; an invalid frame loses the track.
   Estimate& finish(Status status, Estimate& est);
   void lose_track();
@@ -168,6 +210,10 @@ class Tracker {
   KalmanFilter filter_;
   Cloud::Ptr scene_;
   Cloud::Ptr model_;
+  std::vector<Eigen::Vector2f> outline_;  // the component's outline pixels, for the refinement
+  // This frame's filter frame in the camera's: identity, or the world's (world_frame_filter).
+  Eigen::Isometry3d T_filter_camera_ = Eigen::Isometry3d::Identity();
+  bool filter_in_world_ = false;  // the frame the filter was started in
   double last_stamp_ = std::numeric_limits<double>::quiet_NaN();
   bool model_cached_ = false;         // model_ and the ICP's kd-tree match the two below
   Eigen::Vector3i model_signs_ = Eigen::Vector3i::Zero();  // signs of the camera in the brick frame

@@ -112,3 +112,57 @@ def approach_sequence(
         eye = np.array([x, 0.0, height])
         poses.append(look_at(eye, eye + [np.cos(pitch), 0.0, -np.sin(pitch)]))
     return Sequence(scene, camera, body, poses, fps)
+
+
+def sway_sequence(
+    yaw: float = np.radians(90.0),
+    brick: Optional[_core.Brick] = None,
+    start: float = 2.4,
+    end: float = 0.9,
+    speed: float = 0.4,
+    height: float = THESIS_CAMERA_HEIGHT,
+    sway: float = 0.08,
+    sway_hz: float = 0.7,
+    roll: float = np.radians(2.5),
+    pitch: float = np.radians(2.5),
+    intrinsics: Optional[_core.CameraIntrinsics] = None,
+    noise: Optional[KinectNoise] = KinectNoise(),
+    seed: int = 0,
+    fps: float = CAMERA_FPS,
+    renderer: str = "auto",
+    plate: float = 0.0,
+) -> Sequence:
+    """A camera on a robot driving at the brick over rough ground (beyond the thesis).
+
+    The camera approaches from ``start`` to ``end`` metres (horizontal distance to the
+    brick's centre) at ``speed`` m/s while it sways sideways by ``sway`` metres (amplitude)
+    at ``sway_hz``, and rolls and pitches by up to ``roll`` / ``pitch`` radians (two sines of
+    incommensurate frequencies each, seeded phases), aiming at the brick's centre all the
+    while as a pan-tilt unit would. ``yaw``: the brick's yaw in the world (0: its length
+    along the line of sight, seen end-on; pi/2: broadside)."""
+    if not start > end > 0:
+        raise ValueError(f"start, end: expected start > end > 0 m, got {start}, {end}")
+    if speed <= 0:
+        raise ValueError(f"speed: expected > 0 m/s, got {speed}")
+    if sway < 0 or roll < 0 or pitch < 0 or sway_hz < 0:
+        raise ValueError("sway, sway_hz, roll, pitch: expected amplitudes and frequency >= 0")
+    brick = brick if brick is not None else _core.Brick.mbzirc("red")
+    intrinsics = intrinsics if intrinsics is not None else _core.CameraIntrinsics()
+    scene, body = _scene_with_brick(brick, start, yaw, 0.0, renderer, plate)
+    camera = RgbdCamera(intrinsics, noise=noise, seed=seed, renderer=renderer)  # type: ignore[arg-type]
+    phases = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, 5)
+    target = np.array([start, 0.0, brick.height / 2])
+    n = int(np.floor((start - end) / speed * fps)) + 1
+    poses = []
+    for k in range(n):
+        t = k / fps
+        eye = np.array([speed * t, sway * np.sin(2.0 * np.pi * sway_hz * t + phases[0]), height])
+        T = look_at(eye, target)
+        r = roll * 0.5 * (np.sin(2.0 * np.pi * 0.9 * t + phases[1]) + np.sin(2.0 * np.pi * 2.3 * t + phases[2]))
+        p = pitch * 0.5 * (np.sin(2.0 * np.pi * 0.6 * t + phases[3]) + np.sin(2.0 * np.pi * 1.7 * t + phases[4]))
+        cr, sr, cp, sp = np.cos(r), np.sin(r), np.cos(p), np.sin(p)
+        R_roll = np.array([[cr, -sr, 0.0], [sr, cr, 0.0], [0.0, 0.0, 1.0]])   # about the optical axis
+        R_pitch = np.array([[1.0, 0.0, 0.0], [0.0, cp, -sp], [0.0, sp, cp]])  # about the camera's x
+        T[:3, :3] = T[:3, :3] @ R_pitch @ R_roll
+        poses.append(T)
+    return Sequence(scene, camera, body, poses, fps)
