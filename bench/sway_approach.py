@@ -83,10 +83,10 @@ def odometry(T_world_cameras: list[np.ndarray], seed: int) -> list[np.ndarray]:
         if k:
             travelled += float(np.linalg.norm(T[:3, 3] - T_world_cameras[k - 1][:3, 3]))
         axis = rng.standard_normal(3)
-        angle = rng.standard_normal() * JITTER_RAD
-        w = axis / np.linalg.norm(axis) * angle
-        K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
-        R = np.eye(3) + np.sin(angle) / max(angle, 1e-12) * K + (1 - np.cos(angle)) / max(angle**2, 1e-24) * K @ K
+        angle = abs(rng.standard_normal()) * JITTER_RAD
+        a = axis / np.linalg.norm(axis)
+        K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+        R = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K  # Rodrigues
         D = np.eye(4)
         D[:3, :3] = R
         D[:3, 3] = DRIFT_PER_M * travelled * direction + rng.standard_normal(3) * JITTER_M

@@ -71,7 +71,7 @@ Pose6 KalmanFilter::innovation(const Pose6& z) const {
   return y;
 }
 
-bool KalmanFilter::update(const Pose6& z) {
+bool KalmanFilter::update(const Pose6& z, const Eigen::Matrix<double, 6, 6>* R_measured) {
   const Pose6 y = innovation(z);
   // The matching step (sec. 3.3): an angle too far from its prediction is an outlier.
   for (int i = 3; i < 6; ++i) {
@@ -82,14 +82,18 @@ bool KalmanFilter::update(const Pose6& z) {
   for (int j = 0; j < 6; ++j) PHt.col(j) = P_.col(kPose[j]);
   Eigen::Matrix<double, 6, 6> S;
   for (int i = 0; i < 6; ++i) S.row(i) = PHt.row(kPose[i]);
-  for (int i = 0; i < 6; ++i) S(i, i) += config_.r[i];
+  Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Zero();
+  if (R_measured) {
+    R = *R_measured;
+  } else {
+    for (int i = 0; i < 6; ++i) R(i, i) = config_.r[i];
+  }
+  S += R;
   const Eigen::Matrix<double, 12, 6> K = PHt * S.inverse();
   x_ += K * y;
   // Joseph form keeps P symmetric positive semi-definite.
   Eigen::Matrix<double, 12, 12> IKH = Covariance12::Identity();
   for (int j = 0; j < 6; ++j) IKH.col(kPose[j]) -= K.col(j);
-  Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Zero();
-  for (int i = 0; i < 6; ++i) R(i, i) = config_.r[i];
   P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
   x_[6] = wrap_angle(x_[6]);
   x_[7] = wrap_half_turn(x_[7]);

@@ -35,12 +35,7 @@ void RefineConfig::validate() const {
   }
 }
 
-namespace {
-
-using Corners2 = std::array<Eigen::Vector2d, 8>;
-
-// T * Exp(delta), delta = [translation (brick frame); rotation vector].
-Eigen::Isometry3d perturbed(const Eigen::Isometry3d& T, const Vector6d& delta) {
+Eigen::Isometry3d perturb_in_brick_frame(const Eigen::Isometry3d& T, const Vector6d& delta) {
   Eigen::Isometry3d D = Eigen::Isometry3d::Identity();
   const Eigen::Vector3d w = delta.tail<3>();
   const double angle = w.norm();
@@ -48,6 +43,10 @@ Eigen::Isometry3d perturbed(const Eigen::Isometry3d& T, const Vector6d& delta) {
   D.translation() = delta.head<3>();
   return T * D;
 }
+
+namespace {
+
+using Corners2 = std::array<Eigen::Vector2d, 8>;
 
 // The brick's corners projected at T; false if one is not in front of the camera.
 bool project_corners(const Eigen::Isometry3d& T, const Eigen::Vector3d& half, const CameraIntrinsics& camera,
@@ -192,7 +191,7 @@ void add_edge_terms(const std::vector<Eigen::Vector2f>& outline, const Eigen::Is
   for (int k = 0; k < 6; ++k) {
     Vector6d d = Vector6d::Zero();
     d[k] = h;
-    if (!project_corners(perturbed(T, d), half, camera, uv_k[k], m_k[k])) return;
+    if (!project_corners(perturb_in_brick_frame(T, d), half, camera, uv_k[k], m_k[k])) return;
   }
   const double sigma = config.pixel_sigma;
   const int stride = config.max_edge_points > 0
@@ -269,7 +268,7 @@ RefineResult refine_pose(const Cloud& scene_camera, const std::vector<Eigen::Vec
     Eigen::Isometry3d T_next;
     bool descended = false;
     for (int halving = 0; halving < 6; ++halving) {
-      T_next = perturbed(T, step);
+      T_next = perturb_in_brick_frame(T, step);
       next = linearise(scene_camera, outline_px, T_next, half, camera, config);
       descended = next.rows >= 6 && next.cost <= ne.cost;
       if (descended) break;

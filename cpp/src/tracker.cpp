@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <opencv2/imgproc.hpp>
+#include <pcl/kdtree/kdtree_flann.h>
 
 #include "brickfit/initialization.hpp"
 
@@ -94,6 +95,11 @@ void TrackerConfig::validate() const {
   }
   if (!(min_corner_depth >= 0.0)) throw std::invalid_argument("TrackerConfig.min_corner_depth: expected >= 0 m");
   if (single_guess) validate_transform(*single_guess, "TrackerConfig.single_guess");
+  for (double v : measurement_noise_floor) {
+    if (!(v >= 0.0) || !std::isfinite(v)) {
+      throw std::invalid_argument("TrackerConfig.measurement_noise_floor: expected six variances >= 0");
+    }
+  }
 }
 
 Tracker::Tracker(const CameraIntrinsics& camera, const Brick& brick, const TrackerConfig& config)
@@ -111,8 +117,29 @@ Tracker::Tracker(const CameraIntrinsics& camera, const Brick& brick, const Track
   model_->reserve(static_cast<size_t>(config_.model.max_points + 64));
 }
 
+double Tracker::thesis_rms(const cv::Mat& depth) const {
+  if (!last_fit_) return std::numeric_limits<double>::quiet_NaN();
+  auto dense = std::make_shared<Cloud>();
+  segmenter_.back_project(depth, camera_, 0, config_.min_depth, config_.max_depth, *dense);
+  Cloud model;
+  generate_model(brick_, *last_fit_, config_.model, model);
+  if (dense->empty() || model.empty()) return std::numeric_limits<double>::quiet_NaN();
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(dense);
+  std::vector<int> index(1);
+  std::vector<float> squared(1);
+  double sum = 0.0;
+  for (const auto& m : model) {
+    const Eigen::Vector3f p = (last_fit_->cast<float>() * m.getVector3fMap());
+    tree.nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 1, index, squared);
+    sum += squared[0];
+  }
+  return std::sqrt(sum / static_cast<double>(model.size()));
+}
+
 void Tracker::reset() {
   filter_.forget();
+  last_fit_.reset();
   filter_in_world_ = false;
   last_stamp_ = std::numeric_limits<double>::quiet_NaN();
   model_cached_ = false;
@@ -184,6 +211,26 @@ Tracker::Fit Tracker::register_points(const Eigen::Isometry3d& guess, Estimate& 
     fit.converged = fit.converged && fit.refine.ok && fit.refine.converged;
   }
   return fit;
+}
+
+Eigen::Matrix<double, 6, 6> Tracker::measurement_noise(const Fit& fit) const {
+  // J: the filter's pose variables against a perturbation in the brick frame (numerically).
+  const Eigen::Isometry3d T = T_filter_camera_ * fit.T_camera_brick;
+  const Pose6 z0 = transform_to_pose(T);
+  constexpr double h = 1e-6;
+  Eigen::Matrix<double, 6, 6> J;
+  for (int k = 0; k < 6; ++k) {
+    Vector6d d = Vector6d::Zero();
+    d[k] = h;
+    Pose6 dz = transform_to_pose(perturb_in_brick_frame(T, d)) - z0;
+    dz[3] = wrap_angle(dz[3]);
+    dz[4] = wrap_half_turn(dz[4]);
+    dz[5] = wrap_angle(dz[5]);
+    J.col(k) = dz / h;
+  }
+  Eigen::Matrix<double, 6, 6> R = J * fit.refine.covariance * J.transpose();
+  for (int i = 0; i < 6; ++i) R(i, i) += config_.measurement_noise_floor[i];
+  return R;
 }
 
 Status Tracker::check_fit(const Fit& fit, Silhouette& silhouette_out) {
@@ -332,7 +379,12 @@ void Tracker::lose_track() {
 
 Estimate& Tracker::finish(Status status, Estimate& est) {
   est.status = status;
-  if (!est.valid) lose_track();
+  if (est.valid) {
+    last_fit_ = est.T_camera_brick_fit;
+  } else {
+    last_fit_.reset();
+    lose_track();
+  }
   est.state = filter_.state();
   est.covariance = filter_.covariance();
   return est;
@@ -367,7 +419,9 @@ bool Tracker::fit_tracked(const Eigen::Isometry3d& T_predicted, Estimate& est) {
   {
     const StageTimer timer(est.times.filter);
     // eq. (6) and the matching step, in the filter's frame.
-    accepted = filter_.update(transform_to_pose(T_filter_camera_ * fit.T_camera_brick));
+    const bool own_noise = config_.measurement_noise_from_fit && fit.refine.ok;
+    const Eigen::Matrix<double, 6, 6> R = own_noise ? measurement_noise(fit) : Eigen::Matrix<double, 6, 6>::Zero();
+    accepted = filter_.update(transform_to_pose(T_filter_camera_ * fit.T_camera_brick), own_noise ? &R : nullptr);
   }
   if (!accepted) {
     est.observation_rejected = true;  // the matching step flagged an outlier (Fig. 9)

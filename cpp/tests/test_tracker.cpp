@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "brickfit/pose.hpp"
 #include "brickfit/tracker.hpp"
 #include "brickfit/testing/synthetic.hpp"
@@ -95,4 +97,91 @@ TEST(Tracker, InitAndSingleModesGiveAPoseEveryFrame) {
     EXPECT_LT(centre_error(e, f), 0.01) << mode;
     EXPECT_LT(axis_error(e, f), 3.0 * kDeg) << mode;
   }
+}
+
+namespace {
+// A camera 0.7 m high swaying sideways (+-8 cm, 0.7 Hz) while it drives from 2.0 m towards
+// a red brick seen broadside, aiming at it: frame k of 30 per second.
+struct Sway {
+  Brick brick = Brick::mbzirc("red");
+  Eigen::Isometry3d T_world_brick = test::brick_on_ground(brick, 2.0, 0.0, M_PI_2);
+  Eigen::Isometry3d camera(int k) const {
+    const double t = k / 30.0;
+    const Eigen::Vector3d eye(0.3 * t, 0.08 * std::sin(2.0 * M_PI * 0.7 * t), 0.7);
+    return test::camera_looking_at(eye, T_world_brick.translation());
+  }
+};
+}  // namespace
+
+TEST(Tracker, ABroadsideBrickSeenFromASwayingCameraStaysPutAlongItsLength) {
+  const Sway sway;
+  Tracker tracker(CameraIntrinsics{}, sway.brick);
+  TrackerConfig thesis;
+  thesis.refine.enabled = false;
+  thesis.world_frame_filter = false;
+  Tracker before(CameraIntrinsics{}, sway.brick, thesis);
+  double worst = 0.0, worst_before = 0.0;
+  for (int k = 0; k < 60; ++k) {
+    const Eigen::Isometry3d T_world_camera = sway.camera(k);
+    const test::Frame f = test::render(CameraIntrinsics{}, sway.brick, T_world_camera, sway.T_world_brick, 0.003, k);
+    const Estimate e = tracker.update(f.rgb, f.depth, &T_world_camera, k / 30.0);
+    ASSERT_TRUE(e.valid) << "frame " << k << ": " << status_name(e.status);
+    EXPECT_TRUE(e.world_filter && e.refined);
+    const double along = (f.T_camera_brick.inverse() * e.T_camera_brick).translation().x();
+    worst = std::max(worst, std::abs(along));
+    const Estimate b = before.update(f.rgb, f.depth, &T_world_camera, k / 30.0);
+    if (b.valid) worst_before = std::max(worst_before, std::abs((f.T_camera_brick.inverse() * b.T_camera_brick).translation().x()));
+    // The pose covariance says the length is its least certain translation.
+    const Eigen::Vector3d var = e.pose_covariance.diagonal().head<3>();
+    EXPECT_GT(var[0], var[1]);
+    EXPECT_GT(var[0], var[2]);
+    EXPECT_GT(e.depth_only_sigma[0], e.depth_only_sigma[1]);
+  }
+  // 3 mm: one pixel is 3.8 mm at 2 m; the thesis's registration slid further along it.
+  EXPECT_LT(worst, 0.003);
+  EXPECT_GT(worst_before, worst);
+}
+
+TEST(Tracker, OdometryWithDriftAndJitterStillTracks) {
+  const Sway sway;
+  Tracker tracker(CameraIntrinsics{}, sway.brick);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  double travelled = 0.0;
+  for (int k = 0; k < 60; ++k) {
+    const Eigen::Isometry3d T_world_camera = sway.camera(k);
+    if (k) travelled += (T_world_camera.translation() - sway.camera(k - 1).translation()).norm();
+    // Odometry: 2 cm per metre travelled along a fixed direction, 3 mm and 0.3 deg of jitter.
+    Eigen::Isometry3d T_odom_world = Eigen::Isometry3d::Identity();
+    T_odom_world.translation() = 0.02 * travelled * Eigen::Vector3d(0.6, 0.8, 0.0) +
+                                 0.003 * Eigen::Vector3d(n(rng), n(rng), n(rng));
+    T_odom_world.linear() =
+        Eigen::AngleAxisd(0.3 * kDeg * n(rng), Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized()).toRotationMatrix();
+    const Eigen::Isometry3d T_odom_camera = T_odom_world * T_world_camera;
+    const test::Frame f = test::render(CameraIntrinsics{}, sway.brick, T_world_camera, sway.T_world_brick, 0.003, k);
+    const Estimate e = tracker.update(f.rgb, f.depth, &T_odom_camera, k / 30.0);
+    ASSERT_TRUE(e.valid) << "frame " << k << ": " << status_name(e.status);
+    EXPECT_LT(centre_error(e, f), 0.004) << "frame " << k;
+    EXPECT_LT(axis_error(e, f), 1.0 * kDeg) << "frame " << k;
+  }
+}
+
+TEST(Tracker, ABrickCutByThePredictedRegionIsLookedForInTheWholeFrame) {
+  const Brick brick = Brick::mbzirc("red");
+  Tracker tracker(CameraIntrinsics{}, brick);
+  const Eigen::Isometry3d T_world_camera = test::camera_looking_at({0.0, 0.0, 0.7}, {1.2, 0.0, 0.1});
+  for (int k = 0; k < 3; ++k) {
+    const test::Frame f = test::render(CameraIntrinsics{}, brick, T_world_camera,
+                                       test::brick_on_ground(brick, 1.2, 0.0, 0.3), 0.002, k);
+    ASSERT_TRUE(tracker.update(f.rgb, f.depth, &T_world_camera).valid);
+  }
+  // The brick jumps 0.2 m sideways (about 90 pixels): the region predicted where it was
+  // holds only a part of it.
+  const test::Frame f = test::render(CameraIntrinsics{}, brick, T_world_camera,
+                                     test::brick_on_ground(brick, 1.2, 0.2, 0.3), 0.002, 9);
+  const Estimate e = tracker.update(f.rgb, f.depth, &T_world_camera);
+  ASSERT_TRUE(e.valid) << status_name(e.status);
+  EXPECT_FALSE(e.used_roi);
+  EXPECT_EQ(e.roi, cv::Rect(0, 0, 640, 480));
+  EXPECT_LT(centre_error(e, f), 0.004);
 }

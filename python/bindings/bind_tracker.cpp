@@ -94,6 +94,17 @@ void define_tracker(py::module_& m) {
           py::arg("rgb"), py::arg("depth"), py::arg("T_world_camera") = py::none(),
           py::arg("stamp") = py::none())
       .def("reset", &Tracker::reset)
+      .def(
+          "thesis_rms",
+          [](const Tracker& t, const py::handle& depth) {
+            py::object keep;
+            const cv::Mat d = io::depth_view(depth, t.camera().height, t.camera().width, keep);
+            return t.thesis_rms(d);
+          },
+          py::arg("depth"),
+          "eq. (12) in the thesis's direction for the last valid fit (metres, NaN without one): every point of the "
+          "model generated at the fitted pose to its closest point among all the component's pixels "
+          "back-projected from depth (the last frame's). On demand, a few ms.")
       .def("mask",
            [](const Tracker& t) {
              const CameraIntrinsics& cam = t.camera();

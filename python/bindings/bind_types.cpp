@@ -145,6 +145,8 @@ void define_types(py::module_& m) {
       .def_readwrite("refine", &TrackerConfig::refine)
       .def_readwrite("kalman", &TrackerConfig::kalman)
       .def_readwrite("world_frame_filter", &TrackerConfig::world_frame_filter)
+      .def_readwrite("measurement_noise_from_fit", &TrackerConfig::measurement_noise_from_fit)
+      .def_readwrite("measurement_noise_floor", &TrackerConfig::measurement_noise_floor)
       .def_readwrite("min_pixels", &TrackerConfig::min_pixels)
       .def_readwrite("mask_erosion", &TrackerConfig::mask_erosion)
       .def_readwrite("min_points", &TrackerConfig::min_points)

@@ -82,6 +82,18 @@ class Tracker:
         """Forgets the track: the next frame re-initialises."""
         self._raw.reset()
 
+    def thesis_rms(self, depth: npt.NDArray[np.float32]) -> float:
+        """The thesis's eq. (12) in its own direction for the last valid fit, in metres.
+
+        Over every point of the brick model generated at the fitted pose, the distance to
+        its closest segmented point, all the component's pixels back-projected from
+        ``depth`` (pass the last frame's), with no distance cut; NaN without a fit.
+        ``est.rms`` runs the other way (the sub-sampled points to the model, within the
+        correspondence distance). Computed on demand (a few milliseconds), not by
+        :meth:`update`.
+        """
+        return float(self._raw.thesis_rms(depth))
+
     def mask(self) -> npt.NDArray[np.bool_]:
         """The last frame's brick pixels, (H, W) bool."""
         return self._raw.mask()

@@ -43,8 +43,9 @@ class KalmanFilter {
   // The measured pose minus the predicted one, angles wrapped (beta modulo pi: symmetry).
   Pose6 innovation(const Pose6& measured) const;
   // True when the measurement passes the matching step and was fused; false when it is an
-  // outlier (the state is left as predicted).
-  bool update(const Pose6& measured);
+  // outlier (the state is left as predicted). R: the measurement's covariance, or null for
+  // eq. (6)'s fixed config.r.
+  bool update(const Pose6& measured, const Eigen::Matrix<double, 6, 6>* R = nullptr);
 
   bool initialized() const { return initialized_; }
   Pose6 pose() const;

@@ -63,6 +63,10 @@ struct RefineResult {
   bool ok = false;          // a finite solution was found (else T_camera_brick is the guess)
 };
 
+// T * Exp(delta): T perturbed in its own (brick) frame by delta = [translation; rotation
+// vector], the convention of RefineResult::covariance.
+Eigen::Isometry3d perturb_in_brick_frame(const Eigen::Isometry3d& T, const Vector6d& delta);
+
 // scene_camera: the segmented points (camera frame); outline_px: the colour component's
 // outline pixels (pixel centres, full-image coordinates) that are brick edges (not the image
 // border or a search region's border); may be empty. guess: the registered pose.

@@ -55,6 +55,14 @@ struct TrackerConfig {
   // kf: when update() is given T_world_camera, the filter runs in the world frame (the brick
   // is static there while the camera moves); without it, in the camera frame (the thesis's).
   bool world_frame_filter = true;
+  // kf: the filter's measurement noise is the refined fit's own covariance (mapped to the
+  // filter's pose variables) plus measurement_noise_floor, instead of eq. (6)'s fixed
+  // KalmanConfig.r: the filter then trusts each direction as much as the fit could fix it.
+  // Unused when the refinement is off.
+  bool measurement_noise_from_fit = true;
+  // Variances added to it: [x y z] m^2 and [alpha beta theta] rad^2 (1 mm, 0.3 deg): model
+  // and calibration errors the fit's covariance does not see.
+  std::array<double, 6> measurement_noise_floor{{1e-6, 1e-6, 1e-6, 2.7e-5, 2.7e-5, 2.7e-5}};
   int min_pixels = 50;       // smallest component that counts as a brick
   int mask_erosion = 2;      // pixels taken off the component's border before back-projection
   int min_points = 30;       // fewest 3D points to attempt a fit
@@ -122,7 +130,7 @@ struct Estimate {
   bool refined = false;
   int outline_points = 0;      // silhouette pixels used by the refinement
   double edge_rms = 0.0;       // pixels, outline to fitted outline
-  double rms = 0.0;            // metres, eq. (12)
+  double rms = 0.0;            // metres, eq. (12) from the points to the model (Tracker::thesis_rms)
   double inlier_ratio = 0.0;
   double silhouette_iou = 0.0; // of the fitted brick's outline and the segmented pixels
   int silhouette_offset = 0;   // pixels, the largest gap between the two bounding boxes' sides
@@ -150,6 +158,14 @@ class Tracker {
                   double stamp = std::numeric_limits<double>::quiet_NaN());
   void reset();
 
+  // eq. (12) in the thesis's own direction, for the last valid fit: over every point of the
+  // brick model generated at the fitted pose (est.T_camera_brick_fit), the distance to its
+  // closest segmented point, all of the component's pixels back-projected from `depth` (the
+  // last frame's), without a distance cut. (Estimate.rms runs the other way: from each of
+  // the sub-sampled points to the model, within the correspondence distance.) On demand
+  // (a kd-tree over the dense points: a few milliseconds), not in update(). NaN without a fit.
+  double thesis_rms(const cv::Mat& depth) const;
+
   const Segmenter& segmenter() const { return segmenter_; }
   const Cloud& scene_points() const { return *scene_; }  // the last frame's points
   const Cloud& model_points() const { return *model_; }  // the last model (brick frame)
@@ -170,6 +186,8 @@ class Tracker {
     bool converged = false;  // ICP before its cap, and the refinement
   };
   Fit register_points(const Eigen::Isometry3d& guess, Estimate& est);
+  // The measurement noise for the filter from a refined fit (measurement_noise_from_fit).
+  Eigen::Matrix<double, 6, 6> measurement_noise(const Fit& fit) const;
   // ok when converged, with RMS, inlier share and silhouette agreement within bounds;
   // writes the silhouette's figures.
   Status check_fit(const Fit& fit, Silhouette& silhouette);
@@ -214,6 +232,7 @@ class Tracker {
   // This frame's filter frame in the camera's: identity, or the world's (world_frame_filter).
   Eigen::Isometry3d T_filter_camera_ = Eigen::Isometry3d::Identity();
   bool filter_in_world_ = false;  // the frame the filter was started in
+  std::optional<Eigen::Isometry3d> last_fit_;  // the last valid fit, for thesis_rms()
   double last_stamp_ = std::numeric_limits<double>::quiet_NaN();
   bool model_cached_ = false;         // model_ and the ICP's kd-tree match the two below
   Eigen::Vector3i model_signs_ = Eigen::Vector3i::Zero();  // signs of the camera in the brick frame
