@@ -45,14 +45,17 @@ def pose_errors(T_est: np.ndarray, T_true: np.ndarray) -> tuple[float, float]:
 
 
 def track(rendered: Rendered, mode: str, config: brickfit.TrackerConfig | None = None,
-          frames: Iterable[int] | None = None) -> list[dict[str, Any]]:
+          frames: Iterable[int] | None = None, thesis_rms: bool = False) -> list[dict[str, Any]]:
     """Runs a fresh tracker over the frames; one record per frame."""
     tracker = brickfit.Tracker(brickfit.CameraIntrinsics(), brickfit.Brick.mbzirc("red"), mode=mode,
                                config=config)
-    return run_tracker(tracker, rendered, frames)
+    return run_tracker(tracker, rendered, frames, thesis_rms)
 
 
-def run_tracker(tracker: brickfit.Tracker, rendered: Rendered, frames: Iterable[int] | None = None) -> list[dict]:
+def run_tracker(tracker: brickfit.Tracker, rendered: Rendered, frames: Iterable[int] | None = None,
+                thesis_rms: bool = False) -> list[dict]:
+    """One record per frame; with thesis_rms, eq. (12) in the thesis's direction too
+    (Tracker.thesis_rms, computed after the timed update)."""
     out = []
     for k in (frames if frames is not None else range(len(rendered.frames))):
         f, T_true = rendered.frames[k], rendered.truths[k]
@@ -65,6 +68,8 @@ def run_tracker(tracker: brickfit.Tracker, rendered: Rendered, frames: Iterable[
         if est.valid:
             c, a = pose_errors(est.pose, T_true)
             rec.update(centre_error_m=c, long_axis_error_rad=a, position_camera_m=est.pose[:3, 3].tolist())
+            if thesis_rms:
+                rec["thesis_rms_m"] = tracker.thesis_rms(f.depth)
         out.append(rec)
     return out
 

@@ -1,7 +1,8 @@
 """E1, the thesis's Figure 12, with ground truth: a red brick 1 m from a camera 0.70 m high,
 25 yaws from -90 to 90 degrees, Kinect-like noise on; single, init and kf (on a short static
-sequence per yaw). Per yaw and method: RMS (eq. 12), estimates per second, centre and
-long-axis errors against ground truth, validity.
+sequence per yaw). Per yaw and method: RMS (eq. 12) both ways (brickfit's, from the points
+to the model within 5 cm, and the thesis's, from every model point to the dense points),
+estimates per second, centre and long-axis errors against ground truth, validity.
 
     python bench/e1_detection.py [--frames 5]
 """
@@ -34,18 +35,20 @@ def main() -> None:
         cells = []
         for mode in MODES:
             if mode == "kf":
-                recs = common.track(r, mode)
+                recs = common.track(r, mode, thesis_rms=True)
                 last = recs[-1]
                 steady = [x["wall_s"] for x in recs if not x["reinitialized"]] or [x["wall_s"] for x in recs]
                 res = {"valid": last["valid"], "all_valid": all(x["valid"] for x in recs),
-                       "rms_m": last["rms_m"], "estimates_per_s": 1.0 / float(np.median(steady)),
+                       "rms_m": last["rms_m"], "thesis_rms_m": last.get("thesis_rms_m"),
+                       "estimates_per_s": 1.0 / float(np.median(steady)),
                        "centre_error_m": last.get("centre_error_m"),
                        "long_axis_error_rad": last.get("long_axis_error_rad"), "frames": recs}
             else:
-                recs = [common.track(r, mode, frames=[k])[0] for k in range(len(r.frames))]
+                recs = [common.track(r, mode, frames=[k], thesis_rms=True)[0] for k in range(len(r.frames))]
                 valid = [x for x in recs if x["valid"]]
                 res = {"valid": len(valid) == len(recs), "valid_frames": len(valid),
                        "rms_m": float(np.median([x["rms_m"] for x in recs])),
+                       "thesis_rms_m": float(np.median([x["thesis_rms_m"] for x in valid])) if valid else None,
                        "estimates_per_s": 1.0 / float(np.median([x["wall_s"] for x in recs])),
                        "centre_error_m": float(np.median([x["centre_error_m"] for x in valid])) if valid else None,
                        "long_axis_error_rad": float(np.median([x["long_axis_error_rad"] for x in valid])) if valid else None,
@@ -68,12 +71,15 @@ def main() -> None:
             "median_long_axis_error_rad": float(np.median(a)) if a else None,
             "max_long_axis_error_rad": float(np.max(a)) if a else None,
             "mean_rms_m": float(np.mean([row[mode]["rms_m"] for row in rows])),
+            "mean_thesis_rms_m": float(np.mean([row[mode]["thesis_rms_m"] for row in rows
+                                                if row[mode]["thesis_rms_m"] is not None])),
             "median_estimates_per_s": float(np.median([row[mode]["estimates_per_s"] for row in rows])),
         }
         s = summary[mode]
         print(f"{mode:6s}: valid {s['valid_yaws']}/25, centre median {1e3 * (s['median_centre_error_m'] or np.nan):.2f} "
               f"max {1e3 * (s['max_centre_error_m'] or np.nan):.1f} mm, axis median "
-              f"{np.degrees(s['median_long_axis_error_rad'] or np.nan):.2f} deg, mean RMS {s['mean_rms_m'] * 1e3:.2f} mm, "
+              f"{np.degrees(s['median_long_axis_error_rad'] or np.nan):.2f} deg, mean RMS {s['mean_rms_m'] * 1e3:.2f} mm "
+              f"(thesis's direction {s['mean_thesis_rms_m'] * 1e3:.2f} mm), "
               f"{s['median_estimates_per_s']:.0f} estimates/s")
     common.write_json("e1_detection.json", {"summary": summary, "yaws": rows})
     plot(rows)
@@ -89,14 +95,14 @@ def plot(rows: list[dict]) -> None:
         return [r[mode][key] * scale if r[mode][key] is not None else np.nan for r in rows]
 
     for mode, (colour, label) in style.items():
-        ax[0, 0].plot(yaw, series(mode, "rms_m", 1e3), "o-", color=colour, label=label, ms=4)
+        ax[0, 0].plot(yaw, series(mode, "thesis_rms_m", 1e3), "o-", color=colour, label=label, ms=4)
         ax[0, 1].plot(yaw, series(mode, "estimates_per_s"), "o-", color=colour, label=label, ms=4)
         ax[1, 0].semilogy(yaw, series(mode, "centre_error_m", 1e3), "o-", color=colour, label=label, ms=4)
         ax[1, 1].semilogy(yaw, [np.degrees(v) for v in series(mode, "long_axis_error_rad")], "o-",
                           color=colour, label=label, ms=4)
     ax[0, 0].axhline(2.8, color="gray", ls="--", lw=1, label="thesis mean RMS 2.8 mm")
     ax[0, 1].axhline(20, color="gray", ls="--", lw=1, label="thesis ~20 est/s")
-    ax[0, 0].set_ylabel("ICP RMS, eq. (12) [mm]")
+    ax[0, 0].set_ylabel("RMS, eq. (12), model to points [mm]")
     ax[0, 1].set_ylabel("estimates per second")
     ax[1, 0].set_ylabel("centre error vs truth [mm]")
     ax[1, 1].set_ylabel("long-axis error vs truth [deg]")

@@ -49,7 +49,7 @@ def section_cpp(lines: list[str]) -> None:
             continue
         scale = {"ns": 1e-3, "us": 1.0, "ms": 1e3}[b["time_unit"]]
         t_us = b["real_time"] * scale
-        notes = ", ".join(f"{k} {b[k]:.0f}" for k in ("icp_iterations", "points", "pixels", "model_points", "invalid") if k in b)
+        notes = ", ".join(f"{k} {b[k]:.0f}" for k in ("icp_iterations", "iterations", "points", "outline_pixels", "pixels", "model_points", "invalid") if k in b)
         lines.append(f"| {b['run_name']} | {b.get('label', '')} | {t_us:.1f} us | {1e6 / t_us:.0f} | {notes} |")
     ctx = d.get("context", {})
     lines += ["", f"Run on {ctx.get('num_cpus')} CPUs at {ctx.get('mhz_per_cpu')} MHz, {ctx.get('date')}. "
@@ -62,13 +62,14 @@ def section_rate(lines: list[str]) -> None:
     if d is None:
         lines += ["Not run.", ""]
         return
-    lines += ["| sequence | mode | steady est/s | all frames est/s | valid | segmentation ms | model ms | ICP ms | filter ms | ICP iterations | median centre error mm |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines += ["| sequence | mode | registration | steady est/s | all frames est/s | valid | segmentation ms | model ms | ICP ms | refine ms | filter ms | ICP iterations | median centre error mm |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in d["results"]:
         st = r["stage_median_s"]
-        lines.append(f"| {r['sequence']} | {r['mode']} | {r['steady_estimates_per_s']:.0f} | {r['estimates_per_s']:.0f} | "
+        variant = "thesis's ICP alone" if r.get("variant") == "thesis" else "ICP + refinement"
+        lines.append(f"| {r['sequence']} | {r['mode']} | {variant} | {r['steady_estimates_per_s']:.0f} | {r['estimates_per_s']:.0f} | "
                      f"{r['valid']}/{r['frames']} | {st['segmentation'] * 1e3:.2f} | {st['model'] * 1e3:.3f} | "
-                     f"{st['icp'] * 1e3:.2f} | {st['filter'] * 1e3:.3f} | {r['median_icp_iterations']:.0f} | "
+                     f"{st['icp'] * 1e3:.2f} | {st.get('refine', 0.0) * 1e3:.2f} | {st['filter'] * 1e3:.3f} | {r['median_icp_iterations']:.0f} | "
                      f"{mm(r['median_centre_error_m'])} |")
     lines += ["", "The thesis: about 20 estimates/s static and 40 approaching (MATLAB, offline).", ""]
 
@@ -80,12 +81,15 @@ def section_e1(lines: list[str]) -> None:
         lines += ["Not run.", ""]
         return
     lines += ["Red brick 1 m from a camera 0.70 m high, 25 yaws from -90 to 90 degrees, Kinect-like noise.",
-              "", "| method | valid yaws | median centre mm | max centre mm | median axis deg | max axis deg | mean RMS mm | median est/s |",
-              "|---|---|---|---|---|---|---|---|"]
+              "RMS both ways: brickfit's (each sub-sampled point to the model, within 5 cm) and the thesis's eq. (12) "
+              "(each model point to the closest of all the component's points; the thesis's mean: 2.8 mm).",
+              "", "| method | valid yaws | median centre mm | max centre mm | median axis deg | max axis deg | mean RMS mm | mean thesis-direction RMS mm | median est/s |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for mode, s in d["summary"].items():
+        thesis_rms = s.get("mean_thesis_rms_m")
         lines.append(f"| {mode} | {s['valid_yaws']}/25 | {mm(s['median_centre_error_m'])} | {mm(s['max_centre_error_m'])} | "
                      f"{deg(s['median_long_axis_error_rad'])} | {deg(s['max_long_axis_error_rad'])} | "
-                     f"{s['mean_rms_m'] * 1e3:.2f} | {s['median_estimates_per_s']:.0f} |")
+                     f"{s['mean_rms_m'] * 1e3:.2f} | {mm(thesis_rms)} | {s['median_estimates_per_s']:.0f} |")
     lines += ["", "![E1](e1_detection.png)", "", "<details><summary>Per yaw</summary>", "",
               "| yaw deg | single valid / c mm / a deg | init valid / c mm / a deg | kf valid / c mm / a deg |", "|---|---|---|---|"]
     for row in d["yaws"]:
@@ -127,29 +131,65 @@ def section_e3(lines: list[str]) -> None:
     lines.append("")
 
 
+def section_sway(lines: list[str]) -> None:
+    d = load("sway_approach.json")
+    lines += ["## The swaying approach (beyond the thesis)", ""]
+    if d is None:
+        lines += ["Not run: `python bench/sway_approach.py`.", ""]
+        return
+    runs = d["runs"]
+    lines += [f"{len(runs)} runs ({', '.join(sorted({r['colour'] for r in runs}))}; yaws -90..90 deg; seeds "
+              f"{min(r['seed'] for r in runs)}-{max(r['seed'] for r in runs)}), 640x480 at 30 frames/s: the camera "
+              "approaches at 0.4 m/s swaying +-8 cm at 0.7 Hz, rolling and pitching up to +-2.5 deg, aiming at the "
+              "brick; every configuration on the same frames. 'good': valid and within 10 mm and 3 deg of the truth, "
+              "as a share of the frames where the brick is wholly in view.", "",
+              "| configuration | worst run's good share | worst run's valid share | median centre mm | p95 centre mm | max centre mm | max error along the length mm | median est/s |",
+              "|---|---|---|---|---|---|---|---|"]
+    for name, s in d["summary"].items():
+        if name == "targets":
+            continue
+        lines.append(f"| {name} | {s['worst_run_good_share']:.1%} | {s['worst_run_valid_share']:.1%} | "
+                     f"{mm(s['median_centre_error_m'])} | {mm(s['p95_centre_error_m'])} | {mm(s['max_centre_error_m'])} | "
+                     f"{mm(s['max_error_along_length_m'])} | {1.0 / s['median_wall_s']:.0f} |")
+    lines += ["", "Targets (refined_world): " + ", ".join(f"{k} {'yes' if v else 'NO'}" for k, v in d["summary"]["targets"].items()),
+              "", "![sway](sway_approach.png)", ""]
+
+
 def section_peers(lines: list[str]) -> None:
     d = load("peers.json")
-    lines += ["## Peers on the same frames, in the same run", ""]
-    if d is None:
-        lines += ["Not run.", ""]
+    lines += ["## Peers on the same frames, in the same run, like for like", ""]
+    if d is None or "registration_alone" not in d:
+        lines += ["Not run: `python bench/peers.py`.", ""]
         return
-    lines += ["Same cv2 segmentation (full frame), the same 500-point sub-sampling, the same model and the same "
-              "first guess; each peer then starts from its own last estimate. brickfit kf uses its prediction, the "
-              "predicted region of interest and its filter. Median per frame, first frame excluded, one thread.", ""]
-    for seq, rows in d["sequences"].items():
-        lines += [f"**{seq}**", "", "| method | ms/frame | est/s | time / brickfit kf | median centre mm | p90 centre mm | median axis deg |",
-                  "|---|---|---|---|---|---|---|"]
-        for name, r in rows.items():
-            lines.append(f"| {name} | {r['median_wall_s'] * 1e3:.2f} | {r['estimates_per_s']:.0f} | {r['ratio_to_brickfit_kf']:.2f} | "
-                         f"{mm(r['median_centre_error_m'])} | {mm(r['p90_centre_error_m'])} | {deg(r['median_long_axis_error_rad'])} |")
-        lines.append("")
+    lines += ["**(a) Registration alone**: the same points (brickfit's segmentation, 500-point sub-sample), the same "
+              "guess (the truth moved 2 cm and turned 5 deg, seeded), the same model; only the registration timed. "
+              "brickfit's refinement also uses the colour outline, which the point-only peers cannot.",
+              "**(b) The whole tracker**: the same initialisation (brickfit's init on the first frame) and the same "
+              "region rule (the last estimate's box grown by 30 % + 12 px) for every method; the peers segment it "
+              "with pip's cv2 and register from their last estimate; brickfit kf runs as it is. First frame excluded. "
+              "One thread, 640x480.", ""]
+    for part in ("registration_alone", "whole_tracker"):
+        for seq, rows in d[part].items():
+            lines += [f"**{part.replace('_', ' ')}: {seq}**", "",
+                      "| method | ms | est/s | time / brickfit | median centre mm | p95 centre mm | max centre mm | max along length mm | median axis deg |",
+                      "|---|---|---|---|---|---|---|---|---|"]
+            for name, r in rows.items():
+                lines.append(f"| {name} | {r['median_wall_s'] * 1e3:.3f} | {r['estimates_per_s']:.0f} | {r['ratio_to_brickfit']:.2f} | "
+                             f"{mm(r['median_centre_error_m'])} | {mm(r['p95_centre_error_m'])} | {mm(r['max_centre_error_m'])} | "
+                             f"{mm(r['max_along_length_m'])} | {deg(r['median_long_axis_error_rad'])} |")
+            lines.append("")
+    v = load("visp_peer.json")
+    if v is not None:
+        lines += ["**ViSP's model-based tracker** (`bench/cpp/visp_peer.cpp`, optional: `BRICKFIT_BUILD_VISP_PEER`): "
+                  "see `visp_peer.json`.", ""]
 
 
 def main() -> None:
     lines = ["# brickfit benchmark report", "",
              "Regenerate with `make bench` (C++ microbenchmarks, then `bench/run_all.py`). Timings are medians on "
              "the machine below; ratios measured side by side in one run mean more than absolute times.", ""]
-    for section in (section_machine, section_cpp, section_rate, section_e1, section_e2, section_e3, section_peers):
+    for section in (section_machine, section_cpp, section_rate, section_e1, section_e2, section_e3, section_sway,
+                    section_peers):
         section(lines)
     out = R / "REPORT.md"
     out.write_text("\n".join(lines) + "\n")

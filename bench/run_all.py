@@ -13,7 +13,8 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-SCRIPTS = ["tracking_rate.py", "e1_detection.py", "e2_approach.py", "e3_bricks_and_distances.py", "peers.py",
+SCRIPTS = ["tracking_rate.py", "e1_detection.py", "e2_approach.py", "e3_bricks_and_distances.py", "sway_approach.py",
+           "peers.py",
            "report.py"]
 
 

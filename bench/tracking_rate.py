@@ -2,7 +2,9 @@
 
 Frames are rendered first (Kinect-like noise on, fresh noise every frame); only the
 tracker's update() is timed. Two sequences: a static brick 1 m ahead of a camera 0.70 m
-high (yaw 30 deg), and the approach from 2.0 m to 0.6 m at 0.5 m/s. One thread.
+high (yaw 30 deg), and the approach from 2.0 m to 0.6 m at 0.5 m/s. One thread. kf runs
+twice, side by side: the default (ICP refined against the box and silhouette) and the
+thesis's registration alone (``variant`` "thesis"), so the refinement's cost is measured.
 
     python bench/tracking_rate.py [--frames 60] [--repeat 3] [--out bench/results/tracking_rate.json]
 """
@@ -22,7 +24,7 @@ import brickfit  # noqa: E402
 import common  # noqa: E402
 from brickfit.sim.protocols import approach_sequence, detection_sequence  # noqa: E402
 
-STAGES = ("segmentation", "back_projection", "model", "icp", "filter", "total")
+STAGES = ("segmentation", "back_projection", "model", "icp", "refine", "filter", "total")
 
 
 def render(seq, label: str) -> list:
@@ -88,14 +90,20 @@ def main() -> None:
     }
     results = []
     for name, frames in sequences.items():
-        for mode in ("kf", "init", "single"):
-            r = run(frames, mode, args.repeat if mode == "kf" else 1, brickfit.TrackerConfig())
+        thesis = brickfit.TrackerConfig()
+        thesis.refine.enabled = False
+        for mode, variant, config in (("kf", "default", brickfit.TrackerConfig()), ("kf", "thesis", thesis),
+                                      ("init", "default", brickfit.TrackerConfig()),
+                                      ("single", "default", brickfit.TrackerConfig())):
+            r = run(frames, mode, args.repeat if mode == "kf" else 1, config)
             r["sequence"] = name
+            r["variant"] = variant
             results.append(r)
             st = r["stage_median_s"]
-            print(f"{name:22s} {mode:6s} {r['steady_estimates_per_s']:7.0f} est/s (steady), "
+            print(f"{name:22s} {mode:6s} {variant:7s} {r['steady_estimates_per_s']:7.0f} est/s (steady), "
                   f"{r['estimates_per_s']:6.0f} overall | valid {r['valid']}/{r['frames']} | "
                   f"seg {st['segmentation']*1e3:.2f} model {st['model']*1e3:.2f} icp {st['icp']*1e3:.2f} "
+                  f"refine {st['refine']*1e3:.2f} "
                   f"kf {st['filter']*1e3:.3f} ms | iters {r['median_icp_iterations']:.0f} | "
                   f"centre {1e3 * (r['median_centre_error_m'] or np.nan):.2f} mm", flush=True)
     out = Path(args.out)

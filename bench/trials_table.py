@@ -20,20 +20,26 @@ def fmt(v, scale: float = 1.0, spec: str = "{:.2f}") -> str:
     return "-" if v is None else spec.format(v * scale)
 
 
-def main() -> None:
-    print("| strategy | odometry drift | trials (seeds) | lifted | time to lift, median / p90 | time to attach, median "
-          "| offset from the plate's centre, median | retried | wall time |")
-    print("|---|---|---|---|---|---|---|---|---|")
+def table() -> list[str]:
+    """The table's lines (markdown)."""
+    lines = ["| strategy | odometry drift | trials (seeds) | lifted | time to lift, median / p90 | time to attach, median "
+             "| offset from the plate's centre, median | retried | wall time |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for name, folder in ROWS:
         path = TRIALS / folder / "summary.json"
         if not path.exists():
             continue
         s = json.loads(path.read_text())
         drift = f"{s['config']['odometry_drift']:g}"
-        print(f"| {name} | {drift} m/m | {s['n']} ({s['first_seed']}-{s['last_seed']}) | {s['successes']} | "
-              f"{fmt(s['median_time_to_lift_s'])} / {fmt(s['p90_time_to_lift_s'])} s | "
-              f"{fmt(s['median_time_to_attach_s'])} s | {fmt(s['median_offset_m'], 100, '{:.1f}')} cm | "
-              f"{s['trials_with_retries']} | {s['wall_s'] / 60:.0f} min |")
+        lines.append(f"| {name} | {drift} m/m | {s['n']} ({s['first_seed']}-{s['last_seed']}) | {s['successes']} | "
+                     f"{fmt(s['median_time_to_lift_s'])} / {fmt(s['p90_time_to_lift_s'])} s | "
+                     f"{fmt(s['median_time_to_attach_s'])} s | {fmt(s['median_offset_m'], 100, '{:.1f}')} cm | "
+                     f"{s['trials_with_retries']} | {s['wall_s'] / 60:.0f} min |")
+    return lines
+
+
+def main() -> None:
+    print("\n".join(table()))
 
 
 if __name__ == "__main__":

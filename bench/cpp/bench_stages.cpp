@@ -6,6 +6,7 @@
 #include "brickfit/kalman.hpp"
 #include "brickfit/model.hpp"
 #include "brickfit/pose.hpp"
+#include "brickfit/refine.hpp"
 #include "brickfit/segmentation.hpp"
 #include "frames.hpp"
 
@@ -104,6 +105,32 @@ static void BM_Icp(benchmark::State& state) {
                  (config.use_face_grids ? ", face grids" : ", PCL kd-tree"));
 }
 BENCHMARK(BM_Icp)->Args({0, 1})->Args({1, 1})->Args({0, 0})->Args({1, 0})->Unit(benchmark::kMicrosecond);
+
+// The refinement (refine.hpp) from ICP's tracked result, with and without the outline.
+static void BM_Refine(benchmark::State& state) {
+  const auto& s = bench::scene();
+  RefineConfig config;
+  config.use_silhouette = state.range(0) != 0;
+  Segmenter seg;
+  seg.segment(s.frames[1].rgb, kBrick.hsv, {}, 50, kErosion);
+  Cloud cloud;
+  seg.back_project(s.frames[1].depth, s.camera, 500, 0.2f, 10.0f, cloud);
+  std::vector<Eigen::Vector2f> outline;
+  seg.outline(outline);
+  const Eigen::Isometry3d guess = s.frames[1].T_camera_brick * Eigen::Translation3d(0.005, -0.002, 0.002);
+  int iterations = 0;
+  for (auto _ : state) {
+    const RefineResult r = refine_pose(cloud, outline, kBrick, s.camera, guess, config);
+    iterations = r.iterations;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["iterations"] = iterations;
+  state.counters["points"] = static_cast<double>(cloud.size());
+  state.counters["outline_pixels"] = static_cast<double>(std::min<size_t>(outline.size(), config.max_edge_points));
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel(config.use_silhouette ? "box + silhouette, 5 mm off" : "box alone, 5 mm off");
+}
+BENCHMARK(BM_Refine)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 static void BM_KalmanPredictUpdate(benchmark::State& state) {
   KalmanFilter kf;

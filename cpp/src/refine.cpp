@@ -148,8 +148,13 @@ void add_depth_terms(const Cloud& scene, const Eigen::Isometry3d& T, const Eigen
         for (int j = 0; j < 3; ++j) active[j] = j == k || c[j] != q[j];
       }
     }
-    if (!(best <= max_sq)) continue;
     const double sigma = config.depth_sigma_a + config.depth_sigma_b * (p.z() - 0.4) * (p.z() - 0.4);
+    if (!(best <= max_sq)) {
+      // Beyond reach: it pulls no more, but costs as much as a point at the limit, so that a
+      // pose cannot lower its cost by leaving points out (a brick fitted too short).
+      if (std::isfinite(best)) ne.cost += huber_cost(config.max_distance / sigma, config.huber);
+      continue;
+    }
     const double w = huber_weight(std::sqrt(best) / sigma, config.huber) / (sigma * sigma);
     ne.cost += huber_cost(std::sqrt(best) / sigma, config.huber);
     // q(delta) = Exp(-delta) q ~ q - v + q x w: rows of [-I, [q]x] for the active axes.

@@ -208,7 +208,9 @@ Tracker::Fit Tracker::register_points(const Eigen::Isometry3d& guess, Estimate& 
     const StageTimer timer(est.times.refine);
     fit.refine = refine_pose(*scene_, outline_, brick_, camera_, fit.icp.T_camera_brick, config_.refine);
     if (fit.refine.ok) fit.T_camera_brick = fit.refine.T_camera_brick;
-    fit.converged = fit.converged && fit.refine.ok && fit.refine.converged;
+    // The refinement starts where ICP stopped and has the last word: ICP at its iteration cap
+    // (still sliding along the weak axis, which the refinement fixes) is fine if it converges.
+    fit.converged = fit.refine.ok && fit.refine.converged;
   }
   return fit;
 }

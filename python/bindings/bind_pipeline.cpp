@@ -9,6 +9,7 @@
 #include "brickfit/kalman.hpp"
 #include "brickfit/model.hpp"
 #include "brickfit/pose.hpp"
+#include "brickfit/refine.hpp"
 #include "brickfit/segmentation.hpp"
 #include "brickfit/tracker.hpp"
 #include "numpy_io.hpp"
@@ -28,6 +29,37 @@ cv::Rect rect_from(const py::object& roi) {
                                 std::to_string(w) + ", " + std::to_string(h) + ")");
   }
   return {x, y, w, h};
+}
+
+// (N, 2) pixel coordinates (u, v) from any float array of that shape.
+std::vector<Eigen::Vector2f> pixels_from(const py::handle& obj, const char* name) {
+  py::array a = py::array::ensure(obj);
+  if (!a || !(a.ndim() == 2 && a.shape(1) == 2) || a.dtype().kind() == 'O') {
+    throw std::invalid_argument(std::string(name) + ": expected an (N, 2) array of pixel coordinates (u, v), got " +
+                                (a ? io::describe(a) : std::string("something else")));
+  }
+  const auto f = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  std::vector<Eigen::Vector2f> out;
+  out.reserve(static_cast<size_t>(f.shape(0)));
+  const double* p = f.data();
+  for (py::ssize_t i = 0; i < f.shape(0); ++i) {
+    if (!std::isfinite(p[2 * i]) || !std::isfinite(p[2 * i + 1])) {
+      throw std::invalid_argument(std::string(name) + ": expected finite pixel coordinates, row " +
+                                  std::to_string(i) + " is not");
+    }
+    out.emplace_back(static_cast<float>(p[2 * i]), static_cast<float>(p[2 * i + 1]));
+  }
+  return out;
+}
+
+py::array_t<float> pixels_to_numpy(const std::vector<Eigen::Vector2f>& px) {
+  py::array_t<float> out({static_cast<py::ssize_t>(px.size()), py::ssize_t{2}});
+  float* q = out.mutable_data();
+  for (size_t i = 0; i < px.size(); ++i) {
+    q[2 * i] = px[i].x();
+    q[2 * i + 1] = px[i].y();
+  }
+  return out;
 }
 
 Pose6 pose6_from(const Eigen::VectorXd& v, const char* name) {
@@ -82,6 +114,17 @@ void define_pipeline(py::module_& m) {
           },
           py::arg("height"), py::arg("width"))
       .def(
+          "outline",
+          [](const Segmenter& s) {
+            std::vector<Eigen::Vector2f> px;
+            s.outline(px);
+            return pixels_to_numpy(px);
+          },
+          "The last component's outline pixels (filled, before erosion) as (N, 2) float32 (u, v), without "
+          "those on the image's or the searched region's border.")
+      .def("clipped_by_region", &Segmenter::clipped_by_region,
+           "True when the last component touches a border of the searched region that is not the image's.")
+      .def(
           "back_project",
           [](const Segmenter& s, const py::handle& depth, const CameraIntrinsics& cam,
              int max_points, float min_depth, float max_depth) {
@@ -135,6 +178,37 @@ void define_pipeline(py::module_& m) {
       },
       py::arg("scene_camera"), py::arg("model_brick"), py::arg("T_camera_brick_guess"),
       py::arg_v("config", IcpConfig{}, "IcpConfig()"));
+
+  py::class_<RefineResult>(m, "RefineResult")
+      .def_property_readonly("T_camera_brick", [](const RefineResult& r) { return io::to_numpy(r.T_camera_brick); })
+      .def_property_readonly("covariance", [](const RefineResult& r) { return Eigen::MatrixXd(r.covariance); },
+                             "(6, 6), brick frame, [x y z rx ry rz] (m, rad)")
+      .def_property_readonly("depth_only_sigma",
+                             [](const RefineResult& r) { return Eigen::VectorXd(r.depth_only_sigma); })
+      .def_readonly("iterations", &RefineResult::iterations)
+      .def_readonly("converged", &RefineResult::converged)
+      .def_readonly("depth_rms", &RefineResult::depth_rms)
+      .def_readonly("edge_rms", &RefineResult::edge_rms)
+      .def_readonly("depth_points", &RefineResult::depth_points)
+      .def_readonly("edge_points", &RefineResult::edge_points)
+      .def_readonly("ok", &RefineResult::ok)
+      .def("__repr__", [](const py::object& self) { return io::repr_properties(self); });
+  m.def(
+      "refine_pose",
+      [](const py::handle& scene, const py::handle& outline, const Brick& brick, const CameraIntrinsics& camera,
+         const py::handle& guess, const RefineConfig& config) {
+        const Cloud::Ptr s = io::cloud_from(scene, "scene_camera");
+        const std::vector<Eigen::Vector2f> px = pixels_from(outline, "outline_px");
+        const Eigen::Isometry3d g = io::transform_from(guess, "T_camera_brick_guess");
+        brick.validate();
+        camera.validate();
+        config.validate();
+        py::gil_scoped_release release;
+        return refine_pose(*s, px, brick, camera, g, config);
+      },
+      py::arg("scene_camera"), py::arg("outline_px"), py::arg("brick"), py::arg("camera"),
+      py::arg("T_camera_brick_guess"), py::arg_v("config", RefineConfig{}, "RefineConfig()"),
+      "The registered pose refined against the exact box (the points) and the colour outline (pixels).");
 
   m.def("default_T_world_camera", [](double pitch) { return io::to_numpy(default_T_world_camera(pitch)); },
         py::arg("pitch") = kDefaultCameraPitch);

@@ -34,6 +34,7 @@ from brickfit._core import (
     KalmanFilter,
     ModelConfig,
     RefineConfig,
+    RefineResult,
     SegmentationResult,
     Segmenter,
     TrackerConfig,
@@ -46,7 +47,7 @@ from brickfit.geometry import (
     pose_to_transform,
     transform_to_pose,
 )
-from brickfit.pipeline import generate_model, icp, initial_pose, initial_yaw, segment
+from brickfit.pipeline import generate_model, icp, initial_pose, initial_yaw, refine_pose, segment
 from brickfit.tracking import MODES, Tracker
 
 __all__ = [
@@ -62,6 +63,7 @@ __all__ = [
     "KalmanFilter",
     "ModelConfig",
     "RefineConfig",
+    "RefineResult",
     "SegmentationResult",
     "Segmenter",
     "Tracker",
@@ -75,6 +77,7 @@ __all__ = [
     "initial_yaw",
     "long_axis_error",
     "pose_to_transform",
+    "refine_pose",
     "segment",
     "transform_to_pose",
 ]

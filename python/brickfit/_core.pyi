@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MODES', 'ModelConfig', 'RefineConfig', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'transform_to_pose', 'view_angle']
+__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'transform_to_pose', 'view_angle']
 class CameraIntrinsics:
     def __init__(self, fx: typing.SupportsFloat | typing.SupportsIndex = 525.0, fy: typing.SupportsFloat | typing.SupportsIndex = 525.0, cx: typing.SupportsFloat | typing.SupportsIndex = 319.5, cy: typing.SupportsFloat | typing.SupportsIndex = 239.5, width: typing.SupportsInt | typing.SupportsIndex = 640, height: typing.SupportsInt | typing.SupportsIndex = 480) -> None:
         """
@@ -251,6 +251,7 @@ class TrackerConfig:
     """
     icp: IcpConfig
     kalman: KalmanConfig
+    measurement_noise_from_fit: bool
     mode: str
     model: ModelConfig
     refine: RefineConfig
@@ -297,6 +298,12 @@ class TrackerConfig:
         ...
     @max_silhouette_offset.setter
     def max_silhouette_offset(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def measurement_noise_floor(self) -> typing.Annotated[list[float], "FixedSize(6)"]:
+        ...
+    @measurement_noise_floor.setter
+    def measurement_noise_floor(self, arg0: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(6)"]) -> None:
         ...
     @property
     def min_corner_depth(self) -> float:
@@ -377,8 +384,16 @@ class Segmenter:
         """
         The last component's pixels with depth, as (N, 3) float32 points in the camera frame (metres).
         """
+    def clipped_by_region(self) -> bool:
+        """
+        True when the last component touches a border of the searched region that is not the image's.
+        """
     def mask(self, height: typing.SupportsInt | typing.SupportsIndex, width: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.bool]:
         ...
+    def outline(self) -> numpy.typing.NDArray[numpy.float32]:
+        """
+        The last component's outline pixels (filled, before erosion) as (N, 2) float32 (u, v), without those on the image's or the searched region's border.
+        """
     def segment(self, rgb: typing.Any, hsv: HsvRange, roi: typing.Any = None, min_pixels: typing.SupportsInt | typing.SupportsIndex = 50, erosion: typing.SupportsInt | typing.SupportsIndex = 2) -> SegmentationResult:
         """
         HSV threshold, largest connected component (holes filled), then `erosion` pixels off its border.
@@ -400,6 +415,41 @@ class IcpResult:
         ...
     @property
     def rms(self) -> float:
+        ...
+class RefineResult:
+    def __repr__(self) -> str:
+        ...
+    @property
+    def T_camera_brick(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def converged(self) -> bool:
+        ...
+    @property
+    def covariance(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (6, 6), brick frame, [x y z rx ry rz] (m, rad)
+        """
+    @property
+    def depth_only_sigma(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def depth_points(self) -> int:
+        ...
+    @property
+    def depth_rms(self) -> float:
+        ...
+    @property
+    def edge_points(self) -> int:
+        ...
+    @property
+    def edge_rms(self) -> float:
+        ...
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def ok(self) -> bool:
         ...
 class KalmanFilter:
     def __init__(self, config: KalmanConfig = ...) -> None:
@@ -539,6 +589,10 @@ class Tracker:
         ...
     def scene_points(self) -> numpy.typing.NDArray[numpy.float32]:
         ...
+    def thesis_rms(self, depth: typing.Any) -> float:
+        """
+        eq. (12) in the thesis's direction for the last valid fit (metres, NaN without one): every point of the model generated at the fitted pose to its closest point among all the component's pixels back-projected from depth (the last frame's). On demand, a few ms.
+        """
     def update(self, rgb: typing.Any, depth: typing.Any, T_world_camera: typing.Any = None, stamp: typing.Any = None) -> Estimate:
         ...
     @property
@@ -566,6 +620,10 @@ def long_axis_angle(R_a: typing.Any, R_b: typing.Any) -> float:
     ...
 def pose_to_transform(pose: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> numpy.typing.NDArray[numpy.float64]:
     ...
+def refine_pose(scene_camera: typing.Any, outline_px: typing.Any, brick: Brick, camera: CameraIntrinsics, T_camera_brick_guess: typing.Any, config: RefineConfig = ...) -> RefineResult:
+    """
+    The registered pose refined against the exact box (the points) and the colour outline (pixels).
+    """
 def transform_to_pose(T_camera_brick: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     ...
 def view_angle(T_camera_brick: typing.Any) -> float:

@@ -20,6 +20,7 @@ class Segmentation:
     bbox: tuple[int, int, int, int]   # x, y, width, height in pixels
     pixel_count: int
     points: npt.NDArray[np.float32]   # (N, 3) camera frame, metres; empty without depth
+    outline: npt.NDArray[np.float32]  # (K, 2) the component's outline pixels (u, v), for refine_pose
 
 
 # The tracker's own defaults (read from the C++ core): the steps alone behave as in the tracker.
@@ -51,7 +52,7 @@ def segment(
         if camera is None:
             raise ValueError("camera: expected CameraIntrinsics when depth is given, got None")
         points = seg.back_project(depth, camera, max_points)
-    return Segmentation(result.found, mask, tuple(result.bbox), result.pixel_count, points)
+    return Segmentation(result.found, mask, tuple(result.bbox), result.pixel_count, points, seg.outline())
 
 
 def generate_model(
@@ -74,6 +75,23 @@ def icp(
     """PCL point-to-point ICP of the segmented points to the model, from a guess."""
     return _core.icp(scene_camera, model_brick, np.asarray(T_camera_brick_guess, dtype=np.float64),
                      config if config is not None else _core.IcpConfig())
+
+
+def refine_pose(
+    scene_camera: npt.ArrayLike,
+    outline_px: npt.ArrayLike,
+    brick: _core.Brick,
+    camera: _core.CameraIntrinsics,
+    T_camera_brick_guess: npt.ArrayLike,
+    config: Optional[_core.RefineConfig] = None,
+) -> _core.RefineResult:
+    """A registered pose refined against the exact box and the colour outline (beyond the
+    thesis; docs/weak_axis.md): Gauss-Newton on point-to-box residuals of the (N, 3) points
+    and pixel residuals of the (K, 2) outline pixels (``Segmentation.outline``; may be empty),
+    with the pose's covariance in the brick frame."""
+    return _core.refine_pose(scene_camera, outline_px, brick, camera,
+                             np.asarray(T_camera_brick_guess, dtype=np.float64),
+                             config if config is not None else _core.RefineConfig())
 
 
 def initial_yaw(points_camera: npt.ArrayLike, R_world_camera: npt.ArrayLike) -> float:

@@ -31,7 +31,7 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 struct RefineConfig {
   // false: the thesis's registration alone (ICP against the sampled model), no covariance.
   bool enabled = true;
-  int max_iterations = 10;
+  int max_iterations = 20;        // 3-5 from a tracked pose; more from a poor initialisation
   double step_tolerance = 1e-5;  // metres and radians: converged when a step is below both
   // Depth noise (one sigma, metres) at range z: depth_sigma_a + depth_sigma_b (z - 0.4 m)^2,
   // the Kinect-like model of docs/bricks_and_sensor.md.
@@ -40,7 +40,8 @@ struct RefineConfig {
   double pixel_sigma = 1.0;       // pixels, one sigma of an outline pixel
   int max_edge_points = 200;      // the outline is sub-sampled evenly to this many pixels
   double huber = 2.0;             // sigmas: residuals beyond this count linearly
-  double max_distance = 0.05;     // metres: points further from the box are left out
+  // metres: points further from the box pull no more (their cost stays that of this distance)
+  double max_distance = 0.15;
   bool use_silhouette = true;     // false: the point-to-box term alone
   void validate() const;          // throws std::invalid_argument naming the field
 };

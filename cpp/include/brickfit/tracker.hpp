@@ -183,7 +183,7 @@ class Tracker {
     IcpResult icp;
     RefineResult refine;
     Eigen::Isometry3d T_camera_brick = Eigen::Isometry3d::Identity();  // the refined pose
-    bool converged = false;  // ICP before its cap, and the refinement
+    bool converged = false;  // the refinement's (when enabled), else ICP's before its cap
   };
   Fit register_points(const Eigen::Isometry3d& guess, Estimate& est);
   // The measurement noise for the filter from a refined fit (measurement_noise_from_fit).

@@ -1,0 +1,114 @@
+"""The README's measured figures, generated from bench/results/ (one source for every figure).
+
+Each table sits in the README between ``<!-- table:NAME -->`` and ``<!-- /table -->``;
+``python bench/readme_tables.py`` prints them all, ``--write`` puts them into README.md, and
+tests/test_readme.py fails when the README's copy differs from what the results give.
+
+    python bench/readme_tables.py [--write]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import trials_table  # noqa: E402
+
+RESULTS = HERE / "results"
+README = HERE.parent / "README.md"
+
+
+def load(name: str) -> dict:
+    return json.loads((RESULTS / name).read_text())
+
+
+def mm(v: float) -> str:
+    return f"{v * 1e3:.1f} mm"
+
+
+def measured() -> list[str]:
+    rate = {(r["sequence"], r["mode"], r.get("variant", "default")): r for r in load("tracking_rate.json")["results"]}
+    e1 = load("e1_detection.json")["summary"]["kf"]
+    e2 = load("e2_approach.json")["summary"]
+    static, approach = rate[("static_1m", "kf", "default")], rate[("approach_2m_to_0.6m", "kf", "default")]
+    static_thesis = rate[("static_1m", "kf", "thesis")]
+    thesis_rms = e1.get("mean_thesis_rms_m")
+    return [
+        "| | thesis | brickfit `kf` |",
+        "|---|---|---|",
+        f"| estimates per second, static brick 1 m (`Tracker.update` from Python) | ~20 | "
+        f"{static['steady_estimates_per_s']:.0f} ({static_thesis['steady_estimates_per_s']:.0f} with the thesis's "
+        "registration alone) |",
+        f"| estimates per second, approach 2 m to 0.6 m | ~40 | {approach['steady_estimates_per_s']:.0f} |",
+        f"| detection test, 25 yaws: valid | 25/25 | {e1['valid_yaws']}/25 |",
+        f"| ... mean RMS, eq. (12) as the thesis (model to points) | 2.8 mm | "
+        f"{'-' if thesis_rms is None else mm(thesis_rms)} |",
+        f"| ... mean RMS, points to model within 5 cm (`est.rms`) | - | {mm(e1['mean_rms_m'])} |",
+        f"| ... median / worst centre error vs ground truth | not measured | "
+        f"{e1['median_centre_error_m'] * 1e3:.2f} / {e1['max_centre_error_m'] * 1e3:.1f} mm |",
+        f"| ... median / worst long-axis error vs ground truth | not measured | "
+        f"{np.degrees(e1['median_long_axis_error_rad']):.2f} / {np.degrees(e1['max_long_axis_error_rad']):.2f} deg |",
+        f"| approach test: valid frames, median centre error | tracked all the way | "
+        f"{e2['valid']}/{e2['frames']}, {e2['median_centre_error_m'] * 1e3:.2f} mm |",
+    ]
+
+
+def sway() -> list[str]:
+    d = load("sway_approach.json")
+    lines = ["| configuration | worst run: frames good | p95 centre error | max centre error | max error along the length | est/s (2 workers busy) |",
+             "|---|---|---|---|---|---|"]
+    for name, s in d["summary"].items():
+        if name == "targets":
+            continue
+        lines.append(f"| {name} | {s['worst_run_good_share']:.1%} | {mm(s['p95_centre_error_m'])} | "
+                     f"{mm(s['max_centre_error_m'])} | {mm(s['max_error_along_length_m'])} | {1.0 / s['median_wall_s']:.0f} |")
+    return lines
+
+
+def peers() -> list[str]:
+    d = load("peers.json")
+    lines = ["| sequence | measurement | method | ms per frame | time / brickfit | p95 centre error | max along the length |",
+             "|---|---|---|---|---|---|---|"]
+    for part, label in (("registration_alone", "registration alone"), ("whole_tracker", "whole tracker")):
+        for seq, rows in d.get(part, {}).items():
+            for name, r in rows.items():
+                lines.append(f"| {seq} | {label} | {name} | {r['median_wall_s'] * 1e3:.2f} | {r['ratio_to_brickfit']:.2f} | "
+                             f"{mm(r['p95_centre_error_m'])} | {mm(r['max_along_length_m'])} |")
+    return lines
+
+
+TABLES = {"measured": measured, "sway": sway, "peers": peers, "trials": trials_table.table}
+BLOCK = re.compile(r"(<!-- table:(\w+) -->\n)(.*?)(<!-- /table -->)", re.S)
+
+
+def render_readme(text: str) -> str:
+    """The README with every table block regenerated."""
+    def sub(m: re.Match) -> str:
+        name = m.group(2)
+        if name not in TABLES:
+            raise KeyError(f"README.md: unknown table {name!r}; known: {sorted(TABLES)}")
+        return m.group(1) + "\n".join(TABLES[name]()) + "\n" + m.group(4)
+    return BLOCK.sub(sub, text)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--write", action="store_true", help="update README.md in place")
+    args = ap.parse_args()
+    if args.write:
+        README.write_text(render_readme(README.read_text()))
+        print(f"wrote {README}")
+        return
+    for name, fn in TABLES.items():
+        print(f"<!-- table:{name} -->\n" + "\n".join(fn()) + "\n<!-- /table -->\n")
+
+
+if __name__ == "__main__":
+    main()
