@@ -121,10 +121,16 @@ def metadata() -> dict[str, Any]:
     }
 
 
-def write_json(name: str, payload: dict[str, Any], out_dir: Path = RESULTS) -> Path:
+def write_json(name: str, payload: dict[str, Any], out_dir: Path = RESULTS, indent: int | None = 1) -> Path:
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / name
-    path.write_text(json.dumps({"meta": metadata(), **payload}, indent=1))
+    text = json.dumps({"meta": metadata(), **payload}, indent=indent)
+    if name.endswith(".gz"):
+        import gzip
+
+        path.write_bytes(gzip.compress(text.encode(), mtime=0))
+    else:
+        path.write_text(text)
     print(f"wrote {path}")
     return path
 

@@ -47,22 +47,7 @@ MAX_POINTS, EROSION, MAX_DIST, MAX_ITER = 500, 2, 0.05, 50
 def segment_cv2(rgb: np.ndarray, depth: np.ndarray) -> np.ndarray:
     """What a user would write: HSV, the two red ranges, the largest component, eroded,
     back-projected on a pixel grid of about MAX_POINTS points."""
-    h = BRICK.hsv
-    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
-    mask = cv2.inRange(hsv, (h.hue_min, h.sat_min, h.val_min), (179, h.sat_max, h.val_max))
-    mask |= cv2.inRange(hsv, (0, h.sat_min, h.val_min), (h.hue_max, h.sat_max, h.val_max))
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    if n < 2:
-        return np.zeros((0, 3))
-    best = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-    comp = cv2.erode((labels == best).astype(np.uint8), None, iterations=EROSION)
-    stride = max(1, int(np.ceil(np.sqrt(stats[best, cv2.CC_STAT_AREA] / MAX_POINTS))))
-    v, u = np.nonzero(comp[::stride, ::stride])
-    v, u = v * stride, u * stride
-    z = depth[v, u].astype(np.float64)
-    ok = np.isfinite(z) & (z >= 0.2) & (z <= 10.0)
-    u, v, z = u[ok], v[ok], z[ok]
-    return np.stack([(u - CAM.cx) * z / CAM.fx, (v - CAM.cy) * z / CAM.fy, z], axis=1)
+    return segment_cv2_offset(rgb, depth, 0, 0)
 
 
 def kabsch(p: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -140,6 +125,7 @@ def segment_cv2_roi(rgb: np.ndarray, depth: np.ndarray, roi: tuple[int, int, int
 
 
 def segment_cv2_offset(rgb: np.ndarray, depth: np.ndarray, x0: int, y0: int) -> np.ndarray:
+    """segment_cv2 on a crop whose top-left pixel is (x0, y0) of the full image."""
     h = BRICK.hsv
     hsv = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV)
     mask = cv2.inRange(hsv, (h.hue_min, h.sat_min, h.val_min), (179, h.sat_max, h.val_max))
@@ -194,11 +180,12 @@ def errors(T_est: np.ndarray, T_true: np.ndarray) -> dict[str, float]:
 
 
 def brickfit_icp(scene, model, T_guess, outline):
-    return brickfit.icp(scene.astype(np.float32), model, T_guess).T_camera_brick
+    # The tracker's own step: its model (generated at the guess, timed here too) and face grids.
+    return brickfit.icp_to_brick(scene.astype(np.float32), BRICK, T_guess).T_camera_brick
 
 
 def brickfit_icp_refined(scene, model, T_guess, outline):
-    T = brickfit.icp(scene.astype(np.float32), model, T_guess).T_camera_brick
+    T = brickfit_icp(scene, model, T_guess, outline)
     r = brickfit.refine_pose(scene.astype(np.float32), outline, BRICK, CAM, T)
     return r.T_camera_brick if r.ok else T
 

@@ -15,7 +15,8 @@ approach ending where the brick still fits the view. Every rendered sequence is 
 
 Frames count where the true brick lies wholly inside the image (2 px margin); a frame is good
 when it is valid and within 10 mm (centre) and 3 deg (rotation, modulo the brick's half-turn
-symmetry) of the truth. Writes bench/results/sway_approach.json and sway_approach.png.
+symmetry) of the truth. Writes bench/results/sway_approach.json (summaries),
+sway_approach_frames.json.gz (every frame's record) and sway_approach.png.
 
     python bench/sway_approach.py [--quick] [--workers 2]
 """
@@ -225,8 +226,12 @@ def main() -> None:
               f"max {s['max_centre_error_m']*1e3:.1f} mm  along-length max {s['max_error_along_length_m']*1e3:.1f} mm  "
               f"{1.0 / s['median_wall_s']:.0f} est/s")
     print("targets:", summary["targets"])
-    common.write_json("sway_approach.json", {"summary": summary, "runs": runs, "quick": args.quick,
+    brief = [{**{k: v for k, v in run.items() if k != "configs"},
+              "configs": {n: {k: v for k, v in c.items() if k != "frames"} for n, c in run["configs"].items()}}
+             for run in runs]
+    common.write_json("sway_approach.json", {"summary": summary, "runs": brief, "quick": args.quick,
                                              "resolution": [640, 480]})
+    common.write_json("sway_approach_frames.json.gz", {"runs": runs}, indent=None)
     plot(runs)
 
 

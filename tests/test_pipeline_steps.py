@@ -68,6 +68,25 @@ def test_icp_recovers_a_perturbed_pose(one_frame, camera, red):
     assert 0.002 < r.rms < 0.008 and r.inlier_ratio > 0.95
 
 
+def test_the_trackers_registration_step_and_the_refinement(one_frame, camera, red):
+    frame, truth = one_frame
+    seg = brickfit.segment(frame.rgb, red, frame.depth, camera)
+    start = brickfit.pose_to_transform(brickfit.transform_to_pose(truth) + [0.02, 0.0, 0.0, 0.0, np.radians(10.0), 0.0])
+    model, _ = brickfit.generate_model(red, start)
+    grids = brickfit.icp_to_brick(seg.points, red, start)
+    tree = brickfit.icp(seg.points, model, start)
+    # The face grids find the same closest points as the kd-tree: the same registration.
+    np.testing.assert_allclose(grids.T_camera_brick, tree.T_camera_brick, atol=1e-4)
+    assert grids.iterations == tree.iterations
+    assert len(seg.outline) > 100 and seg.outline.shape[1] == 2
+    refined = brickfit.refine_pose(seg.points, seg.outline, red, camera, grids.T_camera_brick)
+    assert refined.ok and refined.converged and refined.edge_points > 100
+    assert brickfit.centre_error(refined.T_camera_brick, truth) < 0.002
+    assert refined.covariance.shape == (6, 6) and np.all(np.linalg.eigvalsh(refined.covariance) > 0)
+    with pytest.raises(ValueError, match="outline_px"):
+        brickfit.refine_pose(seg.points, np.zeros((4, 3)), red, camera, start)
+
+
 def test_initialisation_gives_a_rough_pose(thesis_frames, camera, red):
     errs = []
     for yaw in (-60.0, -30.0, 15.0, 45.0):

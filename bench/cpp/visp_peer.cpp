@@ -657,8 +657,8 @@ std::string env_or(const char* name, const char* fallback) {
 
 void write_json(const std::string& path, bool quick, const VispSettings& vs, const FaceCheck& fc,
                 const std::vector<Protocol>& protocols, double elapsed_s) {
-  std::filesystem::path p(path);
-  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+  const std::filesystem::path out_path(path);
+  if (out_path.has_parent_path()) std::filesystem::create_directories(out_path.parent_path());
   std::ofstream os(path);
   os << "{\n \"meta\": {\n";
   os << "  \"tool\": \"brickfit_visp_peer\",\n";

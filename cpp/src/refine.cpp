@@ -22,6 +22,7 @@ void RefineConfig::validate() const {
     throw std::invalid_argument("RefineConfig.max_iterations: expected >= 1, got " + std::to_string(max_iterations));
   }
   positive(step_tolerance, "step_tolerance");
+  positive(cost_tolerance, "cost_tolerance");
   positive(depth_sigma_a, "depth_sigma_a");
   if (!(depth_sigma_b >= 0.0) || !std::isfinite(depth_sigma_b)) {
     throw std::invalid_argument("RefineConfig.depth_sigma_b: expected a number >= 0, got " +
@@ -87,15 +88,15 @@ int convex_hull(const Corners2& p, std::array<int, 17>& hull) {
   return k - 1;  // the last vertex repeats the first
 }
 
-// Signed distance of b from the line through a and c, positive on the side away from m.
-double signed_distance(const Eigen::Vector2d& b, const Eigen::Vector2d& a, const Eigen::Vector2d& c,
-                       const Eigen::Vector2d& m) {
+// The line through a and c as (nx, ny, c): n.b - c is the signed distance of b from it,
+// positive on the side away from m.
+Eigen::Vector3d line_of(const Eigen::Vector2d& a, const Eigen::Vector2d& c, const Eigen::Vector2d& m) {
   const Eigen::Vector2d e = c - a;
   const double length = e.norm();
-  if (!(length > 1e-9)) return (b - a).norm();
+  if (!(length > 1e-9)) return {0.0, 0.0, 0.0};
   Eigen::Vector2d n(e.y() / length, -e.x() / length);
   if (n.dot(m - a) > 0.0) n = -n;
-  return n.dot(b - a);
+  return {n.x(), n.y(), n.dot(a)};
 }
 
 double segment_distance(const Eigen::Vector2d& b, const Eigen::Vector2d& a, const Eigen::Vector2d& c) {
@@ -111,10 +112,12 @@ double huber_cost(double normalised, double k) {
   return normalised > k ? 2.0 * k * normalised - k * k : normalised * normalised;
 }
 
+// The normal equations, accumulated in their upper triangles (symmetric rank-1 updates).
 struct Normal {
-  Matrix6d H = Matrix6d::Zero();        // all terms
+  Matrix6d H = Matrix6d::Zero();        // all terms (after finish())
   Vector6d g = Vector6d::Zero();
   Matrix6d H_depth = Matrix6d::Zero();  // the depth terms alone
+  Matrix6d H_edge = Matrix6d::Zero();   // the silhouette terms alone
   double chi2 = 0.0;  // sum of weighted squares (the weights include the Huber's)
   double cost = 0.0;  // the Huber cost minimised
   double depth_sq = 0.0, edge_sq = 0.0;
@@ -167,8 +170,7 @@ void add_depth_terms(const Cloud& scene, const Eigen::Isometry3d& T, const Eigen
       J(0, j) = -1.0;
       J.rightCols<3>() = skew.row(j);
       const double r = q[j] - closest[j];
-      ne.H.noalias() += w * J.transpose() * J;
-      ne.H_depth.noalias() += w * J.transpose() * J;
+      ne.H_depth.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), w);
       ne.g.noalias() += w * r * J.transpose();
       ne.chi2 += w * r * r;
       ++ne.rows;
@@ -189,14 +191,18 @@ void add_edge_terms(const std::vector<Eigen::Vector2f>& outline, const Eigen::Is
   std::array<int, 17> hull{};
   const int n = convex_hull(uv, hull);
   if (n < 3) return;
-  // The corners projected at T * Exp(h e_k): numerical derivatives of the outline.
+  // Each outline edge as a line n.b = c (n its outward unit normal) at T, and at T * Exp(h e_k)
+  // for the numerical derivatives: lines[e][0] at T, lines[e][1 + k] perturbed.
   constexpr double h = 1e-6;
-  std::array<Corners2, 6> uv_k;
-  std::array<Eigen::Vector2d, 6> m_k;
+  std::array<std::array<Eigen::Vector3d, 7>, 16> lines;
+  for (int e = 0; e < n; ++e) lines[e][0] = line_of(uv[hull[e]], uv[hull[e + 1]], m);
   for (int k = 0; k < 6; ++k) {
     Vector6d d = Vector6d::Zero();
     d[k] = h;
-    if (!project_corners(perturb_in_brick_frame(T, d), half, camera, uv_k[k], m_k[k])) return;
+    Corners2 uv_k;
+    Eigen::Vector2d m_k;
+    if (!project_corners(perturb_in_brick_frame(T, d), half, camera, uv_k, m_k)) return;
+    for (int e = 0; e < n; ++e) lines[e][1 + k] = line_of(uv_k[hull[e]], uv_k[hull[e + 1]], m_k);
   }
   const double sigma = config.pixel_sigma;
   const int stride = config.max_edge_points > 0
@@ -214,15 +220,15 @@ void add_edge_terms(const std::vector<Eigen::Vector2f>& outline, const Eigen::Is
         edge = e;
       }
     }
-    const int i = hull[edge], j = hull[edge + 1];
     // An outline pixel's centre lies on average half a pixel inside the brick's edge.
-    const double d0 = signed_distance(b, uv[i], uv[j], m);
+    const auto& line = lines[edge];
+    const double d0 = line[0].x() * b.x() + line[0].y() * b.y() - line[0].z();
     const double r = d0 + 0.5;
     Eigen::Matrix<double, 1, 6> J;
-    for (int k = 0; k < 6; ++k) J(0, k) = (signed_distance(b, uv_k[k][i], uv_k[k][j], m_k[k]) - d0) / h;
+    for (int k = 0; k < 6; ++k) J(0, k) = (line[1 + k].x() * b.x() + line[1 + k].y() * b.y() - line[1 + k].z() - d0) / h;
     const double w = huber_weight(std::abs(r) / sigma, config.huber) / (sigma * sigma);
     ne.cost += huber_cost(std::abs(r) / sigma, config.huber);
-    ne.H.noalias() += w * J.transpose() * J;
+    ne.H_edge.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), w);
     ne.g.noalias() += w * r * J.transpose();
     ne.chi2 += w * r * r;
     ne.edge_sq += r * r;
@@ -236,6 +242,9 @@ Normal linearise(const Cloud& scene, const std::vector<Eigen::Vector2f>& outline
   Normal ne;
   add_depth_terms(scene, T, half, config, ne);
   add_edge_terms(outline, T, half, camera, config, ne);
+  ne.H_depth = ne.H_depth.selfadjointView<Eigen::Upper>();
+  ne.H_edge = ne.H_edge.selfadjointView<Eigen::Upper>();
+  ne.H = ne.H_depth + ne.H_edge;
   return ne;
 }
 
@@ -288,7 +297,7 @@ RefineResult refine_pose(const Cloud& scene_camera, const std::vector<Eigen::Vec
     T = T_next;
     ne = next;
     if ((step.head<3>().norm() < config.step_tolerance && step.tail<3>().norm() < config.step_tolerance) ||
-        decrease <= 1e-6 * ne.cost) {
+        decrease <= config.cost_tolerance * ne.cost) {
       result.converged = true;
       break;
     }

@@ -179,6 +179,26 @@ void define_pipeline(py::module_& m) {
       py::arg("scene_camera"), py::arg("model_brick"), py::arg("T_camera_brick_guess"),
       py::arg_v("config", IcpConfig{}, "IcpConfig()"));
 
+  m.def(
+      "icp_to_brick",
+      [](const py::handle& scene, const Brick& brick, const py::handle& guess, const ModelConfig& model_config,
+         const IcpConfig& config) {
+        const Cloud::Ptr s = io::cloud_from(scene, "scene_camera");
+        const Eigen::Isometry3d g = io::transform_from(guess, "T_camera_brick_guess");
+        brick.validate();
+        model_config.validate();
+        IcpRegistration icp(config);  // validates it
+        py::gil_scoped_release release;
+        auto model = std::make_shared<Cloud>();
+        const ModelInfo info = generate_model(brick, g, model_config, *model);
+        icp.set_model(model, &info);
+        return icp.align(s, g);
+      },
+      py::arg("scene_camera"), py::arg("brick"), py::arg("T_camera_brick_guess"),
+      py::arg_v("model_config", ModelConfig{}, "ModelConfig()"), py::arg_v("config", IcpConfig{}, "IcpConfig()"),
+      "The tracker's registration step: the model generated at the guess (eq. 1-2), with its face grids for "
+      "the correspondences, and ICP from the guess.");
+
   py::class_<RefineResult>(m, "RefineResult")
       .def_property_readonly("T_camera_brick", [](const RefineResult& r) { return io::to_numpy(r.T_camera_brick); })
       .def_property_readonly("covariance", [](const RefineResult& r) { return Eigen::MatrixXd(r.covariance); },

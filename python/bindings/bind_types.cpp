@@ -123,6 +123,7 @@ void define_types(py::module_& m) {
       .def_readwrite("enabled", &RefineConfig::enabled)
       .def_readwrite("max_iterations", &RefineConfig::max_iterations)
       .def_readwrite("step_tolerance", &RefineConfig::step_tolerance)
+      .def_readwrite("cost_tolerance", &RefineConfig::cost_tolerance)
       .def_readwrite("depth_sigma_a", &RefineConfig::depth_sigma_a)
       .def_readwrite("depth_sigma_b", &RefineConfig::depth_sigma_b)
       .def_readwrite("pixel_sigma", &RefineConfig::pixel_sigma)

@@ -47,7 +47,7 @@ from brickfit.geometry import (
     pose_to_transform,
     transform_to_pose,
 )
-from brickfit.pipeline import generate_model, icp, initial_pose, initial_yaw, refine_pose, segment
+from brickfit.pipeline import generate_model, icp, icp_to_brick, initial_pose, initial_yaw, refine_pose, segment
 from brickfit.tracking import MODES, Tracker
 
 __all__ = [
@@ -73,6 +73,7 @@ __all__ = [
     "default_T_world_camera",
     "generate_model",
     "icp",
+    "icp_to_brick",
     "initial_pose",
     "initial_yaw",
     "long_axis_error",

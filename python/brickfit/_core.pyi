@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'transform_to_pose', 'view_angle']
+__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'transform_to_pose', 'view_angle']
 class CameraIntrinsics:
     def __init__(self, fx: typing.SupportsFloat | typing.SupportsIndex = 525.0, fy: typing.SupportsFloat | typing.SupportsIndex = 525.0, cx: typing.SupportsFloat | typing.SupportsIndex = 319.5, cy: typing.SupportsFloat | typing.SupportsIndex = 239.5, width: typing.SupportsInt | typing.SupportsIndex = 640, height: typing.SupportsInt | typing.SupportsIndex = 480) -> None:
         """
@@ -158,6 +158,12 @@ class RefineConfig:
     def __init__(self, **kwargs) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    @property
+    def cost_tolerance(self) -> float:
+        ...
+    @cost_tolerance.setter
+    def cost_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def depth_sigma_a(self) -> float:
@@ -612,6 +618,10 @@ def generate_model(brick: Brick, T_camera_brick: typing.Any, config: ModelConfig
     ...
 def icp(scene_camera: typing.Any, model_brick: typing.Any, T_camera_brick_guess: typing.Any, config: IcpConfig = ...) -> IcpResult:
     ...
+def icp_to_brick(scene_camera: typing.Any, brick: Brick, T_camera_brick_guess: typing.Any, model_config: ModelConfig = ..., config: IcpConfig = ...) -> IcpResult:
+    """
+    The tracker's registration step: the model generated at the guess (eq. 1-2), with its face grids for the correspondences, and ICP from the guess.
+    """
 def initial_pose(points_camera: typing.Any, R_world_camera: typing.Any, yaw: typing.SupportsFloat | typing.SupportsIndex, brick: Brick, model: ModelConfig = ...) -> numpy.typing.NDArray[numpy.float64]:
     ...
 def initial_yaw(points_camera: typing.Any, R_world_camera: typing.Any) -> float:

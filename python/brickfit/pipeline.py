@@ -77,6 +77,22 @@ def icp(
                      config if config is not None else _core.IcpConfig())
 
 
+def icp_to_brick(
+    scene_camera: npt.ArrayLike,
+    brick: _core.Brick,
+    T_camera_brick_guess: npt.ArrayLike,
+    model_config: Optional[_core.ModelConfig] = None,
+    config: Optional[_core.IcpConfig] = None,
+) -> _core.IcpResult:
+    """The tracker's registration step as it runs in :class:`Tracker`: the brick model
+    generated at the guess (eq. 1-2) with its face grids, so that the closest model points
+    are found in constant time, and PCL's ICP from the guess. (:func:`icp` takes any model
+    points and searches them with a kd-tree.)"""
+    return _core.icp_to_brick(scene_camera, brick, np.asarray(T_camera_brick_guess, dtype=np.float64),
+                              model_config if model_config is not None else _core.ModelConfig(),
+                              config if config is not None else _core.IcpConfig())
+
+
 def refine_pose(
     scene_camera: npt.ArrayLike,
     outline_px: npt.ArrayLike,

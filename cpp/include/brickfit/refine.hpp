@@ -32,13 +32,14 @@ struct RefineConfig {
   // false: the thesis's registration alone (ICP against the sampled model), no covariance.
   bool enabled = true;
   int max_iterations = 20;        // 3-5 from a tracked pose; more from a poor initialisation
-  double step_tolerance = 1e-5;  // metres and radians: converged when a step is below both
+  double step_tolerance = 1e-4;  // metres and radians: converged when a step is below both...
+  double cost_tolerance = 1e-4;  // ...or lowers the cost by less than this share of it
   // Depth noise (one sigma, metres) at range z: depth_sigma_a + depth_sigma_b (z - 0.4 m)^2,
   // the Kinect-like model of docs/bricks_and_sensor.md.
   double depth_sigma_a = 0.0012;
   double depth_sigma_b = 0.0019;
   double pixel_sigma = 1.0;       // pixels, one sigma of an outline pixel
-  int max_edge_points = 200;      // the outline is sub-sampled evenly to this many pixels
+  int max_edge_points = 150;      // the outline is sub-sampled evenly to this many pixels
   double huber = 2.0;             // sigmas: residuals beyond this count linearly
   // metres: points further from the box pull no more (their cost stays that of this distance)
   double max_distance = 0.15;

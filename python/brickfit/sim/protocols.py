@@ -97,6 +97,21 @@ def approach_sequence(
     """The camera moves straight at the brick at ``speed`` m/s from ``start`` to ``end``
     metres (horizontal distance to the brick's centre), keeping a fixed attitude pitched
     down by ``pitch`` radians, one frame every 1/fps s."""
+    scene, camera, body, n = _approach(start, end, speed, fps, brick, yaw, intrinsics, noise, seed, renderer, plate)
+    brick = brick if brick is not None else _core.Brick.mbzirc("red")
+    poses = []
+    for k in range(n):
+        x = speed * k / fps
+        eye = np.array([x, 0.0, height])
+        poses.append(look_at(eye, eye + [np.cos(pitch), 0.0, -np.sin(pitch)]))
+    return Sequence(scene, camera, body, poses, fps)
+
+
+def _approach(start: float, end: float, speed: float, fps: float, brick: Optional[_core.Brick], yaw: float,
+              intrinsics: Optional[_core.CameraIntrinsics], noise: Optional[KinectNoise], seed: int, renderer: str,
+              plate: float) -> tuple[BrickScene, RgbdCamera, int, int]:
+    """An approach's checks, scene (the brick ``start`` metres ahead), camera, the brick's
+    body and the number of frames."""
     if not start > end > 0:
         raise ValueError(f"start, end: expected start > end > 0 m, got {start}, {end}")
     if speed <= 0:
@@ -105,13 +120,7 @@ def approach_sequence(
     intrinsics = intrinsics if intrinsics is not None else _core.CameraIntrinsics()
     scene, body = _scene_with_brick(brick, start, yaw, 0.0, renderer, plate)
     camera = RgbdCamera(intrinsics, noise=noise, seed=seed, renderer=renderer)  # type: ignore[arg-type]
-    n = int(np.floor((start - end) / speed * fps)) + 1
-    poses = []
-    for k in range(n):
-        x = speed * k / fps
-        eye = np.array([x, 0.0, height])
-        poses.append(look_at(eye, eye + [np.cos(pitch), 0.0, -np.sin(pitch)]))
-    return Sequence(scene, camera, body, poses, fps)
+    return scene, camera, body, int(np.floor((start - end) / speed * fps)) + 1
 
 
 def sway_sequence(
@@ -140,19 +149,12 @@ def sway_sequence(
     incommensurate frequencies each, seeded phases), aiming at the brick's centre all the
     while as a pan-tilt unit would. ``yaw``: the brick's yaw in the world (0: its length
     along the line of sight, seen end-on; pi/2: broadside)."""
-    if not start > end > 0:
-        raise ValueError(f"start, end: expected start > end > 0 m, got {start}, {end}")
-    if speed <= 0:
-        raise ValueError(f"speed: expected > 0 m/s, got {speed}")
     if sway < 0 or roll < 0 or pitch < 0 or sway_hz < 0:
         raise ValueError("sway, sway_hz, roll, pitch: expected amplitudes and frequency >= 0")
+    scene, camera, body, n = _approach(start, end, speed, fps, brick, yaw, intrinsics, noise, seed, renderer, plate)
     brick = brick if brick is not None else _core.Brick.mbzirc("red")
-    intrinsics = intrinsics if intrinsics is not None else _core.CameraIntrinsics()
-    scene, body = _scene_with_brick(brick, start, yaw, 0.0, renderer, plate)
-    camera = RgbdCamera(intrinsics, noise=noise, seed=seed, renderer=renderer)  # type: ignore[arg-type]
     phases = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, 5)
     target = np.array([start, 0.0, brick.height / 2])
-    n = int(np.floor((start - end) / speed * fps)) + 1
     poses = []
     for k in range(n):
         t = k / fps
