@@ -11,7 +11,7 @@ OUT      ?= out/demo
 CORE_SRC := $(shell find cpp -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt -o -name '*.cmake') CMakeLists.txt
 PY_BIND  := $(wildcard python/bindings/*.cpp python/bindings/*.hpp)
 
-.PHONY: all demo trial test test-cpp test-python bench bench-cpp bench-python stubs system venv install clean
+.PHONY: all demo trial test test-cpp test-python bench bench-cpp bench-python bench-visp stubs system venv install clean
 
 all: install
 
@@ -78,6 +78,15 @@ bench-python: install $(VENV)/.bench-deps
 	$(PY) bench/run_all.py
 
 bench: bench-cpp bench-python
+
+# The optional peer against ViSP's model-based tracker (Debian's libvisp-dev, installed here;
+# not part of bench, the tests or the default build): bench/results/visp_peer.json.
+bench-visp: system
+	dpkg -s libvisp-dev >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq --no-install-recommends libvisp-dev >/dev/null; }
+	cmake -S . -B build/visp -G Ninja -DCMAKE_BUILD_TYPE=Release -DBRICKFIT_BUILD_BENCHMARKS=ON -DBRICKFIT_BUILD_VISP_PEER=ON
+	cmake --build build/visp -j $(JOBS) --target brickfit_visp_peer
+	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 build/visp/bench/cpp/brickfit_visp_peer --out bench/results/visp_peer.json
+	$(PY) bench/report.py
 
 # Regenerates the typed stub of the binding (python/brickfit/_core.pyi) with pybind11-stubgen
 # (the dev extra); tests/test_api.py checks it against the module, signatures included.

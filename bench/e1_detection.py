@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import brickfit  # noqa: E402
 import common  # noqa: E402
 from brickfit.sim.protocols import THESIS_YAWS_DEG, detection_sequence  # noqa: E402
 

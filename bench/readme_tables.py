@@ -84,7 +84,20 @@ def peers() -> list[str]:
     return lines
 
 
-TABLES = {"measured": measured, "sway": sway, "peers": peers, "trials": trials_table.table}
+def visp() -> list[str]:
+    d = load("visp_peer.json")
+    lines = ["| protocol | method | valid / frames | p95 centre error | ms per frame (with its input built) | time / brickfit |",
+             "|---|---|---|---|---|---|"]
+    for protocol, p in d["protocols"].items():
+        for name, m in p["methods"].items():
+            s = m["summary"]
+            lines.append(f"| {protocol} | {name} | {s['valid']}/{s['frames']} | {mm(s['p95_centre_error_m'])} | "
+                         f"{s['median_ms']:.2f} ({s['median_ms_with_input']:.2f}) | "
+                         f"{s['ratio_to_brickfit']:.1f} ({s['ratio_to_brickfit_with_input']:.1f}) |")
+    return lines
+
+
+TABLES = {"measured": measured, "sway": sway, "peers": peers, "visp": visp, "trials": trials_table.table}
 BLOCK = re.compile(r"(<!-- table:(\w+) -->\n)(.*?)(<!-- /table -->)", re.S)
 
 

@@ -179,9 +179,23 @@ def section_peers(lines: list[str]) -> None:
                              f"{mm(r['max_along_length_m'])} | {deg(r['median_long_axis_error_rad'])} |")
             lines.append("")
     v = load("visp_peer.json")
-    if v is not None:
-        lines += ["**ViSP's model-based tracker** (`bench/cpp/visp_peer.cpp`, optional: `BRICKFIT_BUILD_VISP_PEER`): "
-                  "see `visp_peer.json`.", ""]
+    lines += ["## ViSP's model-based tracker, side by side (C++)", ""]
+    if v is None:
+        lines += ["Not run: `make bench-visp` (needs Debian's libvisp-dev).", ""]
+        return
+    meta = v["meta"]
+    lines += [f"`bench/cpp/visp_peer.cpp` (ViSP {meta['visp_version']}, `vpMbGenericTracker`, one thread), brickfit's "
+              "ray-cast frames, 640x480: the static protocol (25 yaws x 10 frames at 1 m) and a swaying approach (7 yaws, "
+              "2.4 m to 0.9 m). " + meta["note"], "",
+              "| protocol | method | valid / frames | median centre mm | p95 centre mm | max centre mm | median ms | ms with its input built | time / brickfit (with input) |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for protocol, p in v["protocols"].items():
+        for name, m in p["methods"].items():
+            s = m["summary"]
+            lines.append(f"| {protocol} | {name} | {s['valid']}/{s['frames']} | {mm(s['median_centre_error_m'])} | "
+                         f"{mm(s['p95_centre_error_m'])} | {mm(s['max_centre_error_m'])} | {s['median_ms']:.2f} | "
+                         f"{s['median_ms_with_input']:.2f} | {s['ratio_to_brickfit']:.2f} ({s['ratio_to_brickfit_with_input']:.2f}) |")
+    lines.append("")
 
 
 def main() -> None:

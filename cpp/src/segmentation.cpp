@@ -61,7 +61,8 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
   // Fill the component's holes: the white plate on a brick's top (or a specular spot) is
   // enclosed by the brick's colour, and its pixels and depth are the brick's too.
   contours_.clear();
-  cv::findContours(core_.clone(), contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  // Every pixel of the external contour (CHAIN_APPROX_NONE): outline() reads them.
+  cv::findContours(core_.clone(), contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   cv::drawContours(core_, contours_, -1, cv::Scalar(255), cv::FILLED);
   core_.copyTo(filled_);
   last_.pixel_count = cv::countNonZero(filled_);
@@ -153,22 +154,16 @@ bool Segmenter::clipped_by_region() const {
 int Segmenter::outline(std::vector<Eigen::Vector2f>& out) const {
   out.clear();
   if (label_ < 0) return 0;
-  const cv::Rect& box = last_.bbox;
+  // The filled component's external contour, in order along it (found in segment()).
+  const cv::Point offset = last_.bbox.tl();
   // Where the component is cut: the searched region's border (the image's at most).
   const int u_min = roi_.x + 1, v_min = roi_.y + 1;
   const int u_max = roi_.br().x - 2, v_max = roi_.br().y - 2;
-  for (int y = 0; y < box.height; ++y) {
-    const int v = box.y + y;
-    if (v < v_min || v > v_max) continue;
-    const uchar* row = filled_.ptr<uchar>(y);
-    const uchar* up = y > 0 ? filled_.ptr<uchar>(y - 1) : nullptr;
-    const uchar* down = y + 1 < box.height ? filled_.ptr<uchar>(y + 1) : nullptr;
-    for (int x = 0; x < box.width; ++x) {
-      if (!row[x]) continue;
-      const int u = box.x + x;
-      if (u < u_min || u > u_max) continue;
-      const bool inner = x > 0 && row[x - 1] && x + 1 < box.width && row[x + 1] && up && up[x] && down && down[x];
-      if (!inner) out.emplace_back(static_cast<float>(u), static_cast<float>(v));
+  for (const auto& contour : contours_) {
+    for (const cv::Point& p : contour) {
+      const int u = p.x + offset.x, v = p.y + offset.y;
+      if (u < u_min || u > u_max || v < v_min || v > v_max) continue;
+      out.emplace_back(static_cast<float>(u), static_cast<float>(v));
     }
   }
   return static_cast<int>(out.size());

@@ -46,8 +46,8 @@ class Segmenter {
   // full-image pixels (e.g. the silhouette of a fitted brick); 0 when nothing was found.
   double silhouette_iou(const std::vector<cv::Point>& polygon);
 
-  // The last component's outline (filled, before erosion): the centres of its pixels that
-  // have a 4-neighbour outside it, full-image coordinates, written into out (cleared first).
+  // The last component's outline (filled, before erosion): the centres of the pixels of its
+  // external contour, in order along it, full-image coordinates, written into out (cleared first).
   // Pixels on the image's border or on the searched region's border are left out: the
   // component is cut there, so they are not the brick's edge. Returns their number.
   int outline(std::vector<Eigen::Vector2f>& out) const;
