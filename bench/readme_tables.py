@@ -35,7 +35,9 @@ def mm(v: float) -> str:
 
 def measured() -> list[str]:
     rate = {(r["sequence"], r["mode"], r.get("variant", "default")): r for r in load("tracking_rate.json")["results"]}
-    e1 = load("e1_detection.json")["summary"]["kf"]
+    e1_all = load("e1_detection.json")
+    e1 = e1_all["summary"]["kf"]
+    per_yaw = [row["kf"]["thesis_rms_m"] for row in e1_all["yaws"] if row["kf"].get("thesis_rms_m") is not None]
     e2 = load("e2_approach.json")["summary"]
     static, approach = rate[("static_1m", "kf", "default")], rate[("approach_2m_to_0.6m", "kf", "default")]
     static_thesis = rate[("static_1m", "kf", "thesis")]
@@ -48,8 +50,8 @@ def measured() -> list[str]:
         "registration alone) |",
         f"| estimates per second, approach 2 m to 0.6 m | ~40 | {approach['steady_estimates_per_s']:.0f} |",
         f"| detection test, 25 yaws: valid | 25/25 | {e1['valid_yaws']}/25 |",
-        f"| ... mean RMS, eq. (12) as the thesis (model to points) | 2.8 mm | "
-        f"{'-' if thesis_rms is None else mm(thesis_rms)} |",
+        f"| ... RMS, eq. (12) as the thesis (model to points): mean, median over the yaws | 2.8 mm (mean) | "
+        f"{'-' if thesis_rms is None else mm(thesis_rms)}, {mm(float(np.median(per_yaw))) if per_yaw else '-'} |",
         f"| ... mean RMS, points to model within 5 cm (`est.rms`) | - | {mm(e1['mean_rms_m'])} |",
         f"| ... median / worst centre error vs ground truth | not measured | "
         f"{e1['median_centre_error_m'] * 1e3:.2f} / {e1['max_centre_error_m'] * 1e3:.1f} mm |",
@@ -62,13 +64,13 @@ def measured() -> list[str]:
 
 def sway() -> list[str]:
     d = load("sway_approach.json")
-    lines = ["| configuration | worst run: frames good | p95 centre error | max centre error | max error along the length | est/s (2 workers busy) |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| configuration | worst run: frames good | p95 centre error | max centre error | max error along the length |",
+             "|---|---|---|---|---|"]
     for name, s in d["summary"].items():
         if name == "targets":
             continue
         lines.append(f"| {name} | {s['worst_run_good_share']:.1%} | {mm(s['p95_centre_error_m'])} | "
-                     f"{mm(s['max_centre_error_m'])} | {mm(s['max_error_along_length_m'])} | {1.0 / s['median_wall_s']:.0f} |")
+                     f"{mm(s['max_centre_error_m'])} | {mm(s['max_error_along_length_m'])} |")
     return lines
 
 

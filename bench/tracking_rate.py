@@ -3,8 +3,9 @@
 Frames are rendered first (Kinect-like noise on, fresh noise every frame); only the
 tracker's update() is timed. Two sequences: a static brick 1 m ahead of a camera 0.70 m
 high (yaw 30 deg), and the approach from 2.0 m to 0.6 m at 0.5 m/s. One thread. kf runs
-twice, side by side: the default (ICP refined against the box and silhouette) and the
-thesis's registration alone (``variant`` "thesis"), so the refinement's cost is measured.
+twice, side by side (the two trackers take turns on every frame): the default (ICP refined
+against the box and silhouette) and the thesis's registration alone (``variant`` "thesis"),
+so the refinement's cost is measured.
 
     python bench/tracking_rate.py [--frames 60] [--repeat 3] [--out bench/results/tracking_rate.json]
 """
@@ -32,45 +33,54 @@ def render(seq, label: str) -> list:
     return list(zip(r.frames, r.truths))
 
 
-def run(frames, mode: str, repeat: int, config: brickfit.TrackerConfig) -> dict:
-    tracker = brickfit.Tracker(brickfit.CameraIntrinsics(), brickfit.Brick.mbzirc("red"), mode=mode,
-                               config=config)
-    times = {s: [] for s in STAGES}
-    wall, iters, centre, axis, valid, reinit, steady = [], [], [], [], 0, 0, []
+def run(frames, mode: str, repeat: int, configs: list[brickfit.TrackerConfig]) -> list[dict]:
+    """One result per configuration; the trackers take turns on every frame, so that they are
+    timed side by side on the same machine state."""
+    trackers = [brickfit.Tracker(brickfit.CameraIntrinsics(), brickfit.Brick.mbzirc("red"), mode=mode, config=c)
+                for c in configs]
+    logs = [{"times": {s: [] for s in STAGES}, "wall": [], "iters": [], "centre": [], "axis": [], "valid": 0,
+             "reinit": 0, "steady": []} for _ in configs]
     n = 0
     for _ in range(repeat):
-        tracker.reset()
+        for tracker in trackers:
+            tracker.reset()
         stamp0 = n / 30.0
         for k, (f, T_true) in enumerate(frames):
-            t0 = time.perf_counter()
-            est = tracker.update(f.rgb, f.depth, f.T_world_camera, stamp0 + k / 30.0)
-            wall.append(time.perf_counter() - t0)
             n += 1
-            for s in STAGES:
-                times[s].append(est.times[s])
-            iters.append(est.iterations)
-            valid += est.valid
-            reinit += est.reinitialized
-            steady.append(not est.reinitialized)
-            if est.valid:
-                centre.append(brickfit.centre_error(est.pose, T_true))
-                axis.append(brickfit.long_axis_error(est.pose, T_true))
-    steady_mask = np.array(steady)
-    wall = np.array(wall)
+            for tracker, log in zip(trackers, logs):
+                t0 = time.perf_counter()
+                est = tracker.update(f.rgb, f.depth, f.T_world_camera, stamp0 + k / 30.0)
+                log["wall"].append(time.perf_counter() - t0)
+                for s in STAGES:
+                    log["times"][s].append(est.times[s])
+                log["iters"].append(est.iterations)
+                log["valid"] += est.valid
+                log["reinit"] += est.reinitialized
+                log["steady"].append(not est.reinitialized)
+                if est.valid:
+                    log["centre"].append(brickfit.centre_error(est.pose, T_true))
+                    log["axis"].append(brickfit.long_axis_error(est.pose, T_true))
+    return [summary(log, mode, n) for log in logs]
+
+
+def summary(log: dict, mode: str, n: int) -> dict:
+    steady_mask = np.array(log["steady"])
+    wall = np.array(log["wall"])
     ss = wall[steady_mask] if steady_mask.any() else wall
+    centre, axis = log["centre"], log["axis"]
     return {
         "mode": mode,
         "frames": n,
-        "valid": int(valid),
-        "reinitialized": int(reinit),
+        "valid": int(log["valid"]),
+        "reinitialized": int(log["reinit"]),
         "median_update_s": float(np.median(wall)),
         "median_steady_update_s": float(np.median(ss)),
         "estimates_per_s": float(1.0 / np.median(wall)),
         "steady_estimates_per_s": float(1.0 / np.median(ss)),
         "mean_estimates_per_s": float(n / wall.sum()),
         "stage_median_s": {s: float(np.median(np.array(v)[steady_mask] if steady_mask.any() else v))
-                           for s, v in times.items()},
-        "median_icp_iterations": float(np.median(iters)),
+                           for s, v in log["times"].items()},
+        "median_icp_iterations": float(np.median(log["iters"])),
         "median_centre_error_m": float(np.median(centre)) if centre else None,
         "median_long_axis_error_rad": float(np.median(axis)) if axis else None,
     }
@@ -92,13 +102,13 @@ def main() -> None:
     for name, frames in sequences.items():
         thesis = brickfit.TrackerConfig()
         thesis.refine.enabled = False
-        for mode, variant, config in (("kf", "default", brickfit.TrackerConfig()), ("kf", "thesis", thesis),
-                                      ("init", "default", brickfit.TrackerConfig()),
-                                      ("single", "default", brickfit.TrackerConfig())):
-            r = run(frames, mode, args.repeat if mode == "kf" else 1, config)
+        runs = list(zip(("default", "thesis"), run(frames, "kf", args.repeat, [brickfit.TrackerConfig(), thesis])))
+        runs += [("default", run(frames, mode, 1, [brickfit.TrackerConfig()])[0]) for mode in ("init", "single")]
+        for variant, r in runs:
             r["sequence"] = name
             r["variant"] = variant
             results.append(r)
+            mode = r["mode"]
             st = r["stage_median_s"]
             print(f"{name:22s} {mode:6s} {variant:7s} {r['steady_estimates_per_s']:7.0f} est/s (steady), "
                   f"{r['estimates_per_s']:6.0f} overall | valid {r['valid']}/{r['frames']} | "
