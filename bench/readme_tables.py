@@ -99,7 +99,12 @@ def visp() -> list[str]:
     return lines
 
 
-TABLES = {"measured": measured, "sway": sway, "peers": peers, "visp": visp, "trials": trials_table.table}
+def bench_time() -> list[str]:
+    d = load("run_all.json")
+    return [f"`make bench`'s Python part took {d['total_s'] / 60:.1f} minutes here (bench/results/run_all.json)."]
+
+
+TABLES = {"bench_time": bench_time, "measured": measured, "sway": sway, "peers": peers, "visp": visp, "trials": trials_table.table}
 BLOCK = re.compile(r"(<!-- table:(\w+) -->\n)(.*?)(<!-- /table -->)", re.S)
 
 

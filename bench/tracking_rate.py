@@ -7,7 +7,7 @@ twice, side by side (the two trackers take turns on every frame): the default (I
 against the box and silhouette) and the thesis's registration alone (``variant`` "thesis"),
 so the refinement's cost is measured.
 
-    python bench/tracking_rate.py [--frames 60] [--repeat 3] [--out bench/results/tracking_rate.json]
+    python bench/tracking_rate.py [--frames 60] [--repeat 5] [--out bench/results/tracking_rate.json]
 """
 
 from __future__ import annotations
@@ -89,7 +89,7 @@ def summary(log: dict, mode: str, n: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--frames", type=int, default=60)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "results" / "tracking_rate.json"))
     args = ap.parse_args()
 

@@ -31,6 +31,7 @@ void RefineConfig::validate() const {
   positive(pixel_sigma, "pixel_sigma");
   positive(huber, "huber");
   positive(max_distance, "max_distance");
+  positive(inlier_distance, "inlier_distance");
   if (max_edge_points < 0) {
     throw std::invalid_argument("RefineConfig.max_edge_points: expected >= 0, got " + std::to_string(max_edge_points));
   }
@@ -122,6 +123,9 @@ struct Normal {
   double cost = 0.0;  // the Huber cost minimised
   double depth_sq = 0.0, edge_sq = 0.0;
   int depth_points = 0, edge_points = 0, rows = 0;
+  int inliers = 0;             // points within inlier_distance of the box
+  double inlier_sq = 0.0;
+  bool failed = false;         // the outline could not be projected (a corner at or behind the camera)
 };
 
 // The depth terms at T: each point to the closest point of the faces facing the camera.
@@ -177,6 +181,10 @@ void add_depth_terms(const Cloud& scene, const Eigen::Isometry3d& T, const Eigen
     }
     ne.depth_sq += best;
     ++ne.depth_points;
+    if (best <= config.inlier_distance * config.inlier_distance) {
+      ne.inlier_sq += best;
+      ++ne.inliers;
+    }
   }
 }
 
@@ -187,10 +195,17 @@ void add_edge_terms(const std::vector<Eigen::Vector2f>& outline, const Eigen::Is
   if (outline.empty() || !config.use_silhouette) return;
   Corners2 uv;
   Eigen::Vector2d m;
-  if (!project_corners(T, half, camera, uv, m)) return;
+  // Without the outline the cost would drop: a pose that loses it is no solution.
+  if (!project_corners(T, half, camera, uv, m)) {
+    ne.failed = true;
+    return;
+  }
   std::array<int, 17> hull{};
   const int n = convex_hull(uv, hull);
-  if (n < 3) return;
+  if (n < 3) {
+    ne.failed = true;
+    return;
+  }
   // Each outline edge as a line n.b = c (n its outward unit normal) at T, and at T * Exp(h e_k)
   // for the numerical derivatives: lines[e][0] at T, lines[e][1 + k] perturbed.
   constexpr double h = 1e-6;
@@ -201,7 +216,10 @@ void add_edge_terms(const std::vector<Eigen::Vector2f>& outline, const Eigen::Is
     d[k] = h;
     Corners2 uv_k;
     Eigen::Vector2d m_k;
-    if (!project_corners(perturb_in_brick_frame(T, d), half, camera, uv_k, m_k)) return;
+    if (!project_corners(perturb_in_brick_frame(T, d), half, camera, uv_k, m_k)) {
+      ne.failed = true;
+      return;
+    }
     for (int e = 0; e < n; ++e) lines[e][1 + k] = line_of(uv_k[hull[e]], uv_k[hull[e + 1]], m_k);
   }
   const double sigma = config.pixel_sigma;
@@ -268,7 +286,7 @@ RefineResult refine_pose(const Cloud& scene_camera, const std::vector<Eigen::Vec
   const Eigen::Vector3d half(0.5 * brick.length, 0.5 * brick.width, 0.5 * brick.height);
   Eigen::Isometry3d T = T_camera_brick_guess;
   Normal ne = linearise(scene_camera, outline_px, T, half, camera, config);
-  if (ne.rows < 6) return result;
+  if (ne.rows < 6 || ne.failed) return result;
   // Gauss-Newton on the Huber cost, each step halved until the cost does not rise (the
   // closest faces and outline edges are re-chosen at every pose, so the cost is piecewise).
   while (result.iterations < config.max_iterations) {
@@ -278,19 +296,23 @@ RefineResult refine_pose(const Cloud& scene_camera, const std::vector<Eigen::Vec
     // From a registered pose the solution is millimetres away; cap a wild step.
     const double t = step.head<3>().norm(), a = step.tail<3>().norm();
     step *= std::min({1.0, 0.02 / std::max(t, 1e-12), 0.05 / std::max(a, 1e-12)});
+    const bool small_step = step.head<3>().norm() < 50 * config.step_tolerance &&
+                            step.tail<3>().norm() < 50 * config.step_tolerance;
     Normal next;
     Eigen::Isometry3d T_next;
     bool descended = false;
     for (int halving = 0; halving < 6; ++halving) {
       T_next = perturb_in_brick_frame(T, step);
       next = linearise(scene_camera, outline_px, T_next, half, camera, config);
-      descended = next.rows >= 6 && next.cost <= ne.cost;
+      descended = next.rows >= 6 && !next.failed && next.cost <= ne.cost;
       if (descended) break;
       step *= 0.5;
     }
     ++result.iterations;
-    if (!descended) {  // no step along the Gauss-Newton direction lowers the cost: a minimum
-      result.converged = true;
+    if (!descended) {
+      // No step along the Gauss-Newton direction lowers the cost: a minimum if that direction
+      // was short (within 50 step tolerances: 5 mm, 5 mrad), else a kink the solver is stuck at.
+      result.converged = small_step;
       break;
     }
     const double decrease = ne.cost - next.cost;
@@ -307,6 +329,8 @@ RefineResult refine_pose(const Cloud& scene_camera, const std::vector<Eigen::Vec
   result.covariance = scale * floored_inverse(ne.H);
   result.depth_only_sigma = (scale * floored_inverse(ne.H_depth)).diagonal().cwiseSqrt();
   result.depth_points = ne.depth_points;
+  result.inlier_ratio = scene_camera.empty() ? 0.0 : static_cast<double>(ne.inliers) / scene_camera.size();
+  result.inlier_rms = ne.inliers ? std::sqrt(ne.inlier_sq / ne.inliers) : std::numeric_limits<double>::infinity();
   result.edge_points = ne.edge_points;
   result.depth_rms = ne.depth_points ? std::sqrt(ne.depth_sq / ne.depth_points) : 0.0;
   result.edge_rms = ne.edge_points ? std::sqrt(ne.edge_sq / ne.edge_points) : 0.0;

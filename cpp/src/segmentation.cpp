@@ -75,7 +75,8 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
 double Segmenter::silhouette_iou(const std::vector<cv::Point>& polygon) {
   if (label_ < 0 || polygon.size() < 3) return 0.0;
   // Work inside the searched region, on the union of the component's and polygon's boxes.
-  const cv::Rect area = (last_.bbox | cv::boundingRect(polygon)) & roi_;
+  // The fitted polygon may reach beyond the searched region: all of it counts.
+  const cv::Rect area = (last_.bbox | cv::boundingRect(polygon)) & cv::Rect(cv::Point(0, 0), image_size_);
   if (area.empty()) return 0.0;
   poly_.create(area.size(), CV_8UC1);
   poly_.setTo(0);

@@ -237,10 +237,13 @@ Eigen::Matrix<double, 6, 6> Tracker::measurement_noise(const Fit& fit) const {
 
 Status Tracker::check_fit(const Fit& fit, Silhouette& silhouette_out) {
   silhouette_out = {};
-  const IcpResult& r = fit.icp;
   const Eigen::Isometry3d& T = fit.T_camera_brick;
+  // The depth's agreement at the pose returned: the refined one's to the exact box, else ICP's.
+  const bool refined = config_.refine.enabled && fit.refine.ok;
+  const double rms = refined ? fit.refine.inlier_rms : fit.icp.rms;
+  const double inliers = refined ? fit.refine.inlier_ratio : fit.icp.inlier_ratio;
   const double limit = config_.max_rms * std::max(1.0, T.translation().norm());
-  if (!(std::isfinite(r.rms) && r.rms <= limit && r.inlier_ratio >= config_.min_inlier_ratio &&
+  if (!(std::isfinite(rms) && rms <= limit && inliers >= config_.min_inlier_ratio &&
         T.matrix().allFinite() && T.translation().z() > 0.0)) {
     return Status::fit_rejected;
   }
@@ -260,10 +263,13 @@ void Tracker::accept_fit(const Fit& fit, const Silhouette& silhouette, Estimate&
   est.T_camera_brick = fit.T_camera_brick;
   est.rms = fit.icp.rms;
   est.inlier_ratio = fit.icp.inlier_ratio;
+  est.icp_converged = fit.icp.converged;
   est.silhouette_iou = silhouette.iou;
   est.silhouette_offset = silhouette.offset;
   est.refined = config_.refine.enabled && fit.refine.ok;
   if (est.refined) {
+    est.rms = fit.refine.inlier_rms;  // at the pose returned
+    est.inlier_ratio = fit.refine.inlier_ratio;
     est.pose_covariance = fit.refine.covariance;
     est.depth_only_sigma = fit.refine.depth_only_sigma;
     est.outline_points = fit.refine.edge_points;
@@ -348,7 +354,8 @@ SegmentationResult Tracker::detect(const cv::Mat& rgb, Estimate& est) {
   est.used_roi = !est.roi.empty();
   // Lost from the predicted region, or cut by its border (the region was predicted too
   // small, and the brick's extent would be wrong): look everywhere.
-  if (est.used_roi && (!seg.found || segmenter_.clipped_by_region())) {
+  est.region_clipped = est.used_roi && seg.found && segmenter_.clipped_by_region();
+  if (est.used_roi && (!seg.found || est.region_clipped)) {
     est.roi = cv::Rect();
     est.used_roi = false;
     seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels, config_.mask_erosion);
@@ -498,7 +505,7 @@ Estimate Tracker::update(const cv::Mat& rgb, const cv::Mat& depth, const Eigen::
     est.roi = predicted_roi(T_predicted);
   }
   finish(measure(rgb, depth, R_world_camera, T_predicted, tracking, est), est);
-  if (T_world_camera) est.T_world_brick = *T_world_camera * est.T_camera_brick;
+  if (T_world_camera && est.valid) est.T_world_brick = *T_world_camera * est.T_camera_brick;
   est.times.total = std::chrono::duration<double>(Clock::now() - t_start).count();
   return est;
 }

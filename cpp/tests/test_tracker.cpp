@@ -145,6 +145,7 @@ TEST(Tracker, ABroadsideBrickSeenFromASwayingCameraStaysPutAlongItsLength) {
 TEST(Tracker, OdometryWithDriftAndJitterStillTracks) {
   const Sway sway;
   Tracker tracker(CameraIntrinsics{}, sway.brick);
+  Tracker exact(CameraIntrinsics{}, sway.brick);  // given the true camera poses
   std::mt19937 rng(5);
   std::normal_distribution<double> n(0.0, 1.0);
   double travelled = 0.0;
@@ -160,9 +161,13 @@ TEST(Tracker, OdometryWithDriftAndJitterStillTracks) {
     const Eigen::Isometry3d T_odom_camera = T_odom_world * T_world_camera;
     const test::Frame f = test::render(CameraIntrinsics{}, sway.brick, T_world_camera, sway.T_world_brick, 0.003, k);
     const Estimate e = tracker.update(f.rgb, f.depth, &T_odom_camera, k / 30.0);
-    ASSERT_TRUE(e.valid) << "frame " << k << ": " << status_name(e.status);
+    const Estimate x = exact.update(f.rgb, f.depth, &T_world_camera, k / 30.0);
+    ASSERT_TRUE(e.valid && x.valid) << "frame " << k << ": " << status_name(e.status);
+    EXPECT_TRUE(e.world_filter);
     EXPECT_LT(centre_error(e, f), 0.004) << "frame " << k;
     EXPECT_LT(axis_error(e, f), 1.0 * kDeg) << "frame " << k;
+    // Within 2 mm of what the true camera poses give, frame by frame.
+    EXPECT_LT((e.T_camera_brick.translation() - x.T_camera_brick.translation()).norm(), 0.002) << "frame " << k;
   }
 }
 
@@ -181,7 +186,51 @@ TEST(Tracker, ABrickCutByThePredictedRegionIsLookedForInTheWholeFrame) {
                                      test::brick_on_ground(brick, 1.2, 0.2, 0.3), 0.002, 9);
   const Estimate e = tracker.update(f.rgb, f.depth, &T_world_camera);
   ASSERT_TRUE(e.valid) << status_name(e.status);
+  EXPECT_TRUE(e.region_clipped);  // the region held a part of it: looked for again
   EXPECT_FALSE(e.used_roi);
   EXPECT_EQ(e.roi, cv::Rect(0, 0, 640, 480));
   EXPECT_LT(centre_error(e, f), 0.004);
+}
+
+TEST(Tracker, TheFilterRestartsWhenTheCamerasPoseComesOrGoes) {
+  const Brick brick = Brick::mbzirc("red");
+  Tracker tracker(CameraIntrinsics{}, brick);
+  Eigen::Isometry3d T_world_camera;
+  auto frame = [&](unsigned k) { return test::thesis_frame(brick, 0.4, 1.0, 0.0015, k, &T_world_camera); };
+  test::Frame f = frame(0);
+  Estimate e = tracker.update(f.rgb, f.depth, &T_world_camera);
+  ASSERT_TRUE(e.valid && e.world_filter && e.reinitialized);
+  f = frame(1);
+  e = tracker.update(f.rgb, f.depth, &T_world_camera);
+  ASSERT_TRUE(e.valid && e.world_filter && !e.reinitialized);
+  EXPECT_TRUE(e.T_world_brick.isApprox(T_world_camera * e.T_camera_brick));
+  f = frame(2);
+  e = tracker.update(f.rgb, f.depth);  // no pose: the camera-frame filter, from scratch
+  ASSERT_TRUE(e.valid);
+  EXPECT_FALSE(e.world_filter);
+  EXPECT_TRUE(e.reinitialized);
+  EXPECT_TRUE(e.T_world_brick.isApprox(Eigen::Isometry3d::Identity()));
+  f = frame(3);
+  e = tracker.update(f.rgb, f.depth, &T_world_camera);
+  EXPECT_TRUE(e.valid && e.world_filter && e.reinitialized);
+  tracker.reset();
+  f = frame(4);
+  e = tracker.update(f.rgb, f.depth);
+  EXPECT_TRUE(e.valid && !e.world_filter && e.reinitialized);
+}
+
+TEST(Tracker, AFitThatCannotConvergeIsNeverValid) {
+  const Brick brick = Brick::mbzirc("red");
+  TrackerConfig cfg;
+  cfg.refine.max_iterations = 1;    // one step cannot reach the tolerances...
+  cfg.refine.step_tolerance = 1e-9;
+  cfg.refine.cost_tolerance = 1e-12;
+  Tracker tracker(CameraIntrinsics{}, brick, cfg);
+  Eigen::Isometry3d T_world_camera;
+  for (unsigned k = 0; k < 3; ++k) {
+    const test::Frame f = test::thesis_frame(brick, 0.4, 1.0, 0.0015, k, &T_world_camera);
+    const Estimate e = tracker.update(f.rgb, f.depth, &T_world_camera);
+    EXPECT_FALSE(e.valid);  // ...so every fit is reported, none passed as valid
+    EXPECT_EQ(e.status, Status::not_converged) << status_name(e.status);
+  }
 }

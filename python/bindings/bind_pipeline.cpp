@@ -208,6 +208,8 @@ void define_pipeline(py::module_& m) {
       .def_readonly("iterations", &RefineResult::iterations)
       .def_readonly("converged", &RefineResult::converged)
       .def_readonly("depth_rms", &RefineResult::depth_rms)
+      .def_readonly("inlier_rms", &RefineResult::inlier_rms)
+      .def_readonly("inlier_ratio", &RefineResult::inlier_ratio)
       .def_readonly("edge_rms", &RefineResult::edge_rms)
       .def_readonly("depth_points", &RefineResult::depth_points)
       .def_readonly("edge_points", &RefineResult::edge_points)

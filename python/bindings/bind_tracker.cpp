@@ -37,6 +37,8 @@ void define_tracker(py::module_& m) {
       .def_property_readonly("depth_only_sigma", [](const Estimate& e) { return Eigen::VectorXd(e.depth_only_sigma); },
                              "(6,) standard deviations depth alone would give (brick frame): its weak axes")
       .def_readonly("refined", &Estimate::refined)
+      .def_readonly("icp_converged", &Estimate::icp_converged)
+      .def_readonly("region_clipped", &Estimate::region_clipped)
       .def_readonly("world_filter", &Estimate::world_filter)
       .def_readonly("outline_points", &Estimate::outline_points)
       .def_readonly("edge_rms", &Estimate::edge_rms)
@@ -103,7 +105,7 @@ void define_tracker(py::module_& m) {
           },
           py::arg("depth"),
           "eq. (12) in the thesis's direction for the last valid fit (metres, NaN without one): every point of the "
-          "model generated at the fitted pose to its closest point among all the component's pixels "
+          "model generated at the fitted pose to its closest point among all the (eroded) component's pixels "
           "back-projected from depth (the last frame's). On demand, a few ms.")
       .def("mask",
            [](const Tracker& t) {

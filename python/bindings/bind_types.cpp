@@ -130,6 +130,7 @@ void define_types(py::module_& m) {
       .def_readwrite("max_edge_points", &RefineConfig::max_edge_points)
       .def_readwrite("huber", &RefineConfig::huber)
       .def_readwrite("max_distance", &RefineConfig::max_distance)
+      .def_readwrite("inlier_distance", &RefineConfig::inlier_distance)
       .def_readwrite("use_silhouette", &RefineConfig::use_silhouette);
   config_class<KalmanConfig>(m, "KalmanConfig", "Kalman filter options (eq. 5-6)")
       .def_readwrite("q", &KalmanConfig::q)

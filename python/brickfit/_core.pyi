@@ -184,6 +184,12 @@ class RefineConfig:
     def huber(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def inlier_distance(self) -> float:
+        ...
+    @inlier_distance.setter
+    def inlier_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def max_distance(self) -> float:
         ...
     @max_distance.setter
@@ -452,6 +458,12 @@ class RefineResult:
     def edge_rms(self) -> float:
         ...
     @property
+    def inlier_ratio(self) -> float:
+        ...
+    @property
+    def inlier_rms(self) -> float:
+        ...
+    @property
     def iterations(self) -> int:
         ...
     @property
@@ -500,6 +512,9 @@ class Estimate:
     def edge_rms(self) -> float:
         ...
     @property
+    def icp_converged(self) -> bool:
+        ...
+    @property
     def inlier_ratio(self) -> float:
         ...
     @property
@@ -540,6 +555,9 @@ class Estimate:
         """
     @property
     def refined(self) -> bool:
+        ...
+    @property
+    def region_clipped(self) -> bool:
         ...
     @property
     def reinitialized(self) -> bool:
@@ -597,7 +615,7 @@ class Tracker:
         ...
     def thesis_rms(self, depth: typing.Any) -> float:
         """
-        eq. (12) in the thesis's direction for the last valid fit (metres, NaN without one): every point of the model generated at the fitted pose to its closest point among all the component's pixels back-projected from depth (the last frame's). On demand, a few ms.
+        eq. (12) in the thesis's direction for the last valid fit (metres, NaN without one): every point of the model generated at the fitted pose to its closest point among all the (eroded) component's pixels back-projected from depth (the last frame's). On demand, a few ms.
         """
     def update(self, rgb: typing.Any, depth: typing.Any, T_world_camera: typing.Any = None, stamp: typing.Any = None) -> Estimate:
         ...

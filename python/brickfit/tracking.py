@@ -86,7 +86,7 @@ class Tracker:
         """The thesis's eq. (12) in its own direction for the last valid fit, in metres.
 
         Over every point of the brick model generated at the fitted pose, the distance to
-        its closest segmented point, all the component's pixels back-projected from
+        its closest segmented point, all the (eroded) component's pixels back-projected from
         ``depth`` (pass the last frame's), with no distance cut; NaN without a fit.
         ``est.rms`` runs the other way (the sub-sampled points to the model, within the
         correspondence distance). Computed on demand (a few milliseconds), not by

@@ -10,7 +10,8 @@
 namespace brickfit {
 
 // eq. (4): x = [X, Y, Z, vx, vy, vz, alpha, beta, theta, w_alpha, w_beta, w_theta] in the
-// camera frame (metres, radians, and per second). The angles are those of pose.hpp.
+// camera frame, or in the tracker's world filter frame (filter_frame_T_world, tracker.hpp)
+// (metres, radians, and per second). The angles are those of pose.hpp.
 using State12 = Eigen::Matrix<double, 12, 1>;
 using Covariance12 = Eigen::Matrix<double, 12, 12>;
 

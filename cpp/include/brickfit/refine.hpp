@@ -43,6 +43,9 @@ struct RefineConfig {
   double huber = 2.0;             // sigmas: residuals beyond this count linearly
   // metres: points further from the box pull no more (their cost stays that of this distance)
   double max_distance = 0.15;
+  // metres: the points this close to the box at the solution are its inliers (inlier_rms and
+  // inlier_ratio, the tracker's RMS and inlier checks); ICP's correspondence distance.
+  double inlier_distance = 0.05;
   bool use_silhouette = true;     // false: the point-to-box term alone
   void validate() const;          // throws std::invalid_argument naming the field
 };
@@ -57,8 +60,12 @@ struct RefineResult {
   // large along the directions the depth does not constrain.
   Vector6d depth_only_sigma = Vector6d::Zero();
   int iterations = 0;
-  bool converged = false;   // the last step was below step_tolerance
+  // The last step was below step_tolerance, or lowered the cost by less than cost_tolerance,
+  // or no fraction of a short (< 50 step tolerances) Gauss-Newton step lowered it.
+  bool converged = false;
   double depth_rms = 0.0;   // metres, points to the box, over the points within max_distance
+  double inlier_rms = 0.0;  // metres, the same over the points within inlier_distance (eq. 12's direction: points to model)
+  double inlier_ratio = 0.0;  // share of all points within inlier_distance
   double edge_rms = 0.0;    // pixels, outline to outline
   int depth_points = 0;
   int edge_points = 0;

@@ -116,7 +116,8 @@ struct Estimate {
   Eigen::Isometry3d T_camera_brick = Eigen::Isometry3d::Identity();  // the estimate
   Eigen::Isometry3d T_camera_brick_icp = Eigen::Isometry3d::Identity();  // ICP's own
   Eigen::Isometry3d T_camera_brick_fit = Eigen::Isometry3d::Identity();  // refined (= ICP's if not)
-  // The estimate in the world frame, when update() was given T_world_camera (else identity).
+  // The estimate in the world frame, when update() was given T_world_camera and the frame is
+  // valid (else identity).
   Eigen::Isometry3d T_world_brick = Eigen::Isometry3d::Identity();
   // kf: the filter's state after this frame, in its frame: the camera's, or (world_filter)
   // the world's seen as a level camera, frames.md's "filter frame".
@@ -130,8 +131,14 @@ struct Estimate {
   bool refined = false;
   int outline_points = 0;      // silhouette pixels used by the refinement
   double edge_rms = 0.0;       // pixels, outline to fitted outline
-  double rms = 0.0;            // metres, eq. (12) from the points to the model (Tracker::thesis_rms)
-  double inlier_ratio = 0.0;
+  // metres, eq. (12) from the points to the model within the correspondence distance, at the
+  // pose returned by the fit: to the exact box when refined, else ICP's (the thesis's own
+  // direction, model to points: Tracker::thesis_rms)
+  double rms = 0.0;
+  double inlier_ratio = 0.0;   // share of the points within the correspondence distance
+  bool icp_converged = false;  // ICP stopped on its criteria, before max_iterations
+  // kf: the brick touched the predicted region's border, so it was looked for in the whole frame
+  bool region_clipped = false;
   double silhouette_iou = 0.0; // of the fitted brick's outline and the segmented pixels
   int silhouette_offset = 0;   // pixels, the largest gap between the two bounding boxes' sides
   int iterations = 0;          // ICP iterations (all hypotheses together)
@@ -161,8 +168,8 @@ class Tracker {
   // eq. (12) in the thesis's own direction, for the last valid fit: over every point of the
   // brick model generated at the fitted pose (est.T_camera_brick_fit), the distance to its
   // closest segmented point, all of the component's pixels back-projected from `depth` (the
-  // last frame's), without a distance cut. (Estimate.rms runs the other way: from each of
-  // the sub-sampled points to the model, within the correspondence distance.) On demand
+  // last frame's; the eroded component), without a distance cut. (Estimate.rms runs the other
+  // way: from each of the sub-sampled points to the model, within the correspondence distance.) On demand
   // (a kd-tree over the dense points: a few milliseconds), not in update(). NaN without a fit.
   double thesis_rms(const cv::Mat& depth) const;
 
