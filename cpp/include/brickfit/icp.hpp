@@ -15,7 +15,7 @@ struct IcpConfig {
   double transformation_epsilon = 1e-8;       // squared change of the transform, PCL's meaning
   double euclidean_fitness_epsilon = 1e-8;    // change of the mean squared error, m^2
   // Closest points from the model's face grids in constant time (same correspondences as
-  // a kd-tree; ICP 11-15x faster, BM_Icp in bench/results/REPORT.md) when the model comes with
+  // a kd-tree; ICP 11-12x faster, BM_Icp in bench/results/REPORT.md) when the model comes with
   // them; else PCL's kd-tree.
   bool use_face_grids = true;
   void validate() const;                      // throws std::invalid_argument naming the field
