@@ -14,6 +14,12 @@ endif()
 option(BRICKFIT_BUILD_PYTHON "Build the pybind11 module brickfit._core" ${_bf_python_default})
 option(BRICKFIT_BUILD_TESTS "Build the GoogleTest tests of the C++ core" OFF)
 option(BRICKFIT_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" OFF)
+option(BRICKFIT_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(BRICKFIT_SANITIZE)
+  # Every target of this build (core, tests, module): errors abort (no recovery), frames kept.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 if(BRICKFIT_BUILD_TESTS)
   enable_testing()

@@ -11,7 +11,7 @@ OUT      ?= out/demo
 CORE_SRC := $(shell find cpp -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt -o -name '*.cmake') CMakeLists.txt
 PY_BIND  := $(wildcard python/bindings/*.cpp python/bindings/*.hpp)
 
-.PHONY: all demo trial test test-cpp test-python bench bench-cpp bench-python bench-visp stubs system venv install clean
+.PHONY: all demo trial test test-cpp test-python test-sanitize bench bench-cpp bench-python bench-visp stubs system venv install clean
 
 all: install
 
@@ -51,6 +51,29 @@ build/core/.configured: CMakeLists.txt cpp/CMakeLists.txt cpp/tests/CMakeLists.t
 test-cpp: system build/core/.configured
 	cmake --build build/core -j $(JOBS)
 	ctest --test-dir build/core --output-on-failure --no-tests=error -j $(JOBS)
+
+# The C++ core, its tests and the Python module built with AddressSanitizer +
+# UndefinedBehaviorSanitizer (and LeakSanitizer, ASan's default on Linux, for the C++ tests):
+# any report fails the run. Then the Python tests that exercise the binding, against that
+# module (scripts/pytest_sanitized.py), with the ASan runtime and libstdc++ preloaded into the
+# uninstrumented interpreter (libstdc++ too, or ASan cannot intercept C++ throws), leaks off
+# there (CPython keeps its own allocations to the end by design).
+SAN_PRELOAD = $(shell gcc -print-file-name=libasan.so) $(shell gcc -print-file-name=libstdc++.so)
+SAN_TESTS   = tests/test_api.py tests/test_bad_inputs.py tests/test_pipeline_steps.py tests/test_moving_camera.py tests/test_ground_truth.py
+build/sanitize/.configured: CMakeLists.txt cpp/CMakeLists.txt cpp/tests/CMakeLists.txt | install
+	cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRICKFIT_BUILD_TESTS=ON -DBRICKFIT_SANITIZE=ON \
+	  -DBRICKFIT_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(CURDIR)/$(PY) -Dpybind11_DIR=$$($(PY) -m pybind11 --cmakedir)
+	touch $@
+test-sanitize: install build/sanitize/.configured
+	cmake --build build/sanitize -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:halt_on_error=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/sanitizer.supp:print_suppressions=0 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir build/sanitize --output-on-failure --no-tests=error -j $(JOBS)
+	LD_PRELOAD="$(SAN_PRELOAD)" ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:halt_on_error=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  $(PY) scripts/pytest_sanitized.py build/sanitize -q $(SAN_TESTS); rc=$$?; \
+	  if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc
 
 # pytest exits 5 when it collects no test: that is a failure here, not a pass.
 test-python: install
