@@ -11,7 +11,7 @@ OUT      ?= out/demo
 CORE_SRC := $(shell find cpp -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt -o -name '*.cmake') CMakeLists.txt
 PY_BIND  := $(wildcard python/bindings/*.cpp python/bindings/*.hpp)
 
-.PHONY: all demo trial test test-cpp test-python test-sanitize bench bench-cpp bench-python bench-visp stubs system venv install clean
+.PHONY: all demo trial test test-cpp test-python test-sanitize leak-check bench bench-cpp bench-python bench-visp stubs system venv install clean
 
 all: install
 
@@ -74,6 +74,13 @@ test-sanitize: install build/sanitize/.configured
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  $(PY) scripts/pytest_sanitized.py build/sanitize -q $(SAN_TESTS); rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "error: pytest collected no tests" >&2; fi; exit $$rc
+
+# 10,000 Tracker::update calls in the sanitizer build: LeakSanitizer fails the run on any
+# leak ("0 bytes lost" is printed when it finds none). Not part of the tests (about a minute).
+leak-check: test-sanitize
+	ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/sanitizer.supp:print_suppressions=0 \
+	  build/sanitize/cpp/tests/brickfit_leak_check 10000 && echo "LeakSanitizer: 0 bytes lost"
 
 # pytest exits 5 when it collects no test: that is a failure here, not a pass.
 test-python: install

@@ -12,3 +12,8 @@ add_executable(brickfit_core_tests
 target_link_libraries(brickfit_core_tests PRIVATE brickfit::testing GTest::gtest_main)
 target_compile_options(brickfit_core_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 gtest_discover_tests(brickfit_core_tests DISCOVERY_TIMEOUT 60)
+
+# Not a test: 10,000 updates for LeakSanitizer / valgrind (make leak-check).
+add_executable(brickfit_leak_check leak_check.cpp)
+target_link_libraries(brickfit_leak_check PRIVATE brickfit::testing)
+target_compile_options(brickfit_leak_check PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
