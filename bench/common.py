@@ -40,6 +40,23 @@ def render(seq, label: str = "") -> Rendered:
     return Rendered(frames, truths)
 
 
+def rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """The rotation matrix of ``angle`` radians about ``axis`` (any length; Rodrigues)."""
+    a = np.asarray(axis, dtype=np.float64) / np.linalg.norm(axis)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+def box_corners_px(cam: brickfit.CameraIntrinsics, brick: brickfit.Brick,
+                   T_camera_brick: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """u, v (pixels) and z (metres, camera frame) of the brick's 8 corners."""
+    half = np.array([brick.length, brick.width, brick.height]) / 2
+    corners = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * half
+    p = corners @ T_camera_brick[:3, :3].T + T_camera_brick[:3, 3]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return cam.fx * p[:, 0] / p[:, 2] + cam.cx, cam.fy * p[:, 1] / p[:, 2] + cam.cy, p[:, 2]
+
+
 def pose_errors(T_est: np.ndarray, T_true: np.ndarray) -> tuple[float, float]:
     return brickfit.centre_error(T_est, T_true), brickfit.long_axis_error(T_est, T_true)
 

@@ -147,12 +147,9 @@ def segment_cv2_offset(rgb: np.ndarray, depth: np.ndarray, x0: int, y0: int) -> 
 def predicted_roi(T_camera_brick: np.ndarray) -> tuple[int, int, int, int] | None:
     """brickfit's region rule (TrackerConfig.roi_margin, roi_margin_pixels) for a pose."""
     cfg = brickfit.TrackerConfig()
-    half = np.array([BRICK.length, BRICK.width, BRICK.height]) / 2
-    corners = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * half
-    p = corners @ T_camera_brick[:3, :3].T + T_camera_brick[:3, 3]
-    if np.any(p[:, 2] < cfg.min_corner_depth):
+    u, v, z = common.box_corners_px(CAM, BRICK, T_camera_brick)
+    if np.any(z < cfg.min_corner_depth):
         return None
-    u, v = CAM.fx * p[:, 0] / p[:, 2] + CAM.cx, CAM.fy * p[:, 1] / p[:, 2] + CAM.cy
     mu = cfg.roi_margin * (u.max() - u.min()) + cfg.roi_margin_pixels
     mv = cfg.roi_margin * (v.max() - v.min()) + cfg.roi_margin_pixels
     x0, y0 = max(0, int(np.floor(u.min() - mu))), max(0, int(np.floor(v.min() - mv)))
@@ -164,11 +161,8 @@ def perturbed(T_true: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     """The truth moved 2 cm and turned 5 degrees, in random directions."""
     d = rng.standard_normal(3)
     axis = rng.standard_normal(3)
-    axis /= np.linalg.norm(axis)
-    a = np.radians(5.0)
-    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     T = T_true.copy()
-    T[:3, :3] = (np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K) @ T_true[:3, :3]
+    T[:3, :3] = common.rotation(axis, np.radians(5.0)) @ T_true[:3, :3]
     T[:3, 3] += 0.02 * d / np.linalg.norm(d)
     return T
 

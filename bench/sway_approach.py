@@ -63,13 +63,9 @@ def rotation_error(R_est: np.ndarray, R_true: np.ndarray) -> float:
 
 def in_view(cam: brickfit.CameraIntrinsics, brick: brickfit.Brick, T_camera_brick: np.ndarray,
             margin: float = 2.0) -> bool:
-    h = np.array([brick.length, brick.width, brick.height]) / 2
-    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
-    p = corners @ T_camera_brick[:3, :3].T + T_camera_brick[:3, 3]
-    if np.any(p[:, 2] <= 0.05):
+    u, v, z = common.box_corners_px(cam, brick, T_camera_brick)
+    if np.any(z <= 0.05):
         return False
-    u = cam.fx * p[:, 0] / p[:, 2] + cam.cx
-    v = cam.fy * p[:, 1] / p[:, 2] + cam.cy
     return bool(u.min() >= margin and v.min() >= margin and u.max() <= cam.width - 1 - margin
                 and v.max() <= cam.height - 1 - margin)
 
@@ -85,11 +81,8 @@ def odometry(T_world_cameras: list[np.ndarray], seed: int) -> list[np.ndarray]:
             travelled += float(np.linalg.norm(T[:3, 3] - T_world_cameras[k - 1][:3, 3]))
         axis = rng.standard_normal(3)
         angle = abs(rng.standard_normal()) * JITTER_RAD
-        a = axis / np.linalg.norm(axis)
-        K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-        R = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K  # Rodrigues
         D = np.eye(4)
-        D[:3, :3] = R
+        D[:3, :3] = common.rotation(axis, angle)
         D[:3, 3] = DRIFT_PER_M * travelled * direction + rng.standard_normal(3) * JITTER_M
         out.append(D @ T)
     return out

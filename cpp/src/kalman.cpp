@@ -62,14 +62,7 @@ void KalmanFilter::predict(double dt) {
   x_[8] = wrap_angle(x_[8]);
 }
 
-Pose6 KalmanFilter::innovation(const Pose6& z) const {
-  Pose6 y;
-  for (int i = 0; i < 6; ++i) y[i] = z[i] - x_[kPose[i]];
-  y[3] = wrap_angle(y[3]);
-  y[4] = wrap_half_turn(y[4]);  // the brick turned by pi about z is the same brick
-  y[5] = wrap_angle(y[5]);
-  return y;
-}
+Pose6 KalmanFilter::innovation(const Pose6& z) const { return pose_difference(z, pose()); }
 
 bool KalmanFilter::update(const Pose6& z, const Eigen::Matrix<double, 6, 6>* R_measured) {
   const Pose6 y = innovation(z);

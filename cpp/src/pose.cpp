@@ -53,4 +53,12 @@ double long_axis_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b) {
   return std::acos(std::clamp(c, 0.0, 1.0));
 }
 
+Pose6 pose_difference(const Pose6& a, const Pose6& b) {
+  Pose6 d = a - b;
+  d[3] = wrap_angle(d[3]);
+  d[4] = wrap_half_turn(d[4]);
+  d[5] = wrap_angle(d[5]);
+  return d;
+}
+
 }  // namespace brickfit

@@ -50,18 +50,13 @@ namespace {
 
 using Corners2 = std::array<Eigen::Vector2d, 8>;
 
-// The brick's corners projected at T; false if one is not in front of the camera.
+// The brick's corners projected at T and their centroid; false if one is not in front of the
+// camera (1 mm).
 bool project_corners(const Eigen::Isometry3d& T, const Eigen::Vector3d& half, const CameraIntrinsics& camera,
                      Corners2& uv, Eigen::Vector2d& centroid) {
+  if (!project_box_corners(camera, half, T, 1e-3, uv)) return false;
   centroid.setZero();
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d corner((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(),
-                                 (i & 4) ? half.z() : -half.z());
-    const Eigen::Vector3d p = T * corner;
-    if (!(p.z() > 1e-3)) return false;
-    uv[i] = camera.project(p);
-    centroid += uv[i] / 8.0;
-  }
+  for (const auto& c : uv) centroid += c / 8.0;
   return true;
 }
 

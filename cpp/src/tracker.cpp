@@ -165,15 +165,8 @@ void Tracker::prepare_model(const Eigen::Isometry3d& T_camera_brick, Estimate& e
 
 bool Tracker::project_corners(const Eigen::Isometry3d& T_camera_brick,
                               std::array<Eigen::Vector2d, 8>& uv) const {
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d corner(((i & 1) ? 0.5 : -0.5) * brick_.length,
-                                 ((i & 2) ? 0.5 : -0.5) * brick_.width,
-                                 ((i & 4) ? 0.5 : -0.5) * brick_.height);
-    const Eigen::Vector3d p = T_camera_brick * corner;
-    if (p.z() < config_.min_corner_depth) return false;
-    uv[i] = camera_.project(p);
-  }
-  return true;
+  const Eigen::Vector3d half(0.5 * brick_.length, 0.5 * brick_.width, 0.5 * brick_.height);
+  return project_box_corners(camera_, half, T_camera_brick, config_.min_corner_depth, uv);
 }
 
 Tracker::Silhouette Tracker::silhouette(const Eigen::Isometry3d& T_camera_brick) {
@@ -204,10 +197,17 @@ Tracker::Fit Tracker::register_points(const Eigen::Isometry3d& guess, Estimate& 
   est.iterations += fit.icp.iterations;
   fit.T_camera_brick = fit.icp.T_camera_brick;
   fit.converged = fit.icp.converged;
+  fit.rms = fit.icp.rms;
+  fit.inlier_ratio = fit.icp.inlier_ratio;
   if (config_.refine.enabled) {
     const StageTimer timer(est.times.refine);
     fit.refine = refine_pose(*scene_, outline_, brick_, camera_, fit.icp.T_camera_brick, config_.refine);
-    if (fit.refine.ok) fit.T_camera_brick = fit.refine.T_camera_brick;
+    fit.refined = fit.refine.ok;
+    if (fit.refined) {
+      fit.T_camera_brick = fit.refine.T_camera_brick;
+      fit.rms = fit.refine.inlier_rms;
+      fit.inlier_ratio = fit.refine.inlier_ratio;
+    }
     // The refinement starts where ICP stopped and has the last word: ICP at its iteration cap
     // (still sliding along the weak axis, which the refinement fixes) is fine if it converges.
     fit.converged = fit.refine.ok && fit.refine.converged;
@@ -224,11 +224,7 @@ Eigen::Matrix<double, 6, 6> Tracker::measurement_noise(const Fit& fit) const {
   for (int k = 0; k < 6; ++k) {
     Vector6d d = Vector6d::Zero();
     d[k] = h;
-    Pose6 dz = transform_to_pose(perturb_in_brick_frame(T, d)) - z0;
-    dz[3] = wrap_angle(dz[3]);
-    dz[4] = wrap_half_turn(dz[4]);
-    dz[5] = wrap_angle(dz[5]);
-    J.col(k) = dz / h;
+    J.col(k) = pose_difference(transform_to_pose(perturb_in_brick_frame(T, d)), z0) / h;
   }
   Eigen::Matrix<double, 6, 6> R = J * fit.refine.covariance * J.transpose();
   for (int i = 0; i < 6; ++i) R(i, i) += config_.measurement_noise_floor[i];
@@ -238,12 +234,8 @@ Eigen::Matrix<double, 6, 6> Tracker::measurement_noise(const Fit& fit) const {
 Status Tracker::check_fit(const Fit& fit, Silhouette& silhouette_out) {
   silhouette_out = {};
   const Eigen::Isometry3d& T = fit.T_camera_brick;
-  // The depth's agreement at the pose returned: the refined one's to the exact box, else ICP's.
-  const bool refined = config_.refine.enabled && fit.refine.ok;
-  const double rms = refined ? fit.refine.inlier_rms : fit.icp.rms;
-  const double inliers = refined ? fit.refine.inlier_ratio : fit.icp.inlier_ratio;
   const double limit = config_.max_rms * std::max(1.0, T.translation().norm());
-  if (!(std::isfinite(rms) && rms <= limit && inliers >= config_.min_inlier_ratio &&
+  if (!(std::isfinite(fit.rms) && fit.rms <= limit && fit.inlier_ratio >= config_.min_inlier_ratio &&
         T.matrix().allFinite() && T.translation().z() > 0.0)) {
     return Status::fit_rejected;
   }
@@ -261,15 +253,13 @@ void Tracker::accept_fit(const Fit& fit, const Silhouette& silhouette, Estimate&
   est.T_camera_brick_icp = fit.icp.T_camera_brick;
   est.T_camera_brick_fit = fit.T_camera_brick;
   est.T_camera_brick = fit.T_camera_brick;
-  est.rms = fit.icp.rms;
-  est.inlier_ratio = fit.icp.inlier_ratio;
+  est.rms = fit.rms;  // at the pose returned
+  est.inlier_ratio = fit.inlier_ratio;
   est.icp_converged = fit.icp.converged;
   est.silhouette_iou = silhouette.iou;
   est.silhouette_offset = silhouette.offset;
-  est.refined = config_.refine.enabled && fit.refine.ok;
+  est.refined = fit.refined;
   if (est.refined) {
-    est.rms = fit.refine.inlier_rms;  // at the pose returned
-    est.inlier_ratio = fit.refine.inlier_ratio;
     est.pose_covariance = fit.refine.covariance;
     est.depth_only_sigma = fit.refine.depth_only_sigma;
     est.outline_points = fit.refine.edge_points;
@@ -428,7 +418,7 @@ bool Tracker::fit_tracked(const Eigen::Isometry3d& T_predicted, Estimate& est) {
   {
     const StageTimer timer(est.times.filter);
     // eq. (6) and the matching step, in the filter's frame.
-    const bool own_noise = config_.measurement_noise_from_fit && fit.refine.ok;
+    const bool own_noise = config_.measurement_noise_from_fit && fit.refined;
     const Eigen::Matrix<double, 6, 6> R = own_noise ? measurement_noise(fit) : Eigen::Matrix<double, 6, 6>::Zero();
     accepted = filter_.update(transform_to_pose(T_filter_camera_ * fit.T_camera_brick), own_noise ? &R : nullptr);
   }

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
 
 namespace brickfit {
 
@@ -28,5 +30,12 @@ struct CameraIntrinsics {
     return {fx * p_camera.x() / p_camera.z() + cx, fy * p_camera.y() / p_camera.z() + cy};
   }
 };
+
+// The 8 corners (+-half_size on each axis, corner i at the + side of axis k when bit k of i
+// is set) of a box at T_camera_box, in pixels; false if a corner is nearer than min_depth
+// along the optical axis (or not finite), when uv is not complete.
+bool project_box_corners(const CameraIntrinsics& camera, const Eigen::Vector3d& half_size,
+                         const Eigen::Isometry3d& T_camera_box, double min_depth,
+                         std::array<Eigen::Vector2d, 8>& uv);
 
 }  // namespace brickfit

@@ -32,6 +32,10 @@ double wrap_angle(double a);
 // Wraps an angle to (-pi/2, pi/2]: the brick's yaw modulo its 180-degree symmetry.
 double wrap_half_turn(double a);
 
+// a - b with the angles wrapped (beta modulo pi: the brick turned by pi about z is the same
+// brick): the filter's innovation, and a difference of nearby poses.
+Pose6 pose_difference(const Pose6& a, const Pose6& b);
+
 // The angle between two brick long axes, in [0, pi/2]: 0 when parallel either way round.
 double long_axis_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b);
 

@@ -190,7 +190,10 @@ class Tracker {
     IcpResult icp;
     RefineResult refine;
     Eigen::Isometry3d T_camera_brick = Eigen::Isometry3d::Identity();  // the refined pose
+    bool refined = false;    // the refinement ran and gave T_camera_brick
     bool converged = false;  // the refinement's (when enabled), else ICP's before its cap
+    // The depth's agreement at T_camera_brick: to the exact box when refined, else ICP's.
+    double rms = 0.0, inlier_ratio = 0.0;
   };
   Fit register_points(const Eigen::Isometry3d& guess, Estimate& est);
   // The measurement noise for the filter from a refined fit (measurement_noise_from_fit).
