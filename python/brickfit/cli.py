@@ -34,12 +34,25 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     trials.add_argument("--video", action="store_true", help="also a video of the first trial from the robot's camera")
     trials.add_argument("--delay-by-compute", action="store_true",
                         help="the tracker's output acts only after its measured compute time (simulation time)")
+    trials.add_argument("--time-limit", type=float, default=600.0, metavar="S",
+                        help="wall-clock seconds a trial may run before it is killed and recorded as "
+                             "failed (default 600)")
+    trials.add_argument("--resume", metavar="DIR", default=None,
+                        help="continue the run in DIR (its run.json and trials.jsonl) with its own settings; "
+                             "the other options but --workers are ignored")
     trials.add_argument("--odometry-drift", type=float, default=0.02, metavar="D",
                         help="wheel odometry error, metres per metre driven, heading drift in proportion "
                              "(default 0.02; 0 = exact)")
     args = parser.parse_args(argv)
     if args.command == "trials":
-        from brickfit.trials import TrialConfig, run_trials
+        from brickfit.trials import TrialConfig, resume_trials, run_trials
+
+        if args.resume is not None:
+            try:
+                summary = resume_trials(args.resume, args.workers)
+            except ValueError as e:
+                parser.error(str(e))
+            return _trials_exit_code(summary)
 
         try:
             width, height = (int(v) for v in args.resolution.lower().split("x"))
@@ -50,14 +63,22 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                                odometry_drift=args.odometry_drift)
         except ValueError as e:
             parser.error(str(e))
-        summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers, base, video=args.video)
-        return 0 if summary["successes"] == summary["n"] else 1
+        summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers, base, video=args.video,
+                             time_limit_s=args.time_limit)
+        return _trials_exit_code(summary)
     if args.command == "demo":
         from brickfit.demo import run_demo
 
         return run_demo(out=args.out, mode=args.mode, frames=args.frames, seed=args.seed,
                         colour=args.colour, speed=args.speed)
     return 2
+
+
+def _trials_exit_code(summary: dict) -> int:
+    """130 after Ctrl-C (the shell's convention), 1 when a trial failed, else 0."""
+    if summary["interrupted"]:
+        return 130
+    return 0 if summary["successes"] == summary["n"] else 1
 
 
 if __name__ == "__main__":

@@ -1,19 +1,22 @@
 """The grasp-trial runner behind ``brickfit trials``: many randomised trials, in parallel,
-one JSON line each (written as each trial ends, so a crash loses nothing before it), a
-summary, a table and pictures (thesis Figs. 16-17)."""
+each in its own process, one JSON line each (appended and flushed as each trial ends, so
+nothing finished is lost: a crashed trial is a failed record, Ctrl-C writes the summary of
+what finished, ``--resume`` continues), a summary, a table and pictures (thesis Figs. 16-17)."""
 
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, replace
+from functools import partial
 from pathlib import Path
-from typing import Any, Iterable, Iterator, Optional
+from typing import Any, Optional
 
 import numpy as np
 
+from brickfit.trials.isolation import TrialFunction, TrialPool
 from brickfit.trials.loop import run_trial
 from brickfit.trials.plots import draw_distance, draw_offsets, write_video
 from brickfit.trials.scenario import TrialConfig
@@ -39,9 +42,12 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
         "median_time_to_attach_s": _median(attach), "p90_time_to_attach_s": _p90(attach),
         "median_time_to_lift_s": _median(lift), "p90_time_to_lift_s": _p90(lift),
         "median_time_base_stopped_s": _median([r["time_base_stopped_s"] for r in ok]),
+        "errors": {kind: [r["seed"] for r in records if (r.get("error") or {}).get("kind") == kind]
+                   for kind in ("raised", "timeout", "died")},
         "median_offset_m": _median(offsets),
         "median_tracker_estimates_per_s": _median(rates),
-        "median_odometry_error_m": _median([r["odometry_error_m"] for r in records]),
+        "median_odometry_error_m": _median([r["odometry_error_m"] for r in records
+                                            if r["odometry_error_m"] is not None]),
         "trials_with_retries": sum(r["attempts"] > 1 for r in records),
         "successes_after_retry": sum(r["attempts"] > 1 for r in ok),
         "said_done_not_lifted": [r["seed"] for r in records if r["strategy_says_done"] and not r["success"]],
@@ -50,11 +56,54 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
+def filmed_trial(cfg: TrialConfig, video_path: str) -> dict[str, Any]:
+    """One trial with its video from the robot's camera written to ``video_path`` (in the
+    trial's own process, so the frames never cross a pipe)."""
+    record = run_trial(cfg, record_frames=True)
+    write_video(record, Path(video_path), cfg)
+    record.pop("_frames", None)
+    return record
+
+
+def read_records(path: Path) -> list[dict[str, Any]]:
+    """The records of a ``trials.jsonl``; a last line cut short (the run was killed while
+    writing it) is dropped from the file, and its trial runs again on ``--resume``."""
+    if not path.exists():
+        return []
+    text = path.read_text()
+    lines = text.splitlines(keepends=True)
+    records = []
+    for i, line in enumerate(lines):
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            if i != len(lines) - 1:
+                raise ValueError(f"{path}: line {i + 1} is not a JSON record (only a last line may be cut short)")
+            path.write_text("".join(lines[:i]))
+    return records
+
+
+def _append(path: Path, record: dict[str, Any]) -> None:
+    with open(path, "a") as f:
+        f.write(json.dumps(record) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+
+
 def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, workers: int = 1,
-               base: Optional[TrialConfig] = None, progress: bool = True, video: bool = False) -> dict[str, Any]:
-    """Runs ``n`` trials with seeds seed .. seed + n - 1; writes ``trials.jsonl``,
-    ``summary.json`` and pictures into ``out`` when given, and with ``video`` a video of the
-    first trial from the robot's camera. Returns the summary."""
+               base: Optional[TrialConfig] = None, progress: bool = True, video: bool = False,
+               time_limit_s: Optional[float] = 600.0, trial: TrialFunction = run_trial,
+               resume: bool = False) -> dict[str, Any]:
+    """Runs ``n`` trials with seeds seed .. seed + n - 1, each in its own process
+    (``brickfit.trials.isolation``): a trial that raises, runs past ``time_limit_s`` seconds of
+    wall-clock time or kills its process is recorded as failed with the reason, and the others
+    go on. Into ``out`` when given: ``run.json`` (this call's arguments), ``trials.jsonl`` (one
+    line per trial, appended and flushed as each ends), ``summary.json`` and pictures, and with
+    ``video`` a video of the first trial from the robot's camera. Ctrl-C stops the trials still
+    running and writes the summary of those that finished (``"interrupted": true``).
+    ``resume`` continues the run in ``out`` (see ``resume_trials``). ``trial`` is the function
+    that runs one trial (module-level, it is pickled; tests pass failing ones). Returns the
+    summary."""
     if n < 1:
         raise ValueError(f"n: expected at least 1 trial, got {n}")
     if workers < 1:
@@ -62,41 +111,66 @@ def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, 
     base = replace(base if base is not None else TrialConfig(), strategy=strategy)
     configs = [replace(base, seed=seed + i) for i in range(n)]
     out_dir = Path(out) if out else None
-    if out_dir:
+    records: list[dict[str, Any]] = []
+    if out_dir and resume:
+        records = read_records(out_dir / "trials.jsonl")
+        done = {r["seed"] for r in records}
+        configs = [c for c in configs if c.seed not in done]
+    elif out_dir:
         out_dir.mkdir(parents=True, exist_ok=True)
         (out_dir / "trials.jsonl").write_text("")
-    records: list[dict[str, Any]] = []
+        (out_dir / "run.json").write_text(json.dumps({
+            "n": n, "strategy": strategy, "seed": seed, "video": video, "time_limit_s": time_limit_s,
+            "config": {k: v for k, v in asdict(base).items() if k not in ("seed", "strategy")}}, indent=1))
+    jobs: list[tuple[TrialFunction, TrialConfig]] = [(trial, c) for c in configs]
+    if video and out_dir and jobs and jobs[0][1].seed == seed and trial is run_trial:
+        jobs[0] = (partial(filmed_trial, video_path=str(out_dir / f"trial_{seed}.avi")), jobs[0][1])
     t0 = time.perf_counter()
-    first = None
-    if video and out_dir:
-        first = run_trial(configs[0], record_frames=True)
-        write_video(first, out_dir / f"trial_{configs[0].seed}.avi", base)
-        first.pop("_frames", None)
-        configs = configs[1:]
-    pool = ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
+    interrupted = False
+    pool = TrialPool(workers, time_limit_s)
     try:
-        results = pool.map(run_trial, configs) if pool else map(run_trial, configs)
-        for rec in _chain(first, results):
+        for rec in pool.run(jobs):
             records.append(rec)
             if out_dir:
-                with open(out_dir / "trials.jsonl", "a") as f:
-                    f.write(json.dumps(rec) + "\n")
+                _append(out_dir / "trials.jsonl", rec)
             if progress:
                 _progress(records, n, time.perf_counter() - t0)
-    finally:
-        if pool:
-            pool.shutdown(cancel_futures=True)
+    except KeyboardInterrupt:
+        interrupted = True
+        pool.stop()
     if progress:
         sys.stderr.write("\n")
+    records.sort(key=lambda r: r["seed"])
     summary = summarise(records)
-    summary.update(strategy=strategy, first_seed=seed, last_seed=seed + n - 1, wall_s=time.perf_counter() - t0,
+    finished = {r["seed"] for r in records}
+    summary.update(strategy=strategy, first_seed=seed, last_seed=seed + n - 1, requested=n,
+                   wall_s=time.perf_counter() - t0, interrupted=interrupted,
+                   unfinished_seeds=[s for s in range(seed, seed + n) if s not in finished],
                    config={k: v for k, v in asdict(base).items() if k != "seed"})
     if out_dir:
         (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
         draw_distance(records, out_dir / "distance.png")
         draw_offsets(records, out_dir / "offsets.png", base.colour)
     print_table(records, summary)
+    if interrupted:
+        sys.stderr.write(f"interrupted: {len(records)} of {n} trials finished; "
+                         f"continue with: brickfit trials --resume {out_dir}\n" if out_dir else "interrupted\n")
     return summary
+
+
+def resume_trials(out: str, workers: int = 1, progress: bool = True, trial: TrialFunction = run_trial) -> dict[str, Any]:
+    """Continues the run whose ``run.json`` and ``trials.jsonl`` are in ``out``: the trials
+    with no record yet run with the run's own settings, their records are appended, and the
+    summary covers them all."""
+    path = Path(out) / "run.json"
+    if not path.exists():
+        raise ValueError(f"resume: expected a folder written by brickfit trials (with run.json), got {out!r}")
+    run = json.loads(path.read_text())
+    config = dict(run["config"])
+    config["distance"] = tuple(config["distance"])
+    base = TrialConfig(strategy=run["strategy"], **config)
+    return run_trials(run["n"], run["strategy"], run["seed"], out, workers, base, progress, run["video"],
+                      run["time_limit_s"], trial, resume=True)
 
 
 def _progress(records: list[dict[str, Any]], n: int, elapsed: float) -> None:
@@ -117,7 +191,7 @@ def print_table(records: list[dict[str, Any]], summary: dict[str, Any]) -> None:
           f"{'odo cm':>6} {'est/s':>6}  final stage / reason")
     for r in records:
         print(f"{r['seed']:5d} {'yes' if r['success'] else 'no':>3} {_fmt(r['time_to_attach_s'], 8)} "
-              f"{_fmt(r['time_to_lift_s'], 6)} {r['attempts']:5d} {r['time_base_stopped_s']:9.2f} "
+              f"{_fmt(r['time_to_lift_s'], 6)} {r['attempts']:5d} {_fmt(r['time_base_stopped_s'], 9)} "
               f"{_fmt(r['final_offset_norm_m'], 9, 100, 1)} {_fmt(r['odometry_error_m'], 6, 100, 1)} "
               f"{_fmt(r['tracker_estimates_per_s'], 6, 1, 0)}  {r['final_stage']}"
               + ("" if r["success"] else f": {r['reason']}"))
@@ -126,9 +200,7 @@ def print_table(records: list[dict[str, Any]], summary: dict[str, Any]) -> None:
           f"time to attach median {_fmt(s['median_time_to_attach_s'], 0)} s, time to lift median "
           f"{_fmt(s['median_time_to_lift_s'], 0)} s (p90 {_fmt(s['p90_time_to_lift_s'], 0)} s), "
           f"median offset {_fmt(s['median_offset_m'], 0, 100, 1)} cm, retried {s['trials_with_retries']}")
-
-
-def _chain(first: Optional[dict[str, Any]], rest: Iterable[dict[str, Any]]) -> Iterator[dict[str, Any]]:
-    if first is not None:
-        yield first
-    yield from rest
+    failed = [r["seed"] for r in records if not r["success"]]
+    if failed:
+        print(f"failed seeds {failed}; each reproduces alone, e.g. brickfit trials --n 1 --seed {failed[0]} "
+              f"--strategy {s.get('strategy', 'nonstop')} (with this run's other options)")
