@@ -99,12 +99,22 @@ def visp() -> list[str]:
     return lines
 
 
+def threads() -> list[str]:
+    d = load("thread_scaling.json")
+    lines = ["| threads (one kf tracker each) | estimates per second, all threads | vs one thread | poses bit-identical to one thread |",
+             "|---|---|---|---|"]
+    for r in d["rows"].values():
+        lines.append(f"| {r['threads']} | {r['estimates_per_s']:.0f} | {r['speedup_vs_1']:.2f}x | "
+                     f"{'yes' if d['bit_identical'] else 'NO'} |")
+    return lines
+
+
 def bench_time() -> list[str]:
     d = load("run_all.json")
     return [f"`make bench`'s Python part took {d['total_s'] / 60:.1f} minutes here (bench/results/run_all.json)."]
 
 
-TABLES = {"bench_time": bench_time, "measured": measured, "sway": sway, "peers": peers, "visp": visp, "trials": trials_table.table}
+TABLES = {"bench_time": bench_time, "measured": measured, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "trials": trials_table.table}
 BLOCK = re.compile(r"(<!-- table:(\w+) -->\n)(.*?)(<!-- /table -->)", re.S)
 
 

@@ -12,6 +12,7 @@
 #include "brickfit/refine.hpp"
 #include "brickfit/segmentation.hpp"
 #include "brickfit/tracker.hpp"
+#include "locked.hpp"
 #include "numpy_io.hpp"
 
 namespace py = pybind11;
@@ -19,6 +20,8 @@ using namespace brickfit;
 namespace io = brickfit::py_io;
 
 namespace {
+using PySegmenter = io::Locked<Segmenter>;  // one Segmenter, several threads: calls are serialised
+
 cv::Rect rect_from(const py::object& roi) {
   if (roi.is_none()) return {};
   const auto t = roi.cast<std::tuple<int, int, int, int>>();
@@ -81,11 +84,11 @@ void define_pipeline(py::module_& m) {
       })
       .def("__repr__", [](const py::object& self) { return io::repr_properties(self); });
 
-  py::class_<Segmenter>(m, "Segmenter")
+  py::class_<PySegmenter>(m, "Segmenter")
       .def(py::init<>())
       .def(
           "segment",
-          [](Segmenter& s, const py::handle& rgb, const HsvRange& hsv, const py::object& roi,
+          [](PySegmenter& s, const py::handle& rgb, const HsvRange& hsv, const py::object& roi,
              int min_pixels, int erosion) {
             py::array a = py::array::ensure(rgb);
             if (!a || a.ndim() != 3) {
@@ -96,17 +99,16 @@ void define_pipeline(py::module_& m) {
             const cv::Mat view = io::rgb_view(rgb, static_cast<int>(a.shape(0)),
                                               static_cast<int>(a.shape(1)), keep);
             const cv::Rect r = rect_from(roi);
-            py::gil_scoped_release release;
-            return s.segment(view, hsv, r, min_pixels, erosion);
+            return io::locked(s, [&] { return s.segment(view, hsv, r, min_pixels, erosion); });
           },
           py::arg("rgb"), py::arg("hsv"), py::arg("roi") = py::none(),
           py::arg("min_pixels") = TrackerConfig{}.min_pixels, py::arg("erosion") = TrackerConfig{}.mask_erosion,
           "HSV threshold, largest connected component (holes filled), then `erosion` pixels off its border.")
       .def(
           "mask",
-          [](const Segmenter& s, int height, int width) {
+          [](const PySegmenter& s, int height, int width) {
             cv::Mat mask;
-            s.full_mask(mask, cv::Size(width, height));
+            io::locked(s, [&] { s.full_mask(mask, cv::Size(width, height)); });
             py::array_t<bool> out({height, width});
             bool* q = out.mutable_data();
              for (size_t i = 0, n = static_cast<size_t>(height) * width; i < n; ++i) q[i] = mask.data[i] != 0;
@@ -115,26 +117,23 @@ void define_pipeline(py::module_& m) {
           py::arg("height"), py::arg("width"))
       .def(
           "outline",
-          [](const Segmenter& s) {
+          [](const PySegmenter& s) {
             std::vector<Eigen::Vector2f> px;
-            s.outline(px);
+            io::locked(s, [&] { s.outline(px); });
             return pixels_to_numpy(px);
           },
           "The last component's outline pixels (filled, before erosion) as (N, 2) float32 (u, v), without "
           "those on the image's or the searched region's border.")
-      .def("clipped_by_region", &Segmenter::clipped_by_region,
+      .def("clipped_by_region", [](const PySegmenter& s) { return io::locked(s, [&] { return s.clipped_by_region(); }); },
            "True when the last component touches a border of the searched region that is not the image's.")
       .def(
           "back_project",
-          [](const Segmenter& s, const py::handle& depth, const CameraIntrinsics& cam,
+          [](const PySegmenter& s, const py::handle& depth, const CameraIntrinsics& cam,
              int max_points, float min_depth, float max_depth) {
             py::object keep;
             const cv::Mat d = io::depth_view(depth, cam.height, cam.width, keep);
             Cloud cloud;
-            {
-              py::gil_scoped_release release;
-              s.back_project(d, cam, max_points, min_depth, max_depth, cloud);
-            }
+            io::locked(s, [&] { s.back_project(d, cam, max_points, min_depth, max_depth, cloud); });
             return io::to_numpy(cloud);
           },
           py::arg("depth"), py::arg("camera"), py::arg("max_points") = TrackerConfig{}.max_points,
@@ -145,7 +144,12 @@ void define_pipeline(py::module_& m) {
       "generate_model",
       [](const Brick& brick, const py::handle& T, const ModelConfig& config) {
         Cloud cloud;
-        const ModelInfo info = generate_model(brick, io::transform_from(T, "T_camera_brick"), config, cloud);
+        const Eigen::Isometry3d T_camera_brick = io::transform_from(T, "T_camera_brick");
+        ModelInfo info;
+        {
+          py::gil_scoped_release release;
+          info = generate_model(brick, T_camera_brick, config, cloud);
+        }
         py::dict d;
         d["view_angle"] = info.view_angle;
         d["faces"] = info.faces;
@@ -239,7 +243,9 @@ void define_pipeline(py::module_& m) {
       [](const py::handle& pts, const py::handle& R) {
         const Cloud::Ptr c = io::cloud_from(pts, "points_camera");
         if (c->size() < 3) throw std::invalid_argument("points_camera: expected at least 3 points");
-        return initial_yaw(*c, io::rotation_from(R, "R_world_camera"));
+        const Eigen::Matrix3d R_world_camera = io::rotation_from(R, "R_world_camera");
+        py::gil_scoped_release release;
+        return initial_yaw(*c, R_world_camera);
       },
       py::arg("points_camera"), py::arg("R_world_camera"));
   m.def(
@@ -248,7 +254,13 @@ void define_pipeline(py::module_& m) {
         const Cloud::Ptr c = io::cloud_from(pts, "points_camera");
         if (c->size() < 3) throw std::invalid_argument("points_camera: expected at least 3 points");
         model.validate();
-        return io::to_numpy(initial_pose(*c, io::rotation_from(R, "R_world_camera"), yaw, brick, model));
+        const Eigen::Matrix3d R_world_camera = io::rotation_from(R, "R_world_camera");
+        Eigen::Isometry3d T;
+        {
+          py::gil_scoped_release release;
+          T = initial_pose(*c, R_world_camera, yaw, brick, model);
+        }
+        return io::to_numpy(T);
       },
       py::arg("points_camera"), py::arg("R_world_camera"), py::arg("yaw"), py::arg("brick"),
       py::arg_v("model", ModelConfig{}, "ModelConfig()"));

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "brickfit/tracker.hpp"
+#include "locked.hpp"
 #include "numpy_io.hpp"
 
 namespace py = pybind11;
@@ -13,6 +14,7 @@ using namespace brickfit;
 namespace io = brickfit::py_io;
 
 namespace {
+using PyTracker = io::Locked<Tracker>;  // one Tracker, several threads: calls are serialised
 py::tuple rect_tuple(const cv::Rect& r) { return py::make_tuple(r.x, r.y, r.width, r.height); }
 }  // namespace
 
@@ -72,12 +74,12 @@ void define_tracker(py::module_& m) {
                ") m, rms=" + std::to_string(e.rms) + " m, points=" + std::to_string(e.point_count) + ")";
       });
 
-  py::class_<Tracker>(m, "Tracker")
+  py::class_<PyTracker>(m, "Tracker")
       .def(py::init<const CameraIntrinsics&, const Brick&, const TrackerConfig&>(), py::arg("camera"),
            py::arg("brick"), py::arg_v("config", TrackerConfig{}, "TrackerConfig()"))
       .def(
           "update",
-          [](Tracker& t, const py::handle& rgb, const py::handle& depth, const py::object& T_world_camera,
+          [](PyTracker& t, const py::handle& rgb, const py::handle& depth, const py::object& T_world_camera,
              const py::object& stamp) {
             const CameraIntrinsics& cam = t.camera();
             py::object keep_rgb, keep_depth;
@@ -90,40 +92,39 @@ void define_tracker(py::module_& m) {
               s = stamp.cast<double>();
               if (!std::isfinite(s)) throw std::invalid_argument("stamp: expected a finite time in seconds");
             }
-            py::gil_scoped_release release;
-            return t.update(rgb_m, depth_m, T ? &*T : nullptr, s);
+            return io::locked(t, [&] { return t.update(rgb_m, depth_m, T ? &*T : nullptr, s); });
           },
           py::arg("rgb"), py::arg("depth"), py::arg("T_world_camera") = py::none(),
           py::arg("stamp") = py::none())
-      .def("reset", &Tracker::reset)
+      .def("reset", [](PyTracker& t) { io::locked(t, [&] { t.reset(); }); })
       .def(
           "thesis_rms",
-          [](const Tracker& t, const py::handle& depth) {
+          [](const PyTracker& t, const py::handle& depth) {
             py::object keep;
             const cv::Mat d = io::depth_view(depth, t.camera().height, t.camera().width, keep);
-            return t.thesis_rms(d);
+            return io::locked(t, [&] { return t.thesis_rms(d); });
           },
           py::arg("depth"),
           "eq. (12) in the thesis's direction for the last valid fit (metres, NaN without one): every point of the "
           "model generated at the fitted pose to its closest point among all the (eroded) component's pixels "
           "back-projected from depth (the last frame's). On demand, a few ms.")
       .def("mask",
-           [](const Tracker& t) {
+           [](const PyTracker& t) {
              const CameraIntrinsics& cam = t.camera();
              cv::Mat mask;
-             t.segmenter().full_mask(mask, cv::Size(cam.width, cam.height));
+             io::locked(t, [&] { t.segmenter().full_mask(mask, cv::Size(cam.width, cam.height)); });
              py::array_t<bool> out({cam.height, cam.width});
              bool* q = out.mutable_data();
              for (size_t i = 0, n = static_cast<size_t>(cam.width) * cam.height; i < n; ++i) q[i] = mask.data[i] != 0;
              return out;
            })
-      .def("scene_points", [](const Tracker& t) { return io::to_numpy(t.scene_points()); })
-      .def("model_points", [](const Tracker& t) { return io::to_numpy(t.model_points()); })
+      .def("scene_points", [](const PyTracker& t) { return io::to_numpy(io::locked(t, [&] { return t.scene_points(); })); })
+      .def("model_points", [](const PyTracker& t) { return io::to_numpy(io::locked(t, [&] { return t.model_points(); })); })
       .def_property_readonly("camera", &Tracker::camera)
       .def_property_readonly("brick", &Tracker::brick)
       .def_property_readonly("config", &Tracker::config, py::return_value_policy::copy,
                              "A copy of the configuration in use (changing it changes nothing).")
-      .def("__repr__", [](const Tracker& t) {
+      .def("__repr__", [](const PyTracker& t) {
         return "Tracker(mode='" + mode_name(t.config().mode) + "', brick='" + t.brick().name + "', " +
                std::to_string(t.camera().width) + "x" + std::to_string(t.camera().height) + ")";
       });

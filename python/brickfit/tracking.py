@@ -38,8 +38,13 @@ class Tracker:
     with ``valid == False`` (and ``status`` saying why); it never raises for that. Wrong
     argument shapes, dtypes or sizes raise ``ValueError`` naming the argument.
 
-    The C++ work runs without the GIL; the arrays passed to :meth:`update` must not be
-    modified by another thread while it runs.
+    Threads: the C++ work runs without the GIL, so trackers in separate threads run in
+    parallel (bench/thread_scaling.py) and give bit-identical results to running them one
+    after another (tests/test_threads.py). One tracker shared by threads is safe: each of its
+    methods takes the tracker's own lock (waiting for it with the GIL released), so calls are
+    serialised, never interleaved; but frames from two threads then arrive in whatever order
+    the threads run, so give each camera stream its own tracker. The arguments (arrays,
+    configs) must not be modified by another thread while a call runs.
     """
 
     def __init__(
