@@ -11,7 +11,7 @@ OUT      ?= out/demo
 CORE_SRC := $(shell find cpp -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt -o -name '*.cmake') CMakeLists.txt
 PY_BIND  := $(wildcard python/bindings/*.cpp python/bindings/*.hpp)
 
-.PHONY: all demo trial test test-cpp test-python test-sanitize leak-check bench bench-cpp bench-python bench-visp stubs system venv install clean
+.PHONY: all demo trial test test-cpp test-python test-sanitize leak-check fuzz fuzz-smoke bench bench-cpp bench-python bench-visp stubs system venv install clean
 
 all: install
 
@@ -82,6 +82,23 @@ leak-check: test-sanitize
 	ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/sanitizer.supp:print_suppressions=0 \
 	  build/sanitize/cpp/tests/brickfit_leak_check 10000 && echo "LeakSanitizer: 0 bytes lost"
+
+# Coverage-guided fuzzing of the public Python API (atheris, the fuzz extra): tests/fuzz/fuzz_api.py.
+# `make fuzz` runs FUZZ_RUNS inputs (default 100,000; about 3 minutes here) or FUZZ_TIME
+# seconds, whichever ends first; `make fuzz-smoke` (in .ci/run) 5,000. The corpus grows in
+# build/fuzz-corpus (kept between runs); a finding stops the run with its input written to
+# build/fuzz-findings/ (replay: python tests/fuzz/fuzz_api.py FILE).
+FUZZ_RUNS ?= 100000
+FUZZ_TIME ?= 1800
+$(VENV)/.fuzz-deps: $(VENV)/.deps pyproject.toml
+	reqs=$$($(REQS) fuzz) && eval $(PY) -m pip install -q $$reqs
+	touch $@
+fuzz: install $(VENV)/.fuzz-deps
+	mkdir -p build/fuzz-corpus build/fuzz-findings
+	$(PY) tests/fuzz/fuzz_api.py -atheris_runs=$(FUZZ_RUNS) -max_total_time=$(FUZZ_TIME) -timeout=30 \
+	  -rss_limit_mb=4096 -artifact_prefix=build/fuzz-findings/ -print_final_stats=1 build/fuzz-corpus
+fuzz-smoke:
+	$(MAKE) fuzz FUZZ_RUNS=5000 FUZZ_TIME=300
 
 # pytest exits 5 when it collects no test: that is a failure here, not a pass.
 test-python: install

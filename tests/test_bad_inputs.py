@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import brickfit
+import brickfit.sim
 
 
 @pytest.fixture()
@@ -129,7 +130,7 @@ def test_lower_level_functions_validate_too(red):
         brickfit.icp(np.full((10, 3), np.nan), np.zeros((10, 3)), np.eye(4))
     with pytest.raises(ValueError, match="T_camera_brick"):
         brickfit.generate_model(red, np.eye(3))
-    with pytest.raises(ValueError, match="pose: expected 6 finite values"):
+    with pytest.raises(ValueError, match=r"pose: expected a \(6,\) array of finite real numbers"):
         brickfit.pose_to_transform([0, 0, 1])
     with pytest.raises(ValueError, match="points_camera: expected at least 3 points"):
         brickfit.initial_yaw(np.zeros((2, 3)), np.eye(3))
@@ -156,5 +157,63 @@ def test_the_segmenter_checks_what_it_is_given_between_calls(red):
         s.back_project(np.ones((48, 64), np.float32), small)
     with pytest.raises(ValueError, match="height, width: expected a positive image size"):
         s.mask(-5, 10)
-    with pytest.raises(ValueError, match="image_size: expected the segmented image's 2000x2000"):
+    with pytest.raises(ValueError, match=r"image_size \(height, width\): expected the segmented image's 2000x2000"):
         s.mask(48, 64)
+
+
+# What the fuzzer (tests/fuzz/fuzz_api.py) found, each kept here as a regression test.
+@pytest.mark.parametrize("call, error, message", [
+    (lambda: brickfit.centre_error(np.float64(1.0), np.eye(4)), ValueError, r"T_estimated: expected a \(4, 4\)"),
+    (lambda: brickfit.long_axis_error(np.eye(4), np.diag([2.0, 1, 1, 1])), ValueError, "T_true: expected a rigid"),
+    (lambda: brickfit.centre_error(np.eye(4), np.full((4, 4), 1e300)), ValueError, "T_true"),
+    (lambda: brickfit.pose_to_transform(np.zeros(6, np.complex64)), TypeError, "pose: expected"),
+    (lambda: brickfit.segment(np.zeros((10, 10, 3), np.uint8), brickfit.Brick.mbzirc("red"), roi="roi"),
+     TypeError, r"roi: expected None or \(x, y, width, height\)"),
+    (lambda: brickfit.icp(np.ones((5, 3), np.float32), np.ones((5, 3), np.float32),
+                          np.array([[1, 0, 0, 1e30], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])),
+     ValueError, "T_camera_brick_guess: expected a translation within 100000 m"),
+    (lambda: brickfit.icp(np.full((5, 3), 3e38, np.float32), np.ones((5, 3), np.float32), np.eye(4)),
+     ValueError, "scene_camera: expected finite points within 100000 m"),
+    (lambda: brickfit.Brick("big", 1e30, 0.2, 0.2, 1.0, brickfit.Brick.mbzirc("red").hsv), ValueError,
+     "Brick.length: expected a positive size in metres, at most 100"),
+    (lambda: brickfit.sim.KinectNoise(baseline=-1.0), ValueError, "baseline: expected a positive finite number"),
+    (lambda: brickfit.sim.RgbdCamera("camera"), TypeError, "intrinsics: expected a brickfit.CameraIntrinsics"),
+])
+def test_fuzzer_findings_are_named_errors(call, error, message):
+    with pytest.raises(error, match=message):
+        call()
+
+
+@pytest.mark.parametrize("field, value", [("mask_erosion", 49974), ("max_points", 1124073472),
+                                          ("frame_interval", float("inf")), ("roi_margin", float("inf"))])
+def test_config_values_that_would_exhaust_memory_or_time_are_refused(camera, red, field, value):
+    cfg = brickfit.TrackerConfig()
+    setattr(cfg, field, value)
+    with pytest.raises(ValueError, match=f"TrackerConfig.{field}"):
+        brickfit.Tracker(camera, red, config=cfg)
+
+
+def test_a_model_never_exceeds_its_hard_limit(red):
+    cfg = brickfit.ModelConfig()
+    cfg.max_points, cfg.base_interval = 0, 1e-6  # no soft limit, a micrometre grid: billions of points
+    points, _ = brickfit.generate_model(red, np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 1.0], [0, 0, 0, 1]]), cfg)
+    assert 0 < len(points) <= 1_000_000
+    cfg.max_points = 2_000_000
+    with pytest.raises(ValueError, match="ModelConfig.max_points: expected 0"):
+        brickfit.generate_model(red, np.eye(4), cfg)
+
+
+def test_the_simulator_checks_its_poses():
+    from brickfit.sim.camera import RgbdCamera
+    from brickfit.sim.scene import BrickScene
+
+    with BrickScene(renderer="tiny") as scene:
+        with pytest.raises(ValueError, match="T_world_brick: expected a rigid transform"):
+            scene.add_brick(brickfit.Brick.mbzirc("red"), np.diag([2.0, 1.0, 1.0, 1.0]))
+        with pytest.raises(TypeError, match="brick: expected a brickfit.Brick"):
+            scene.add_brick("red", np.eye(4))
+        cam = RgbdCamera(brickfit.CameraIntrinsics(fx=50.0, fy=50.0, cx=31.5, cy=23.5, width=64, height=48))
+        with pytest.raises(ValueError, match=r"T_world_camera: expected a \(4, 4\)"):
+            cam.render(scene, np.eye(3))
+        with pytest.raises(TypeError, match="scene: expected a BrickScene"):
+            cam.render(None, np.eye(4))

@@ -13,11 +13,10 @@ void require_in(const char* name, int value, int lo, int hi) {
                                 std::to_string(value));
   }
 }
-void require_size(const char* name, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw std::invalid_argument(std::string("Brick.") + name +
-                                ": expected a finite positive size in metres, got " +
-                                std::to_string(value));
+void require_positive(const char* name, double value, const char* unit) {
+  if (!(value > 0.0 && value <= 100.0)) {  // NaN fails too
+    throw std::invalid_argument(std::string("Brick.") + name + ": expected a positive " + unit +
+                                ", at most 100, got " + std::to_string(value));
   }
 }
 }  // namespace
@@ -34,10 +33,10 @@ void HsvRange::validate() const {
 }
 
 void Brick::validate() const {
-  require_size("length", length);
-  require_size("width", width);
-  require_size("height", height);
-  require_size("mass", mass);
+  require_positive("length", length, "size in metres");
+  require_positive("width", width, "size in metres");
+  require_positive("height", height, "size in metres");
+  require_positive("mass", mass, "mass in kg");
   hsv.validate();
 }
 

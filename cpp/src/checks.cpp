@@ -1,5 +1,6 @@
 #include "brickfit/checks.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -39,6 +40,20 @@ void validate_transform(const Eigen::Isometry3d& T, const char* name) {
   if ((T.matrix().row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9) {
     throw std::invalid_argument(std::string(name) + ": expected the last row to be [0, 0, 0, 1]");
   }
+  if (T.translation().cwiseAbs().maxCoeff() > kMaxCoordinate) {
+    throw std::invalid_argument(std::string(name) + ": expected a translation within " +
+                                std::to_string(static_cast<int>(kMaxCoordinate)) + " m, got one of " +
+                                std::to_string(T.translation().norm()) + " m");
+  }
+}
+
+bool points_in_range(const Cloud& cloud) {
+  const float limit = static_cast<float>(kMaxCoordinate);
+  for (const auto& p : cloud) {
+    // !(|v| <= limit) is true for NaN as well.
+    if (!(std::abs(p.x) <= limit && std::abs(p.y) <= limit && std::abs(p.z) <= limit)) return false;
+  }
+  return true;
 }
 
 std::string describe_image(const cv::Mat& image) {

@@ -1,5 +1,7 @@
 #include "brickfit/icp.hpp"
 
+#include "brickfit/checks.hpp"
+
 #include <pcl/console/print.h>
 #include <pcl/registration/icp.h>
 #include <pcl/search/kdtree.h>
@@ -128,6 +130,13 @@ IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
   IcpResult result;
   result.T_camera_brick = T_camera_brick_guess;
   if (!scene_camera || !model_brick || scene_camera->size() < 3 || model_brick->size() < 3) {
+    return result;
+  }
+  // Non-finite or absurd input cannot be registered (and PCL's kd-tree aborts on it): not
+  // converged, the guess returned. The binding rejects such input with a named error first.
+  if (!T_camera_brick_guess.matrix().allFinite() ||
+      T_camera_brick_guess.translation().cwiseAbs().maxCoeff() > kMaxCoordinate ||
+      !points_in_range(*scene_camera) || !points_in_range(*model_brick)) {
     return result;
   }
   auto& icp = impl_->icp;

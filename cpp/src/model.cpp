@@ -10,8 +10,11 @@ namespace brickfit {
 
 namespace {
 
+// Samples along an extent; clamped so that the count can never overflow (the caller's limit
+// then raises the interval).
 int samples(double extent, double interval) {
-  return std::max(2, static_cast<int>(std::lround(extent / interval)) + 1);
+  const double n = std::min(extent / interval, 1e7);
+  return std::max(2, static_cast<int>(std::lround(n)) + 1);
 }
 
 // A regular grid over a rectangle; `fixed` is the axis (0, 1, 2) held at `offset`, the
@@ -82,8 +85,9 @@ void ModelConfig::validate() const {
     throw std::invalid_argument("ModelConfig.base_interval: expected a positive number of metres, got " +
                                 std::to_string(base_interval));
   }
-  if (max_points < 0) {
-    throw std::invalid_argument("ModelConfig.max_points: expected >= 0 (0 = no limit), got " +
+  if (max_points < 0 || max_points > kMaxModelPoints) {
+    throw std::invalid_argument("ModelConfig.max_points: expected 0 (only the hard limit of " +
+                                std::to_string(kMaxModelPoints) + ") up to that limit, got " +
                                 std::to_string(max_points));
   }
   if (!(grazing_angle >= 0.0 && grazing_angle < M_PI_4)) {
@@ -107,10 +111,12 @@ ModelInfo generate_model(const Brick& brick, const Eigen::Isometry3d& T_camera_b
   // eq. (2), with st raised if needed to respect max_points.
   double st = config.base_interval;
   auto count = [&](double s) {
-    return samples(L, s / (3.0 - k)) * samples(H, s / (3.0 - k)) + samples(L, s) * samples(W, s) +
-           samples(W, s / (1.0 + k)) * samples(H, s / (1.0 + k));
+    auto n = [](double e, double i) { return static_cast<double>(samples(e, i)); };
+    return n(L, s / (3.0 - k)) * n(H, s / (3.0 - k)) + n(L, s) * n(W, s) + n(W, s / (1.0 + k)) * n(H, s / (1.0 + k));
   };
-  while (config.max_points > 0 && count(st) > config.max_points) st *= 1.1;
+  const double limit = config.max_points > 0 ? config.max_points : kMaxModelPoints;
+  if (count(st) > limit) st *= std::sqrt(count(st) / limit);  // most of the way at once
+  while (count(st) > limit) st *= 1.1;
   info.intervals = {st / (3.0 - k), st, st / (1.0 + k)};
 
   const double side_y = v.y() >= 0.0 ? W / 2 : -W / 2;  // face 1: the long side facing the camera

@@ -1,5 +1,7 @@
 #include "brickfit/refine.hpp"
 
+#include "brickfit/checks.hpp"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -277,7 +279,13 @@ RefineResult refine_pose(const Cloud& scene_camera, const std::vector<Eigen::Vec
                          const Eigen::Isometry3d& T_camera_brick_guess, const RefineConfig& config) {
   RefineResult result;
   result.T_camera_brick = T_camera_brick_guess;
-  if (!T_camera_brick_guess.matrix().allFinite()) return result;
+  if (!T_camera_brick_guess.matrix().allFinite() ||
+      T_camera_brick_guess.translation().cwiseAbs().maxCoeff() > kMaxCoordinate || !points_in_range(scene_camera)) {
+    return result;  // not ok: the guess returned
+  }
+  for (const auto& q : outline_px) {
+    if (!(std::abs(q.x()) <= kMaxCoordinate && std::abs(q.y()) <= kMaxCoordinate)) return result;
+  }
   const Eigen::Vector3d half(0.5 * brick.length, 0.5 * brick.width, 0.5 * brick.height);
   Eigen::Isometry3d T = T_camera_brick_guess;
   Normal ne = linearise(scene_camera, outline_px, T, half, camera, config);

@@ -14,6 +14,11 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
                                       int min_pixels, int erosion) {
   last_ = SegmentationResult{};
   label_ = -1;
+  if (erosion < 0 || erosion > kMaxErosion) {
+    throw std::invalid_argument("erosion: expected 0 to " + std::to_string(kMaxErosion) + " pixels, got " +
+                                std::to_string(erosion));
+  }
+  if (min_pixels < 1) throw std::invalid_argument("min_pixels: expected >= 1, got " + std::to_string(min_pixels));
   if (rgb.type() != CV_8UC3 || rgb.empty()) {
     throw std::invalid_argument("rgb: expected a non-empty uint8 (H, W, 3) image, got a " + describe_image(rgb));
   }
@@ -103,7 +108,7 @@ void Segmenter::full_mask(cv::Mat& out, cv::Size image_size) const {
   out.setTo(0);
   if (label_ < 0) return;
   if (image_size != image_size_) {
-    throw std::invalid_argument("image_size: expected the segmented image's " + std::to_string(image_size_.height) +
+    throw std::invalid_argument("image_size (height, width): expected the segmented image's " + std::to_string(image_size_.height) +
                                 "x" + std::to_string(image_size_.width) + ", got " +
                                 std::to_string(image_size.height) + "x" + std::to_string(image_size.width));
   }
@@ -113,6 +118,12 @@ void Segmenter::full_mask(cv::Mat& out, cv::Size image_size) const {
 int Segmenter::back_project(const cv::Mat& depth, const CameraIntrinsics& camera,
                             int max_points, float min_depth, float max_depth, Cloud& out) const {
   out.clear();
+  if (!(min_depth >= 0.0f) || !(max_depth > min_depth) || !(max_depth <= kMaxCoordinate)) {
+    throw std::invalid_argument("min_depth, max_depth: expected 0 <= min_depth < max_depth <= " +
+                                std::to_string(static_cast<int>(kMaxCoordinate)) + " m, got " +
+                                std::to_string(min_depth) + ", " + std::to_string(max_depth));
+  }
+  if (max_points < 0) throw std::invalid_argument("max_points: expected >= 0 (0 = all), got " + std::to_string(max_points));
   if (label_ < 0) return 0;
   // The component's pixels index the depth image: it must be the segmented image's size.
   validate_image(depth, CV_32FC1, image_size_.height, image_size_.width, "depth");

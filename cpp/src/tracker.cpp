@@ -1,5 +1,6 @@
 #include "brickfit/tracker.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -69,11 +70,18 @@ void TrackerConfig::validate() const {
   refine.validate();
   kalman.validate();
   if (min_pixels < 1) throw std::invalid_argument("TrackerConfig.min_pixels: expected >= 1");
-  if (mask_erosion < 0) throw std::invalid_argument("TrackerConfig.mask_erosion: expected >= 0 pixels");
+  if (mask_erosion < 0 || mask_erosion > kMaxErosion) {
+    throw std::invalid_argument("TrackerConfig.mask_erosion: expected 0 to " + std::to_string(kMaxErosion) +
+                                " pixels, got " + std::to_string(mask_erosion));
+  }
   if (min_points < 3) throw std::invalid_argument("TrackerConfig.min_points: expected >= 3");
-  if (max_points < 0) throw std::invalid_argument("TrackerConfig.max_points: expected >= 0 (0 = all)");
-  if (!(min_depth >= 0.0f) || !(max_depth > min_depth)) {
-    throw std::invalid_argument("TrackerConfig.min_depth/max_depth: expected 0 <= min_depth < max_depth");
+  if (max_points < 0 || max_points > 10000000) {
+    throw std::invalid_argument("TrackerConfig.max_points: expected 0 (all) to 10000000, got " +
+                                std::to_string(max_points));
+  }
+  if (!(min_depth >= 0.0f) || !(max_depth > min_depth) || !(max_depth <= kMaxCoordinate)) {
+    throw std::invalid_argument("TrackerConfig.min_depth/max_depth: expected 0 <= min_depth < max_depth <= " +
+                                std::to_string(static_cast<int>(kMaxCoordinate)) + " m");
   }
   if (!(max_rms > 0.0)) throw std::invalid_argument("TrackerConfig.max_rms: expected > 0 m");
   if (!(max_silhouette_offset >= 0.0)) {
@@ -85,11 +93,16 @@ void TrackerConfig::validate() const {
   if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0)) {
     throw std::invalid_argument("TrackerConfig.min_inlier_ratio: expected a value in [0, 1]");
   }
-  if (!(roi_margin >= 0.0) || roi_margin_pixels < 0) {
-    throw std::invalid_argument("TrackerConfig.roi_margin: expected non-negative margins");
+  if (!(roi_margin >= 0.0 && roi_margin <= 100.0) || roi_margin_pixels < 0 || roi_margin_pixels > 100000) {
+    throw std::invalid_argument("TrackerConfig.roi_margin, roi_margin_pixels: expected margins in [0, 100] "
+                                "(a share of the box) and [0, 100000] pixels");
   }
-  if (!(model_reuse_angle >= 0.0)) throw std::invalid_argument("TrackerConfig.model_reuse_angle: expected >= 0 rad");
-  if (!(frame_interval > 0.0)) throw std::invalid_argument("TrackerConfig.frame_interval: expected > 0 s");
+  if (!(model_reuse_angle >= 0.0 && model_reuse_angle <= M_PI)) {
+    throw std::invalid_argument("TrackerConfig.model_reuse_angle: expected [0, pi] rad");
+  }
+  if (!(frame_interval > 0.0 && frame_interval <= 3600.0)) {
+    throw std::invalid_argument("TrackerConfig.frame_interval: expected (0, 3600] s");
+  }
   if (min_silhouette_offset_pixels < 0) {
     throw std::invalid_argument("TrackerConfig.min_silhouette_offset_pixels: expected >= 0 pixels");
   }
@@ -113,7 +126,8 @@ Tracker::Tracker(const CameraIntrinsics& camera, const Brick& brick, const Track
   camera_.validate();
   brick_.validate();
   config_.validate();
-  scene_->reserve(static_cast<size_t>(config_.max_points > 0 ? 2 * config_.max_points : 4096));
+  const size_t pixels = static_cast<size_t>(camera_.width) * static_cast<size_t>(camera_.height);
+  scene_->reserve(std::min(pixels, config_.max_points > 0 ? 2 * static_cast<size_t>(config_.max_points) : size_t{4096}));
   model_->reserve(static_cast<size_t>(config_.model.max_points + 64));
 }
 

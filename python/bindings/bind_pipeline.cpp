@@ -24,7 +24,14 @@ using PySegmenter = io::Locked<Segmenter>;  // one Segmenter, several threads: c
 
 cv::Rect rect_from(const py::object& roi) {
   if (roi.is_none()) return {};
-  const auto t = roi.cast<std::tuple<int, int, int, int>>();
+  std::tuple<int, int, int, int> t;
+  try {
+    t = roi.cast<std::tuple<int, int, int, int>>();
+  } catch (const py::cast_error&) {
+    throw py::type_error("roi: expected None or (x, y, width, height) as 4 ints in pixels, got " +
+                         std::string(py::str(py::type::of(roi).attr("__name__"))) + " " +
+                         std::string(py::repr(roi)).substr(0, 80));
+  }
   const auto [x, y, w, h] = t;
   if (w <= 0 || h <= 0) {
     throw std::invalid_argument("roi: expected (x, y, width, height) with a positive size, got (" +

@@ -5,6 +5,7 @@
 #include "brickfit/brick.hpp"
 #include "brickfit/camera.hpp"
 #include "brickfit/tracker.hpp"
+#include "brickfit/checks.hpp"
 #include "numpy_io.hpp"
 
 namespace py = pybind11;
@@ -108,6 +109,8 @@ void define_types(py::module_& m) {
   py::list colours;
   for (const char* name : kColourNames) colours.append(name);
   m.attr("COLOURS") = py::tuple(colours);
+  // The largest coordinate (m) a point or translation may have (checks.hpp).
+  m.attr("MAX_COORDINATE") = kMaxCoordinate;
 
   config_class<ModelConfig>(m, "ModelConfig", "Model generation options (eq. 1-2)")
       .def_readwrite("base_interval", &ModelConfig::base_interval)

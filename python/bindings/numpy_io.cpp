@@ -80,8 +80,10 @@ Cloud::Ptr cloud_from(const py::handle& obj, const char* name) {
   cloud->reserve(static_cast<size_t>(f.shape(0)));
   const float* p = f.data();
   for (py::ssize_t i = 0; i < f.shape(0); ++i, p += 3) {
-    if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) {
-      throw std::invalid_argument(std::string(name) + ": expected finite points, row " +
+    const float limit = static_cast<float>(kMaxCoordinate);
+    if (!(std::abs(p[0]) <= limit && std::abs(p[1]) <= limit && std::abs(p[2]) <= limit)) {
+      throw std::invalid_argument(std::string(name) + ": expected finite points within " +
+                                  std::to_string(static_cast<int>(kMaxCoordinate)) + " m, row " +
                                   std::to_string(i) + " is not");
     }
     cloud->push_back(pcl::PointXYZ(p[0], p[1], p[2]));

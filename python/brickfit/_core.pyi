@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'transform_to_pose', 'view_angle']
+__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MAX_COORDINATE', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'transform_to_pose', 'view_angle']
 class CameraIntrinsics:
     def __init__(self, fx: typing.SupportsFloat | typing.SupportsIndex = 525.0, fy: typing.SupportsFloat | typing.SupportsIndex = 525.0, cx: typing.SupportsFloat | typing.SupportsIndex = 319.5, cy: typing.SupportsFloat | typing.SupportsIndex = 239.5, width: typing.SupportsInt | typing.SupportsIndex = 640, height: typing.SupportsInt | typing.SupportsIndex = 480) -> None:
         """
@@ -657,5 +657,6 @@ def transform_to_pose(T_camera_brick: typing.Any) -> typing.Annotated[numpy.typi
 def view_angle(T_camera_brick: typing.Any) -> float:
     ...
 COLOURS: tuple = ('red', 'green', 'blue', 'orange')
+MAX_COORDINATE: float = 100000.0
 MODES: tuple = ('single', 'init', 'kf')
 __version__: str = '0.1.0'

@@ -8,6 +8,38 @@ import numpy.typing as npt
 from brickfit import _core
 
 
+def as_float_array(value: npt.ArrayLike, name: str, shape: tuple[int, ...]) -> npt.NDArray[np.float64]:
+    """``value`` as a float64 array of ``shape``, or a TypeError / ValueError naming ``name``:
+    numbers only (no complex, no objects, no ragged lists), of that shape, finite."""
+    expected = f"a {shape} array of finite real numbers"
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected {expected}, got {type(value).__name__}") from None
+    if a.dtype.kind not in "biuf":
+        raise TypeError(f"{name}: expected {expected}, got an array of dtype {a.dtype}")
+    if a.shape != shape:
+        raise ValueError(f"{name}: expected {expected}, got shape {a.shape}")
+    a = a.astype(np.float64, copy=False)
+    if not np.isfinite(a).all():
+        raise ValueError(f"{name}: expected {expected}, got non-finite values")
+    return a
+
+
+def as_transform(value: npt.ArrayLike, name: str, tolerance: float = 1e-6) -> npt.NDArray[np.float64]:
+    """``value`` as a rigid (4, 4) float64 transform, or a TypeError / ValueError naming
+    ``name``: a rotation (orthonormal, determinant +1, within ``tolerance``), a translation
+    within the core's ``MAX_COORDINATE`` (1e5 m), and the last row [0, 0, 0, 1]."""
+    T = as_float_array(value, name, (4, 4))
+    if np.abs(T[:3, 3]).max() > _core.MAX_COORDINATE:
+        raise ValueError(f"{name}: expected a translation within {_core.MAX_COORDINATE:.0f} m, got {T[:3, 3]}")
+    R = T[:3, :3]
+    if (np.abs(R.T @ R - np.eye(3)).max() > tolerance or np.linalg.det(R) < 0
+            or np.abs(T[3] - [0, 0, 0, 1]).max() > tolerance):
+        raise ValueError(f"{name}: expected a rigid transform (a rotation, a translation, last row [0, 0, 0, 1])")
+    return T
+
+
 def planar_transform(x: float, y: float, z: float, yaw: float) -> npt.NDArray[np.float64]:
     """The (4, 4) transform at (x, y, z) turned by ``yaw`` (rad) about z: a pose on the ground."""
     c, s = np.cos(yaw), np.sin(yaw)
@@ -31,12 +63,12 @@ def wrap_angle(angle: float) -> float:
 
 def pose_to_transform(pose: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """[x, y, z, alpha, beta, theta] (the filter's pose, eq. 4) to T_camera_brick (4, 4)."""
-    return _core.pose_to_transform(np.asarray(pose, dtype=np.float64))
+    return _core.pose_to_transform(as_float_array(pose, "pose", (6,)))
 
 
 def transform_to_pose(T_camera_brick: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """T_camera_brick (4, 4) to [x, y, z, alpha, beta, theta]."""
-    return _core.transform_to_pose(np.asarray(T_camera_brick, dtype=np.float64))
+    return _core.transform_to_pose(as_float_array(T_camera_brick, "T_camera_brick", (4, 4)))
 
 
 def default_T_world_camera(pitch: float = np.pi / 4) -> npt.NDArray[np.float64]:
@@ -46,8 +78,8 @@ def default_T_world_camera(pitch: float = np.pi / 4) -> npt.NDArray[np.float64]:
 
 def centre_error(T_estimated: npt.ArrayLike, T_true: npt.ArrayLike) -> float:
     """Distance in metres between two brick centres (translations of T_camera_brick)."""
-    a = np.asarray(T_estimated, dtype=np.float64)
-    b = np.asarray(T_true, dtype=np.float64)
+    a = as_transform(T_estimated, "T_estimated")
+    b = as_transform(T_true, "T_true")
     return float(np.linalg.norm(a[:3, 3] - b[:3, 3]))
 
 
@@ -56,6 +88,6 @@ def long_axis_error(T_estimated: npt.ArrayLike, T_true: npt.ArrayLike) -> float:
 
     Modulo the brick's symmetry: the axis read either way round is the same axis.
     """
-    a = np.asarray(T_estimated, dtype=np.float64)
-    b = np.asarray(T_true, dtype=np.float64)
+    a = as_transform(T_estimated, "T_estimated")
+    b = as_transform(T_true, "T_true")
     return float(_core.long_axis_angle(a[:3, :3], b[:3, :3]))

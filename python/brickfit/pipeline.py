@@ -45,7 +45,7 @@ def segment(
     depth often belongs to the ground behind). The mask is the component before erosion."""
     seg = _core.Segmenter()
     result = seg.segment(rgb, brick.hsv, roi, min_pixels, erosion)
-    height, width = np.asarray(rgb).shape[:2]
+    height, width = np.shape(rgb)[:2]  # the binding has checked rgb's kind and shape
     mask = seg.mask(height, width)
     points = np.zeros((0, 3), dtype=np.float32)
     if depth is not None:
@@ -62,7 +62,7 @@ def generate_model(
 ) -> tuple[npt.NDArray[np.float32], dict[str, Any]]:
     """The brick model for a predicted pose (eq. 1-2): (M, 3) points in the brick frame and
     ``{"view_angle": beta + gamma, "faces": [...], "intervals": [...]}``."""
-    return _core.generate_model(brick, np.asarray(T_camera_brick, dtype=np.float64),
+    return _core.generate_model(brick, T_camera_brick,
                                 config if config is not None else _core.ModelConfig())
 
 
@@ -73,7 +73,7 @@ def icp(
     config: Optional[_core.IcpConfig] = None,
 ) -> _core.IcpResult:
     """PCL point-to-point ICP of the segmented points to the model, from a guess."""
-    return _core.icp(scene_camera, model_brick, np.asarray(T_camera_brick_guess, dtype=np.float64),
+    return _core.icp(scene_camera, model_brick, T_camera_brick_guess,
                      config if config is not None else _core.IcpConfig())
 
 
@@ -88,7 +88,7 @@ def icp_to_brick(
     generated at the guess (eq. 1-2) with its face grids, so that the closest model points
     are found in constant time, and PCL's ICP from the guess. (:func:`icp` takes any model
     points and searches them with a kd-tree.)"""
-    return _core.icp_to_brick(scene_camera, brick, np.asarray(T_camera_brick_guess, dtype=np.float64),
+    return _core.icp_to_brick(scene_camera, brick, T_camera_brick_guess,
                               model_config if model_config is not None else _core.ModelConfig(),
                               config if config is not None else _core.IcpConfig())
 
@@ -106,13 +106,13 @@ def refine_pose(
     and pixel residuals of the (K, 2) outline pixels (``Segmentation.outline``; may be empty),
     with the pose's covariance in the brick frame."""
     return _core.refine_pose(scene_camera, outline_px, brick, camera,
-                             np.asarray(T_camera_brick_guess, dtype=np.float64),
+                             T_camera_brick_guess,
                              config if config is not None else _core.RefineConfig())
 
 
 def initial_yaw(points_camera: npt.ArrayLike, R_world_camera: npt.ArrayLike) -> float:
     """eq. (8)-(10): the brick's yaw in the world from the SVD of its ground-plane footprint."""
-    return _core.initial_yaw(points_camera, np.asarray(R_world_camera, dtype=np.float64))
+    return _core.initial_yaw(points_camera, R_world_camera)
 
 
 def initial_pose(
@@ -122,5 +122,5 @@ def initial_pose(
     """eq. (7), (11): T_camera_brick of the brick lying flat with ``yaw`` at its points' mean
     (corrected for the visible faces' offset from the centre, computed with ``model``, the
     tracker's model options by default)."""
-    return _core.initial_pose(points_camera, np.asarray(R_world_camera, dtype=np.float64), yaw, brick,
+    return _core.initial_pose(points_camera, R_world_camera, yaw, brick,
                               model if model is not None else _TRACKER.model)

@@ -6,10 +6,20 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "brickfit/cloud.hpp"
+
 namespace brickfit {
 
-// T must be finite, its 3x3 block a rotation matrix, its last row [0, 0, 0, 1].
+// The largest coordinate (metres) a point or a translation may have: far beyond any RGB-D
+// camera's range, and small enough that no arithmetic on float points overflows to inf (PCL's
+// kd-tree aborts the process on a non-finite query).
+constexpr double kMaxCoordinate = 1e5;
+
+// T must be finite, its 3x3 block a rotation matrix, its last row [0, 0, 0, 1], its
+// translation within kMaxCoordinate.
 void validate_transform(const Eigen::Isometry3d& T, const char* name);
+// Whether every point is finite and within kMaxCoordinate (what the registration needs).
+bool points_in_range(const Cloud& cloud);
 // R must be finite and a rotation matrix (orthonormal, determinant +1).
 void validate_rotation(const Eigen::Matrix3d& R, const char* name);
 // image must have this OpenCV type (CV_8UC3: "uint8 (H, W, 3)"; CV_32FC1: "float32 (H, W)")

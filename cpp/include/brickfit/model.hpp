@@ -9,10 +9,14 @@
 
 namespace brickfit {
 
+// The most points a model ever has, whatever the brick and the interval (st grows to fit).
+constexpr int kMaxModelPoints = 1000000;
+
 struct ModelConfig {
   // The base sampling interval st of eq. (2), metres.
   double base_interval = 0.01;
-  // If the faces would take more points than this (long bricks), st grows to fit; 0: no limit.
+  // If the faces would take more points than this (long bricks), st grows to fit; 0: only
+  // the hard limit kMaxModelPoints.
   int max_points = 3000;
   // Face 1 (or face 2/4) is left out while the view angle is within this of +-pi/2 (or 0),
   // i.e. while the camera sees it edge-on. 0 keeps eq. (1)'s three faces always.

@@ -2,7 +2,6 @@
 // largest component is the brick; its pixels' 3D points come from the aligned depth image.
 #pragma once
 
-
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -12,6 +11,9 @@
 #include "brickfit/cloud.hpp"
 
 namespace brickfit {
+
+// The most pixels the erosion may take off a component's border (its kernel grows with it).
+constexpr int kMaxErosion = 100;
 
 struct SegmentationResult {
   bool found = false;

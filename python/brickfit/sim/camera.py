@@ -10,6 +10,7 @@ import numpy.typing as npt
 import pybullet
 
 from brickfit import _core
+from brickfit.geometry import as_transform
 from brickfit.sim.noise import KinectNoise
 from brickfit.sim.scene import BrickScene, quiet_native_output
 
@@ -63,9 +64,13 @@ class RgbdCamera:
         near: float = 0.05,
         far: float = 20.0,
     ) -> None:
+        if not isinstance(intrinsics, _core.CameraIntrinsics):
+            raise TypeError(f"intrinsics: expected a brickfit.CameraIntrinsics, got {type(intrinsics).__name__}")
+        if noise is not None and not isinstance(noise, KinectNoise):
+            raise TypeError(f"noise: expected a KinectNoise or None, got {type(noise).__name__}")
         if renderer not in ("auto", "egl", "tiny"):
             raise ValueError(f"renderer: expected 'auto', 'egl' or 'tiny', got {renderer!r}")
-        if not 0 < near < far:
+        if not 0 < near < far < np.inf:
             raise ValueError(f"near, far: expected 0 < near < far, got {near}, {far}")
         self.intrinsics = intrinsics
         self.noise = noise
@@ -96,9 +101,11 @@ class RgbdCamera:
         return pybullet.ER_TINY_RENDERER
 
     def render(self, scene: BrickScene, T_world_camera: npt.ArrayLike, stamp: float = 0.0) -> Frame:
-        T_world_camera = np.asarray(T_world_camera, dtype=np.float64)
-        if T_world_camera.shape != (4, 4) or not np.all(np.isfinite(T_world_camera)):
-            raise ValueError(f"T_world_camera: expected a finite (4, 4) array, got shape {T_world_camera.shape}")
+        if not isinstance(scene, BrickScene):
+            raise TypeError(f"scene: expected a BrickScene, got {type(scene).__name__}")
+        T_world_camera = as_transform(T_world_camera, "T_world_camera")
+        if not isinstance(stamp, (int, float, np.floating, np.integer)) or not np.isfinite(stamp):
+            raise ValueError(f"stamp: expected a finite time in seconds, got {stamp}")
         k = self.intrinsics
         view = _T_GL_CV @ np.linalg.inv(T_world_camera)
         renderer = self._renderer_flag(scene)

@@ -29,6 +29,17 @@ class KinectNoise:
     lateral: bool = True
     quantise: bool = True
 
+    def __post_init__(self) -> None:
+        for name in ("baseline", "disparity_step", "min_range", "max_range", "max_incidence"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not 0.0 < value < np.inf:
+                raise ValueError(f"{name}: expected a positive finite number, got {value!r}")
+        if not self.min_range < self.max_range:
+            raise ValueError(f"min_range, max_range: expected min_range < max_range, got {self.min_range}, "
+                             f"{self.max_range}")
+        if not self.max_incidence <= np.pi / 2:
+            raise ValueError(f"max_incidence: expected at most pi/2 rad, got {self.max_incidence}")
+
     def apply(
         self,
         depth: npt.NDArray[np.float32],

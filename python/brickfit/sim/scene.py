@@ -13,7 +13,7 @@ import numpy.typing as npt
 import pybullet
 
 from brickfit import _core
-from brickfit.geometry import planar_transform
+from brickfit.geometry import as_transform, planar_transform
 
 # Display colours (linear RGBA) whose hues fall inside each brick's HSV window.
 BRICK_RGBA: dict[str, tuple[float, float, float, float]] = {
@@ -144,8 +144,13 @@ class BrickScene:
         ``plate`` > 0 adds the white ferromagnetic plate on the top face, covering that share
         of the face's length and width (0 = no plate, as in the thesis's detection tests).
         """
+        if not isinstance(brick, _core.Brick):
+            raise TypeError(f"brick: expected a brickfit.Brick, got {type(brick).__name__}")
+        T_world_brick = as_transform(T_world_brick, "T_world_brick")
         if not 0.0 <= plate <= 1.0:
             raise ValueError(f"plate: expected a share of the top face in [0, 1], got {plate}")
+        if rgba is not None and (len(rgba) != 4 or not all(0.0 <= c <= 1.0 for c in rgba)):
+            raise ValueError(f"rgba: expected 4 values in [0, 1], got {rgba!r}")
         half = [brick.length / 2, brick.width / 2, brick.height / 2]
         colour = rgba if rgba is not None else BRICK_RGBA.get(brick.name, BRICK_RGBA["red"])
         col = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half, physicsClientId=self.client)
