@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "brickfit/icp.hpp"
@@ -55,6 +56,29 @@ TEST(Icp, EmptyInputGivesAnUnconvergedResult) {
   auto empty = std::make_shared<Cloud>();
   const IcpResult r = icp.align(empty, empty, Eigen::Isometry3d::Identity());
   EXPECT_FALSE(r.converged);
+}
+
+// The fuzzer's finding: PCL's kd-tree aborts the process on a non-finite query point. Such
+// input (NaN, inf, beyond kMaxCoordinate; or a guess that far) is not registered at all.
+TEST(Icp, NonFiniteOrAbsurdInputGivesTheGuessBackUnconverged) {
+  const Brick brick = Brick::mbzirc("red");
+  Pose6 truth;
+  truth << 0.0, 0.3, 1.0, 0.0, 0.2, 0.0;
+  const Eigen::Isometry3d T = pose_to_transform(truth);
+  auto model = std::make_shared<Cloud>();
+  generate_model(brick, T, ModelConfig{}, *model);
+  IcpRegistration icp;
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(), 3e38f}) {
+    Cloud::Ptr scene = scene_of(brick, T, 0.001);
+    (*scene)[5].y = bad;
+    const IcpResult r = icp.align(scene, model, T);
+    EXPECT_FALSE(r.converged);
+    EXPECT_TRUE(r.T_camera_brick.isApprox(T));
+  }
+  Eigen::Isometry3d far = T;
+  far.translation().x() = 1e30;
+  EXPECT_FALSE(icp.align(scene_of(brick, T, 0.001), model, far).converged);
+  EXPECT_TRUE(icp.align(scene_of(brick, T, 0.001), model, T).converged);  // and it still works after
 }
 
 TEST(Icp, RejectsABadConfig) {
