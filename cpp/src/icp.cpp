@@ -1,6 +1,7 @@
 #include "brickfit/icp.hpp"
 
 #include "brickfit/checks.hpp"
+#include "brickfit/instrument.hpp"
 
 #include <pcl/console/print.h>
 #include <pcl/registration/icp.h>
@@ -140,6 +141,8 @@ IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
     return result;
   }
   auto& icp = impl_->icp;
+  // PCL's calls, setters included (setInputSource/Target rebuild its field lists): PCL's allocations.
+  const instrument::ThirdParty pcl(instrument::Library::pcl);
   icp.setMaximumIterations(config.max_iterations);
   icp.setMaxCorrespondenceDistance(config.max_correspondence_distance);
   icp.setTransformationEpsilon(config.transformation_epsilon);

@@ -7,8 +7,21 @@
 #include <string>
 
 #include "brickfit/checks.hpp"
+#include "brickfit/instrument.hpp"
 
 namespace brickfit {
+
+namespace {
+// A view of `size` into `storage`, which is reallocated only when a larger size (or another
+// type) is asked for than it holds: the tracker's region changes size every frame, and after
+// the first frames this allocates nothing.
+cv::Mat grown_view(cv::Mat& storage, cv::Size size, int type) {
+  if (storage.type() != type || storage.rows < size.height || storage.cols < size.width) {
+    storage.create(std::max(storage.rows, size.height), std::max(storage.cols, size.width), type);
+  }
+  return storage(cv::Rect(cv::Point(0, 0), size));
+}
+}  // namespace
 
 SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range, cv::Rect roi,
                                       int min_pixels, int erosion) {
@@ -28,20 +41,34 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
   if (roi_.empty()) return last_;
 
   const cv::Mat view = rgb(roi_);
-  cv::cvtColor(view, hsv_, cv::COLOR_RGB2HSV);
+  hsv_ = grown_view(hsv_store_, roi_.size(), CV_8UC3);
+  bin_ = grown_view(bin_store_, roi_.size(), CV_8UC1);
+  labels_ = grown_view(labels_store_, roi_.size(), CV_32SC1);
+  {
+    const instrument::ThirdParty opencv(instrument::Library::opencv);
+    cv::cvtColor(view, hsv_, cv::COLOR_RGB2HSV);
+  }
   if (range.wraps()) {
     // Red wraps around hue 0: [hue_min, 179] or [0, hue_max].
+    bin_wrap_ = grown_view(bin_wrap_store_, roi_.size(), CV_8UC1);
+    const instrument::ThirdParty opencv(instrument::Library::opencv);
     cv::inRange(hsv_, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
                 cv::Scalar(179, range.sat_max, range.val_max), bin_);
     cv::inRange(hsv_, cv::Scalar(0, range.sat_min, range.val_min),
                 cv::Scalar(range.hue_max, range.sat_max, range.val_max), bin_wrap_);
     cv::bitwise_or(bin_, bin_wrap_, bin_);
   } else {
+    const instrument::ThirdParty opencv(instrument::Library::opencv);
     cv::inRange(hsv_, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
                 cv::Scalar(range.hue_max, range.sat_max, range.val_max), bin_);
   }
 
-  const int n = cv::connectedComponentsWithStats(bin_, labels_, stats_, centroids_, 8, CV_32S);
+  int n = 0;
+  {
+    // Its stats and centroids have a row per component: OpenCV sizes (and so allocates) them.
+    const instrument::ThirdParty opencv(instrument::Library::opencv);
+    n = cv::connectedComponentsWithStats(bin_, labels_, stats_, centroids_, 8, CV_32S);
+  }
   int best = -1;
   int best_area = 0;
   for (int i = 1; i < n; ++i) {  // label 0 is the background
@@ -62,17 +89,24 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
                         stats_.at<int>(best, cv::CC_STAT_HEIGHT));
   const cv::Rect local(last_.bbox.x - roi_.x, last_.bbox.y - roi_.y, last_.bbox.width,
                        last_.bbox.height);
+  core_ = grown_view(core_store_, local.size(), CV_8UC1);
+  filled_ = grown_view(filled_store_, local.size(), CV_8UC1);
+  scratch_ = grown_view(scratch_store_, local.size(), CV_8UC1);
+  const instrument::ThirdParty opencv(instrument::Library::opencv);
   cv::compare(labels_(local), best, core_, cv::CMP_EQ);
   // Fill the component's holes: the white plate on a brick's top (or a specular spot) is
   // enclosed by the brick's colour, and its pixels and depth are the brick's too.
-  contours_.clear();
-  // Every pixel of the external contour (CHAIN_APPROX_NONE): outline() reads them.
-  cv::findContours(core_.clone(), contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  // Every pixel of the external contour (CHAIN_APPROX_NONE): outline() reads them. (OpenCV
+  // allocates the contours and its own work buffers inside findContours and drawContours.)
+  core_.copyTo(scratch_);  // findContours may modify its input
+  cv::findContours(scratch_, contours_, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   cv::drawContours(core_, contours_, -1, cv::Scalar(255), cv::FILLED);
   core_.copyTo(filled_);
   last_.pixel_count = cv::countNonZero(filled_);
   if (erosion > 0) {
-    cv::erode(core_, core_, cv::Mat(), cv::Point(-1, -1), erosion, cv::BORDER_CONSTANT, cv::Scalar(0));
+    // BORDER_ISOLATED: core_ is a view into a larger buffer, whose pixels beyond it are stale.
+    cv::erode(core_, core_, cv::Mat(), cv::Point(-1, -1), erosion, cv::BORDER_CONSTANT | cv::BORDER_ISOLATED,
+              cv::Scalar(0));
   }
   return last_;
 }
@@ -83,12 +117,15 @@ double Segmenter::silhouette_iou(const std::vector<cv::Point>& polygon) {
   // The fitted polygon may reach beyond the searched region: all of it counts.
   const cv::Rect area = (last_.bbox | cv::boundingRect(polygon)) & cv::Rect(cv::Point(0, 0), image_size_);
   if (area.empty()) return 0.0;
-  poly_.create(area.size(), CV_8UC1);
+  poly_ = grown_view(poly_store_, area.size(), CV_8UC1);
   poly_.setTo(0);
-  std::vector<cv::Point> shifted(polygon);
-  for (auto& p : shifted) p -= area.tl();
-  cv::fillConvexPoly(poly_, shifted, cv::Scalar(255));
-  comp_.create(area.size(), CV_8UC1);
+  shifted_.assign(polygon.begin(), polygon.end());  // keeps its capacity: no allocation after the first
+  for (auto& p : shifted_) p -= area.tl();
+  {
+    const instrument::ThirdParty opencv(instrument::Library::opencv);
+    cv::fillConvexPoly(poly_, shifted_, cv::Scalar(255));
+  }
+  comp_ = grown_view(comp_store_, area.size(), CV_8UC1);
   comp_.setTo(0);
   filled_.copyTo(comp_(last_.bbox - area.tl()));
   const int component = last_.pixel_count;

@@ -8,6 +8,7 @@
 #include <pcl/kdtree/kdtree_flann.h>
 
 #include "brickfit/initialization.hpp"
+#include "brickfit/instrument.hpp"
 
 namespace brickfit {
 
@@ -186,16 +187,17 @@ bool Tracker::project_corners(const Eigen::Isometry3d& T_camera_brick,
 Tracker::Silhouette Tracker::silhouette(const Eigen::Isometry3d& T_camera_brick) {
   std::array<Eigen::Vector2d, 8> uv;
   if (!project_corners(T_camera_brick, uv)) return {};
-  std::vector<cv::Point> corners;
-  corners.reserve(8);
-  for (const auto& c : uv) {
-    corners.emplace_back(static_cast<int>(std::lround(c.x())), static_cast<int>(std::lround(c.y())));
+  std::array<cv::Point, 8> corners;
+  for (size_t i = 0; i < uv.size(); ++i) {
+    corners[i] = cv::Point(static_cast<int>(std::lround(uv[i].x())), static_cast<int>(std::lround(uv[i].y())));
   }
-  std::vector<cv::Point> hull;
-  cv::convexHull(corners, hull);
+  {
+    const instrument::ThirdParty opencv(instrument::Library::opencv);
+    cv::convexHull(cv::Mat(8, 1, CV_32SC2, corners.data()), hull_);  // hull_ keeps its capacity
+  }
   Silhouette s;
-  s.iou = segmenter_.silhouette_iou(hull);
-  const cv::Rect fitted = cv::boundingRect(hull);
+  s.iou = segmenter_.silhouette_iou(hull_);
+  const cv::Rect fitted = cv::boundingRect(hull_);
   const cv::Rect& seen = segmenter_.last().bbox;
   s.offset = std::max({std::abs(fitted.x - seen.x), std::abs(fitted.y - seen.y),
                        std::abs(fitted.br().x - seen.br().x), std::abs(fitted.br().y - seen.br().y)});

@@ -17,3 +17,12 @@ gtest_discover_tests(brickfit_core_tests DISCOVERY_TIMEOUT 60)
 add_executable(brickfit_leak_check leak_check.cpp)
 target_link_libraries(brickfit_leak_check PRIVATE brickfit::testing)
 target_compile_options(brickfit_leak_check PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+
+# Heap allocations per update in steady state: the C allocator interposed, so not beside a
+# sanitizer's (which interposes it too).
+if(NOT BRICKFIT_SANITIZE)
+  add_executable(brickfit_allocation_tests test_allocations.cpp)
+  target_link_libraries(brickfit_allocation_tests PRIVATE brickfit::testing GTest::gtest_main)
+  target_compile_options(brickfit_allocation_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+  gtest_discover_tests(brickfit_allocation_tests DISCOVERY_TIMEOUT 60)
+endif()

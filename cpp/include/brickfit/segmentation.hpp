@@ -61,11 +61,14 @@ class Segmenter {
   const SegmentationResult& last() const { return last_; }
 
  private:
-  cv::Mat hsv_, bin_, bin_wrap_, labels_, stats_, centroids_;
+  // Each working image is a view into a storage that only grows (segmentation.cpp).
+  cv::Mat hsv_store_, bin_store_, bin_wrap_store_, labels_store_, core_store_, filled_store_, scratch_store_;
+  cv::Mat hsv_, bin_, bin_wrap_, labels_, stats_, centroids_, scratch_;
   cv::Mat filled_;  // the component with its holes filled, inside its bounding box, CV_8U
   cv::Mat core_;    // the same, eroded: the pixels back-projected
   std::vector<std::vector<cv::Point>> contours_;
-  cv::Mat poly_, comp_;  // silhouette_iou's buffers
+  cv::Mat poly_store_, comp_store_, poly_, comp_;  // silhouette_iou's buffers
+  std::vector<cv::Point> shifted_;
   cv::Rect roi_;
   cv::Size image_size_;  // of the last image segmented
   int label_ = -1;

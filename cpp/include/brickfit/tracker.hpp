@@ -239,6 +239,7 @@ class Tracker {
   Cloud::Ptr scene_;
   Cloud::Ptr model_;
   std::vector<Eigen::Vector2f> outline_;  // the component's outline pixels, for the refinement
+  std::vector<cv::Point> hull_;           // the fitted box's silhouette (convex hull), in pixels
   // This frame's filter frame in the camera's: identity, or the world's (world_frame_filter).
   Eigen::Isometry3d T_filter_camera_ = Eigen::Isometry3d::Identity();
   bool filter_in_world_ = false;  // the frame the filter was started in
