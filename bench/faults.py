@@ -2,7 +2,8 @@
 
 One rendered approach (the red brick with its plate, 2.0 m to 0.6 m at 0.5 m/s, 30 frames/s,
 640x480, Kinect-like noise, seed 11); every fault is applied to it (seeded) and tracked from
-the start by the default tracker and by the thesis's registration (refinement off). Per fault:
+the start by the default tracker, by the default with the thesis's colour thresholds (value >=
+50), and by the thesis's method (its thresholds, refinement off). Per fault:
 the share of frames valid, the share "good" (valid and within 10 mm and 3 deg of the truth),
 the largest error of a valid pose, and the valid poses more than 3 cm off ("confidently
 wrong"). For the occlusion (1 s) and the run of 10 all-zero depth frames: the frames after it
@@ -56,14 +57,24 @@ PER_FRAME = {
     "hard shadow": faults.hard_shadow(0.35),
     "specular highlight": faults.specular_highlight(0.15),
 }
-LIGHTING_TARGET = ["brightness x0.4", "brightness x0.6", "brightness x1.4", "brightness x1.8",
-                   "colour cast -1500 K", "colour cast +1500 K"]
+# The lighting faults again on what a real camera sees of a painted brick (faults.painted_foam).
+for _name in ["none", "brightness x0.35", "brightness x0.4", "brightness x0.6", "brightness x1.4", "brightness x1.8",
+              "brightness x2.0", "colour cast -1500 K", "colour cast +1500 K", "hard shadow", "specular highlight"]:
+    PER_FRAME[f"painted: {_name}"] = faults.chain(faults.painted_foam(), PER_FRAME[_name])
+LIGHTING_TARGET = [f"{p}{n}" for p in ("", "painted: ") for n in (
+    "brightness x0.4", "brightness x0.6", "brightness x1.4", "brightness x1.8", "colour cast -1500 K",
+    "colour cast +1500 K")]
 
 
 def configs() -> dict[str, brickfit.TrackerConfig]:
+    """The default; the default with the thesis's colour thresholds (value >= 50); the thesis's
+    method (its thresholds and its registration alone, refinement off)."""
+    thesis_thresholds = brickfit.TrackerConfig()
+    thesis_thresholds.thesis_thresholds = True
     thesis = brickfit.TrackerConfig()
+    thesis.thesis_thresholds = True
     thesis.refine.enabled = False
-    return {"default": brickfit.TrackerConfig(), "thesis": thesis}
+    return {"default": brickfit.TrackerConfig(), "thesis_thresholds": thesis_thresholds, "thesis": thesis}
 
 
 def track(frames, truths, config, camera, brick) -> list[dict]:
@@ -114,12 +125,13 @@ def main() -> None:
         out["per_frame"][name] = {c: summary(track(faulty, truths, cfg, camera, brick)) for c, cfg in configs().items()}
         d = out["per_frame"][name]["default"]
         print(f"{name:24s} default: good {d['good_share']:6.1%} valid {d['valid_share']:6.1%} "
-              f"max {1e3 * (d['max_valid_error_m'] or 0):5.1f} mm wrong {d['confidently_wrong']} | thesis: good "
-              f"{out['per_frame'][name]['thesis']['good_share']:6.1%}", flush=True)
+              f"max {1e3 * (d['max_valid_error_m'] or 0):5.1f} mm wrong {d['confidently_wrong']} | thesis thresholds: "
+              f"good {out['per_frame'][name]['thesis_thresholds']['good_share']:6.1%}", flush=True)
     # Sequence faults.
     every10 = faults.apply_to_frames(frames, truths, faults.zero_depth(), camera, brick)
     one_zero = [every10[k] if k % 10 == 5 else frames[k] for k in range(len(frames))]
-    dropped_idx = [frames.index(f) for f in faults.drop_frames(frames, seed=3)]
+    dropped_idx = faults.kept_after_drops(len(frames), seed=3)
+    zero_frames = [k % 10 == 5 for k in range(len(frames))]
     events = {
         "zero depth, 1 frame in 10": (one_zero, truths, None),
         "dropped frames (gaps of 2-5)": ([frames[k] for k in dropped_idx], [truths[k] for k in dropped_idx], None),
@@ -132,7 +144,7 @@ def main() -> None:
         out["sequence"][name] = {}
         for c, cfg in configs().items():
             rows = track(seq, seq_truths, cfg, camera, brick)
-            counted = [True] * len(rows)
+            counted = [not z for z in zero_frames] if name.startswith("zero depth, 1") else [True] * len(rows)
             if end is not None:  # the event's own frames are not counted: nothing is to be seen
                 counted = [not (EVENT_START <= k < end) for k in range(len(rows))]
             s = summary(rows, counted)

@@ -71,6 +71,9 @@ void TrackerConfig::validate() const {
   refine.validate();
   kalman.validate();
   if (min_pixels < 1) throw std::invalid_argument("TrackerConfig.min_pixels: expected >= 1");
+  if (value_floor < 0 || value_floor > 255) {
+    throw std::invalid_argument("TrackerConfig.value_floor: expected 0 to 255, got " + std::to_string(value_floor));
+  }
   if (mask_erosion < 0 || mask_erosion > kMaxErosion) {
     throw std::invalid_argument("TrackerConfig.mask_erosion: expected 0 to " + std::to_string(kMaxErosion) +
                                 " pixels, got " + std::to_string(mask_erosion));
@@ -130,6 +133,8 @@ Tracker::Tracker(const CameraIntrinsics& camera, const Brick& brick, const Track
   const size_t pixels = static_cast<size_t>(camera_.width) * static_cast<size_t>(camera_.height);
   scene_->reserve(std::min(pixels, config_.max_points > 0 ? 2 * static_cast<size_t>(config_.max_points) : size_t{4096}));
   model_->reserve(static_cast<size_t>(config_.model.max_points + 64));
+  colour_ = brick_.hsv;
+  if (!config_.thesis_thresholds) colour_.val_min = std::min(colour_.val_min, config_.value_floor);
 }
 
 double Tracker::thesis_rms(const cv::Mat& depth) const {
@@ -356,7 +361,7 @@ double Tracker::check_inputs(const cv::Mat& rgb, const cv::Mat& depth, const Eig
 
 SegmentationResult Tracker::detect(const cv::Mat& rgb, Estimate& est) {
   const StageTimer timer(est.times.segmentation);
-  SegmentationResult seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels, config_.mask_erosion);
+  SegmentationResult seg = segmenter_.segment(rgb, colour_, est.roi, config_.min_pixels, config_.mask_erosion);
   est.used_roi = !est.roi.empty();
   // Lost from the predicted region, or cut by its border (the region was predicted too
   // small, and the brick's extent would be wrong): look everywhere.
@@ -364,7 +369,7 @@ SegmentationResult Tracker::detect(const cv::Mat& rgb, Estimate& est) {
   if (est.used_roi && (!seg.found || est.region_clipped)) {
     est.roi = cv::Rect();
     est.used_roi = false;
-    seg = segmenter_.segment(rgb, brick_.hsv, est.roi, config_.min_pixels, config_.mask_erosion);
+    seg = segmenter_.segment(rgb, colour_, est.roi, config_.min_pixels, config_.mask_erosion);
   }
   if (est.roi.empty()) est.roi = cv::Rect(0, 0, camera_.width, camera_.height);
   est.pixel_count = seg.pixel_count;

@@ -145,6 +145,10 @@ void define_types(py::module_& m) {
       .def_property(
           "mode", [](const TrackerConfig& c) { return mode_name(c.mode); },
           [](TrackerConfig& c, const std::string& s) { c.mode = parse_mode(s); })
+      .def_readwrite("thesis_thresholds", &TrackerConfig::thesis_thresholds,
+                     "True: segment with the brick's HSV window as it is (value >= its val_min); False (default): "
+                     "its hue and saturation window with value >= value_floor only")
+      .def_readwrite("value_floor", &TrackerConfig::value_floor, "0-255: the sensor's noise floor (default 20)")
       .def_readwrite("model", &TrackerConfig::model)
       .def_readwrite("icp", &TrackerConfig::icp)
       .def_readwrite("refine", &TrackerConfig::refine)

@@ -377,6 +377,22 @@ class TrackerConfig:
     @roi_margin_pixels.setter
     def roi_margin_pixels(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+    @property
+    def thesis_thresholds(self) -> bool:
+        """
+        True: segment with the brick's HSV window as it is (value >= its val_min); False (default): its hue and saturation window with value >= value_floor only
+        """
+    @thesis_thresholds.setter
+    def thesis_thresholds(self, arg0: bool) -> None:
+        ...
+    @property
+    def value_floor(self) -> int:
+        """
+        0-255: the sensor's noise floor (default 20)
+        """
+    @value_floor.setter
+    def value_floor(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
 class SegmentationResult:
     def __repr__(self) -> str:
         ...

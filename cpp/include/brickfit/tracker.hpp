@@ -63,6 +63,14 @@ struct TrackerConfig {
   // Variances added to it: [x y z] m^2 and [alpha beta theta] rad^2 (1 mm, 0.3 deg): model
   // and calibration errors the fit's covariance does not see.
   std::array<double, 6> measurement_noise_floor{{1e-6, 1e-6, 1e-6, 2.7e-5, 2.7e-5, 2.7e-5}};
+  // Colour thresholds (docs/faults.md). By default the brick's hue and saturation window is
+  // kept but a pixel's value (brightness, 0-255) need only clear the sensor's noise floor,
+  // value_floor: below it hue and saturation are noise; above it they hold in shadow, on a
+  // brick's dark faces and under-exposed (the thesis's value >= 50 loses the brick at x0.4
+  // exposure and in hard shadow: bench/faults.py). thesis_thresholds = true uses the brick's
+  // HSV window as it is.
+  bool thesis_thresholds = false;
+  int value_floor = 20;
   int min_pixels = 50;       // smallest component that counts as a brick
   int mask_erosion = 2;      // pixels taken off the component's border before back-projection
   int min_points = 30;       // fewest 3D points to attempt a fit
@@ -240,6 +248,7 @@ class Tracker {
   Cloud::Ptr model_;
   std::vector<Eigen::Vector2f> outline_;  // the component's outline pixels, for the refinement
   std::vector<cv::Point> hull_;           // the fitted box's silhouette (convex hull), in pixels
+  HsvRange colour_;                       // the window segmented: the brick's, with config's value floor
   // This frame's filter frame in the camera's: identity, or the world's (world_frame_filter).
   Eigen::Isometry3d T_filter_camera_ = Eigen::Isometry3d::Identity();
   bool filter_in_world_ = false;  // the frame the filter was started in

@@ -140,8 +140,8 @@ def blackbody_rgb(kelvin: float) -> npt.NDArray[np.float64]:
 
 def colour_cast(kelvin_error: float, scene_kelvin: float = 5500.0) -> FrameFault:
     """White balance set for `scene_kelvin + kelvin_error` under light of `scene_kelvin`: the
-    channels are scaled by the ratio of the two black bodies' colours (positive error: the
-    image turns blue, negative: orange)."""
+    channels are scaled by the ratio of the two black bodies' colours (a positive error: the
+    camera expects bluer light than there is and the image turns orange; negative: blue)."""
     gains = blackbody_rgb(scene_kelvin) / blackbody_rgb(scene_kelvin + kelvin_error)
 
     def apply(rgb: Image, depth: Depth, mask: Mask, rng: np.random.Generator) -> tuple[Image, Depth]:
@@ -186,6 +186,29 @@ def specular_highlight(share: float = 0.15) -> FrameFault:
     return apply
 
 
+def painted_foam(saturation: float = 0.6, noise_dn: float = 2.0, shot: float = 0.02) -> FrameFault:
+    """What a real camera makes of a real brick, beyond the renderer's flat pure colours:
+    painted foam is less saturated (the brick's pixels' chroma times `saturation`, towards their
+    own grey) and the sensor adds noise (Gaussian, `noise_dn` + `shot` x intensity digital
+    numbers per channel). Apply it first, then the lighting faults."""
+    def apply(rgb: Image, depth: Depth, mask: Mask, rng: np.random.Generator) -> tuple[Image, Depth]:
+        out = rgb.astype(np.float32)
+        grey = out.mean(axis=2, keepdims=True)
+        out = np.where(mask[..., None], grey + saturation * (out - grey), out)
+        out += rng.standard_normal(out.shape).astype(np.float32) * (noise_dn + shot * out)
+        return np.clip(out, 0, 255).astype(np.uint8), depth
+    return apply
+
+
+def chain(*steps: FrameFault) -> FrameFault:
+    """The faults one after another (each with its own random stream)."""
+    def apply(rgb: Image, depth: Depth, mask: Mask, rng: np.random.Generator) -> tuple[Image, Depth]:
+        for step, child in zip(steps, rng.spawn(len(steps))):
+            rgb, depth = step(rgb, depth, mask, child)
+        return rgb, depth
+    return apply
+
+
 # --- applying them ---------------------------------------------------------------------------
 
 @dataclass(frozen=True)
@@ -207,13 +230,15 @@ def apply_to_frames(frames: list[Frame], truths: list[np.ndarray], fault: FrameF
     return out
 
 
-def drop_frames(frames: list[Frame], seed: int = 0, gap: tuple[int, int] = (2, 5), every: int = 8) -> list[Frame]:
-    """Frames lost in transit: after every `every` frames delivered, 2-5 are dropped (the
-    stamps of those delivered keep their true times, so the gaps show)."""
+def kept_after_drops(count: int, seed: int = 0, gap: tuple[int, int] = (2, 5), every: int = 8) -> list[int]:
+    """Frames lost in transit: the indices of the frames delivered out of `count`, when after
+    every `every` frames delivered 2-5 are dropped (the delivered frames keep their true
+    stamps, so the gaps show)."""
     rng = np.random.default_rng(seed)
-    out, k = [], 0
-    while k < len(frames):
-        out.extend(frames[k:k + every])
+    out: list[int] = []
+    k = 0
+    while k < count:
+        out.extend(range(k, min(k + every, count)))
         k += every + int(rng.integers(gap[0], gap[1] + 1))
     return out
 
