@@ -3,6 +3,7 @@
 #   make test   set everything up, then run the C++ tests (ctest) and the Python tests (pytest)
 # Each step is skipped when its inputs have not changed, so a second run is quick.
 
+SHELL    := /bin/bash
 PYTHON   ?= python3
 VENV     ?= .venv
 PY       := $(VENV)/bin/python
@@ -93,12 +94,15 @@ FUZZ_TIME ?= 1800
 $(VENV)/.fuzz-deps: $(VENV)/.deps pyproject.toml
 	reqs=$$($(REQS) fuzz) && eval $(PY) -m pip install -q $$reqs
 	touch $@
+FUZZ_REPORT ?= bench/results/fuzz.json
 fuzz: install $(VENV)/.fuzz-deps
 	mkdir -p build/fuzz-corpus build/fuzz-findings
-	$(PY) tests/fuzz/fuzz_api.py -atheris_runs=$(FUZZ_RUNS) -max_total_time=$(FUZZ_TIME) -timeout=30 \
-	  -rss_limit_mb=4096 -artifact_prefix=build/fuzz-findings/ -print_final_stats=1 build/fuzz-corpus
+	set -o pipefail; $(PY) tests/fuzz/fuzz_api.py -atheris_runs=$(FUZZ_RUNS) -max_total_time=$(FUZZ_TIME) -timeout=30 \
+	  -rss_limit_mb=4096 -artifact_prefix=build/fuzz-findings/ -print_final_stats=1 build/fuzz-corpus 2>&1 \
+	  | grep -v "^INFO: Instrumenting" | tee build/fuzz.log | grep -v "^#[0-9]*.*\(NEW\|REDUCE\|pulse\)"
+	$(PY) tests/fuzz/summary.py build/fuzz.log build/fuzz-findings $(FUZZ_REPORT)
 fuzz-smoke:
-	$(MAKE) fuzz FUZZ_RUNS=5000 FUZZ_TIME=300
+	$(MAKE) fuzz FUZZ_RUNS=5000 FUZZ_TIME=300 FUZZ_REPORT=build/fuzz-smoke.json
 
 # pytest exits 5 when it collects no test: that is a failure here, not a pass.
 test-python: install

@@ -109,12 +109,39 @@ def threads() -> list[str]:
     return lines
 
 
+def faults() -> list[str]:
+    d = load("faults.json")
+    lines = ["| fault | default: frames good | valid poses > 3 cm off | thesis's thresholds: good | thesis's method: good |",
+             "|---|---|---|---|---|"]
+    for part in ("per_frame", "sequence"):
+        for name, r in d[part].items():
+            rec = r["default"].get("recovery_frames")
+            extra = "" if rec is None else f" (back after {rec} frames)"
+            lines.append(f"| {name} | {r['default']['good_share']:.1%}{extra} | {r['default']['confidently_wrong']} | "
+                         f"{r['thesis_thresholds']['good_share']:.1%} | {r['thesis']['good_share']:.1%} |")
+    return lines
+
+
+def allocations() -> list[str]:
+    a = load("allocations.json")["per_call"]
+    return [f"Heap allocations per `kf` update in steady state (bench/allocations.py): brickfit's own code "
+            f"{a['kf_update_brickfit']:.0f}, PCL's registration {a['kf_update_pcl']:.0f}, OpenCV's internals "
+            f"{a['kf_update_opencv']:.0f}; alone, back-projection {a['back_project']:.0f}, model generation "
+            f"{a['generate_model']:.0f}, the refinement {a['refine_pose']:.0f}."]
+
+
+def fuzz() -> list[str]:
+    d = load("fuzz.json")
+    return [f"{d['inputs']:,} inputs in {d['seconds']} s, {len(d['findings'])} findings "
+            f"({d['coverage_edges']} coverage edges) in the committed run (bench/results/fuzz.json)."]
+
+
 def bench_time() -> list[str]:
     d = load("run_all.json")
     return [f"`make bench`'s Python part took {d['total_s'] / 60:.1f} minutes here (bench/results/run_all.json)."]
 
 
-TABLES = {"bench_time": bench_time, "measured": measured, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "trials": trials_table.table}
+TABLES = {"bench_time": bench_time, "measured": measured, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "faults": faults, "allocations": allocations, "fuzz": fuzz, "trials": trials_table.table}
 BLOCK = re.compile(r"(<!-- table:(\w+) -->\n)(.*?)(<!-- /table -->)", re.S)
 
 

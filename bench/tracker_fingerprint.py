@@ -22,14 +22,17 @@ from brickfit.sim import protocols  # noqa: E402
 from common import render  # noqa: E402
 
 
-def fingerprint() -> dict[str, np.ndarray]:
+def fingerprint(thesis_thresholds: bool = False) -> dict[str, np.ndarray]:
     seqs = {"approach": render(protocols.approach_sequence(seed=1))}
     for yaw in (-80, -30, 0, 45, 90):
         seqs[f"yaw{yaw}"] = render(protocols.detection_sequence(np.radians(yaw), frames=4, seed=2))
     out = {}
     for name, r in seqs.items():
         for mode in brickfit.MODES:
-            t = brickfit.Tracker(brickfit.CameraIntrinsics(), brickfit.Brick.mbzirc("red"), mode=mode)
+            cfg = brickfit.TrackerConfig()
+            if thesis_thresholds:  # (a build from before the option had only those)
+                cfg.thesis_thresholds = True
+            t = brickfit.Tracker(brickfit.CameraIntrinsics(), brickfit.Brick.mbzirc("red"), mode=mode, config=cfg)
             poses, status = [], []
             for f in r.frames:
                 e = t.update(f.rgb, f.depth, f.T_world_camera, f.stamp)
@@ -44,8 +47,10 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out", help="the .npz to write")
     ap.add_argument("--compare", help="an earlier .npz: report the differences")
+    ap.add_argument("--thesis-thresholds", action="store_true",
+                    help="TrackerConfig.thesis_thresholds = True (to compare with a build from before it)")
     args = ap.parse_args()
-    now = fingerprint()
+    now = fingerprint(args.thesis_thresholds)
     np.savez(args.out, **now)
     print(f"wrote {args.out}: {len(now) // 2} sequence-mode runs")
     if not args.compare:

@@ -115,8 +115,7 @@ ModelInfo generate_model(const Brick& brick, const Eigen::Isometry3d& T_camera_b
     return n(L, s / (3.0 - k)) * n(H, s / (3.0 - k)) + n(L, s) * n(W, s) + n(W, s / (1.0 + k)) * n(H, s / (1.0 + k));
   };
   const double limit = config.max_points > 0 ? config.max_points : kMaxModelPoints;
-  if (count(st) > limit) st *= std::sqrt(count(st) / limit);  // most of the way at once
-  while (count(st) > limit) st *= 1.1;
+  while (count(st) > limit) st *= 1.1;  // (from a micrometre grid, a few thousand steps at most)
   info.intervals = {st / (3.0 - k), st, st / (1.0 + k)};
 
   const double side_y = v.y() >= 0.0 ? W / 2 : -W / 2;  // face 1: the long side facing the camera

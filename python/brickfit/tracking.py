@@ -34,6 +34,11 @@ class Tracker:
     pose's covariance (``est.pose_covariance``). ``config.refine.enabled = False`` gives
     the thesis's registration alone.
 
+    Colour: the brick's HSV window, but a pixel's value need only clear a noise floor
+    (``config.value_floor``, 20) instead of the window's minimum (50 for the MBZIRC bricks),
+    so a brick in shadow or under-exposed is still found (docs/faults.md);
+    ``config.thesis_thresholds = True`` uses the window as it is.
+
     A frame with no brick, too few valid depth points or a rejected fit gives an estimate
     with ``valid == False`` (and ``status`` saying why); it never raises for that. Wrong
     argument shapes, dtypes or sizes raise ``ValueError`` naming the argument.
