@@ -95,14 +95,16 @@ $(VENV)/.fuzz-deps: $(VENV)/.deps pyproject.toml
 	reqs=$$($(REQS) fuzz) && eval $(PY) -m pip install -q $$reqs
 	touch $@
 FUZZ_REPORT ?= bench/results/fuzz.json
+FUZZ_SEED   ?= 0
+# (seed 0: libFuzzer picks one; the smoke fixes it, so that CI is reproducible)
 fuzz: install $(VENV)/.fuzz-deps
 	mkdir -p build/fuzz-corpus build/fuzz-findings
 	set -o pipefail; $(PY) tests/fuzz/fuzz_api.py -atheris_runs=$(FUZZ_RUNS) -max_total_time=$(FUZZ_TIME) -timeout=30 \
-	  -rss_limit_mb=4096 -artifact_prefix=build/fuzz-findings/ -print_final_stats=1 build/fuzz-corpus 2>&1 \
+	  -rss_limit_mb=4096 -seed=$(FUZZ_SEED) -artifact_prefix=build/fuzz-findings/ -print_final_stats=1 build/fuzz-corpus 2>&1 \
 	  | grep -v "^INFO: Instrumenting" | tee build/fuzz.log | grep -v "^#[0-9]*.*\(NEW\|REDUCE\|pulse\)"
 	$(PY) tests/fuzz/summary.py build/fuzz.log build/fuzz-findings $(FUZZ_REPORT)
 fuzz-smoke:
-	$(MAKE) fuzz FUZZ_RUNS=5000 FUZZ_TIME=300 FUZZ_REPORT=build/fuzz-smoke.json
+	$(MAKE) fuzz FUZZ_RUNS=5000 FUZZ_TIME=300 FUZZ_SEED=1 FUZZ_REPORT=build/fuzz-smoke.json
 
 # pytest exits 5 when it collects no test: that is a failure here, not a pass.
 test-python: install
