@@ -217,3 +217,29 @@ def test_the_simulator_checks_its_poses():
             cam.render(scene, np.eye(3))
         with pytest.raises(TypeError, match="scene: expected a BrickScene"):
             cam.render(None, np.eye(4))
+
+
+@pytest.mark.parametrize("kwargs, message", [({"lateral": float("nan")}, "lateral: expected a finite number"),
+                                             ({"distance": (3.0, 1.0)}, "distance: expected near <= far"),
+                                             ({"width": "640"}, "width, height: expected integers"),
+                                             ({"seed": -1}, "seed: expected an integer >= 0"),
+                                             ({"fps": 0.0}, "fps: expected a finite number"),
+                                             ({"renderer": "gpu"}, "renderer: expected")])
+def test_a_trials_settings_are_checked(kwargs, message):
+    from brickfit.trials import TrialConfig
+
+    with pytest.raises(ValueError, match=message):
+        TrialConfig(**kwargs)
+
+
+def test_the_robot_and_the_scene_check_their_arguments():
+    from brickfit.sim.robot import Robot
+    from brickfit.sim.scene import BrickScene
+
+    with pytest.raises(ValueError, match="gravity: expected a finite acceleration"):
+        BrickScene(gravity=float("nan"), renderer="tiny")
+    with BrickScene(renderer="tiny") as scene:
+        with pytest.raises(ValueError, match="yaw: expected a finite number"):
+            Robot(scene, yaw=float("inf"))
+        with pytest.raises(TypeError, match="scene: expected a BrickScene"):
+            Robot("scene")

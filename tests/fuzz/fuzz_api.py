@@ -32,7 +32,9 @@ import atheris
 import brickfit
 from brickfit.sim.camera import RgbdCamera
 from brickfit.sim.noise import KinectNoise
+from brickfit.sim.robot import Robot
 from brickfit.sim.scene import BrickScene
+from brickfit.trials import TrialConfig
 
 DTYPES = [np.uint8, np.float32, np.float64, np.int32, np.uint16, np.bool_, np.int8, np.complex64]
 DIMS = [0, 1, 2, 3, 4, 6, 48, 64, 100, 480, 640]
@@ -329,6 +331,21 @@ def fuzz_sim(g: Gen) -> None:
                      g.pick(["tiny", "auto", "egl", "gpu"]))
         if scene is not None:
             scene.close()
+        return
+    if k == 2:  # the robot, in a scene of its own (loading it takes tens of milliseconds)
+        with BrickScene(renderer="tiny") as other:
+            robot = call(Robot, ["scene", "x", "y", "yaw"], other, g.number(), g.number(), g.number())
+            if robot is not None:
+                robot.close()
+        return
+    if k == 3:  # a trial's settings
+        fields = {"distance": (g.number(), g.number()), "lateral": g.number(), "yaw_deg": g.number(),
+                  "prior_error": g.number(), "width": g.int(-5, 5000), "height": g.int(-5, 5000), "fps": g.number(),
+                  "timeout": g.number(), "odometry_drift": g.number(), "seed": g.int(-5, 2**40),
+                  "renderer": g.pick(["auto", "tiny", "x"]), "strategy": g.pick(["paper", "nonstop", "fast"]),
+                  "colour": g.pick(COLOURS + ["pink"])}
+        chosen = {n: v for n, v in fields.items() if g.bool()}
+        call(TrialConfig, list(fields) + ["width, height"], **chosen)
         return
     if not SCENE:
         SCENE.append(BrickScene(renderer="tiny"))

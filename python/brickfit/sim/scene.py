@@ -115,6 +115,10 @@ class BrickScene:
     ) -> None:
         if renderer not in ("auto", "egl", "tiny"):
             raise ValueError(f"renderer: expected 'auto', 'egl' or 'tiny', got {renderer!r}")
+        if isinstance(gravity, bool) or not isinstance(gravity, (int, float)) or not abs(gravity) < 1000.0:
+            raise ValueError(f"gravity: expected a finite acceleration in m/s^2 (|g| < 1000), got {gravity!r}")
+        if client is not None and (isinstance(client, bool) or not isinstance(client, int) or client < 0):
+            raise TypeError(f"client: expected a pybullet client id (int >= 0) or None, got {client!r}")
         self.quiet = quiet
         self.owns_client = client is None
         self.client = pybullet.connect(pybullet.DIRECT) if client is None else client
