@@ -48,7 +48,7 @@ std::vector<Eigen::Vector2f> pixels_from(const py::handle& obj, const char* name
     throw std::invalid_argument(std::string(name) + ": expected an (N, 2) array of pixel coordinates (u, v), got " +
                                 (a ? io::describe(a) : std::string("something else")));
   }
-  const auto f = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  const auto f = io::real_array<double>(a, name);
   std::vector<Eigen::Vector2f> out;
   out.reserve(static_cast<size_t>(f.shape(0)));
   const double* p = f.data();

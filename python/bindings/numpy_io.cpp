@@ -42,7 +42,7 @@ Eigen::Isometry3d transform_from(const py::handle& obj, const char* name) {
     throw std::invalid_argument(std::string(name) + ": expected a (4, 4) float array (a rigid transform), got " +
                                 (a ? describe(a) : std::string("something else")));
   }
-  auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  auto d = real_array<double>(a, name);
   Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(d.data());
   Eigen::Isometry3d T;
   T.matrix() = M;
@@ -57,7 +57,7 @@ Eigen::Matrix3d rotation_from(const py::handle& obj, const char* name) {
     throw std::invalid_argument(std::string(name) + ": expected a (3, 3) rotation or (4, 4) transform, got " +
                                 (a ? describe(a) : std::string("something else")));
   }
-  auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  auto d = real_array<double>(a, name);
   const Eigen::Matrix3d R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d.data());
   validate_rotation(R, name);
   return R;
@@ -75,7 +75,7 @@ Cloud::Ptr cloud_from(const py::handle& obj, const char* name) {
     throw std::invalid_argument(std::string(name) + ": expected an (N, 3) float array of points in metres, got " +
                                 (a ? describe(a) : std::string("something else")));
   }
-  auto f = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+  auto f = real_array<float>(a, name);
   auto cloud = std::make_shared<Cloud>();
   cloud->reserve(static_cast<size_t>(f.shape(0)));
   const float* p = f.data();

@@ -17,6 +17,20 @@ namespace py = pybind11;
 
 std::string describe(const py::array& a);  // "float64 array of shape (3, 4)"
 
+// `a` converted to a C-contiguous array of T: only from real numbers (bool, int, uint, float;
+// never complex or objects), and a failed conversion (out of memory, a warning raised as an
+// error) is an error naming the argument, never a null array.
+template <typename T>
+py::array_t<T, py::array::c_style | py::array::forcecast> real_array(const py::array& a, const char* name) {
+  const char kind = a.dtype().kind();
+  if (kind != 'b' && kind != 'i' && kind != 'u' && kind != 'f') {
+    throw py::type_error(std::string(name) + ": expected an array of real numbers, got " + describe(a));
+  }
+  auto out = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!out) throw std::invalid_argument(std::string(name) + ": could not convert the " + describe(a) + " to real numbers");
+  return out;
+}
+
 // A C-contiguous array of exactly this dtype and shape (-1: any size). Non-contiguous input
 // is copied; a wrong dtype or shape raises.
 template <typename T>
@@ -37,7 +51,9 @@ py::array_t<T, py::array::c_style> checked(const py::handle& obj, const char* na
     }
   }
   if (!ok) throw std::invalid_argument(std::string(name) + ": expected " + expected + ", got " + describe(a));
-  return py::array_t<T, py::array::c_style>::ensure(a);
+  auto out = py::array_t<T, py::array::c_style>::ensure(a);
+  if (!out) throw std::invalid_argument(std::string(name) + ": could not make a contiguous copy of " + describe(a));
+  return out;
 }
 
 // (H, W, 3) uint8 RGB and (H, W) float32 metres views, no copy when contiguous. The numpy
