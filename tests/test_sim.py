@@ -109,3 +109,25 @@ def test_bad_camera_arguments(scene, camera):
         s.add_brick(brickfit.Brick.mbzirc("red"), np.eye(4), plate=2.0)
     with pytest.raises(ValueError, match="target"):
         look_at([0, 0, 1], [0, 0, 0])
+
+
+def test_a_painted_appearance_desaturates_the_brick_and_leaves_depth_alone(scene, camera, red):
+    from brickfit.sim.faults import brick_mask, painted_foam
+
+    s, body = scene
+    T = look_at([0, 0, 0.7], [1, 0, 0])
+    plain = RgbdCamera(camera, seed=3).render(s, T)
+    painted = RgbdCamera(camera, seed=3, appearance=painted_foam()).render(s, T)
+    assert np.array_equal(plain.depth, painted.depth)  # its own random stream: the depth noise is the same
+    mask = brick_mask(camera, red, plain.T_camera_brick[body])
+
+    def saturation(rgb):
+        px = rgb[mask].astype(float)
+        return np.mean((px.max(axis=1) - px.min(axis=1)) / np.maximum(px.max(axis=1), 1))
+
+    assert 0.5 * saturation(plain.rgb) < saturation(painted.rgb) < 0.85 * saturation(plain.rgb)  # chroma x0.6
+    ground = ~mask
+    assert np.abs(painted.rgb[ground].astype(float) - plain.rgb[ground]).mean() < 6  # sensor noise only
+    assert np.array_equal(RgbdCamera(camera, seed=3).render(s, T).rgb, plain.rgb)  # none: the rendering as it is
+    with pytest.raises(TypeError, match="appearance: expected a function"):
+        RgbdCamera(camera, appearance="painted")

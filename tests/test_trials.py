@@ -222,6 +222,12 @@ def test_runner_writes_lines_summary_pictures_and_video(tmp_path):
         run_trials(0, "paper")
 
 
+def test_a_trial_with_the_painted_appearance_lifts_the_brick():
+    rec = run_trial(TrialConfig(seed=3, strategy="nonstop", appearance="painted", **SMALL))
+    assert rec["success"] and rec["appearance"] == "painted", rec["reason"]
+    gc.collect()
+
+
 def test_a_trial_is_deterministic_for_its_seed():
     a = run_trial(TrialConfig(seed=5, strategy="nonstop", **SMALL))
     b = run_trial(TrialConfig(seed=5, strategy="nonstop", **SMALL))
@@ -232,7 +238,8 @@ def test_a_trial_is_deterministic_for_its_seed():
 
 @pytest.mark.parametrize("kwargs, message", [({"strategy": "fast"}, "strategy: expected"),
                                              ({"colour": "pink"}, "colour: expected"),
-                                             ({"odometry_drift": -0.1}, "odometry_drift: expected")])
+                                             ({"odometry_drift": -0.1}, "odometry_drift: expected"),
+                                             ({"appearance": "cartoon"}, "appearance: expected")])
 def test_bad_trial_configs_are_rejected(kwargs, message):
     with pytest.raises(ValueError, match=message):
         TrialConfig(**kwargs)

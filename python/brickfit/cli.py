@@ -34,6 +34,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     trials.add_argument("--video", action="store_true", help="also a video of the first trial from the robot's camera")
     trials.add_argument("--delay-by-compute", action="store_true",
                         help="the tracker's output acts only after its measured compute time (simulation time)")
+    trials.add_argument("--appearance", default="rendered", choices=("rendered", "painted"),
+                        help="the camera's colours: the renderer's (default) or painted foam with sensor noise "
+                             "(docs/faults.md)")
     trials.add_argument("--time-limit", type=float, default=600.0, metavar="S",
                         help="wall-clock seconds a trial may run before it is killed and recorded as "
                              "failed (default 600)")
@@ -60,7 +63,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             parser.error(f"--resolution: expected WIDTHxHEIGHT, got {args.resolution!r}")
         try:
             base = TrialConfig(colour=args.colour, width=width, height=height, delay_by_compute=args.delay_by_compute,
-                               odometry_drift=args.odometry_drift)
+                               odometry_drift=args.odometry_drift, appearance=args.appearance)
         except ValueError as e:
             parser.error(str(e))
         summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers, base, video=args.video,

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, Optional
+from typing import Callable, Literal, Optional
 
+import cv2
 import numpy as np
 import numpy.typing as npt
 import pybullet
@@ -18,6 +19,28 @@ Renderer = Literal["auto", "egl", "tiny"]
 
 # OpenCV's optical frame (x right, y down, z forward) to OpenGL's camera frame.
 _T_GL_CV = np.diag([1.0, -1.0, -1.0, 1.0])
+
+
+# What a camera adds to the rendered images: (rgb, depth, the bricks' pixels, rng) -> (rgb, depth),
+# e.g. brickfit.sim.faults.painted_foam().
+Appearance = Callable[[npt.NDArray[np.uint8], npt.NDArray[np.float32], npt.NDArray[np.bool_], np.random.Generator],
+                      tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32]]]
+
+
+def brick_mask(camera: _core.CameraIntrinsics, brick: _core.Brick, T_camera_brick: npt.ArrayLike) -> npt.NDArray[np.bool_]:
+    """The brick's silhouette in the image (the convex hull of its projected corners; empty
+    when a corner is behind the camera)."""
+    T = np.asarray(T_camera_brick, dtype=np.float64)
+    half = np.array([brick.length, brick.width, brick.height]) / 2
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+    p = corners @ T[:3, :3].T + T[:3, 3]
+    mask = np.zeros((camera.height, camera.width), np.uint8)
+    if (p[:, 2] <= 0.05).any():
+        return mask.astype(bool)
+    uv = np.stack([camera.fx * p[:, 0] / p[:, 2] + camera.cx, camera.fy * p[:, 1] / p[:, 2] + camera.cy], axis=1)
+    hull = cv2.convexHull(np.round(uv).astype(np.int32))
+    cv2.fillConvexPoly(mask, hull, 1)
+    return mask.astype(bool)
 
 
 def look_at(eye: npt.ArrayLike, target: npt.ArrayLike) -> npt.NDArray[np.float64]:
@@ -53,6 +76,10 @@ class RgbdCamera:
     scene must have loaded it, see :class:`BrickScene`), ``"tiny"`` (pybullet's software
     renderer), or ``"auto"``: EGL when the scene has it, else tiny.
     ``noise``: a :class:`KinectNoise`, or None for exact depth. Seeded.
+    ``appearance``: what the camera adds to the rendered colours beyond the renderer's flat
+    pure colours, e.g. ``brickfit.sim.faults.painted_foam()`` (less saturated bricks, sensor
+    noise; docs/faults.md); None (default): the rendering as it is. It draws from its own
+    random stream, so the depth noise is the same with or without it.
     """
 
     def __init__(
@@ -63,6 +90,7 @@ class RgbdCamera:
         renderer: Renderer = "auto",
         near: float = 0.05,
         far: float = 20.0,
+        appearance: Optional[Appearance] = None,
     ) -> None:
         if not isinstance(intrinsics, _core.CameraIntrinsics):
             raise TypeError(f"intrinsics: expected a brickfit.CameraIntrinsics, got {type(intrinsics).__name__}")
@@ -75,6 +103,11 @@ class RgbdCamera:
         self.intrinsics = intrinsics
         self.noise = noise
         self.rng = np.random.default_rng(seed)
+        if appearance is not None and not callable(appearance):
+            raise TypeError(f"appearance: expected a function of (rgb, depth, mask, rng) or None, got "
+                            f"{type(appearance).__name__}")
+        self.appearance = appearance
+        self.appearance_rng = np.random.default_rng([seed, 1])
         self.renderer = renderer
         self.near, self.far = near, far
         self._projection = self._projection_matrix()
@@ -122,4 +155,11 @@ class RgbdCamera:
             depth = self.noise.apply(depth.astype(np.float32), k.fx, k.fy, k.cx, k.cy, self.rng)
         T_camera_world = np.linalg.inv(T_world_camera)
         truth = {body: T_camera_world @ scene.T_world_brick(body) for body in scene.bricks}
-        return Frame(rgb, depth.astype(np.float32), T_world_camera, truth, stamp)
+        depth = depth.astype(np.float32)
+        if self.appearance is not None:
+            mask = np.zeros((k.height, k.width), bool)
+            for body, T in truth.items():
+                mask |= brick_mask(k, scene.bricks[body], T)
+            rgb, depth = self.appearance(rgb, depth, mask, self.appearance_rng)
+        return Frame(np.ascontiguousarray(rgb), np.ascontiguousarray(depth, dtype=np.float32), T_world_camera, truth,
+                     stamp)

@@ -8,36 +8,20 @@ models and why these sizes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from typing import Callable, Optional
+from dataclasses import replace
+from typing import Callable
 
 import cv2
 import numpy as np
 import numpy.typing as npt
 
 from brickfit import _core
-from brickfit.sim.camera import Frame
+from brickfit.sim.camera import Frame, brick_mask  # noqa: F401 - brick_mask is part of this API
 
 Image = npt.NDArray[np.uint8]
 Depth = npt.NDArray[np.float32]
 Mask = npt.NDArray[np.bool_]
 FrameFault = Callable[[Image, Depth, Mask, np.random.Generator], tuple[Image, Depth]]
-
-
-def brick_mask(camera: _core.CameraIntrinsics, brick: _core.Brick, T_camera_brick: npt.ArrayLike) -> Mask:
-    """The brick's silhouette in the image (the convex hull of its projected corners; empty
-    when a corner is behind the camera)."""
-    T = np.asarray(T_camera_brick, dtype=np.float64)
-    half = np.array([brick.length, brick.width, brick.height]) / 2
-    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
-    p = corners @ T[:3, :3].T + T[:3, 3]
-    mask = np.zeros((camera.height, camera.width), np.uint8)
-    if (p[:, 2] <= 0.05).any():
-        return mask.astype(bool)
-    uv = np.stack([camera.fx * p[:, 0] / p[:, 2] + camera.cx, camera.fy * p[:, 1] / p[:, 2] + camera.cy], axis=1)
-    hull = cv2.convexHull(np.round(uv).astype(np.int32))
-    cv2.fillConvexPoly(mask, hull, 1)
-    return mask.astype(bool)
 
 
 # --- depth faults ----------------------------------------------------------------------------
@@ -210,14 +194,6 @@ def chain(*steps: FrameFault) -> FrameFault:
 
 
 # --- applying them ---------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class Faulty:
-    """A frame with its truth, after a fault."""
-
-    frame: Frame
-    T_camera_brick: Optional[npt.NDArray[np.float64]]  # None: the brick is not to be seen (occluded)
-
 
 def apply_to_frames(frames: list[Frame], truths: list[np.ndarray], fault: FrameFault, camera: _core.CameraIntrinsics,
                     brick: _core.Brick, seed: int = 0) -> list[Frame]:

@@ -19,6 +19,7 @@ import pybullet
 
 import brickfit
 from brickfit.sim.camera import RgbdCamera
+from brickfit.sim.faults import painted_foam
 from brickfit.sim.kinematics import ArmKinematics
 from brickfit.sim.robot import Robot
 from brickfit.sim.scene import PLATE_SHARE, BrickScene, brick_on_ground
@@ -67,7 +68,8 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
         body = scene.add_brick(brick, brick_on_ground(brick, scenario.distance, scenario.lateral, scenario.yaw),
                                plate=PLATE_SHARE)
         robot = Robot(scene)
-        camera = RgbdCamera(intr, seed=scenario.seeds["camera"], renderer=cfg.renderer)
+        camera = RgbdCamera(intr, seed=scenario.seeds["camera"], renderer=cfg.renderer,
+                            appearance=painted_foam() if cfg.appearance == "painted" else None)
         odometry = WheelOdometry(robot.T_world_base(), cfg.odometry_drift,
                                  np.random.default_rng(scenario.seeds["odometry"]))
         iface = SimRobotInterface(kinematics)
@@ -128,6 +130,7 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
             "time_to_attach_s": score.time_to_attach, "time_to_first_attach_s": score.first_attach,
             "time_to_lift_s": score.up_since if success else None, "sim_time_s": now,
             "delay_by_compute": cfg.delay_by_compute, "odometry_drift": cfg.odometry_drift,
+            "appearance": cfg.appearance,
             "odometry_error_m": odo_error, "odometry_heading_error_rad": odo_heading,
             "distance_driven_m": odometry.distance_driven, "time_base_stopped_s": score.stopped_s,
             "final_offset_m": None if score.offset is None else [float(v) for v in score.offset],

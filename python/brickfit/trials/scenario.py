@@ -12,6 +12,7 @@ import brickfit
 from brickfit.strategy.nets import STRATEGIES
 
 COLOURS: tuple[str, ...] = tuple(brickfit._core.COLOURS)
+APPEARANCES: tuple[str, ...] = ("rendered", "painted")
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,9 @@ class TrialConfig:
     # Wheel odometry's error, metres per metre driven (with heading drift in proportion, see
     # brickfit.trials.odometry). 0: exact odometry.
     odometry_drift: float = 0.02
+    # The camera's colours: "rendered" (the renderer's flat pure colours) or "painted" (painted
+    # foam, less saturated, with sensor noise: brickfit.sim.faults.painted_foam; docs/faults.md).
+    appearance: str = "rendered"
 
     def __post_init__(self) -> None:
         def finite(name: str, value: object, lo: float = -np.inf, hi: float = np.inf) -> None:
@@ -59,6 +63,8 @@ class TrialConfig:
             raise ValueError(f"width, height: expected at most 4096 px, got {self.width}x{self.height}")
         if self.renderer not in ("auto", "egl", "tiny"):
             raise ValueError(f"renderer: expected 'auto', 'egl' or 'tiny', got {self.renderer!r}")
+        if self.appearance not in APPEARANCES:
+            raise ValueError(f"appearance: expected one of {APPEARANCES}, got {self.appearance!r}")
         if self.strategy not in STRATEGIES:
             raise ValueError(f"strategy: expected one of {STRATEGIES}, got {self.strategy!r}")
         if self.colour not in COLOURS:
