@@ -42,13 +42,18 @@ def measured() -> list[str]:
     static, approach = rate[("static_1m", "kf", "default")], rate[("approach_2m_to_0.6m", "kf", "default")]
     static_thesis = rate[("static_1m", "kf", "thesis")]
     thesis_rms = e1.get("mean_thesis_rms_m")
+
+    def by_hsv(sequence: str) -> str:  # the same tracker classifying colours by HSV conversion, if measured
+        r = rate.get((sequence, "kf", "hsv"))
+        return "" if r is None else f"; {r['steady_estimates_per_s']:.0f} converting to HSV instead of the colour table"
     return [
         "| | thesis | brickfit `kf` |",
         "|---|---|---|",
         f"| estimates per second, static brick 1 m (`Tracker.update` from Python) | ~20 | "
         f"{static['steady_estimates_per_s']:.0f} ({static_thesis['steady_estimates_per_s']:.0f} with the thesis's "
-        "registration alone) |",
-        f"| estimates per second, approach 2 m to 0.6 m | ~40 | {approach['steady_estimates_per_s']:.0f} |",
+        f"registration alone{by_hsv('static_1m')}) |",
+        f"| estimates per second, approach 2 m to 0.6 m | ~40 | {approach['steady_estimates_per_s']:.0f}"
+        f"{' (' + by_hsv('approach_2m_to_0.6m')[2:] + ')' if by_hsv('approach_2m_to_0.6m') else ''} |",
         f"| detection test, 25 yaws: valid | 25/25 | {e1['valid_yaws']}/25 |",
         f"| ... RMS, eq. (12) as the thesis (model to points): mean, median over the yaws | 2.8 mm (mean) | "
         f"{'-' if thesis_rms is None else mm(thesis_rms)}, {mm(float(np.median(per_yaw))) if per_yaw else '-'} |",

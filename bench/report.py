@@ -66,7 +66,8 @@ def section_rate(lines: list[str]) -> None:
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in d["results"]:
         st = r["stage_median_s"]
-        variant = "thesis's ICP alone" if r.get("variant") == "thesis" else "ICP + refinement"
+        variant = {"thesis": "thesis's ICP alone", "hsv": "ICP + refinement, colours by HSV conversion"}.get(
+            r.get("variant", "default"), "ICP + refinement")
         lines.append(f"| {r['sequence']} | {r['mode']} | {variant} | {r['steady_estimates_per_s']:.0f} | {r['estimates_per_s']:.0f} | "
                      f"{r['valid']}/{r['frames']} | {st['segmentation'] * 1e3:.2f} | {st['model'] * 1e3:.3f} | "
                      f"{st['icp'] * 1e3:.2f} | {st.get('refine', 0.0) * 1e3:.2f} | {st['filter'] * 1e3:.3f} | {r['median_icp_iterations']:.0f} | "

@@ -3,9 +3,10 @@
 Frames are rendered first (Kinect-like noise on, fresh noise every frame); only the
 tracker's update() is timed. Two sequences: a static brick 1 m ahead of a camera 0.70 m
 high (yaw 30 deg), and the approach from 2.0 m to 0.6 m at 0.5 m/s. One thread. kf runs
-twice, side by side (the two trackers take turns on every frame): the default (ICP refined
-against the box and silhouette) and the thesis's registration alone (``variant`` "thesis"),
-so the refinement's cost is measured.
+three times, side by side (the trackers take turns on every frame): the default (ICP refined
+against the box and silhouette, colours classified by the lookup table), the thesis's
+registration alone (``variant`` "thesis"), and the default classifying colours by converting
+the region to HSV (``variant`` "hsv"), so the refinement's and the table's effects are measured.
 
     python bench/tracking_rate.py [--frames 60] [--repeat 5] [--out bench/results/tracking_rate.json]
 """
@@ -102,7 +103,10 @@ def main() -> None:
     for name, frames in sequences.items():
         thesis = brickfit.TrackerConfig()
         thesis.refine.enabled = False
-        runs = list(zip(("default", "thesis"), run(frames, "kf", args.repeat, [brickfit.TrackerConfig(), thesis])))
+        hsv = brickfit.TrackerConfig()
+        hsv.colour_table = False  # the region converted to HSV each frame instead of the lookup table
+        runs = list(zip(("default", "thesis", "hsv"),
+                        run(frames, "kf", args.repeat, [brickfit.TrackerConfig(), thesis, hsv])))
         runs += [("default", run(frames, mode, 1, [brickfit.TrackerConfig()])[0]) for mode in ("init", "single")]
         for variant, r in runs:
             r["sequence"] = name

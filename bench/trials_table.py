@@ -14,7 +14,8 @@ ROWS = [("improved (`nonstop`)", "nonstop_200_drift0"),
         ("improved (`nonstop`), final code", "nonstop_50_drift0.02_final"),
         ("improved (`nonstop`)", "nonstop_60_drift0.05"),
         ("thesis (`paper`)", "paper_30_drift0.02"),
-        ("improved (`nonstop`), refined tracker", "nonstop_60_drift0.02_refined")]
+        ("improved (`nonstop`), refined tracker", "nonstop_60_drift0.02_refined"),
+        ("improved (`nonstop`), painted-foam camera (`--appearance painted`)", "nonstop_30_drift0.02_painted")]
 
 
 def fmt(v, scale: float = 1.0, spec: str = "{:.2f}") -> str:

@@ -29,6 +29,7 @@ add_library(brickfit_core STATIC
   src/brick.cpp
   src/pose.cpp
   src/segmentation.cpp
+  src/colour_table.cpp
   src/model.cpp
   src/icp.cpp
   src/refine.cpp

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "brickfit/checks.hpp"
+#include "brickfit/colour_table.hpp"
 #include "brickfit/instrument.hpp"
 
 namespace brickfit {
@@ -41,26 +42,33 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
   if (roi_.empty()) return last_;
 
   const cv::Mat view = rgb(roi_);
-  hsv_ = grown_view(hsv_store_, roi_.size(), CV_8UC3);
   bin_ = grown_view(bin_store_, roi_.size(), CV_8UC1);
   labels_ = grown_view(labels_store_, roi_.size(), CV_32SC1);
-  {
+  if (use_table_) {
+    // One lookup per pixel (colour_table.hpp): the same classification as the HSV path below.
+    if (!table_ || !same_window(table_->range(), range)) table_ = ColourTable::of(range);
+    const ColourTable& table = *table_;
+    for (int y = 0; y < view.rows; ++y) {
+      const uchar* p = view.ptr<uchar>(y);
+      uchar* q = bin_.ptr<uchar>(y);
+      for (int x = 0; x < view.cols; ++x, p += 3) q[x] = table.contains(p[0], p[1], p[2]) ? 255 : 0;
+    }
+  } else {
+    hsv_ = grown_view(hsv_store_, roi_.size(), CV_8UC3);
     const instrument::ThirdParty opencv(instrument::Library::opencv);
     cv::cvtColor(view, hsv_, cv::COLOR_RGB2HSV);
-  }
-  if (range.wraps()) {
-    // Red wraps around hue 0: [hue_min, 179] or [0, hue_max].
-    bin_wrap_ = grown_view(bin_wrap_store_, roi_.size(), CV_8UC1);
-    const instrument::ThirdParty opencv(instrument::Library::opencv);
-    cv::inRange(hsv_, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
-                cv::Scalar(179, range.sat_max, range.val_max), bin_);
-    cv::inRange(hsv_, cv::Scalar(0, range.sat_min, range.val_min),
-                cv::Scalar(range.hue_max, range.sat_max, range.val_max), bin_wrap_);
-    cv::bitwise_or(bin_, bin_wrap_, bin_);
-  } else {
-    const instrument::ThirdParty opencv(instrument::Library::opencv);
-    cv::inRange(hsv_, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
-                cv::Scalar(range.hue_max, range.sat_max, range.val_max), bin_);
+    if (range.wraps()) {
+      // Red wraps around hue 0: [hue_min, 179] or [0, hue_max].
+      bin_wrap_ = grown_view(bin_wrap_store_, roi_.size(), CV_8UC1);
+      cv::inRange(hsv_, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
+                  cv::Scalar(179, range.sat_max, range.val_max), bin_);
+      cv::inRange(hsv_, cv::Scalar(0, range.sat_min, range.val_min),
+                  cv::Scalar(range.hue_max, range.sat_max, range.val_max), bin_wrap_);
+      cv::bitwise_or(bin_, bin_wrap_, bin_);
+    } else {
+      cv::inRange(hsv_, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
+                  cv::Scalar(range.hue_max, range.sat_max, range.val_max), bin_);
+    }
   }
 
   int n = 0;

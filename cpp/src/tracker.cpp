@@ -135,6 +135,8 @@ Tracker::Tracker(const CameraIntrinsics& camera, const Brick& brick, const Track
   model_->reserve(static_cast<size_t>(config_.model.max_points + 64));
   colour_ = brick_.hsv;
   if (!config_.thesis_thresholds) colour_.val_min = std::min(colour_.val_min, config_.value_floor);
+  segmenter_.set_colour_table(config_.colour_table);
+  if (config_.colour_table) ColourTable::of(colour_);  // built now, not on the first frame
 }
 
 double Tracker::thesis_rms(const cv::Mat& depth) const {

@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "brickfit/colour_table.hpp"
 #include "brickfit/segmentation.hpp"
 
 using namespace brickfit;
@@ -63,4 +64,43 @@ TEST(Segmentation, BackProjectionSkipsHolesAndSubsamples) {
   // pixel both ways, 75 samples) and half of those pixels have no depth.
   EXPECT_GT(n, 25);
   EXPECT_LE(n, 100);
+}
+
+// The lookup table classifies every colour as OpenCV's RGB->HSV conversion and the window do,
+// so segmenting with it or with the conversion gives the same component, pixel for pixel.
+TEST(Segmentation, TheColourTableClassifiesEveryPixelAsTheHsvConversion) {
+  cv::Mat rgb(240, 320, CV_8UC3);
+  cv::randu(rgb, cv::Scalar::all(0), cv::Scalar::all(256));
+  cv::rectangle(rgb, cv::Rect(100, 80, 60, 40), cv::Scalar(200, 30, 25), cv::FILLED);  // a red patch
+  for (const HsvRange& range : {Brick::mbzirc("red").hsv, Brick::mbzirc("blue").hsv, HsvRange{170, 8, 120, 255, 20, 255},
+                                HsvRange{0, 179, 0, 255, 0, 255}}) {
+    Segmenter by_table, by_hsv;
+    by_hsv.set_colour_table(false);
+    const SegmentationResult a = by_table.segment(rgb, range, cv::Rect(), 1, 0);
+    const SegmentationResult b = by_hsv.segment(rgb, range, cv::Rect(), 1, 0);
+    ASSERT_EQ(a.found, b.found);
+    EXPECT_EQ(a.pixel_count, b.pixel_count);
+    EXPECT_EQ(a.bbox, b.bbox);
+    cv::Mat ma, mb;
+    by_table.full_mask(ma, rgb.size());
+    by_hsv.full_mask(mb, rgb.size());
+    EXPECT_EQ(cv::countNonZero(ma != mb), 0);
+  }
+  // Every colour, through the table and through the conversion.
+  cv::Mat all(4096, 4096, CV_8UC3), hsv, in, wrap;
+  for (int i = 0; i < (1 << 24); ++i) {
+    all.at<cv::Vec3b>(i >> 12, i & 4095) = cv::Vec3b(static_cast<uchar>(i >> 16), static_cast<uchar>(i >> 8), static_cast<uchar>(i));
+  }
+  const HsvRange red = Brick::mbzirc("red").hsv;
+  cv::cvtColor(all, hsv, cv::COLOR_RGB2HSV);
+  cv::inRange(hsv, cv::Scalar(red.hue_min, red.sat_min, red.val_min), cv::Scalar(179, red.sat_max, red.val_max), in);
+  cv::inRange(hsv, cv::Scalar(0, red.sat_min, red.val_min), cv::Scalar(red.hue_max, red.sat_max, red.val_max), wrap);
+  cv::bitwise_or(in, wrap, in);
+  const auto table = ColourTable::of(red);
+  int differ = 0;
+  for (int i = 0; i < (1 << 24); ++i) {
+    const cv::Vec3b c = all.at<cv::Vec3b>(i >> 12, i & 4095);
+    differ += table->contains(c[0], c[1], c[2]) != (in.at<uchar>(i >> 12, i & 4095) != 0);
+  }
+  EXPECT_EQ(differ, 0);
 }

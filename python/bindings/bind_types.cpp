@@ -149,6 +149,9 @@ void define_types(py::module_& m) {
                      "True: segment with the brick's HSV window as it is (value >= its val_min); False (default): "
                      "its hue and saturation window with value >= value_floor only")
       .def_readwrite("value_floor", &TrackerConfig::value_floor, "0-255: the sensor's noise floor (default 20)")
+      .def_readwrite("colour_table", &TrackerConfig::colour_table,
+                     "True (default): classify colours by a lookup table over all RGB colours (built once); "
+                     "False: convert the region to HSV each frame. The same pixels either way.")
       .def_readwrite("model", &TrackerConfig::model)
       .def_readwrite("icp", &TrackerConfig::icp)
       .def_readwrite("refine", &TrackerConfig::refine)

@@ -276,6 +276,14 @@ class TrackerConfig:
     def __repr__(self) -> str:
         ...
     @property
+    def colour_table(self) -> bool:
+        """
+        True (default): classify colours by a lookup table over all RGB colours (built once); False: convert the region to HSV each frame. The same pixels either way.
+        """
+    @colour_table.setter
+    def colour_table(self, arg0: bool) -> None:
+        ...
+    @property
     def frame_interval(self) -> float:
         ...
     @frame_interval.setter

@@ -9,6 +9,7 @@
 #include "brickfit/brick.hpp"
 #include "brickfit/camera.hpp"
 #include "brickfit/cloud.hpp"
+#include "brickfit/colour_table.hpp"
 
 namespace brickfit {
 
@@ -60,6 +61,10 @@ class Segmenter {
 
   const SegmentationResult& last() const { return last_; }
 
+  // Classify colours by the lookup table (default; colour_table.hpp) or by converting the
+  // region to HSV and testing the window (the thesis's way): the same pixels either way.
+  void set_colour_table(bool use) { use_table_ = use; }
+
  private:
   // Each working image is a view into a storage that only grows (segmentation.cpp).
   cv::Mat hsv_store_, bin_store_, bin_wrap_store_, labels_store_, core_store_, filled_store_, scratch_store_;
@@ -69,6 +74,8 @@ class Segmenter {
   std::vector<std::vector<cv::Point>> contours_;
   cv::Mat poly_store_, comp_store_, poly_, comp_;  // silhouette_iou's buffers
   std::vector<cv::Point> shifted_;
+  bool use_table_ = true;
+  std::shared_ptr<const ColourTable> table_;
   cv::Rect roi_;
   cv::Size image_size_;  // of the last image segmented
   int label_ = -1;

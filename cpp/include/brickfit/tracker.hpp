@@ -71,6 +71,11 @@ struct TrackerConfig {
   // HSV window as it is.
   bool thesis_thresholds = false;
   int value_floor = 20;
+  // Classify colours with a lookup table over all RGB colours (colour_table.hpp; built once per
+  // window, about 0.1 s, at construction) instead of converting the region to HSV each frame:
+  // the same pixels, faster. false: the conversion (the thesis's way; bench/tracking_rate.py
+  // times both).
+  bool colour_table = true;
   int min_pixels = 50;       // smallest component that counts as a brick
   int mask_erosion = 2;      // pixels taken off the component's border before back-projection
   int min_points = 30;       // fewest 3D points to attempt a fit

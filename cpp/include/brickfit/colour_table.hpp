@@ -1,0 +1,36 @@
+// Colour classification at memory speed: one lookup per pixel in a table over all 2^24 RGB
+// colours (one bit each, 2 MB), built once per HSV window by the very conversion and test the
+// thesis's segmentation applies per pixel (OpenCV's 8-bit RGB->HSV, then the window), so it
+// classifies every pixel exactly as they do, without converting the image.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "brickfit/brick.hpp"
+
+namespace brickfit {
+
+class ColourTable {
+ public:
+  // The table of `range`, built on first use (about 0.1 s) and shared by every caller that
+  // asks for the same window (thread-safe).
+  static std::shared_ptr<const ColourTable> of(const HsvRange& range);
+
+  bool contains(std::uint8_t r, std::uint8_t g, std::uint8_t b) const {
+    const std::uint32_t i = (std::uint32_t{r} << 16) | (std::uint32_t{g} << 8) | b;
+    return (bits_[i >> 6] >> (i & 63)) & 1u;
+  }
+  const HsvRange& range() const { return range_; }
+
+  explicit ColourTable(const HsvRange& range);  // use of(): it shares
+
+ private:
+  HsvRange range_;
+  std::vector<std::uint64_t> bits_;  // 2^24 bits
+};
+
+bool same_window(const HsvRange& a, const HsvRange& b);
+
+}  // namespace brickfit
