@@ -199,12 +199,48 @@ def section_peers(lines: list[str]) -> None:
     lines.append("")
 
 
+def section_robustness(lines: list[str]) -> None:
+    """The hardening benchmarks: faults (bench/faults.py), threads (bench/thread_scaling.py),
+    allocations (bench/allocations.py), the fuzzer (make fuzz); the README prints the same."""
+    f = load("faults.json")
+    lines += ["## Faults (`python bench/faults.py`)", ""]
+    if f is None:
+        lines += ["Not run.", ""]
+    else:
+        lines += [f"{f['setup']['sequence']}, {f['setup']['resolution']}, fault seed {f['setup']['fault_seed']}; "
+                  f"good: {f['setup']['good']}; wrong: {f['setup']['wrong']}. Models: docs/faults.md.", "",
+                  "| fault | configuration | valid | good | max valid error | valid > 3 cm | recovery frames |",
+                  "|---|---|---|---|---|---|---|"]
+        for part in ("per_frame", "sequence"):
+            for name, per in f[part].items():
+                for config, r in per.items():
+                    lines.append(f"| {name} | {config} | {r['valid_share']:.1%} | {r['good_share']:.1%} | "
+                                 f"{mm(r['max_valid_error_m'])} | {r['confidently_wrong']} | {r.get('recovery_frames', '-')} |")
+        lines += ["", f"Targets: {f['targets']}", ""]
+    t = load("thread_scaling.json")
+    if t is not None:
+        lines += ["## Threads (`python bench/thread_scaling.py`)", "", "| threads | estimates/s (all) | vs one |", "|---|---|---|"]
+        lines += [f"| {r['threads']} | {r['estimates_per_s']:.0f} | {r['speedup_vs_1']:.2f} |" for r in t["rows"].values()]
+        lines += ["", f"Bit-identical to one thread: {t['bit_identical']}.", ""]
+    a = load("allocations.json")
+    if a is not None:
+        lines += ["## Heap allocations per call in steady state (`python bench/allocations.py`)", "",
+                  "| call | allocations |", "|---|---|"]
+        lines += [f"| {k} | {v:.2f} |" for k, v in a["per_call"].items()]
+        lines += ["", a["attribution"], ""]
+    z = load("fuzz.json")
+    if z is not None:
+        lines += ["## Fuzzing (`make fuzz`)", "",
+                  f"{z['inputs']:,} inputs in {z['seconds']} s, findings: {z['findings'] or 'none'}, "
+                  f"{z['coverage_edges']} coverage edges ({z['harness']}).", ""]
+
+
 def main() -> None:
     lines = ["# brickfit benchmark report", "",
              "Regenerate with `make bench` (C++ microbenchmarks, then `bench/run_all.py`). Timings are medians on "
              "the machine below; ratios measured side by side in one run mean more than absolute times.", ""]
     for section in (section_machine, section_cpp, section_rate, section_e1, section_e2, section_e3, section_sway,
-                    section_peers):
+                    section_peers, section_robustness):
         section(lines)
     out = R / "REPORT.md"
     out.write_text("\n".join(lines) + "\n")
