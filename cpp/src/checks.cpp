@@ -47,6 +47,10 @@ void validate_transform(const Eigen::Isometry3d& T, const char* name) {
   }
 }
 
+bool transform_in_range(const Eigen::Isometry3d& T) {
+  return T.matrix().allFinite() && T.translation().cwiseAbs().maxCoeff() <= kMaxCoordinate;
+}
+
 bool points_in_range(const Cloud& cloud) {
   const float limit = static_cast<float>(kMaxCoordinate);
   for (const auto& p : cloud) {

@@ -1,6 +1,5 @@
 #include "brickfit/colour_table.hpp"
 
-#include <map>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -13,27 +12,32 @@ bool same_window(const HsvRange& a, const HsvRange& b) {
          std::tie(b.hue_min, b.hue_max, b.sat_min, b.sat_max, b.val_min, b.val_max);
 }
 
+void hsv_window_mask(const cv::Mat& rgb, const HsvRange& range, cv::Mat& hsv, cv::Mat& wrap, cv::Mat& out) {
+  cv::cvtColor(rgb, hsv, cv::COLOR_RGB2HSV);
+  if (range.wraps()) {
+    // Red wraps around hue 0: [hue_min, 179] or [0, hue_max].
+    cv::inRange(hsv, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
+                cv::Scalar(179, range.sat_max, range.val_max), out);
+    cv::inRange(hsv, cv::Scalar(0, range.sat_min, range.val_min),
+                cv::Scalar(range.hue_max, range.sat_max, range.val_max), wrap);
+    cv::bitwise_or(out, wrap, out);
+  } else {
+    cv::inRange(hsv, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
+                cv::Scalar(range.hue_max, range.sat_max, range.val_max), out);
+  }
+}
+
 ColourTable::ColourTable(const HsvRange& range) : range_(range), bits_((1u << 24) / 64, 0) {
   range.validate();
   // All colours with the same red value at once: a 256 x 256 image of (r, g, b), converted and
-  // tested exactly as Segmenter's HSV path does (cvtColor, inRange; a wrapping hue twice).
+  // tested by the function the segmenter's HSV path calls.
   cv::Mat rgb(256, 256, CV_8UC3), hsv, in, wrap;
   for (int r = 0; r < 256; ++r) {
     for (int g = 0; g < 256; ++g) {
       auto* row = rgb.ptr<cv::Vec3b>(g);
       for (int b = 0; b < 256; ++b) row[b] = cv::Vec3b(static_cast<uchar>(r), static_cast<uchar>(g), static_cast<uchar>(b));
     }
-    cv::cvtColor(rgb, hsv, cv::COLOR_RGB2HSV);
-    if (range.wraps()) {
-      cv::inRange(hsv, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
-                  cv::Scalar(179, range.sat_max, range.val_max), in);
-      cv::inRange(hsv, cv::Scalar(0, range.sat_min, range.val_min),
-                  cv::Scalar(range.hue_max, range.sat_max, range.val_max), wrap);
-      cv::bitwise_or(in, wrap, in);
-    } else {
-      cv::inRange(hsv, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
-                  cv::Scalar(range.hue_max, range.sat_max, range.val_max), in);
-    }
+    hsv_window_mask(rgb, range, hsv, wrap, in);
     for (int g = 0; g < 256; ++g) {
       const uchar* row = in.ptr<uchar>(g);
       for (int b = 0; b < 256; ++b) {

@@ -135,9 +135,8 @@ IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
   }
   // Non-finite or absurd input cannot be registered (and PCL's kd-tree aborts on it): not
   // converged, the guess returned. The binding rejects such input with a named error first.
-  if (!T_camera_brick_guess.matrix().allFinite() ||
-      T_camera_brick_guess.translation().cwiseAbs().maxCoeff() > kMaxCoordinate ||
-      !points_in_range(*scene_camera) || !points_in_range(*model_brick)) {
+  if (!transform_in_range(T_camera_brick_guess) || !points_in_range(*scene_camera) ||
+      !points_in_range(*model_brick)) {
     return result;
   }
   auto& icp = impl_->icp;

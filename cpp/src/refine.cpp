@@ -279,8 +279,7 @@ RefineResult refine_pose(const Cloud& scene_camera, const std::vector<Eigen::Vec
                          const Eigen::Isometry3d& T_camera_brick_guess, const RefineConfig& config) {
   RefineResult result;
   result.T_camera_brick = T_camera_brick_guess;
-  if (!T_camera_brick_guess.matrix().allFinite() ||
-      T_camera_brick_guess.translation().cwiseAbs().maxCoeff() > kMaxCoordinate || !points_in_range(scene_camera)) {
+  if (!transform_in_range(T_camera_brick_guess) || !points_in_range(scene_camera)) {
     return result;  // not ok: the guess returned
   }
   for (const auto& q : outline_px) {

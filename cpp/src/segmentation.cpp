@@ -55,20 +55,9 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
     }
   } else {
     hsv_ = grown_view(hsv_store_, roi_.size(), CV_8UC3);
+    if (range.wraps()) bin_wrap_ = grown_view(bin_wrap_store_, roi_.size(), CV_8UC1);
     const instrument::ThirdParty opencv(instrument::Library::opencv);
-    cv::cvtColor(view, hsv_, cv::COLOR_RGB2HSV);
-    if (range.wraps()) {
-      // Red wraps around hue 0: [hue_min, 179] or [0, hue_max].
-      bin_wrap_ = grown_view(bin_wrap_store_, roi_.size(), CV_8UC1);
-      cv::inRange(hsv_, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
-                  cv::Scalar(179, range.sat_max, range.val_max), bin_);
-      cv::inRange(hsv_, cv::Scalar(0, range.sat_min, range.val_min),
-                  cv::Scalar(range.hue_max, range.sat_max, range.val_max), bin_wrap_);
-      cv::bitwise_or(bin_, bin_wrap_, bin_);
-    } else {
-      cv::inRange(hsv_, cv::Scalar(range.hue_min, range.sat_min, range.val_min),
-                  cv::Scalar(range.hue_max, range.sat_max, range.val_max), bin_);
-    }
+    hsv_window_mask(view, range, hsv_, bin_wrap_, bin_);
   }
 
   int n = 0;

@@ -20,6 +20,8 @@ constexpr double kMaxCoordinate = 1e5;
 void validate_transform(const Eigen::Isometry3d& T, const char* name);
 // Whether every point is finite and within kMaxCoordinate (what the registration needs).
 bool points_in_range(const Cloud& cloud);
+// Whether T is finite and its translation within kMaxCoordinate (a guess the registration can start from).
+bool transform_in_range(const Eigen::Isometry3d& T);
 // R must be finite and a rotation matrix (orthonormal, determinant +1).
 void validate_rotation(const Eigen::Matrix3d& R, const char* name);
 // image must have this OpenCV type (CV_8UC3: "uint8 (H, W, 3)"; CV_32FC1: "float32 (H, W)")

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "brickfit/brick.hpp"
@@ -32,5 +33,12 @@ class ColourTable {
 };
 
 bool same_window(const HsvRange& a, const HsvRange& b);
+
+// The thesis's per-pixel test, on a whole image: `rgb` (CV_8UC3, RGB) converted to OpenCV's
+// 8-bit HSV into `hsv`, and `out` (CV_8UC1) 255 where the pixel is in the window; `wrap` is the
+// second window's scratch when the hue wraps around 0. The outputs may be views of the right
+// size (then nothing is allocated). Both the segmenter's conversion path and the colour table
+// classify with it.
+void hsv_window_mask(const cv::Mat& rgb, const HsvRange& range, cv::Mat& hsv, cv::Mat& wrap, cv::Mat& out);
 
 }  // namespace brickfit
