@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 import numpy.typing as npt
 
 from brickfit import _core
+
+
+def require_number(value: object, name: str, lo: float = -np.inf, hi: float = np.inf, what: str = "number") -> None:
+    """A ValueError naming `name` unless `value` is a real number (not a bool), finite, in
+    [lo, hi]."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (np.isfinite(value) and lo <= value <= hi):
+        bounds = "" if (lo, hi) == (-np.inf, np.inf) else f" in [{lo:g}, {hi:g}]"
+        raise ValueError(f"{name}: expected a finite {what}{bounds}, got {value!r}")
 
 
 def as_float_array(value: npt.ArrayLike, name: str, shape: tuple[int, ...]) -> npt.NDArray[np.float64]:

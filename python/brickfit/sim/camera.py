@@ -11,9 +11,9 @@ import numpy.typing as npt
 import pybullet
 
 from brickfit import _core
-from brickfit.geometry import as_transform
+from brickfit.geometry import as_transform, require_number
 from brickfit.sim.noise import KinectNoise
-from brickfit.sim.scene import BrickScene, quiet_native_output
+from brickfit.sim.scene import BrickScene, quiet_native_output, require_renderer
 
 Renderer = Literal["auto", "egl", "tiny"]
 
@@ -96,8 +96,7 @@ class RgbdCamera:
             raise TypeError(f"intrinsics: expected a brickfit.CameraIntrinsics, got {type(intrinsics).__name__}")
         if noise is not None and not isinstance(noise, KinectNoise):
             raise TypeError(f"noise: expected a KinectNoise or None, got {type(noise).__name__}")
-        if renderer not in ("auto", "egl", "tiny"):
-            raise ValueError(f"renderer: expected 'auto', 'egl' or 'tiny', got {renderer!r}")
+        require_renderer(renderer)
         if not 0 < near < far < np.inf:
             raise ValueError(f"near, far: expected 0 < near < far, got {near}, {far}")
         self.intrinsics = intrinsics
@@ -137,8 +136,7 @@ class RgbdCamera:
         if not isinstance(scene, BrickScene):
             raise TypeError(f"scene: expected a BrickScene, got {type(scene).__name__}")
         T_world_camera = as_transform(T_world_camera, "T_world_camera")
-        if not isinstance(stamp, (int, float, np.floating, np.integer)) or not np.isfinite(stamp):
-            raise ValueError(f"stamp: expected a finite time in seconds, got {stamp}")
+        require_number(stamp, "stamp", what="time in seconds")
         k = self.intrinsics
         view = _T_GL_CV @ np.linalg.inv(T_world_camera)
         renderer = self._renderer_flag(scene)

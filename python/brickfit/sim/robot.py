@@ -35,7 +35,7 @@ import numpy.typing as npt
 import pybullet
 
 from brickfit import _core
-from brickfit.geometry import planar_transform
+from brickfit.geometry import planar_transform, require_number
 from brickfit.sim.kinematics import ARM_JOINTS, R_LINK_OPTICAL, URDF, ArmKinematics
 from brickfit.sim.scene import BrickScene, pybullet_from_transform, transform_from_pybullet
 
@@ -73,9 +73,7 @@ class Robot:
         if not isinstance(scene, BrickScene):
             raise TypeError(f"scene: expected a BrickScene, got {type(scene).__name__}")
         for name, value in (("x", x), ("y", y), ("yaw", yaw)):
-            if not isinstance(value, (int, float, np.floating, np.integer)) or not abs(value) <= _core.MAX_COORDINATE:
-                raise ValueError(f"{name}: expected a finite number (m or rad) within {_core.MAX_COORDINATE:.0f}, "
-                                 f"got {value!r}")
+            require_number(value, name, -_core.MAX_COORDINATE, _core.MAX_COORDINATE, "number (m or rad)")
         self.scene, self.client = scene, scene.client
         position, orientation = pybullet_from_transform(planar_transform(x, y, 0.25, yaw))
         self.body = pybullet.loadURDF(str(URDF), position, orientation, physicsClientId=self.client)

@@ -28,6 +28,15 @@ PLATE_THICKNESS = 0.0006  # m, the steel plate (MBZIRC's 0.6 mm, docs)
 PLATE_SHARE = 0.8         # of the top face's length and width the plate covers in the trials
 
 
+RENDERERS: tuple[str, ...] = ("auto", "egl", "tiny")
+
+
+def require_renderer(renderer: object) -> None:
+    """A ValueError naming `renderer` unless it is one of RENDERERS."""
+    if renderer not in RENDERERS:
+        raise ValueError(f"renderer: expected 'auto', 'egl' or 'tiny', got {renderer!r}")
+
+
 def transform_from_pybullet(position, orientation) -> npt.NDArray[np.float64]:
     T = np.eye(4)
     T[:3, :3] = np.asarray(pybullet.getMatrixFromQuaternion(orientation)).reshape(3, 3)
@@ -113,8 +122,7 @@ class BrickScene:
         renderer: Literal["auto", "egl", "tiny"] = "auto",
         quiet: bool = True,
     ) -> None:
-        if renderer not in ("auto", "egl", "tiny"):
-            raise ValueError(f"renderer: expected 'auto', 'egl' or 'tiny', got {renderer!r}")
+        require_renderer(renderer)
         if isinstance(gravity, bool) or not isinstance(gravity, (int, float)) or not abs(gravity) < 1000.0:
             raise ValueError(f"gravity: expected a finite acceleration in m/s^2 (|g| < 1000), got {gravity!r}")
         if client is not None and (isinstance(client, bool) or not isinstance(client, int) or client < 0):

@@ -9,6 +9,8 @@ import numpy as np
 import numpy.typing as npt
 
 import brickfit
+from brickfit.geometry import require_number
+from brickfit.sim.scene import require_renderer
 from brickfit.strategy.nets import STRATEGIES
 
 COLOURS: tuple[str, ...] = tuple(brickfit._core.COLOURS)
@@ -40,29 +42,24 @@ class TrialConfig:
     appearance: str = "rendered"
 
     def __post_init__(self) -> None:
-        def finite(name: str, value: object, lo: float = -np.inf, hi: float = np.inf) -> None:
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
-                raise ValueError(f"{name}: expected a finite number in [{lo}, {hi}], got {value!r}")
-
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
             raise ValueError(f"seed: expected an integer >= 0, got {self.seed!r}")
         if not (isinstance(self.distance, tuple) and len(self.distance) == 2):
             raise ValueError(f"distance: expected (near, far) in metres, got {self.distance!r}")
         for v in self.distance:
-            finite("distance", v, 0.5, 20.0)
+            require_number(v, "distance", 0.5, 20.0)
         if not self.distance[0] <= self.distance[1]:
             raise ValueError(f"distance: expected near <= far, got {self.distance}")
-        finite("lateral", self.lateral, 0.0, 10.0)
-        finite("yaw_deg", self.yaw_deg, 0.0, 180.0)
-        finite("prior_error", self.prior_error, 0.0, 5.0)
-        finite("fps", self.fps, 1.0, 240.0)
-        finite("timeout", self.timeout, 0.1, 3600.0)
+        require_number(self.lateral, "lateral", 0.0, 10.0)
+        require_number(self.yaw_deg, "yaw_deg", 0.0, 180.0)
+        require_number(self.prior_error, "prior_error", 0.0, 5.0)
+        require_number(self.fps, "fps", 1.0, 240.0)
+        require_number(self.timeout, "timeout", 0.1, 3600.0)
         if not all(isinstance(v, int) and not isinstance(v, bool) for v in (self.width, self.height)):
             raise ValueError(f"width, height: expected integers (px), got {self.width!r}, {self.height!r}")
         if self.width > 4096 or self.height > 4096:
             raise ValueError(f"width, height: expected at most 4096 px, got {self.width}x{self.height}")
-        if self.renderer not in ("auto", "egl", "tiny"):
-            raise ValueError(f"renderer: expected 'auto', 'egl' or 'tiny', got {self.renderer!r}")
+        require_renderer(self.renderer)
         if self.appearance not in APPEARANCES:
             raise ValueError(f"appearance: expected one of {APPEARANCES}, got {self.appearance!r}")
         if self.strategy not in STRATEGIES:
@@ -71,7 +68,7 @@ class TrialConfig:
             raise ValueError(f"colour: expected one of {COLOURS}, got {self.colour!r}")
         if self.width < 16 or self.height < 16:
             raise ValueError(f"width, height: expected at least 16 px, got {self.width}x{self.height}")
-        finite("odometry_drift", self.odometry_drift, 0.0, 1.0)
+        require_number(self.odometry_drift, "odometry_drift", 0.0, 1.0)
         if not 0.0 <= self.odometry_drift < 1.0:
             raise ValueError(f"odometry_drift: expected metres per metre in [0, 1), got {self.odometry_drift}")
 
