@@ -105,8 +105,10 @@ def main() -> None:
         thesis.refine.enabled = False
         hsv = brickfit.TrackerConfig()
         hsv.colour_table = False  # the region converted to HSV each frame instead of the lookup table
-        runs = list(zip(("default", "thesis", "hsv"),
-                        run(frames, "kf", args.repeat, [brickfit.TrackerConfig(), thesis, hsv])))
+        dense = brickfit.TrackerConfig()
+        dense.segmentation_budget = 0  # every pixel of the region classified, no sampling grid
+        runs = list(zip(("default", "thesis", "hsv", "dense"),
+                        run(frames, "kf", args.repeat, [brickfit.TrackerConfig(), thesis, hsv, dense])))
         runs += [("default", run(frames, mode, 1, [brickfit.TrackerConfig()])[0]) for mode in ("init", "single")]
         for variant, r in runs:
             r["sequence"] = name

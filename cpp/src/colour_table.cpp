@@ -48,6 +48,20 @@ ColourTable::ColourTable(const HsvRange& range) : range_(range), bits_((1u << 24
       }
     }
   }
+  // Each block's code from its 512 colours' bits.
+  blocks_.assign((1u << 15) / 4, 0);
+  for (std::uint32_t k = 0; k < (1u << 15); ++k) {
+    const std::uint32_t r0 = (k >> 10) << 3, g0 = ((k >> 5) & 31) << 3, b0 = (k & 31) << 3;
+    int in_count = 0;
+    for (std::uint32_t r = r0; r < r0 + 8; ++r) {
+      for (std::uint32_t g = g0; g < g0 + 8; ++g) {
+        const std::uint32_t i = (r << 16) | (g << 8) | b0;  // 8 blues: 8 bits of one word
+        in_count += __builtin_popcountll((bits_[i >> 6] >> (i & 63)) & 0xffu);
+      }
+    }
+    const std::uint32_t code = in_count == 0 ? kAllOut : in_count == 512 ? kAllIn : kMixed;
+    blocks_[k >> 2] |= static_cast<std::uint8_t>(code << ((k & 3) * 2));
+  }
 }
 
 std::shared_ptr<const ColourTable> ColourTable::of(const HsvRange& range) {

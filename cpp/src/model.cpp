@@ -48,6 +48,13 @@ FaceGrid sample_face(int fixed, double offset, double a, double b, double interv
 
 }  // namespace
 
+namespace {
+float clamp_index(float t, int n) {
+  const float top = static_cast<float>(n - 1);
+  return t > 0.0f ? (t < top ? t : top) : 0.0f;
+}
+}  // namespace
+
 int nearest_model_point(const ModelInfo& model, const Eigen::Vector3f& q, float& squared_distance) {
   int best = -1;
   float best_d2 = std::numeric_limits<float>::infinity();
@@ -55,8 +62,10 @@ int nearest_model_point(const ModelInfo& model, const Eigen::Vector3f& q, float&
     const FaceGrid& f = model.grids[g];
     const int ia = (f.axis + 1) % 3, ib = (f.axis + 2) % 3;
     // The grid is separable: the nearest point takes the nearest index along each axis.
-    const int i = std::clamp(static_cast<int>(std::lround((q[ia] - f.a_min) / f.a_step)), 0, f.na - 1);
-    const int j = std::clamp(static_cast<int>(std::lround((q[ib] - f.b_min) / f.b_step)), 0, f.nb - 1);
+    // Rounded to the nearest index once clamped to the grid (non-negative: adding a half and
+    // truncating rounds it, without a call into libm; NaN clamps to 0).
+    const int i = static_cast<int>(clamp_index((q[ia] - f.a_min) / f.a_step, f.na) + 0.5f);
+    const int j = static_cast<int>(clamp_index((q[ib] - f.b_min) / f.b_step, f.nb) + 0.5f);
     const float dn = q[f.axis] - f.offset;
     const float da = q[ia] - (f.a_min + i * f.a_step);
     const float db = q[ib] - (f.b_min + j * f.b_step);

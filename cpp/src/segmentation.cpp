@@ -41,6 +41,13 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
   roi_ = roi.empty() ? image : (roi & image);
   if (roi_.empty()) return last_;
 
+  erosion_ = erosion;
+  sampled_mode_ = budget_ > 0 && use_table_;
+  if (sampled_mode_) {
+    if (!table_ || !same_window(table_->range(), range)) table_ = ColourTable::of(range);
+    return segment_sampled(rgb, *table_, min_pixels, roi.empty());
+  }
+
   const cv::Mat view = rgb(roi_);
   bin_ = grown_view(bin_store_, roi_.size(), CV_8UC1);
   labels_ = grown_view(labels_store_, roi_.size(), CV_32SC1);
@@ -108,8 +115,46 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
   return last_;
 }
 
+void Segmenter::set_budget(int samples) {
+  if (samples < 0 || samples > 100000000) {
+    throw std::invalid_argument("budget: expected 0 (every pixel) to 100000000 samples, got " + std::to_string(samples));
+  }
+  budget_ = samples;
+}
+
+SegmentationResult Segmenter::segment_sampled(const cv::Mat& rgb, const ColourTable& table, int min_pixels,
+                                                bool search_all) {
+  const int budget = search_all ? 4 * budget_ : budget_;
+  active_ = 0;
+  SampledComponent& coarse = sampled_[0];
+  if (!coarse.find(rgb, table, roi_, SampledComponent::step_for(roi_.area(), budget))) return last_;
+  if (coarse.step() > 1 && coarse.cells() < budget_ / 4) {
+    // Few samples on the component: search again around it, on a grid for the budget there.
+    const cv::Rect b = coarse.bbox();
+    const int mx = 2 * coarse.step() + b.width / 4, my = 2 * coarse.step() + b.height / 4;
+    const cv::Rect around = cv::Rect(b.x - mx, b.y - my, b.width + 2 * mx, b.height + 2 * my) & roi_;
+    SampledComponent& fine = sampled_[1];
+    if (fine.find(rgb, table, around, SampledComponent::step_for(around.area(), budget_))) {
+      // Kept unless the component reaches the margin's border (then it continues beyond it).
+      const cv::Rect f = fine.bbox();
+      const bool cut = (f.x <= around.x && around.x > roi_.x) || (f.y <= around.y && around.y > roi_.y) ||
+                       (f.br().x >= around.br().x && around.br().x < roi_.br().x) ||
+                       (f.br().y >= around.br().y && around.br().y < roi_.br().y);
+      if (!cut && fine.step() < coarse.step()) active_ = 1;
+    }
+  }
+  const SampledComponent& c = sampled_[active_];
+  if (c.area() < std::max(1, min_pixels)) return last_;
+  label_ = 1;
+  last_.found = true;
+  last_.pixel_count = static_cast<int>(std::lround(c.area()));
+  last_.bbox = c.bbox();
+  return last_;
+}
+
 double Segmenter::silhouette_iou(const std::vector<cv::Point>& polygon) {
   if (label_ < 0 || polygon.size() < 3) return 0.0;
+  if (sampled_mode_) return sampled_[active_].iou(polygon, image_size_);
   // Work inside the searched region, on the union of the component's and polygon's boxes.
   // The fitted polygon may reach beyond the searched region: all of it counts.
   const cv::Rect area = (last_.bbox | cv::boundingRect(polygon)) & cv::Rect(cv::Point(0, 0), image_size_);
@@ -146,6 +191,11 @@ void Segmenter::full_mask(cv::Mat& out, cv::Size image_size) const {
                                 "x" + std::to_string(image_size_.width) + ", got " +
                                 std::to_string(image_size.height) + "x" + std::to_string(image_size.width));
   }
+  if (sampled_mode_) {
+    cv::Mat box = out(last_.bbox);
+    sampled_[active_].paint(box);
+    return;
+  }
   filled_.copyTo(out(last_.bbox));
 }
 
@@ -166,6 +216,7 @@ int Segmenter::back_project(const cv::Mat& depth, const CameraIntrinsics& camera
                                 "x" + std::to_string(depth.cols) + ", got " + std::to_string(camera.height) + "x" +
                                 std::to_string(camera.width));
   }
+  if (sampled_mode_) return back_project_sampled(depth, camera, max_points, min_depth, max_depth, out);
   int stride = 1;
   if (max_points > 0 && last_.pixel_count > max_points) {
     stride = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(last_.pixel_count) /
@@ -180,6 +231,56 @@ int Segmenter::back_project(const cv::Mat& depth, const CameraIntrinsics& camera
     const float* depth_row = depth.ptr<float>(v);
     for (int u = u0; u < box.x + box.width; u += stride) {
       if (!core_row[u - box.x]) continue;
+      const float z = depth_row[u];
+      if (!(z >= min_depth && z <= max_depth)) continue;  // also rejects NaN
+      const Eigen::Vector3f p = camera.back_project(static_cast<float>(u), static_cast<float>(v), z);
+      out.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    }
+  }
+  return static_cast<int>(out.size());
+}
+
+int Segmenter::back_project_sampled(const cv::Mat& depth, const CameraIntrinsics& camera, int max_points,
+                                    float min_depth, float max_depth, Cloud& out) const {
+  const SampledComponent& c = sampled_[active_];
+  if (max_points == 0) {
+    // Every pixel (Tracker::thesis_rms): the component painted at full resolution from its runs,
+    // eroded as the dense path erodes. On demand: this allocates.
+    cv::Mat painted(last_.bbox.size(), CV_8UC1);
+    c.paint(painted);
+    if (erosion_ > 0) {
+      cv::erode(painted, painted, cv::Mat(), cv::Point(-1, -1), erosion_, cv::BORDER_CONSTANT, cv::Scalar(0));
+    }
+    const cv::Rect& box = last_.bbox;
+    for (int y = 0; y < box.height; ++y) {
+      const uchar* m = painted.ptr<uchar>(y);
+      const float* depth_row = depth.ptr<float>(box.y + y);
+      for (int x = 0; x < box.width; ++x) {
+        const float z = depth_row[box.x + x];
+        if (!m[x] || !(z >= min_depth && z <= max_depth)) continue;
+        const Eigen::Vector3f p = camera.back_project(static_cast<float>(box.x + x), static_cast<float>(box.y + y), z);
+        out.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+      }
+    }
+    return static_cast<int>(out.size());
+  }
+  const int s = c.step();
+  // Every kx-th sample along the rows and every ky-th row, on multiples of kx * s and ky * s
+  // (a grid fixed to the image); ky = kx or kx - 1, whichever keeps the most points within
+  // max_points.
+  int kx = 1, ky = 1;
+  if (max_points > 0 && c.cells() > max_points) {
+    const double share = static_cast<double>(c.cells()) / max_points;
+    kx = ky = static_cast<int>(std::ceil(std::sqrt(share)));
+    if (kx > 1 && kx * (kx - 1) >= share) ky = kx - 1;
+  }
+  for (int j = 0; j < c.grid_rows(); ++j) {
+    const int v = c.v(j);
+    if ((v / s) % ky) continue;
+    const float* depth_row = depth.ptr<float>(v);
+    for (int i = 0; i < c.grid_cols(); ++i) {
+      const int u = c.u(i);
+      if ((u / s) % kx || !c.inside(i, j, erosion_)) continue;
       const float z = depth_row[u];
       if (!(z >= min_depth && z <= max_depth)) continue;  // also rejects NaN
       const Eigen::Vector3f p = camera.back_project(static_cast<float>(u), static_cast<float>(v), z);
@@ -205,6 +306,22 @@ int Segmenter::outline(std::vector<Eigen::Vector2f>& out) const {
   // Where the component is cut: the searched region's border (the image's at most).
   const int u_min = roi_.x + 1, v_min = roi_.y + 1;
   const int u_max = roi_.br().x - 2, v_max = roi_.br().y - 2;
+  if (sampled_mode_) {
+    // The runs' ends along the sampled rows, then along the sampled columns.
+    auto add = [&](int u, int v) {
+      if (u >= u_min && u <= u_max && v >= v_min && v <= v_max) out.emplace_back(static_cast<float>(u), static_cast<float>(v));
+    };
+    const SampledComponent& c = sampled_[active_];
+    for (const PixelRun& r : c.row_runs()) {
+      add(r.first, r.line);
+      if (r.last != r.first) add(r.last, r.line);
+    }
+    for (const PixelRun& r : c.column_runs()) {
+      add(r.line, r.first);
+      if (r.last != r.first) add(r.line, r.last);
+    }
+    return static_cast<int>(out.size());
+  }
   for (const auto& contour : contours_) {
     for (const cv::Point& p : contour) {
       const int u = p.x + offset.x, v = p.y + offset.y;

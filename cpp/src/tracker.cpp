@@ -70,6 +70,10 @@ void TrackerConfig::validate() const {
   icp.validate();
   refine.validate();
   kalman.validate();
+  if (segmentation_budget < 0 || segmentation_budget > 10000000) {
+    throw std::invalid_argument("TrackerConfig.segmentation_budget: expected 0 (every pixel) to 10000000 samples, got " +
+                                std::to_string(segmentation_budget));
+  }
   if (min_pixels < 1) throw std::invalid_argument("TrackerConfig.min_pixels: expected >= 1");
   if (value_floor < 0 || value_floor > 255) {
     throw std::invalid_argument("TrackerConfig.value_floor: expected 0 to 255, got " + std::to_string(value_floor));
@@ -136,6 +140,7 @@ Tracker::Tracker(const CameraIntrinsics& camera, const Brick& brick, const Track
   colour_ = brick_.hsv;
   if (!config_.thesis_thresholds) colour_.val_min = std::min(colour_.val_min, config_.value_floor);
   segmenter_.set_colour_table(config_.colour_table);
+  segmenter_.set_budget(config_.segmentation_budget);
   if (config_.colour_table) ColourTable::of(colour_);  // built now, not on the first frame
 }
 

@@ -3,6 +3,7 @@ include(GoogleTest)
 add_executable(brickfit_core_tests
   test_pose.cpp
   test_segmentation.cpp
+  test_sampled_segmentation.cpp
   test_model.cpp
   test_icp.cpp
   test_refine.cpp

@@ -92,7 +92,15 @@ void define_pipeline(py::module_& m) {
       .def("__repr__", [](const py::object& self) { return io::repr_properties(self); });
 
   py::class_<PySegmenter>(m, "Segmenter")
-      .def(py::init<>())
+      .def(py::init([](int budget) {
+             auto s = std::make_unique<PySegmenter>();
+             s->set_budget(budget);
+             return s;
+           }),
+           py::arg("budget") = 0,
+           "budget: pixels classified per searched region (TrackerConfig.segmentation_budget); 0 (default): "
+           "every pixel")
+      .def_property_readonly("budget", [](const PySegmenter& s) { return s.budget(); })
       .def(
           "segment",
           [](PySegmenter& s, const py::handle& rgb, const HsvRange& hsv, const py::object& roi,

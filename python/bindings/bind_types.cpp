@@ -152,6 +152,9 @@ void define_types(py::module_& m) {
       .def_readwrite("colour_table", &TrackerConfig::colour_table,
                      "True (default): classify colours by a lookup table over all RGB colours (built once); "
                      "False: convert the region to HSV each frame. The same pixels either way.")
+      .def_readwrite("segmentation_budget", &TrackerConfig::segmentation_budget,
+                     "Pixels classified per searched region (default 4096): a grid whose step grows with the "
+                     "region, edges refined at full resolution; 0: every pixel (the thesis's way)")
       .def_readwrite("model", &TrackerConfig::model)
       .def_readwrite("icp", &TrackerConfig::icp)
       .def_readwrite("refine", &TrackerConfig::refine)

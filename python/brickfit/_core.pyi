@@ -386,6 +386,14 @@ class TrackerConfig:
     def roi_margin_pixels(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def segmentation_budget(self) -> int:
+        """
+        Pixels classified per searched region (default 4096): a grid whose step grows with the region, edges refined at full resolution; 0: every pixel (the thesis's way)
+        """
+    @segmentation_budget.setter
+    def segmentation_budget(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def thesis_thresholds(self) -> bool:
         """
         True: segment with the brick's HSV window as it is (value >= its val_min); False (default): its hue and saturation window with value >= value_floor only
@@ -414,8 +422,10 @@ class SegmentationResult:
     def pixel_count(self) -> int:
         ...
 class Segmenter:
-    def __init__(self) -> None:
-        ...
+    def __init__(self, budget: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        budget: pixels classified per searched region (TrackerConfig.segmentation_budget); 0 (default): every pixel
+        """
     def back_project(self, depth: typing.Any, camera: CameraIntrinsics, max_points: typing.SupportsInt | typing.SupportsIndex = 500, min_depth: typing.SupportsFloat | typing.SupportsIndex = 0.20000000298023224, max_depth: typing.SupportsFloat | typing.SupportsIndex = 10.0) -> numpy.typing.NDArray[numpy.float32]:
         """
         The last component's pixels with depth, as (N, 3) float32 points in the camera frame (metres).
@@ -434,6 +444,9 @@ class Segmenter:
         """
         HSV threshold, largest connected component (holes filled), then `erosion` pixels off its border.
         """
+    @property
+    def budget(self) -> int:
+        ...
 class IcpResult:
     def __repr__(self) -> str:
         ...

@@ -20,6 +20,12 @@ class ColourTable {
   static std::shared_ptr<const ColourTable> of(const HsvRange& range);
 
   bool contains(std::uint8_t r, std::uint8_t g, std::uint8_t b) const {
+    // Most colours lie in a block of 8 x 8 x 8 that is wholly in or wholly out of the window:
+    // the block's 2-bit code (8 KB for all blocks, cache-resident) answers; only colours in a
+    // block that the window's border crosses read the 2 MB of bits.
+    const std::uint32_t k = (std::uint32_t{r} >> 3 << 10) | (std::uint32_t{g} >> 3 << 5) | (std::uint32_t{b} >> 3);
+    const std::uint32_t code = (blocks_[k >> 2] >> ((k & 3) * 2)) & 3u;
+    if (code != kMixed) return code == kAllIn;
     const std::uint32_t i = (std::uint32_t{r} << 16) | (std::uint32_t{g} << 8) | b;
     return (bits_[i >> 6] >> (i & 63)) & 1u;
   }
@@ -28,8 +34,10 @@ class ColourTable {
   explicit ColourTable(const HsvRange& range);  // use of(): it shares
 
  private:
+  static constexpr std::uint32_t kAllOut = 0, kAllIn = 1, kMixed = 2;
   HsvRange range_;
-  std::vector<std::uint64_t> bits_;  // 2^24 bits
+  std::vector<std::uint64_t> bits_;   // 2^24 bits: colour (r << 16 | g << 8 | b) in the window
+  std::vector<std::uint8_t> blocks_;  // 2^15 blocks (r, g, b >> 3), 2 bits each: kAllOut, kAllIn, kMixed
 };
 
 bool same_window(const HsvRange& a, const HsvRange& b);

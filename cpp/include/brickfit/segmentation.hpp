@@ -10,6 +10,7 @@
 #include "brickfit/camera.hpp"
 #include "brickfit/cloud.hpp"
 #include "brickfit/colour_table.hpp"
+#include "brickfit/sampled_component.hpp"
 
 namespace brickfit {
 
@@ -39,7 +40,10 @@ class Segmenter {
 
   // Back-projects the last component's pixels (after erosion) with valid depth (finite, within
   // [min_depth, max_depth]) into out (camera frame, metres), on a regular pixel grid whose
-  // stride keeps at most about max_points points (all pixels when max_points <= 0).
+  // stride keeps at most about max_points points (all pixels when max_points <= 0). Sampled
+  // (set_budget): the component's samples, every kx-th of every ky-th row to keep within
+  // max_points, a sample kept if the erosion would keep it; max_points 0: every pixel of the
+  // component painted from its runs (SampledComponent::paint), eroded.
   // depth: CV_32FC1 in metres, aligned with the colour image (so of its size; the camera's
   // size too, else std::invalid_argument). Returns the number of points.
   int back_project(const cv::Mat& depth, const CameraIntrinsics& camera, int max_points,
@@ -65,6 +69,19 @@ class Segmenter {
   // region to HSV and testing the window (the thesis's way): the same pixels either way.
   void set_colour_table(bool use) { use_table_ = use; }
 
+  // Classify on a fixed budget (sampled_component.hpp): at most about `samples` pixels of a
+  // searched region, on a grid whose step grows with the region, the edges refined at full
+  // resolution along the sampled rows and columns; a component found with fewer than a quarter
+  // of them is searched again in its own box grown by a margin, on a finer grid. A search of
+  // the whole image (an empty roi) has four times the budget. 0 (the default): every pixel (the thesis's
+  // way; exact, and its cost grows with the region). Needs the colour table (with the HSV
+  // conversion every pixel is classified).
+  void set_budget(int samples);
+  int budget() const { return budget_; }
+  // The last segmentation was sampled: its component is the SampledComponent below.
+  bool sampled() const { return sampled_mode_; }
+  const SampledComponent& sampled_component() const { return sampled_[active_]; }
+
  private:
   // Each working image is a view into a storage that only grows (segmentation.cpp).
   cv::Mat hsv_store_, bin_store_, bin_wrap_store_, labels_store_, core_store_, filled_store_, scratch_store_;
@@ -75,6 +92,14 @@ class Segmenter {
   cv::Mat poly_store_, comp_store_, poly_, comp_;  // silhouette_iou's buffers
   std::vector<cv::Point> shifted_;
   bool use_table_ = true;
+  int budget_ = 0;
+  bool sampled_mode_ = false;
+  SampledComponent sampled_[2];  // the region's grid, and the finer one around its component
+  int active_ = 0;               // which of the two the result is
+  int erosion_ = 0;
+  SegmentationResult segment_sampled(const cv::Mat& rgb, const ColourTable& table, int min_pixels, bool search_all);
+  int back_project_sampled(const cv::Mat& depth, const CameraIntrinsics& camera, int max_points, float min_depth,
+                           float max_depth, Cloud& out) const;
   std::shared_ptr<const ColourTable> table_;
   cv::Rect roi_;
   cv::Size image_size_;  // of the last image segmented

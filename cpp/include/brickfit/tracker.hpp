@@ -76,6 +76,12 @@ struct TrackerConfig {
   // the same pixels, faster. false: the conversion (the thesis's way; bench/tracking_rate.py
   // times both).
   bool colour_table = true;
+  // Pixels classified per searched region (segmentation.hpp's Segmenter::set_budget): the
+  // region is sampled on a grid whose step keeps it to about this many, the brick's edges found
+  // at full resolution along the sampled rows and columns, so the cost no longer grows with
+  // the brick's apparent size. 0: every pixel of the region (the thesis's way). Needs
+  // colour_table (with the HSV conversion every pixel is classified).
+  int segmentation_budget = 4096;
   int min_pixels = 50;       // smallest component that counts as a brick
   int mask_erosion = 2;      // pixels taken off the component's border before back-projection
   int min_points = 30;       // fewest 3D points to attempt a fit

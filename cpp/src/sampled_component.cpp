@@ -1,0 +1,307 @@
+#include "brickfit/sampled_component.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace brickfit {
+
+int SampledComponent::step_for(long long area, int budget) {
+  if (budget <= 0 || area <= budget) return 1;
+  return static_cast<int>(std::ceil(std::sqrt(static_cast<double>(area) / budget)));
+}
+
+bool SampledComponent::find(const cv::Mat& rgb, const ColourTable& table, cv::Rect roi, int step) {
+  step_ = std::max(1, step);
+  region_ = roi & cv::Rect(0, 0, rgb.cols, rgb.rows);
+  cells_ = 0;
+  area_ = 0.0;
+  bbox_ = cv::Rect();
+  row_runs_.clear();
+  column_runs_.clear();
+  cols_ = rows_ = 0;
+  if (region_.empty()) return false;
+  // The first multiples of the step inside the region.
+  u0_ = ((region_.x + step_ - 1) / step_) * step_;
+  v0_ = ((region_.y + step_ - 1) / step_) * step_;
+  cols_ = u0_ < region_.br().x ? (region_.br().x - 1 - u0_) / step_ + 1 : 0;
+  rows_ = v0_ < region_.br().y ? (region_.br().y - 1 - v0_) / step_ + 1 : 0;
+  if (cols_ == 0 || rows_ == 0) return false;
+  const size_t n = static_cast<size_t>(cols_) * rows_;
+  cell_.resize(n);  // keeps its capacity: nothing allocated once the grids stop growing
+  row_run_of_.resize(n);
+  column_run_of_.resize(n);
+  for (int j = 0; j < rows_; ++j) {
+    const uchar* p = rgb.ptr<uchar>(v(j)) + 3 * u0_;
+    std::uint8_t* c = &cell_[static_cast<size_t>(j) * cols_];
+    for (int i = 0; i < cols_; ++i, p += 3 * step_) c[i] = table.contains(p[0], p[1], p[2]) ? 1 : 0;
+  }
+  if (!keep_largest()) return false;
+  fill_holes();
+  find_runs(rgb, table);
+  return cells_ > 0;
+}
+
+namespace {
+// Union-find over runs, with path halving.
+int root_of(std::vector<std::int32_t>& parent, int k) {
+  while (parent[k] != k) {
+    parent[k] = parent[parent[k]];
+    k = parent[k];
+  }
+  return k;
+}
+void join(std::vector<std::int32_t>& parent, int a, int b) {
+  a = root_of(parent, a);
+  b = root_of(parent, b);
+  if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the earlier run is the root
+}
+}  // namespace
+
+void SampledComponent::collect_runs(std::uint8_t value) {
+  // The runs of samples equal to `value` along each grid row; row_begin_[j] is row j's first.
+  runs_.clear();
+  row_begin_.resize(static_cast<size_t>(rows_) + 1);
+  for (int j = 0; j < rows_; ++j) {
+    row_begin_[j] = static_cast<int>(runs_.size());
+    const std::uint8_t* c = &cell_[static_cast<size_t>(j) * cols_];
+    for (int i = 0; i < cols_; ++i) {
+      if (c[i] != value) continue;
+      const int a = i;
+      while (i + 1 < cols_ && c[i + 1] == value) ++i;
+      runs_.push_back({j, a, i});
+    }
+  }
+  row_begin_[rows_] = static_cast<int>(runs_.size());
+  parent_.resize(runs_.size());
+  for (size_t k = 0; k < runs_.size(); ++k) parent_[k] = static_cast<std::int32_t>(k);
+}
+
+void SampledComponent::join_rows(int reach) {
+  // Joins the runs of consecutive rows that overlap, or come within `reach` samples of it
+  // (1: 8-connected, diagonal neighbours included; 0: 4-connected).
+  for (int j = 1; j < rows_; ++j) {
+    int p = row_begin_[j - 1];
+    for (int r = row_begin_[j]; r < row_begin_[j + 1]; ++r) {
+      while (p < row_begin_[j] && runs_[p].b + reach < runs_[r].a) ++p;
+      for (int q = p; q < row_begin_[j] && runs_[q].a - reach <= runs_[r].b; ++q) join(parent_, r, q);
+    }
+  }
+}
+
+bool SampledComponent::keep_largest() {
+  // 8-connected components of the samples of the colour (as the thesis's segmentation, with
+  // OpenCV's connectedComponents at connectivity 8), labelled over runs; the largest is kept
+  // (on a tie, the one met first in raster order, as OpenCV's lowest label).
+  collect_runs(1);
+  if (runs_.empty()) return false;
+  join_rows(1);
+  size_.assign(runs_.size(), 0);
+  for (size_t k = 0; k < runs_.size(); ++k) size_[root_of(parent_, static_cast<int>(k))] += runs_[k].b - runs_[k].a + 1;
+  int best = -1;
+  for (size_t k = 0; k < runs_.size(); ++k) {
+    const int root = root_of(parent_, static_cast<int>(k));
+    if (best < 0 || size_[root] > size_[best]) best = root;
+  }
+  for (size_t k = 0; k < runs_.size(); ++k) {
+    if (root_of(parent_, static_cast<int>(k)) == best) continue;
+    std::uint8_t* c = &cell_[static_cast<size_t>(runs_[k].j) * cols_];
+    std::fill(c + runs_[k].a, c + runs_[k].b + 1, std::uint8_t{0});
+  }
+  return true;
+}
+
+void SampledComponent::fill_holes() {
+  // Runs of background that no 4-connected path of background joins to the grid's border are
+  // holes (the plate on the brick's top, a highlight) and join the component.
+  collect_runs(0);
+  join_rows(0);
+  size_.assign(runs_.size(), 0);  // here: 1 when the root's set reaches the border
+  for (size_t k = 0; k < runs_.size(); ++k) {
+    const CellRun& r = runs_[k];
+    if (r.j == 0 || r.j == rows_ - 1 || r.a == 0 || r.b == cols_ - 1) size_[root_of(parent_, static_cast<int>(k))] = 1;
+  }
+  for (size_t k = 0; k < runs_.size(); ++k) {
+    if (size_[root_of(parent_, static_cast<int>(k))]) continue;
+    std::uint8_t* c = &cell_[static_cast<size_t>(runs_[k].j) * cols_];
+    std::fill(c + runs_[k].a, c + runs_[k].b + 1, std::uint8_t{1});
+  }
+  cells_ = 0;
+  for (const std::uint8_t c : cell_) cells_ += c;
+}
+
+void SampledComponent::find_runs(const cv::Mat& rgb, const ColourTable& table) {
+  auto colour = [&](int u, int v) {
+    const uchar* p = rgb.ptr<uchar>(v) + 3 * u;
+    return table.contains(p[0], p[1], p[2]);
+  };
+  // Along each sampled row, each run of samples in the component; its ends walk outwards
+  // pixel by pixel while the colour holds, up to the next sample or the region's border. (The
+  // samples at a run's ends are of the colour: a filled hole never touches the outside.)
+  long long row_pixels = 0, column_pixels = 0;
+  int x0 = region_.br().x, x1 = region_.x - 1, y0 = region_.br().y, y1 = region_.y - 1;
+  for (int j = 0; j < rows_; ++j) {
+    const int vj = v(j);
+    for (int i = 0; i < cols_; ++i) {
+      if (!in(i, j)) continue;
+      const int ia = i;
+      while (i + 1 < cols_ && in(i + 1, j)) ++i;
+      PixelRun r{vj, u(ia), u(i)};
+      const int left_limit = ia == 0 ? region_.x : u(ia - 1) + 1;
+      while (r.first - 1 >= left_limit && colour(r.first - 1, vj)) --r.first;
+      const int right_limit = i + 1 == cols_ ? region_.br().x - 1 : u(i + 1) - 1;
+      while (r.last + 1 <= right_limit && colour(r.last + 1, vj)) ++r.last;
+      for (int k = ia; k <= i; ++k) row_run_of_[static_cast<size_t>(j) * cols_ + k] = static_cast<int>(row_runs_.size());
+      row_runs_.push_back(r);
+      row_pixels += r.length();
+      x0 = std::min(x0, r.first);
+      x1 = std::max(x1, r.last);
+      y0 = std::min(y0, vj);
+      y1 = std::max(y1, vj);
+    }
+  }
+  for (int i = 0; i < cols_; ++i) {
+    const int ui = u(i);
+    for (int j = 0; j < rows_; ++j) {
+      if (!in(i, j)) continue;
+      const int ja = j;
+      while (j + 1 < rows_ && in(i, j + 1)) ++j;
+      PixelRun r{ui, v(ja), v(j)};
+      const int top_limit = ja == 0 ? region_.y : v(ja - 1) + 1;
+      while (r.first - 1 >= top_limit && colour(ui, r.first - 1)) --r.first;
+      const int bottom_limit = j + 1 == rows_ ? region_.br().y - 1 : v(j + 1) - 1;
+      while (r.last + 1 <= bottom_limit && colour(ui, r.last + 1)) ++r.last;
+      for (int k = ja; k <= j; ++k) column_run_of_[static_cast<size_t>(k) * cols_ + i] = static_cast<int>(column_runs_.size());
+      column_runs_.push_back(r);
+      column_pixels += r.length();
+      y0 = std::min(y0, r.first);
+      y1 = std::max(y1, r.last);
+      x0 = std::min(x0, ui);
+      x1 = std::max(x1, ui);
+    }
+  }
+  area_ = 0.5 * static_cast<double>(step_) * static_cast<double>(row_pixels + column_pixels);
+  if (x1 >= x0 && y1 >= y0) bbox_ = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+}
+
+bool SampledComponent::inside(int i, int j, int margin) const {
+  const size_t k = static_cast<size_t>(j) * cols_ + i;
+  if (!cell_[k]) return false;
+  const PixelRun& r = row_runs_[row_run_of_[k]];
+  const PixelRun& c = column_runs_[column_run_of_[k]];
+  const int ui = u(i), vj = v(j);
+  // dx, dy: the distances to the edge (half a pixel beyond the run's last pixel) along the row
+  // and the column. Where the edge is straight, the distance to it in the maximum norm (the
+  // square kernel's) is dx dy / (dx + dy): kept when that exceeds the margin, as a square
+  // erosion keeps (stricter near a corner, where dx and dy meet different edges).
+  const double dx = std::min(ui - r.first, r.last - ui) + 0.5, dy = std::min(vj - c.first, c.last - vj) + 0.5;
+  return dx * dy > margin * (dx + dy);
+}
+
+namespace {
+// The pixels [lo, hi] (inclusive; lo > hi: none) of a convex polygon on the line where the
+// coordinate `axis` (0: y, a row; 1: x, a column) equals `at`.
+void polygon_span(const std::vector<cv::Point>& polygon, int axis, int at, int& lo, int& hi) {
+  double a = 1e300, b = -1e300;
+  const size_t n = polygon.size();
+  for (size_t k = 0; k < n; ++k) {
+    const cv::Point& p = polygon[k];
+    const cv::Point& q = polygon[(k + 1) % n];
+    const double pa = axis == 0 ? p.y : p.x, qa = axis == 0 ? q.y : q.x;  // along the line's normal
+    const double pb = axis == 0 ? p.x : p.y, qb = axis == 0 ? q.x : q.y;  // along the line
+    if (at < std::min(pa, qa) || at > std::max(pa, qa)) continue;
+    if (pa == qa) {
+      a = std::min({a, pb, qb});
+      b = std::max({b, pb, qb});
+    } else {
+      const double x = pb + (at - pa) * (qb - pb) / (qa - pa);
+      a = std::min(a, x);
+      b = std::max(b, x);
+    }
+  }
+  if (!(a <= b)) {  // the line misses the polygon
+    lo = 0;
+    hi = -1;
+    return;
+  }
+  // The pixels whose centres lie within half a pixel of the span: as a rasteriser fills a
+  // polygon (OpenCV's fillConvexPoly, which the dense overlap uses).
+  lo = static_cast<int>(std::ceil(a - 0.5));
+  hi = static_cast<int>(std::floor(b + 0.5));
+}
+}  // namespace
+
+double SampledComponent::iou(const std::vector<cv::Point>& polygon, cv::Size image_size) const {
+  if (cells_ == 0 || polygon.size() < 3) return 0.0;
+  const cv::Rect area = (bbox_ | cv::boundingRect(polygon)) & cv::Rect(cv::Point(0, 0), image_size);
+  if (area.empty()) return 0.0;
+  double inter = 0.0, uni = 0.0;
+  // Rows (axis 0) then columns (axis 1), on the grid's lines through the union of the boxes.
+  for (int axis = 0; axis < 2; ++axis) {
+    const int origin = axis == 0 ? v0_ : u0_;
+    const int count = axis == 0 ? rows_ : cols_;
+    const int from = axis == 0 ? area.y : area.x;
+    const int to = axis == 0 ? area.br().y : area.br().x;
+    const std::vector<PixelRun>& runs = axis == 0 ? row_runs_ : column_runs_;
+    // The first grid line at or after `from` (lines run at origin + k * step, k any integer).
+    int line = origin + static_cast<int>(std::ceil(static_cast<double>(from - origin) / step_)) * step_;
+    auto run = runs.begin();
+    for (; line < to; line += step_) {
+      int lo = 0, hi = -1;
+      polygon_span(polygon, axis, line, lo, hi);
+      const double poly = std::max(0, hi - lo + 1);
+      double comp = 0.0, both = 0.0;
+      const int k = (line - origin) / step_;
+      if (line >= origin && k < count) {
+        while (run != runs.end() && run->line < line) ++run;
+        for (auto r = run; r != runs.end() && r->line == line; ++r) {
+          comp += r->length();
+          both += std::max(0, std::min(hi, r->last) - std::max(lo, r->first) + 1);
+        }
+      }
+      inter += both;
+      uni += comp + poly - both;
+    }
+  }
+  return uni > 0.0 ? inter / uni : 0.0;
+}
+
+void SampledComponent::paint(cv::Mat& out) const {
+  out.setTo(0);
+  if (cells_ == 0) return;
+  // Whether pixel `at` along a line lies in one of that line's runs.
+  auto holds = [](const std::vector<PixelRun>& runs, int line, int at) {
+    for (const PixelRun& r : runs) {
+      if (r.line == line && at >= r.first && at <= r.last) return true;
+    }
+    return false;
+  };
+  // Runs by line, so that each pixel looks at its neighbouring lines' runs only.
+  std::vector<std::vector<PixelRun>> by_row(rows_), by_column(cols_);
+  for (const PixelRun& r : row_runs_) by_row[(r.line - v0_) / step_].push_back(r);
+  for (const PixelRun& r : column_runs_) by_column[(r.line - u0_) / step_].push_back(r);
+  auto bracket = [this](int at, int origin, int count, int& lo, int& hi, int& nearest) {
+    lo = std::clamp(static_cast<int>(std::floor(static_cast<double>(at - origin) / step_)), 0, count - 1);
+    hi = std::min(lo + 1, count - 1);
+    nearest = (at - (origin + lo * step_)) * 2 <= step_ ? lo : hi;
+    if (at < origin) nearest = hi = lo = 0;
+  };
+  for (int y = 0; y < out.rows; ++y) {
+    const int vy = bbox_.y + y;
+    int j_lo, j_hi, j_near;
+    bracket(vy, v0_, rows_, j_lo, j_hi, j_near);
+    uchar* row = out.ptr<uchar>(y);
+    for (int x = 0; x < out.cols; ++x) {
+      const int ux = bbox_.x + x;
+      int i_lo, i_hi, i_near;
+      bracket(ux, u0_, cols_, i_lo, i_hi, i_near);
+      const bool in_row = holds(by_row[j_near], v(j_near), ux);
+      const bool in_column = holds(by_column[i_near], u(i_near), vy);
+      const bool near_row = holds(by_row[j_lo], v(j_lo), ux) || holds(by_row[j_hi], v(j_hi), ux);
+      const bool near_column = holds(by_column[i_lo], u(i_lo), vy) || holds(by_column[i_hi], u(i_hi), vy);
+      row[x] = ((in_row && near_column) || (in_column && near_row)) ? 255 : 0;
+    }
+  }
+}
+
+}  // namespace brickfit
