@@ -3,10 +3,12 @@
 Frames are rendered first (Kinect-like noise on, fresh noise every frame); only the
 tracker's update() is timed. Two sequences: a static brick 1 m ahead of a camera 0.70 m
 high (yaw 30 deg), and the approach from 2.0 m to 0.6 m at 0.5 m/s. One thread. kf runs
-three times, side by side (the trackers take turns on every frame): the default (ICP refined
-against the box and silhouette, colours classified by the lookup table), the thesis's
-registration alone (``variant`` "thesis"), and the default classifying colours by converting
-the region to HSV (``variant`` "hsv"), so the refinement's and the table's effects are measured.
+five times, side by side (the trackers take turns on every frame, the first turn in rotation):
+the default (segmentation on a fixed budget of samples with colours classified by the lookup
+table, brickfit's fused ICP loop, refined against the box and silhouette), the thesis's
+registration alone (``variant`` "thesis": no refinement), every pixel of the region classified
+("dense", the segmentation before the fixed budget), the region converted to HSV ("hsv", every
+pixel, no lookup table) and PCL's own ICP loop ("pcl_icp"), so each change's effect is measured.
 
     python bench/tracking_rate.py [--frames 60] [--repeat 5] [--out bench/results/tracking_rate.json]
 """
@@ -48,7 +50,10 @@ def run(frames, mode: str, repeat: int, configs: list[brickfit.TrackerConfig]) -
         stamp0 = n / 30.0
         for k, (f, T_true) in enumerate(frames):
             n += 1
-            for tracker, log in zip(trackers, logs):
+            # The first tracker to read a frame finds it out of the cache, as a frame fresh from
+            # the camera is: each takes that turn in rotation, so none is favoured.
+            order = [(k + n) % len(trackers) for k in range(len(trackers))]
+            for tracker, log in ((trackers[i], logs[i]) for i in order):
                 t0 = time.perf_counter()
                 est = tracker.update(f.rgb, f.depth, f.T_world_camera, stamp0 + k / 30.0)
                 log["wall"].append(time.perf_counter() - t0)
@@ -107,8 +112,10 @@ def main() -> None:
         hsv.colour_table = False  # the region converted to HSV each frame instead of the lookup table
         dense = brickfit.TrackerConfig()
         dense.segmentation_budget = 0  # every pixel of the region classified, no sampling grid
-        runs = list(zip(("default", "thesis", "hsv", "dense"),
-                        run(frames, "kf", args.repeat, [brickfit.TrackerConfig(), thesis, hsv, dense])))
+        pcl_icp = brickfit.TrackerConfig()
+        pcl_icp.icp.fused = False  # PCL's IterativeClosestPoint instead of the fused loop
+        runs = list(zip(("default", "thesis", "hsv", "dense", "pcl_icp"),
+                        run(frames, "kf", args.repeat, [brickfit.TrackerConfig(), thesis, hsv, dense, pcl_icp])))
         runs += [("default", run(frames, mode, 1, [brickfit.TrackerConfig()])[0]) for mode in ("init", "single")]
         for variant, r in runs:
             r["sequence"] = name

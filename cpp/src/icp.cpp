@@ -100,7 +100,29 @@ struct IcpRegistration::Impl {
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree{new pcl::search::KdTree<pcl::PointXYZ>};
   std::shared_ptr<FaceGridEstimation> grid_estimation{new FaceGridEstimation};
   Estimation::Ptr tree_estimation{new Estimation};
+  // The fused loop's buffers (kept: no allocation once they have grown).
+  std::vector<Eigen::Vector4f, Eigen::aligned_allocator<Eigen::Vector4f>> moved;
+  std::vector<float> src, tgt, squared;
 };
+
+namespace {
+// PCL's IterativeClosestPoint::computeTransformation with its DefaultConvergenceCriteria, for
+// PointXYZ with the face grids' correspondences, step for step (the same float arithmetic, the
+// same Umeyama SVD on the same matrices, the same thresholds: PCL sets the rotation threshold
+// to 1 - transformation_epsilon, the relative MSE threshold to euclidean_fitness_epsilon, and
+// keeps an absolute MSE threshold of 1e-12), without PCL's per-iteration copies of the cloud,
+// correspondence lists and matrices. tests/test_icp.cpp checks it gives PCL's poses.
+struct FusedOutcome {
+  Eigen::Matrix4f T_brick_camera;
+  int iterations = 0;
+  bool converged = false;  // on its criteria (transform or MSE), not at the cap
+  double sum_squared = 0.0;
+  int correspondences = 0;
+};
+
+FusedOutcome fused_icp(const Cloud& scene, const ModelInfo& grids, const Cloud& model, const IcpConfig& config,
+                       const Eigen::Matrix4f& guess, IcpRegistration::Impl& work);
+}  // namespace
 
 IcpRegistration::IcpRegistration(const IcpConfig& config) : impl_(std::make_unique<Impl>()) {
   config.validate();
@@ -147,6 +169,19 @@ IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
   icp.setTransformationEpsilon(config.transformation_epsilon);
   icp.setEuclideanFitnessEpsilon(config.euclidean_fitness_epsilon);
   const bool grids = impl_->has_grids && config.use_face_grids;
+  if (grids && config.fused) {
+    const Eigen::Matrix4f guess = T_camera_brick_guess.inverse().matrix().cast<float>();
+    const FusedOutcome out = fused_icp(*scene_camera, impl_->grid_estimation->grids, *model_brick, config, guess, *impl_);
+    result.T_camera_brick = Eigen::Isometry3d(Eigen::Matrix4d(out.T_brick_camera.cast<double>())).inverse();
+    const Eigen::Quaterniond q(result.T_camera_brick.linear());
+    result.T_camera_brick.linear() = q.normalized().toRotationMatrix();
+    result.converged = out.converged;
+    result.iterations = out.iterations;
+    result.rms = out.correspondences == 0 ? std::numeric_limits<double>::infinity()
+                                          : std::sqrt(out.sum_squared / out.correspondences);
+    result.inlier_ratio = static_cast<double>(out.correspondences) / static_cast<double>(scene_camera->size());
+    return result;
+  }
   if (!grids && !impl_->tree_built) {
     impl_->tree->setInputCloud(model_brick);
     impl_->tree_built = true;
@@ -189,5 +224,82 @@ IcpResult IcpRegistration::align(const Cloud::ConstPtr& scene_camera,
   result.inlier_ratio = static_cast<double>(corr.size()) / static_cast<double>(scene_camera->size());
   return result;
 }
+
+namespace {
+FusedOutcome fused_icp(const Cloud& scene, const ModelInfo& grids, const Cloud& model, const IcpConfig& config,
+                       const Eigen::Matrix4f& guess, IcpRegistration::Impl& work) {
+  FusedOutcome out;
+  const size_t n = scene.size();
+  auto& moved = work.moved;
+  moved.resize(n);
+  // The guess applied to the points (PCL's transformCloud: skipped when it is the identity).
+  const bool identity = guess == Eigen::Matrix4f::Identity();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector4f p(scene[i].x, scene[i].y, scene[i].z, 1.0f);
+    moved[i] = identity ? p : Eigen::Vector4f(guess * p);
+  }
+  Eigen::Matrix4f final_T = guess;
+  const float max_sqr = static_cast<float>(config.max_correspondence_distance * config.max_correspondence_distance);
+  const double rotation_threshold = 1.0 - config.transformation_epsilon;
+  const double translation_threshold = config.transformation_epsilon;
+  const double relative_mse = config.euclidean_fitness_epsilon;
+  constexpr double kAbsoluteMse = 1e-12;  // DefaultConvergenceCriteria's default
+  double previous_mse = std::numeric_limits<double>::max();
+  work.src.resize(3 * n);
+  work.tgt.resize(3 * n);
+  for (;;) {
+    // Correspondences at the current pose, in the points' order (FaceGridEstimation's).
+    int m = 0;
+    double sum = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3f q = moved[i].head<3>();
+      float d2 = 0.0f;
+      const int match = nearest_model_point(grids, q, d2);
+      if (match < 0 || d2 > max_sqr) continue;
+      work.src[3 * m] = q.x();
+      work.src[3 * m + 1] = q.y();
+      work.src[3 * m + 2] = q.z();
+      const pcl::PointXYZ& t = model[static_cast<size_t>(match)];
+      work.tgt[3 * m] = t.x;
+      work.tgt[3 * m + 1] = t.y;
+      work.tgt[3 * m + 2] = t.z;
+      sum += d2;  // PCL's MSE: the mean of the correspondences' squared distances
+      ++m;
+    }
+    out.sum_squared = sum;
+    out.correspondences = m;
+    if (m < 3) {  // PCL: not enough correspondences; not converged
+      out.converged = false;
+      break;
+    }
+    const Eigen::Map<const Eigen::Matrix<float, 3, Eigen::Dynamic>> src(work.src.data(), 3, m), tgt(work.tgt.data(), 3, m);
+    Eigen::Matrix4f delta;
+    {
+      const instrument::ThirdParty eigen(instrument::Library::eigen);  // its temporaries
+      delta = Eigen::umeyama(src, tgt, false);
+    }
+    for (size_t i = 0; i < n; ++i) moved[i] = delta * moved[i];
+    final_T = delta * final_T;
+    ++out.iterations;
+    // DefaultConvergenceCriteria::hasConverged, in its order.
+    if (out.iterations >= config.max_iterations) break;  // at the cap: PCL calls it converged, here it is not
+    const double cos_angle = 0.5 * (delta.coeff(0, 0) + delta.coeff(1, 1) + delta.coeff(2, 2) - 1);
+    const double translation_sqr = delta.coeff(0, 3) * delta.coeff(0, 3) + delta.coeff(1, 3) * delta.coeff(1, 3) +
+                                   delta.coeff(2, 3) * delta.coeff(2, 3);
+    if (cos_angle >= rotation_threshold && translation_sqr <= translation_threshold) {
+      out.converged = true;
+      break;
+    }
+    const double mse = sum / static_cast<double>(m);
+    if (std::abs(mse - previous_mse) < kAbsoluteMse || std::abs(mse - previous_mse) / previous_mse < relative_mse) {
+      out.converged = true;
+      break;
+    }
+    previous_mse = mse;
+  }
+  out.T_brick_camera = final_T;
+  return out;
+}
+}  // namespace
 
 }  // namespace brickfit

@@ -24,7 +24,7 @@
 
 namespace {
 std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations[3];  // by brickfit::instrument::Library
+std::atomic<long> g_allocations[4];  // by brickfit::instrument::Library
 thread_local bool t_counted_thread = false;  // the thread that runs the counted calls
 inline void note() {
   if (g_counting.load(std::memory_order_relaxed)) {
@@ -75,10 +75,10 @@ void free(void* p) { __libc_free(p); }
 using namespace brickfit;
 
 namespace {
-// Allocations per call of f, over `calls` calls, by library: brickfit's own, PCL's, OpenCV's.
+// Allocations per call of f, over `calls` calls, by library: brickfit's own, PCL's, OpenCV's, Eigen's.
 struct Counts {
-  double own = 0, pcl = 0, opencv = 0;
-  double total() const { return own + pcl + opencv; }
+  double own = 0, pcl = 0, opencv = 0, eigen = 0;
+  double total() const { return own + pcl + opencv + eigen; }
 };
 Counts count(int calls, const std::function<void(int)>& f) {
   for (auto& a : g_allocations) a = 0;
@@ -87,7 +87,7 @@ Counts count(int calls, const std::function<void(int)>& f) {
   for (int i = 0; i < calls; ++i) f(i);
   g_counting = false;
   return {static_cast<double>(g_allocations[0]) / calls, static_cast<double>(g_allocations[1]) / calls,
-          static_cast<double>(g_allocations[2]) / calls};
+          static_cast<double>(g_allocations[2]) / calls, static_cast<double>(g_allocations[3]) / calls};
 }
 double per_call(int calls, const std::function<void(int)>& f) { return count(calls, f).total(); }
 
@@ -153,11 +153,11 @@ TEST(Allocations, SteadyStateKfUpdates) {
   report()["kf_update_brickfit"] = update.own;
   report()["kf_update_pcl"] = update.pcl;
   report()["kf_update_opencv"] = update.opencv;
-  // brickfit's own code allocates nothing once warm; PCL's registration and OpenCV's
-  // internals (contours, connected components' stats, morphology, its worker threads) do,
-  // and are reported (bench/allocations.py), not asserted.
+  report()["kf_update_eigen"] = update.eigen;
+  // brickfit's own code allocates nothing once warm; the libraries it calls may (Eigen's
+  // Umeyama SVD its temporaries, OpenCV's convex hull), and are reported
+  // (bench/allocations.py), not asserted.
   EXPECT_EQ(update.own, 0.0);
-  EXPECT_GT(update.pcl, 0.0);  // the tags see PCL: if this fails, the attribution broke
 
   // The stages alone, on the tracker's own last data, in steady state (buffers warm).
   Segmenter seg;
@@ -183,7 +183,16 @@ TEST(Allocations, SteadyStateKfUpdates) {
   IcpRegistration icp;
   icp.set_model(model, &info);
   icp.align(scene_ptr, T);
-  report()["icp_align_pcl"] = per_call(20, [&](int) { icp.align(scene_ptr, T); });
+  report()["icp_align_fused"] = per_call(20, [&](int) { icp.align(scene_ptr, T); });
+  IcpConfig pcl_loop;
+  pcl_loop.fused = false;  // PCL's IterativeClosestPoint itself
+  IcpRegistration pcl_icp(pcl_loop);
+  pcl_icp.set_model(model, &info);
+  pcl_icp.align(scene_ptr, T);
+  const Counts by_pcl = count(20, [&](int) { pcl_icp.align(scene_ptr, T); });
+  report()["icp_align_pcl"] = by_pcl.total();
+  EXPECT_GT(by_pcl.pcl, 0.0);  // the tags see PCL: if this fails, the attribution broke
+  EXPECT_EQ(by_pcl.own, 0.0);
   refine_pose(scene, outline, s.brick, s.camera, T, RefineConfig{});
   report()["refine_pose"] = per_call(20, [&](int) { refine_pose(scene, outline, s.brick, s.camera, T, RefineConfig{}); });
   for (const char* stage : {"back_project", "outline", "generate_model", "refine_pose"}) {

@@ -119,3 +119,40 @@ TEST(Icp, FaceGridsAndTheKdTreeGiveTheSameFit) {
   EXPECT_LT((grid.T_camera_brick.translation() - tree.T_camera_brick.translation()).norm(), 0.003);
   EXPECT_NEAR(grid.rms, tree.rms, 1e-4);
 }
+
+TEST(Icp, TheFusedLoopGivesPclsPosesIterationsAndVerdicts) {
+  // From a tracked start and from an initialisation-like one, with and without noise, and at
+  // an iteration cap that stops it early: the fused loop repeats PCL's ICP step for step.
+  const Brick brick = Brick::mbzirc("red");
+  Pose6 truth;
+  truth << 0.04, 0.32, 1.1, 0.5, 0.9, -0.02;
+  const Eigen::Isometry3d T_true = pose_to_transform(truth);
+  int compared = 0;
+  for (const double offset : {0.004, 0.03}) {
+    for (const double sigma : {0.0, 0.002}) {
+      for (const int cap : {50, 3}) {
+        Pose6 start = truth;
+        start[0] += offset;
+        start[4] += 10.0 * offset;  // rad: 2.3 and 17 degrees
+        const Eigen::Isometry3d T_start = pose_to_transform(start);
+        auto model = std::make_shared<Cloud>();
+        const ModelInfo info = generate_model(brick, T_start, ModelConfig{}, *model);
+        const auto scene = scene_of(brick, T_true, sigma);
+        IcpConfig fused_config, pcl_config;
+        fused_config.max_iterations = pcl_config.max_iterations = cap;
+        pcl_config.fused = false;
+        IcpRegistration fused(fused_config), pcl(pcl_config);
+        fused.set_model(model, &info);
+        pcl.set_model(model, &info);
+        const IcpResult a = fused.align(scene, T_start), b = pcl.align(scene, T_start);
+        EXPECT_EQ(a.iterations, b.iterations);
+        EXPECT_EQ(a.converged, b.converged);
+        EXPECT_LT((a.T_camera_brick.matrix() - b.T_camera_brick.matrix()).cwiseAbs().maxCoeff(), 1e-6);
+        EXPECT_NEAR(a.rms, b.rms, 1e-9);
+        EXPECT_NEAR(a.inlier_ratio, b.inlier_ratio, 1e-12);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 8);
+}

@@ -121,7 +121,10 @@ void define_types(py::module_& m) {
       .def_readwrite("max_correspondence_distance", &IcpConfig::max_correspondence_distance)
       .def_readwrite("transformation_epsilon", &IcpConfig::transformation_epsilon)
       .def_readwrite("euclidean_fitness_epsilon", &IcpConfig::euclidean_fitness_epsilon)
-      .def_readwrite("use_face_grids", &IcpConfig::use_face_grids);
+      .def_readwrite("use_face_grids", &IcpConfig::use_face_grids)
+      .def_readwrite("fused", &IcpConfig::fused,
+                     "With the face grids: brickfit's own loop of PCL's point-to-point ICP (the same steps, so the "
+                     "same poses, without its per-iteration copies); False: PCL's IterativeClosestPoint");
   config_class<RefineConfig>(m, "RefineConfig", "Refinement against the box and the silhouette (refine.hpp)")
       .def_readwrite("enabled", &RefineConfig::enabled)
       .def_readwrite("max_iterations", &RefineConfig::max_iterations)

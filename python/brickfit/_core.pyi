@@ -132,6 +132,14 @@ class IcpConfig:
     def euclidean_fitness_epsilon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def fused(self) -> bool:
+        """
+        With the face grids: brickfit's own loop of PCL's point-to-point ICP (the same steps, so the same poses, without its per-iteration copies); False: PCL's IterativeClosestPoint
+        """
+    @fused.setter
+    def fused(self, arg0: bool) -> None:
+        ...
+    @property
     def max_correspondence_distance(self) -> float:
         ...
     @max_correspondence_distance.setter

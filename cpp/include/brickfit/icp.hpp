@@ -18,6 +18,10 @@ struct IcpConfig {
   // a kd-tree; ICP 11-12x faster, BM_Icp in bench/results/REPORT.md) when the model comes with
   // them; else PCL's kd-tree.
   bool use_face_grids = true;
+  // With the face grids: brickfit's own loop of PCL's point-to-point ICP (the same steps, float
+  // arithmetic, SVD and convergence criteria, so the same poses; without PCL's per-iteration
+  // copies and allocations). false: PCL's IterativeClosestPoint itself.
+  bool fused = true;
   void validate() const;                      // throws std::invalid_argument naming the field
 };
 
@@ -38,6 +42,7 @@ struct IcpResult {
 // to its closest model point, within max_correspondence_distance.
 class IcpRegistration {
  public:
+  struct Impl;
   // The configuration is validated here, once (std::invalid_argument naming the field).
   explicit IcpRegistration(const IcpConfig& config = {});
   ~IcpRegistration();
@@ -56,7 +61,6 @@ class IcpRegistration {
   const IcpConfig& config() const;
 
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

@@ -5,7 +5,7 @@
 
 namespace brickfit::instrument {
 
-enum class Library : int { brickfit = 0, pcl = 1, opencv = 2 };
+enum class Library : int { brickfit = 0, pcl = 1, opencv = 2, eigen = 3 };
 
 inline thread_local Library current_library = Library::brickfit;
 
