@@ -34,18 +34,24 @@ Cloud::Ptr scene_points(const bench::Scene& s, int max_points, size_t frame = 0)
 }
 }  // namespace
 
+// Arguments: image width, the tracked region (1) or the whole frame (0), the sampling budget
+// (0: every pixel; 4096: the tracker's default, TrackerConfig.segmentation_budget).
 static void BM_Segmentation(benchmark::State& state) {
   const auto& s = bench::scene(static_cast<int>(state.range(0)));
   const cv::Rect roi = state.range(1) ? tracked_roi(s) : cv::Rect();
   Segmenter seg;
+  seg.set_budget(static_cast<int>(state.range(2)));
   for (auto _ : state) {
     benchmark::DoNotOptimize(seg.segment(s.frames[0].rgb, kBrick.hsv, roi, 50, kErosion));
   }
   state.counters["pixels"] = roi.empty() ? s.camera.width * s.camera.height : roi.area();
   state.SetItemsProcessed(state.iterations());
-  state.SetLabel(state.range(1) ? "tracked region" : "full frame");
+  state.SetLabel(std::string(state.range(1) ? "tracked region" : "full frame") +
+                 (state.range(2) ? ", sampled on a budget" : ", every pixel"));
 }
-BENCHMARK(BM_Segmentation)->Args({640, 0})->Args({320, 0})->Args({640, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Segmentation)
+    ->Args({640, 0, 0})->Args({320, 0, 0})->Args({640, 1, 0})->Args({640, 0, 4096})->Args({640, 1, 4096})
+    ->Unit(benchmark::kMicrosecond);
 
 static void BM_BackProjection(benchmark::State& state) {
   const auto& s = bench::scene();
@@ -79,6 +85,7 @@ static void BM_Icp(benchmark::State& state) {
   const bool warm = state.range(0) != 0;
   IcpConfig config;
   config.use_face_grids = state.range(1) != 0;
+  config.fused = state.range(2) != 0;
   const auto cloud = scene_points(s, 500, 1);
   const Eigen::Matrix3d R_wc = s.T_world_camera.linear();
   Eigen::Isometry3d guess = initial_pose(*cloud, R_wc, initial_yaw(*cloud, R_wc), kBrick);
@@ -102,9 +109,13 @@ static void BM_Icp(benchmark::State& state) {
   state.counters["model_points"] = static_cast<double>(model->size());
   state.SetItemsProcessed(state.iterations());
   state.SetLabel(std::string(warm ? "warm (tracked) guess" : "cold (initialisation) guess") +
-                 (config.use_face_grids ? ", face grids" : ", PCL kd-tree"));
+                 (config.use_face_grids ? ", face grids" : ", PCL kd-tree") +
+                 (config.use_face_grids && config.fused ? ", fused loop" : ", PCL's loop"));
 }
-BENCHMARK(BM_Icp)->Args({0, 1})->Args({1, 1})->Args({0, 0})->Args({1, 0})->Unit(benchmark::kMicrosecond);
+// Arguments: warm guess, face grids, fused loop (brickfit's loop of PCL's ICP; with grids only).
+BENCHMARK(BM_Icp)
+    ->Args({0, 1, 1})->Args({1, 1, 1})->Args({0, 1, 0})->Args({1, 1, 0})->Args({0, 0, 0})->Args({1, 0, 0})
+    ->Unit(benchmark::kMicrosecond);
 
 // The refinement (refine.hpp) from ICP's tracked result, with and without the outline.
 static void BM_Refine(benchmark::State& state) {

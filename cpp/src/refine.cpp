@@ -161,19 +161,26 @@ void add_depth_terms(const Cloud& scene, const Eigen::Isometry3d& T, const Eigen
     }
     const double w = huber_weight(std::sqrt(best) / sigma, config.huber) / (sigma * sigma);
     ne.cost += huber_cost(std::sqrt(best) / sigma, config.huber);
-    // q(delta) = Exp(-delta) q ~ q - v + q x w: rows of [-I, [q]x] for the active axes.
-    const Eigen::Matrix3d skew = (Eigen::Matrix3d() << 0, -q.z(), q.y(), q.z(), 0, -q.x(), -q.y(), q.x(), 0)
-                                     .finished();
+    // q(delta) = Exp(-delta) q ~ q - v + q x w: rows J = [-e_j, s_j] of [-I, [q]x] for the
+    // active axes, s_j the skew matrix's row j. Their rank-1 updates of the normal equations'
+    // upper triangle written out: w at (j, j), -w s_j in row j's rotation columns, w s_j s_j^T
+    // in the rotation block (the zeros of J left out).
+    const double skew[3][3] = {{0, -q.z(), q.y()}, {q.z(), 0, -q.x()}, {-q.y(), q.x(), 0}};
+    Matrix6d& H = ne.H_depth;
     for (int j = 0; j < 3; ++j) {
       if (!active[j]) continue;
-      Eigen::Matrix<double, 1, 6> J;
-      J.setZero();
-      J(0, j) = -1.0;
-      J.rightCols<3>() = skew.row(j);
+      const double* sj = skew[j];
       const double r = q[j] - closest[j];
-      ne.H_depth.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), w);
-      ne.g.noalias() += w * r * J.transpose();
-      ne.chi2 += w * r * r;
+      const double wr = w * r;
+      H(j, j) += w;
+      for (int a = 0; a < 3; ++a) {
+        const double ws = w * sj[a];
+        H(j, 3 + a) -= ws;
+        for (int b = a; b < 3; ++b) H(3 + a, 3 + b) += ws * sj[b];
+        ne.g[3 + a] += wr * sj[a];
+      }
+      ne.g[j] -= wr;
+      ne.chi2 += wr * r;
       ++ne.rows;
     }
     ne.depth_sq += best;
@@ -243,7 +250,10 @@ void add_edge_terms(const std::vector<Eigen::Vector2f>& outline, const Eigen::Is
     for (int k = 0; k < 6; ++k) J(0, k) = (line[1 + k].x() * b.x() + line[1 + k].y() * b.y() - line[1 + k].z() - d0) / h;
     const double w = huber_weight(std::abs(r) / sigma, config.huber) / (sigma * sigma);
     ne.cost += huber_cost(std::abs(r) / sigma, config.huber);
-    ne.H_edge.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose(), w);
+    for (int a = 0; a < 6; ++a) {  // w J^T J into the upper triangle
+      const double wa = w * J(0, a);
+      for (int b = a; b < 6; ++b) ne.H_edge(a, b) += wa * J(0, b);
+    }
     ne.g.noalias() += w * r * J.transpose();
     ne.chi2 += w * r * r;
     ne.edge_sq += r * r;

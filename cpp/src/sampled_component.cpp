@@ -15,6 +15,7 @@ bool SampledComponent::find(const cv::Mat& rgb, const ColourTable& table, cv::Re
   step_ = std::max(1, step);
   region_ = roi & cv::Rect(0, 0, rgb.cols, rgb.rows);
   cells_ = 0;
+  classified_ = 0;
   area_ = 0.0;
   bbox_ = cv::Rect();
   row_runs_.clear();
@@ -27,14 +28,25 @@ bool SampledComponent::find(const cv::Mat& rgb, const ColourTable& table, cv::Re
   cols_ = u0_ < region_.br().x ? (region_.br().x - 1 - u0_) / step_ + 1 : 0;
   rows_ = v0_ < region_.br().y ? (region_.br().y - 1 - v0_) / step_ + 1 : 0;
   if (cols_ == 0 || rows_ == 0) return false;
+  classified_ = static_cast<long long>(cols_) * rows_;
   const size_t n = static_cast<size_t>(cols_) * rows_;
   cell_.resize(n);  // keeps its capacity: nothing allocated once the grids stop growing
   row_run_of_.resize(n);
   column_run_of_.resize(n);
+  // A frame fresh from the camera is out of the cache and each sampled row is a stream of its
+  // own: all the rows' lines are asked for first, and arrive while the first rows are classified.
+  const int row_bytes = 3 * ((cols_ - 1) * step_ + 1);
   for (int j = 0; j < rows_; ++j) {
+    const char* p = reinterpret_cast<const char*>(rgb.ptr<uchar>(v(j)) + 3 * u0_);
+    for (int b = 0; b < row_bytes; b += 64) __builtin_prefetch(p + b);
+    __builtin_prefetch(p + row_bytes - 1);
+  }
+  const ColourTable::View t = table.view();
+  const int cols = cols_, advance = 3 * step_;
+  std::uint8_t* c = cell_.data();
+  for (int j = 0; j < rows_; ++j, c += cols) {
     const uchar* p = rgb.ptr<uchar>(v(j)) + 3 * u0_;
-    std::uint8_t* c = &cell_[static_cast<size_t>(j) * cols_];
-    for (int i = 0; i < cols_; ++i, p += 3 * step_) c[i] = table.contains(p[0], p[1], p[2]) ? 1 : 0;
+    for (int i = 0; i < cols; ++i, p += advance) c[i] = t.contains(p[0], p[1], p[2]) ? 1 : 0;
   }
   if (!keep_largest()) return false;
   fill_holes();
@@ -131,21 +143,29 @@ void SampledComponent::fill_holes() {
 }
 
 void SampledComponent::find_runs(const cv::Mat& rgb, const ColourTable& table) {
-  auto colour = [&](int u, int v) {
-    const uchar* p = rgb.ptr<uchar>(v) + 3 * u;
-    return table.contains(p[0], p[1], p[2]);
+  const ColourTable::View t = table.view();
+  const uchar* const pixels = rgb.data;
+  const size_t stride = rgb.step[0];
+  long long walked = 0;
+  auto colour = [=, &walked](int u, int v) {
+    ++walked;
+    const uchar* p = pixels + static_cast<size_t>(v) * stride + 3 * static_cast<size_t>(u);
+    return t.contains(p[0], p[1], p[2]);
   };
+  const std::uint8_t* const cell = cell_.data();
+  const int cols = cols_, rows = rows_;
+  auto in_cell = [=](int i, int j) { return cell[static_cast<size_t>(j) * cols + i] != 0; };
   // Along each sampled row, each run of samples in the component; its ends walk outwards
   // pixel by pixel while the colour holds, up to the next sample or the region's border. (The
   // samples at a run's ends are of the colour: a filled hole never touches the outside.)
   long long row_pixels = 0, column_pixels = 0;
   int x0 = region_.br().x, x1 = region_.x - 1, y0 = region_.br().y, y1 = region_.y - 1;
-  for (int j = 0; j < rows_; ++j) {
+  for (int j = 0; j < rows; ++j) {
     const int vj = v(j);
-    for (int i = 0; i < cols_; ++i) {
-      if (!in(i, j)) continue;
+    for (int i = 0; i < cols; ++i) {
+      if (!in_cell(i, j)) continue;
       const int ia = i;
-      while (i + 1 < cols_ && in(i + 1, j)) ++i;
+      while (i + 1 < cols && in_cell(i + 1, j)) ++i;
       PixelRun r{vj, u(ia), u(i)};
       const int left_limit = ia == 0 ? region_.x : u(ia - 1) + 1;
       while (r.first - 1 >= left_limit && colour(r.first - 1, vj)) --r.first;
@@ -160,12 +180,12 @@ void SampledComponent::find_runs(const cv::Mat& rgb, const ColourTable& table) {
       y1 = std::max(y1, vj);
     }
   }
-  for (int i = 0; i < cols_; ++i) {
+  for (int i = 0; i < cols; ++i) {
     const int ui = u(i);
-    for (int j = 0; j < rows_; ++j) {
-      if (!in(i, j)) continue;
+    for (int j = 0; j < rows; ++j) {
+      if (!in_cell(i, j)) continue;
       const int ja = j;
-      while (j + 1 < rows_ && in(i, j + 1)) ++j;
+      while (j + 1 < rows && in_cell(i, j + 1)) ++j;
       PixelRun r{ui, v(ja), v(j)};
       const int top_limit = ja == 0 ? region_.y : v(ja - 1) + 1;
       while (r.first - 1 >= top_limit && colour(ui, r.first - 1)) --r.first;
@@ -180,6 +200,7 @@ void SampledComponent::find_runs(const cv::Mat& rgb, const ColourTable& table) {
       x1 = std::max(x1, ui);
     }
   }
+  classified_ += walked;
   area_ = 0.5 * static_cast<double>(step_) * static_cast<double>(row_pixels + column_pixels);
   if (x1 >= x0 && y1 >= y0) bbox_ = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
 }

@@ -48,6 +48,7 @@ SegmentationResult Segmenter::segment(const cv::Mat& rgb, const HsvRange& range,
     return segment_sampled(rgb, *table_, min_pixels, roi.empty());
   }
 
+  last_.classified = roi_.area();
   const cv::Mat view = rgb(roi_);
   bin_ = grown_view(bin_store_, roi_.size(), CV_8UC1);
   labels_ = grown_view(labels_store_, roi_.size(), CV_32SC1);
@@ -127,14 +128,18 @@ SegmentationResult Segmenter::segment_sampled(const cv::Mat& rgb, const ColourTa
   const int budget = search_all ? 4 * budget_ : budget_;
   active_ = 0;
   SampledComponent& coarse = sampled_[0];
-  if (!coarse.find(rgb, table, roi_, SampledComponent::step_for(roi_.area(), budget))) return last_;
+  const bool found = coarse.find(rgb, table, roi_, SampledComponent::step_for(roi_.area(), budget));
+  last_.classified = coarse.classified();
+  if (!found) return last_;
   if (coarse.step() > 1 && coarse.cells() < budget_ / 4) {
     // Few samples on the component: search again around it, on a grid for the budget there.
     const cv::Rect b = coarse.bbox();
     const int mx = 2 * coarse.step() + b.width / 4, my = 2 * coarse.step() + b.height / 4;
     const cv::Rect around = cv::Rect(b.x - mx, b.y - my, b.width + 2 * mx, b.height + 2 * my) & roi_;
     SampledComponent& fine = sampled_[1];
-    if (fine.find(rgb, table, around, SampledComponent::step_for(around.area(), budget_))) {
+    const bool fine_found = fine.find(rgb, table, around, SampledComponent::step_for(around.area(), budget_));
+    last_.classified += fine.classified();
+    if (fine_found) {
       // Kept unless the component reaches the margin's border (then it continues beyond it).
       const cv::Rect f = fine.bbox();
       const bool cut = (f.x <= around.x && around.x > roi_.x) || (f.y <= around.y && around.y > roi_.y) ||
@@ -274,6 +279,9 @@ int Segmenter::back_project_sampled(const cv::Mat& depth, const CameraIntrinsics
     kx = ky = static_cast<int>(std::ceil(std::sqrt(share)));
     if (kx > 1 && kx * (kx - 1) >= share) ky = kx - 1;
   }
+  // The pixels first, their depths asked for as they are found (each is a cache line of its
+  // own in a frame fresh from the camera), then read.
+  kept_.clear();
   for (int j = 0; j < c.grid_rows(); ++j) {
     const int v = c.v(j);
     if ((v / s) % ky) continue;
@@ -281,11 +289,15 @@ int Segmenter::back_project_sampled(const cv::Mat& depth, const CameraIntrinsics
     for (int i = 0; i < c.grid_cols(); ++i) {
       const int u = c.u(i);
       if ((u / s) % kx || !c.inside(i, j, erosion_)) continue;
-      const float z = depth_row[u];
-      if (!(z >= min_depth && z <= max_depth)) continue;  // also rejects NaN
-      const Eigen::Vector3f p = camera.back_project(static_cast<float>(u), static_cast<float>(v), z);
-      out.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+      __builtin_prefetch(depth_row + u);
+      kept_.emplace_back(u, v);
     }
+  }
+  for (const cv::Point& px : kept_) {
+    const float z = depth.ptr<float>(px.y)[px.x];
+    if (!(z >= min_depth && z <= max_depth)) continue;  // also rejects NaN
+    const Eigen::Vector3f p = camera.back_project(static_cast<float>(px.x), static_cast<float>(px.y), z);
+    out.push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   }
   return static_cast<int>(out.size());
 }

@@ -292,6 +292,7 @@ void Tracker::accept_fit(const Fit& fit, const Silhouette& silhouette, Estimate&
     est.depth_only_sigma = fit.refine.depth_only_sigma;
     est.outline_points = fit.refine.edge_points;
     est.edge_rms = fit.refine.edge_rms;
+    est.refine_iterations = fit.refine.iterations;
   }
 }
 
@@ -369,6 +370,7 @@ double Tracker::check_inputs(const cv::Mat& rgb, const cv::Mat& depth, const Eig
 SegmentationResult Tracker::detect(const cv::Mat& rgb, Estimate& est) {
   const StageTimer timer(est.times.segmentation);
   SegmentationResult seg = segmenter_.segment(rgb, colour_, est.roi, config_.min_pixels, config_.mask_erosion);
+  est.classified_pixels += seg.classified;
   est.used_roi = !est.roi.empty();
   // Lost from the predicted region, or cut by its border (the region was predicted too
   // small, and the brick's extent would be wrong): look everywhere.
@@ -377,6 +379,7 @@ SegmentationResult Tracker::detect(const cv::Mat& rgb, Estimate& est) {
     est.roi = cv::Rect();
     est.used_roi = false;
     seg = segmenter_.segment(rgb, colour_, est.roi, config_.min_pixels, config_.mask_erosion);
+    est.classified_pixels += seg.classified;
   }
   if (est.roi.empty()) est.roi = cv::Rect(0, 0, camera_.width, camera_.height);
   est.pixel_count = seg.pixel_count;

@@ -44,6 +44,8 @@ void define_tracker(py::module_& m) {
       .def_readonly("world_filter", &Estimate::world_filter)
       .def_readonly("outline_points", &Estimate::outline_points)
       .def_readonly("edge_rms", &Estimate::edge_rms)
+      .def_readonly("refine_iterations", &Estimate::refine_iterations)
+      .def_readonly("classified_pixels", &Estimate::classified_pixels)
       .def_property_readonly("state", [](const Estimate& e) { return Eigen::VectorXd(e.state); })
       .def_property_readonly("covariance", [](const Estimate& e) { return Eigen::MatrixXd(e.covariance); })
       .def_readonly("rms", &Estimate::rms)

@@ -546,6 +546,9 @@ class Estimate:
     def bbox(self) -> tuple:
         ...
     @property
+    def classified_pixels(self) -> int:
+        ...
+    @property
     def covariance(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
     @property
@@ -598,6 +601,9 @@ class Estimate:
         """
         T_world_brick, when update() was given T_world_camera (else the identity)
         """
+    @property
+    def refine_iterations(self) -> int:
+        ...
     @property
     def refined(self) -> bool:
         ...

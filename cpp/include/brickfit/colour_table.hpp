@@ -15,26 +15,34 @@ namespace brickfit {
 
 class ColourTable {
  public:
+  static constexpr std::uint32_t kAllOut = 0, kAllIn = 1, kMixed = 2;  // a block's code
   // The table of `range`, built on first use (about 0.1 s) and shared by every caller that
   // asks for the same window (thread-safe).
   static std::shared_ptr<const ColourTable> of(const HsvRange& range);
 
-  bool contains(std::uint8_t r, std::uint8_t g, std::uint8_t b) const {
-    // Most colours lie in a block of 8 x 8 x 8 that is wholly in or wholly out of the window:
-    // the block's 2-bit code (8 KB for all blocks, cache-resident) answers; only colours in a
-    // block that the window's border crosses read the 2 MB of bits.
-    const std::uint32_t k = (std::uint32_t{r} >> 3 << 10) | (std::uint32_t{g} >> 3 << 5) | (std::uint32_t{b} >> 3);
-    const std::uint32_t code = (blocks_[k >> 2] >> ((k & 3) * 2)) & 3u;
-    if (code != kMixed) return code == kAllIn;
-    const std::uint32_t i = (std::uint32_t{r} << 16) | (std::uint32_t{g} << 8) | b;
-    return (bits_[i >> 6] >> (i & 63)) & 1u;
-  }
+  // The table's arrays by raw pointer, for loops that write bytes (through which the compiler
+  // must assume the table's members change, and reload them at every pixel).
+  struct View {
+    const std::uint8_t* blocks;
+    const std::uint64_t* bits;
+    bool contains(std::uint8_t r, std::uint8_t g, std::uint8_t b) const {
+      // Most colours lie in a block of 8 x 8 x 8 that is wholly in or wholly out of the
+      // window: the block's 2-bit code (8 KB for all blocks, cache-resident) answers; only
+      // colours in a block that the window's border crosses read the 2 MB of bits.
+      const std::uint32_t k = (std::uint32_t{r} >> 3 << 10) | (std::uint32_t{g} >> 3 << 5) | (std::uint32_t{b} >> 3);
+      const std::uint32_t code = (blocks[k >> 2] >> ((k & 3) * 2)) & 3u;
+      if (code != kMixed) return code == kAllIn;
+      const std::uint32_t i = (std::uint32_t{r} << 16) | (std::uint32_t{g} << 8) | b;
+      return (bits[i >> 6] >> (i & 63)) & 1u;
+    }
+  };
+  View view() const { return {blocks_.data(), bits_.data()}; }
+  bool contains(std::uint8_t r, std::uint8_t g, std::uint8_t b) const { return view().contains(r, g, b); }
   const HsvRange& range() const { return range_; }
 
   explicit ColourTable(const HsvRange& range);  // use of(): it shares
 
  private:
-  static constexpr std::uint32_t kAllOut = 0, kAllIn = 1, kMixed = 2;
   HsvRange range_;
   std::vector<std::uint64_t> bits_;   // 2^24 bits: colour (r << 16 | g << 8 | b) in the window
   std::vector<std::uint8_t> blocks_;  // 2^15 blocks (r, g, b >> 3), 2 bits each: kAllOut, kAllIn, kMixed

@@ -44,6 +44,7 @@ class SampledComponent {
   // mean of the rows' and the columns' estimates (exact with step 1).
   double area() const { return area_; }
   const cv::Rect& bbox() const { return bbox_; }      // from the runs' ends and lines
+  long long classified() const { return classified_; }  // pixels looked up: samples and the edges' walks
   const std::vector<PixelRun>& row_runs() const { return row_runs_; }
   const std::vector<PixelRun>& column_runs() const { return column_runs_; }
 
@@ -80,6 +81,7 @@ class SampledComponent {
   int step_ = 1, u0_ = 0, v0_ = 0, cols_ = 0, rows_ = 0, cells_ = 0;
   cv::Rect region_, bbox_;
   double area_ = 0.0;
+  long long classified_ = 0;
   std::vector<std::uint8_t> cell_;    // per sample: 1 in the component (after labelling and filling)
   std::vector<CellRun> runs_;         // the labelling's runs of samples, row by row
   std::vector<std::int32_t> row_begin_, parent_, size_;

@@ -21,6 +21,7 @@ struct SegmentationResult {
   bool found = false;
   int pixel_count = 0;   // pixels in the largest component, its holes filled
   cv::Rect bbox;         // its bounding box, full-image pixel coordinates
+  long long classified = 0;  // pixels whose colour was looked up (the region's, or the samples' and edges')
 };
 
 // Holds the working buffers so that segmenting frame after frame allocates nothing once the
@@ -97,6 +98,7 @@ class Segmenter {
   SampledComponent sampled_[2];  // the region's grid, and the finer one around its component
   int active_ = 0;               // which of the two the result is
   int erosion_ = 0;
+  mutable std::vector<cv::Point> kept_;  // back_project_sampled's pixels (keeps its capacity)
   SegmentationResult segment_sampled(const cv::Mat& rgb, const ColourTable& table, int min_pixels, bool search_all);
   int back_project_sampled(const cv::Mat& depth, const CameraIntrinsics& camera, int max_points, float min_depth,
                            float max_depth, Cloud& out) const;

@@ -150,6 +150,7 @@ struct Estimate {
   bool refined = false;
   int outline_points = 0;      // silhouette pixels used by the refinement
   double edge_rms = 0.0;       // pixels, outline to fitted outline
+  int refine_iterations = 0;   // Gauss-Newton steps of the accepted fit's refinement
   // metres, eq. (12) from the points to the model within the correspondence distance, at the
   // pose returned by the fit: to the exact box when refined, else ICP's (the thesis's own
   // direction, model to points: Tracker::thesis_rms)
@@ -163,6 +164,7 @@ struct Estimate {
   int iterations = 0;          // ICP iterations (all hypotheses together)
   int pixel_count = 0;
   int point_count = 0;
+  long long classified_pixels = 0;  // pixels whose colour the segmentation looked up this frame
   double view_angle = 0.0;     // beta + gamma of the model used (model.hpp)
   cv::Rect bbox;               // the brick's pixels' bounding box
   cv::Rect roi;                // the region searched
