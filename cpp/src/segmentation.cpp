@@ -131,7 +131,7 @@ SegmentationResult Segmenter::segment_sampled(const cv::Mat& rgb, const ColourTa
   const bool found = coarse.find(rgb, table, roi_, SampledComponent::step_for(roi_.area(), budget));
   last_.classified = coarse.classified();
   if (!found) return last_;
-  if (coarse.step() > 1 && coarse.cells() < budget_ / 4) {
+  if (coarse.step() > 1 && coarse.cells() < budget_ / 8) {
     // Few samples on the component: search again around it, on a grid for the budget there.
     const cv::Rect b = coarse.bbox();
     const int mx = 2 * coarse.step() + b.width / 4, my = 2 * coarse.step() + b.height / 4;

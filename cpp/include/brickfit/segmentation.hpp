@@ -72,7 +72,7 @@ class Segmenter {
 
   // Classify on a fixed budget (sampled_component.hpp): at most about `samples` pixels of a
   // searched region, on a grid whose step grows with the region, the edges refined at full
-  // resolution along the sampled rows and columns; a component found with fewer than a quarter
+  // resolution along the sampled rows and columns; a component found with fewer than an eighth
   // of them is searched again in its own box grown by a margin, on a finer grid. A search of
   // the whole image (an empty roi) has four times the budget. 0 (the default): every pixel (the thesis's
   // way; exact, and its cost grows with the region). Needs the colour table (with the HSV
