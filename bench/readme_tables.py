@@ -43,17 +43,19 @@ def measured() -> list[str]:
     static_thesis = rate[("static_1m", "kf", "thesis")]
     thesis_rms = e1.get("mean_thesis_rms_m")
 
-    def by_hsv(sequence: str) -> str:  # the same tracker classifying colours by HSV conversion, if measured
-        r = rate.get((sequence, "kf", "hsv"))
-        return "" if r is None else f"; {r['steady_estimates_per_s']:.0f} converting to HSV instead of the colour table"
+    def variants(sequence: str) -> str:  # the same tracker with one change undone, side by side
+        words = {"dense": "every pixel classified", "pcl_icp": "PCL's ICP loop", "hsv": "converting to HSV"}
+        got = [f"{rate[(sequence, 'kf', v)]['steady_estimates_per_s']:.0f} {w}" for v, w in words.items()
+               if (sequence, "kf", v) in rate]
+        return "; ".join(got)
     return [
         "| | thesis | brickfit `kf` |",
         "|---|---|---|",
         f"| estimates per second, static brick 1 m (`Tracker.update` from Python) | ~20 | "
-        f"{static['steady_estimates_per_s']:.0f} ({static_thesis['steady_estimates_per_s']:.0f} with the thesis's "
-        f"registration alone{by_hsv('static_1m')}) |",
-        f"| estimates per second, approach 2 m to 0.6 m | ~40 | {approach['steady_estimates_per_s']:.0f}"
-        f"{' (' + by_hsv('approach_2m_to_0.6m')[2:] + ')' if by_hsv('approach_2m_to_0.6m') else ''} |",
+        f"**{static['steady_estimates_per_s']:.0f}** ({static_thesis['steady_estimates_per_s']:.0f} with the thesis's "
+        f"registration alone; {variants('static_1m')}) |",
+        f"| estimates per second, approach 2 m to 0.6 m | ~40 | **{approach['steady_estimates_per_s']:.0f}** "
+        f"({variants('approach_2m_to_0.6m')}) |",
         f"| detection test, 25 yaws: valid | 25/25 | {e1['valid_yaws']}/25 |",
         f"| ... RMS, eq. (12) as the thesis (model to points): mean, median over the yaws | 2.8 mm (mean) | "
         f"{'-' if thesis_rms is None else mm(thesis_rms)}, {mm(float(np.median(per_yaw))) if per_yaw else '-'} |",
@@ -65,6 +67,46 @@ def measured() -> list[str]:
         f"| approach test: valid frames, median centre error | tracked all the way | "
         f"{e2['valid']}/{e2['frames']}, {e2['median_centre_error_m'] * 1e3:.2f} mm |",
     ]
+
+
+def stages() -> list[str]:
+    d = load("stage_table.json")
+    lines = ["| distance | pixels of the brick | classified | est/s (every pixel) | segmentation | back-projection "
+             "| ICP | refinement | filter | total | centre error |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for row in d["static"]:
+        r, dense = row["default"], row["dense"]
+        st = r["stage_median_s"]
+        us = lambda k: f"{st[k] * 1e6:.0f} us"  # noqa: E731
+        lines.append(f"| {row['distance_m']:.1f} m | {r['median_pixels']:.0f} | {r.get('median_classified', 0):.0f} | "
+                     f"**{r['estimates_per_s']:.0f}** ({dense['estimates_per_s']:.0f}) | {us('segmentation')} "
+                     f"({dense['stage_median_s']['segmentation'] * 1e6:.0f}) | {us('back_projection')} | {us('icp')} | "
+                     f"{us('refine')} | {us('filter')} | {us('total')} | {mm(r['median_centre_error_m'])} |")
+    bins = d["approach_bins"]
+    lines.append("")
+    lines.append("Approach 2.4 m to 0.6 m, estimates per second per 0.2 m (every pixel classified in brackets): " +
+                 ", ".join(f"{b['from_m']:.1f}-{b['to_m']:.1f} m **{b['default']['estimates_per_s']:.0f}** "
+                           f"({b['dense']['estimates_per_s']:.0f})" for b in bins) +
+                 f"; slowest {d['slowest_approach_bin_estimates_per_s']:.0f}.")
+    return lines
+
+
+def roofline() -> list[str]:
+    d = load("roofline.json")
+    hw = d["hardware"]
+    lines = [f"This core, one thread (bench/roofline.py): streaming {hw['stream_bandwidth_B_per_s'] / 1e9:.1f} GB/s, "
+             f"independent random cache-line fetches {hw['random_line_fetch_s'] * 1e9:.1f} ns each, float32 "
+             f"matrix products {hw['float32_gemm_flop_per_s'] / 1e9:.0f} GFLOP/s.", "",
+             "| brick at | pixels classified | points | ICP iterations, refinement steps | operations | bytes needed "
+             "(cache lines) | floor: line fetches / operations | measured | from the floor |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for e in d["estimates"]:
+        lines.append(f"| {e['distance_m']:.1f} m | {e['classified']:.0f} (step {e['grid_step_px']} px) | "
+                     f"{e['points']:.0f} | {e['icp_iterations']:.0f}, {e['refine_steps']:.0f} | "
+                     f"{e['operations'] / 1e6:.2f} M | {e['useful_bytes'] / 1e3:.0f} kB ({e['cache_lines']:.0f}) | "
+                     f"{e['floor_line_fetches_s'] * 1e6:.0f} / {e['floor_operations_s'] * 1e6:.1f} us | "
+                     f"{e['median_wall_s'] * 1e6:.0f} us | {e['from_the_floor']:.1f}x |")
+    return lines
 
 
 def sway() -> list[str]:
@@ -146,7 +188,7 @@ def bench_time() -> list[str]:
     return [f"`make bench`'s Python part took {d['total_s'] / 60:.1f} minutes here (bench/results/run_all.json)."]
 
 
-TABLES = {"bench_time": bench_time, "measured": measured, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "faults": faults, "allocations": allocations, "fuzz": fuzz, "trials": trials_table.table}
+TABLES = {"bench_time": bench_time, "measured": measured, "stages": stages, "roofline": roofline, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "faults": faults, "allocations": allocations, "fuzz": fuzz, "trials": trials_table.table}
 BLOCK = re.compile(r"(<!-- table:(\w+) -->\n)(.*?)(<!-- /table -->)", re.S)
 
 

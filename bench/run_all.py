@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-SCRIPTS = ["tracking_rate.py", "e1_detection.py", "e2_approach.py", "e3_bricks_and_distances.py", "sway_approach.py",
+SCRIPTS = ["tracking_rate.py", "stage_table.py", "roofline.py", "e1_detection.py", "e2_approach.py", "e3_bricks_and_distances.py", "sway_approach.py",
            "peers.py",
            "report.py"]
 

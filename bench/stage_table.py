@@ -59,7 +59,7 @@ def track(rendered: common.Rendered, repeat: int) -> dict[str, list[dict]]:
                 rows[name].append({
                     "wall_s": wall, "valid": est.valid, "reinitialized": est.reinitialized,
                     "distance_m": float(np.linalg.norm(T_world_brick[:2, 3] - f.T_world_camera[:2, 3])),
-                    "pixels": est.pixel_count, "points": est.point_count,
+                    "pixels": est.pixel_count, "points": est.point_count, "classified": est.classified_pixels,
                     "times": {s: est.times[s] for s in STAGES},
                     "centre_error_m": brickfit.centre_error(est.pose, T) if est.valid else None,
                     "long_axis_error_rad": brickfit.long_axis_error(est.pose, T) if est.valid else None})
@@ -77,6 +77,7 @@ def summary(rows: list[dict]) -> dict:
         "stage_median_s": {s: float(np.median([r["times"][s] for r in steady])) for s in STAGES},
         "median_pixels": float(np.median([r["pixels"] for r in rows])),
         "median_points": float(np.median([r["points"] for r in rows])),
+        "median_classified": float(np.median([r["classified"] for r in rows])),
         "median_centre_error_m": float(np.median(centre)) if centre else None,
         "max_centre_error_m": float(np.max(centre)) if centre else None,
         "median_long_axis_error_rad": float(np.median(axis)) if axis else None,
