@@ -244,7 +244,10 @@ def fuzz_tracker(g: Gen) -> None:
 
 
 def fuzz_segmenter(g: Gen) -> None:
-    seg = brickfit.Segmenter()
+    seg = call(brickfit.Segmenter, ["budget", "Segmenter"], g.pick([0, 0, 1, 64, 4096, -1, 10**9])) \
+        if g.bool() else brickfit.Segmenter()
+    if seg is None:
+        return
     for _ in range(g.int(1, 3)):  # sizes that disagree between calls: the crash this issue found
         cam = call(g.camera, ["CameraIntrinsics"])
         if cam is None:
