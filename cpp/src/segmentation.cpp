@@ -319,18 +319,23 @@ int Segmenter::outline(std::vector<Eigen::Vector2f>& out) const {
   const int u_min = roi_.x + 1, v_min = roi_.y + 1;
   const int u_max = roi_.br().x - 2, v_max = roi_.br().y - 2;
   if (sampled_mode_) {
-    // The runs' ends along the sampled rows, then along the sampled columns.
+    // The runs' ends, in order around the component (clockwise in the image): the columns'
+    // tops left to right, the rows' right ends top to bottom, the columns' bottoms right to
+    // left, the rows' left ends bottom to top. So an even sub-sampling (the refinement's
+    // max_edge_points) takes every side alike.
     auto add = [&](int u, int v) {
       if (u >= u_min && u <= u_max && v >= v_min && v <= v_max) out.emplace_back(static_cast<float>(u), static_cast<float>(v));
     };
     const SampledComponent& c = sampled_[active_];
-    for (const PixelRun& r : c.row_runs()) {
-      add(r.first, r.line);
-      if (r.last != r.first) add(r.last, r.line);
+    const auto& rows = c.row_runs();
+    const auto& columns = c.column_runs();
+    for (const PixelRun& r : columns) add(r.line, r.first);
+    for (const PixelRun& r : rows) add(r.last, r.line);
+    for (auto r = columns.rbegin(); r != columns.rend(); ++r) {
+      if (r->last != r->first) add(r->line, r->last);
     }
-    for (const PixelRun& r : c.column_runs()) {
-      add(r.line, r.first);
-      if (r.last != r.first) add(r.line, r.last);
+    for (auto r = rows.rbegin(); r != rows.rend(); ++r) {
+      if (r->last != r->first) add(r->first, r->line);
     }
     return static_cast<int>(out.size());
   }

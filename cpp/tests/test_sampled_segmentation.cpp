@@ -162,6 +162,20 @@ TEST(SampledSegmentation, APlateInsideTheBrickIsFilledAndItsEdgesAreNotTheOutlin
     const bool on_edge = q.x() == 40 || q.x() == 159 || q.y() == 50 || q.y() == 139;
     EXPECT_TRUE(on_edge) << q.transpose();
   }
+  // In order around the component: every side keeps its share of an even sub-sampling (the
+  // refinement takes every k-th pixel), which an order by rows (left, right, left, ...) would not.
+  for (const size_t stride : {2u, 3u}) {
+    int left = 0, right = 0, top = 0, bottom = 0;
+    for (size_t k = 0; k < outline.size(); k += stride) {
+      left += outline[k].x() == 40;
+      right += outline[k].x() == 159;
+      top += outline[k].y() == 50;
+      bottom += outline[k].y() == 139;
+    }
+    EXPECT_GT(std::min({left, right, top, bottom}), 3) << "stride " << stride;
+    EXPECT_LE(std::abs(left - right), 2) << "stride " << stride;
+    EXPECT_LE(std::abs(top - bottom), 2) << "stride " << stride;
+  }
   cv::Mat depth(200, 200, CV_32FC1, cv::Scalar(2.0f));
   Cloud cloud;
   EXPECT_GT(s.back_project(depth, CameraIntrinsics{100, 100, 99.5, 99.5, 200, 200}, 0, 0.2f, 10.0f, cloud), 0);
