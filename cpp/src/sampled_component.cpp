@@ -154,55 +154,47 @@ void SampledComponent::find_runs(const cv::Mat& rgb, const ColourTable& table) {
   };
   const std::uint8_t* const cell = cell_.data();
   const int cols = cols_, rows = rows_;
-  auto in_cell = [=](int i, int j) { return cell[static_cast<size_t>(j) * cols + i] != 0; };
-  // Along each sampled row, each run of samples in the component; its ends walk outwards
-  // pixel by pixel while the colour holds, up to the next sample or the region's border. (The
-  // samples at a run's ends are of the colour: a filled hole never touches the outside.)
-  long long row_pixels = 0, column_pixels = 0;
-  int x0 = region_.br().x, x1 = region_.x - 1, y0 = region_.br().y, y1 = region_.y - 1;
-  for (int j = 0; j < rows; ++j) {
-    const int vj = v(j);
-    for (int i = 0; i < cols; ++i) {
-      if (!in_cell(i, j)) continue;
-      const int ia = i;
-      while (i + 1 < cols && in_cell(i + 1, j)) ++i;
-      PixelRun r{vj, u(ia), u(i)};
-      const int left_limit = ia == 0 ? region_.x : u(ia - 1) + 1;
-      while (r.first - 1 >= left_limit && colour(r.first - 1, vj)) --r.first;
-      const int right_limit = i + 1 == cols_ ? region_.br().x - 1 : u(i + 1) - 1;
-      while (r.last + 1 <= right_limit && colour(r.last + 1, vj)) ++r.last;
-      for (int k = ia; k <= i; ++k) row_run_of_[static_cast<size_t>(j) * cols_ + k] = static_cast<int>(row_runs_.size());
-      row_runs_.push_back(r);
-      row_pixels += r.length();
-      x0 = std::min(x0, r.first);
-      x1 = std::max(x1, r.last);
-      y0 = std::min(y0, vj);
-      y1 = std::max(y1, vj);
-    }
-  }
-  for (int i = 0; i < cols; ++i) {
-    const int ui = u(i);
-    for (int j = 0; j < rows; ++j) {
-      if (!in_cell(i, j)) continue;
-      const int ja = j;
-      while (j + 1 < rows && in_cell(i, j + 1)) ++j;
-      PixelRun r{ui, v(ja), v(j)};
-      const int top_limit = ja == 0 ? region_.y : v(ja - 1) + 1;
-      while (r.first - 1 >= top_limit && colour(ui, r.first - 1)) --r.first;
-      const int bottom_limit = j + 1 == rows_ ? region_.br().y - 1 : v(j + 1) - 1;
-      while (r.last + 1 <= bottom_limit && colour(ui, r.last + 1)) ++r.last;
-      for (int k = ja; k <= j; ++k) column_run_of_[static_cast<size_t>(k) * cols_ + i] = static_cast<int>(column_runs_.size());
-      column_runs_.push_back(r);
-      column_pixels += r.length();
-      y0 = std::min(y0, r.first);
-      y1 = std::max(y1, r.last);
-      x0 = std::min(x0, ui);
-      x1 = std::max(x1, ui);
+  // Along each sampled row (axis 0: ends along x) and column (axis 1: ends along y), each run
+  // of samples in the component; its ends walk outwards pixel by pixel while the colour
+  // holds, up to the next sample or the region's border. (The samples at a run's ends are of
+  // the colour: a filled hole never touches the outside.)
+  long long run_pixels[2] = {0, 0};
+  int lo[2] = {region_.br().x, region_.br().y}, hi[2] = {region_.x - 1, region_.y - 1};  // bbox: x, y
+  for (int axis = 0; axis < 2; ++axis) {
+    const int lines = axis == 0 ? rows : cols, positions = axis == 0 ? cols : rows;
+    const int first_px = axis == 0 ? region_.x : region_.y;
+    const int last_px = (axis == 0 ? region_.br().x : region_.br().y) - 1;
+    auto cell_at = [&](int line, int pos) {
+      return axis == 0 ? static_cast<size_t>(line) * cols + pos : static_cast<size_t>(pos) * cols + line;
+    };
+    auto px = [&](int pos) { return axis == 0 ? u(pos) : v(pos); };  // a position's pixel coordinate
+    auto of_colour = [&](int line_px, int at) { return axis == 0 ? colour(at, line_px) : colour(line_px, at); };
+    std::vector<PixelRun>& runs = axis == 0 ? row_runs_ : column_runs_;
+    std::vector<std::int32_t>& run_of = axis == 0 ? row_run_of_ : column_run_of_;
+    for (int line = 0; line < lines; ++line) {
+      const int line_px = axis == 0 ? v(line) : u(line);
+      for (int pos = 0; pos < positions; ++pos) {
+        if (!cell[cell_at(line, pos)]) continue;
+        const int start = pos;
+        while (pos + 1 < positions && cell[cell_at(line, pos + 1)]) ++pos;
+        PixelRun r{line_px, px(start), px(pos)};
+        const int before = start == 0 ? first_px : px(start - 1) + 1;
+        while (r.first - 1 >= before && of_colour(line_px, r.first - 1)) --r.first;
+        const int after = pos + 1 == positions ? last_px : px(pos + 1) - 1;
+        while (r.last + 1 <= after && of_colour(line_px, r.last + 1)) ++r.last;
+        for (int k = start; k <= pos; ++k) run_of[cell_at(line, k)] = static_cast<int>(runs.size());
+        runs.push_back(r);
+        run_pixels[axis] += r.length();
+        lo[axis] = std::min(lo[axis], r.first);
+        hi[axis] = std::max(hi[axis], r.last);
+        lo[1 - axis] = std::min(lo[1 - axis], line_px);
+        hi[1 - axis] = std::max(hi[1 - axis], line_px);
+      }
     }
   }
   classified_ += walked;
-  area_ = 0.5 * static_cast<double>(step_) * static_cast<double>(row_pixels + column_pixels);
-  if (x1 >= x0 && y1 >= y0) bbox_ = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+  area_ = 0.5 * static_cast<double>(step_) * static_cast<double>(run_pixels[0] + run_pixels[1]);
+  if (hi[0] >= lo[0] && hi[1] >= lo[1]) bbox_ = cv::Rect(lo[0], lo[1], hi[0] - lo[0] + 1, hi[1] - lo[1] + 1);
 }
 
 bool SampledComponent::inside(int i, int j, int margin) const {
