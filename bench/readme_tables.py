@@ -69,11 +69,15 @@ def measured() -> list[str]:
     ]
 
 
+def us_or_dash(v: float | None) -> str:
+    return "-" if v is None else f"{v * 1e6:.0f} us"
+
+
 def stages() -> list[str]:
     d = load("stage_table.json")
     lines = ["| distance | pixels of the brick | classified | est/s (every pixel) | segmentation | back-projection "
-             "| ICP | refinement | filter | total | centre error |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| ICP | refinement | filter | total | binding | centre error |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in d["static"]:
         r, dense = row["default"], row["dense"]
         st = r["stage_median_s"]
@@ -81,7 +85,8 @@ def stages() -> list[str]:
         lines.append(f"| {row['distance_m']:.1f} m | {r['median_pixels']:.0f} | {r.get('median_classified', 0):.0f} | "
                      f"**{r['estimates_per_s']:.0f}** ({dense['estimates_per_s']:.0f}) | {us('segmentation')} "
                      f"({dense['stage_median_s']['segmentation'] * 1e6:.0f}) | {us('back_projection')} | {us('icp')} | "
-                     f"{us('refine')} | {us('filter')} | {us('total')} | {mm(r['median_centre_error_m'])} |")
+                     f"{us('refine')} | {us('filter')} | {us('total')} | "
+                     f"{us_or_dash(r.get('median_binding_s'))} | {mm(r['median_centre_error_m'])} |")
     bins = d["approach_bins"]
     lines.append("")
     lines.append("Approach 2.4 m to 0.6 m, estimates per second per 0.2 m (every pixel classified in brackets): " +

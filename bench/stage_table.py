@@ -75,6 +75,8 @@ def summary(rows: list[dict]) -> dict:
         "frames": len(rows), "valid": int(sum(r["valid"] for r in rows)),
         "estimates_per_s": float(1.0 / np.median(wall)),
         "stage_median_s": {s: float(np.median([r["times"][s] for r in steady])) for s in STAGES},
+        # The binding's part: Python's wall time of update() less the C++ update's own total.
+        "median_binding_s": float(np.median([r["wall_s"] - r["times"]["total"] for r in steady])),
         "median_pixels": float(np.median([r["pixels"] for r in rows])),
         "median_points": float(np.median([r["points"] for r in rows])),
         "median_classified": float(np.median([r["classified"] for r in rows])),
