@@ -131,3 +131,42 @@ def test_a_painted_appearance_desaturates_the_brick_and_leaves_depth_alone(scene
     assert np.array_equal(RgbdCamera(camera, seed=3).render(s, T).rgb, plain.rgb)  # none: the rendering as it is
     with pytest.raises(TypeError, match="appearance: expected a function"):
         RgbdCamera(camera, appearance="painted")
+
+
+def test_skipping_the_default_texture_mipmaps_gives_the_same_images(red, camera):
+    """The EGL renderer spared regenerating its white default texture's mipmaps (the
+    default, brickfit.sim.egl) renders what it renders regenerating them: colours and depth
+    bit for bit, from poses that see the brick, its plate, the robot's arm, the ground and the
+    background past the far plane, at two image sizes, the two kinds alternating in one scene
+    while the arm moves (so each image follows one of the other kind). The renderer's first two
+    images of a scene differ from its later ones whichever the setting (they are rendered
+    both ways too, before: the same)."""
+    from brickfit.sim import egl
+    from brickfit.sim.robot import Robot
+
+    with BrickScene(renderer="egl") as s:
+        s.add_brick(red, brick_on_ground(red, 1.2, 0.1, 0.5), plate=0.8)
+        robot = Robot(s)
+        try:
+            small = brickfit.CameraIntrinsics(fx=262.5, fy=262.5, cx=159.5, cy=119.5, width=320, height=240)
+            poses = [look_at([0, 0, 0.9], [1.2, 0.1, 0]), look_at([0.8, 0.3, 0.5], [1.2, 0.1, 0.05]),
+                     look_at([-2.0, 0.0, 0.6], [8.0, 0.5, 0.4]), look_at([1.5, 0.6, 1.0], [0.0, 0.0, 0.3])]
+            warm_up = [RgbdCamera(camera, noise=None, skip_mipmaps=skip).render(s, poses[0]) for skip in (True, False)]
+            assert np.array_equal(warm_up[0].rgb, warm_up[1].rgb)
+            background = 0
+            for i, T in enumerate(poses * 2):
+                robot.set_arm([0.2 * i, 1.2 - 0.1 * i, -2.2, 0.0, 0.6, 0.0], hold=True)
+                k = camera if i % 2 == 0 else small
+                skip, full = RgbdCamera(k, noise=None), RgbdCamera(k, noise=None, skip_mipmaps=False)
+                a, b, c = skip.render(s, T), full.render(s, T), skip.render(s, T)
+                assert s.egl_default_textures, "the renderer's default texture was not found"
+                assert [egl.max_level(t) for t in s.egl_default_textures] == [0], "the skip is not on"
+                assert np.array_equal(a.rgb, b.rgb) and np.array_equal(a.rgb, c.rgb), f"pose {i}"
+                assert np.array_equal(a.depth.view(np.uint32), b.depth.view(np.uint32)), f"pose {i}"
+                background += int(np.count_nonzero(a.depth == 0))
+            assert background > 1000  # the background's colour was compared too
+            full.render(s, T)
+            assert [egl.max_level(t) for t in s.egl_default_textures] == [egl.DEFAULT_MAX_LEVEL]
+        finally:
+            robot.close()
+    assert egl._gl() is not None

@@ -12,6 +12,7 @@ import pybullet
 
 from brickfit import _core
 from brickfit.geometry import as_transform, require_number
+from brickfit.sim import egl
 from brickfit.sim.noise import KinectNoise
 from brickfit.sim.scene import BrickScene, quiet_native_output, require_renderer
 
@@ -80,6 +81,9 @@ class RgbdCamera:
     pure colours, e.g. ``brickfit.sim.faults.painted_foam()`` (less saturated bricks, sensor
     noise; docs/faults.md); None (default): the rendering as it is. It draws from its own
     random stream, so the depth noise is the same with or without it.
+    ``skip_mipmaps``: with EGL, spare the renderer regenerating its default texture's mipmaps
+    for every image (:mod:`brickfit.sim.egl`: the same images, about a quarter less rendering
+    work); False: the renderer's own work, as it does it by itself.
     """
 
     def __init__(
@@ -91,6 +95,7 @@ class RgbdCamera:
         near: float = 0.05,
         far: float = 20.0,
         appearance: Optional[Appearance] = None,
+        skip_mipmaps: bool = True,
     ) -> None:
         if not isinstance(intrinsics, _core.CameraIntrinsics):
             raise TypeError(f"intrinsics: expected a brickfit.CameraIntrinsics, got {type(intrinsics).__name__}")
@@ -108,6 +113,7 @@ class RgbdCamera:
         self.appearance = appearance
         self.appearance_rng = np.random.default_rng([seed, 1])
         self.renderer = renderer
+        self.skip_mipmaps = bool(skip_mipmaps)
         self.near, self.far = near, far
         self._projection = self._projection_matrix()
 
@@ -140,11 +146,17 @@ class RgbdCamera:
         k = self.intrinsics
         view = _T_GL_CV @ np.linalg.inv(T_world_camera)
         renderer = self._renderer_flag(scene)
-        with quiet_native_output(scene.quiet and renderer == pybullet.ER_BULLET_HARDWARE_OPENGL):
+        hardware = renderer == pybullet.ER_BULLET_HARDWARE_OPENGL
+        if hardware and scene.egl_default_textures:
+            egl.set_max_level(scene.egl_default_textures, 0 if self.skip_mipmaps else egl.DEFAULT_MAX_LEVEL)
+        with quiet_native_output(scene.quiet and hardware):
             _, _, rgba, zbuf, _ = pybullet.getCameraImage(
                 k.width, k.height, viewMatrix=list(view.T.flatten()), projectionMatrix=self._projection,
                 renderer=renderer, shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK,
                 physicsClientId=scene.client)
+        if hardware and scene.egl_default_textures is None:
+            # the plugin makes its default texture in its first image: looked for once, kept
+            scene.egl_default_textures = egl.default_textures()
         rgb = np.ascontiguousarray(np.reshape(rgba, (k.height, k.width, 4))[:, :, :3], dtype=np.uint8)
         zbuf = np.reshape(zbuf, (k.height, k.width)).astype(np.float64)
         depth = self.far * self.near / (self.far - (self.far - self.near) * zbuf)

@@ -143,6 +143,9 @@ class BrickScene:
                                                physicsClientId=self.client)
         self.bricks: dict[int, _core.Brick] = {}
         self.plates: dict[int, float] = {}  # the plate's share of the top face, per brick
+        # The EGL renderer's default texture in its GL context, looked for after its first
+        # image (None: not yet; brickfit.sim.egl; RgbdCamera sets its mipmap levels).
+        self.egl_default_textures: Optional[list[int]] = None
 
     def add_brick(
         self,
