@@ -157,9 +157,13 @@ class RgbdCamera:
         if hardware and scene.egl_default_textures is None:
             # the plugin makes its default texture in its first image: looked for once, kept
             scene.egl_default_textures = egl.default_textures()
-        rgb = np.ascontiguousarray(np.reshape(rgba, (k.height, k.width, 4))[:, :, :3], dtype=np.uint8)
-        zbuf = np.reshape(zbuf, (k.height, k.width)).astype(np.float64)
-        depth = self.far * self.near / (self.far - (self.far - self.near) * zbuf)
+        rgba = np.ascontiguousarray(np.reshape(rgba, (k.height, k.width, 4)), dtype=np.uint8)
+        rgb = cv2.cvtColor(rgba, cv2.COLOR_RGBA2RGB)  # the first three channels, copied
+        zbuf = np.reshape(zbuf, (k.height, k.width))
+        # depth = far near / (far - (far - near) zbuf), in float64, in place
+        depth = np.multiply(self.far - self.near, zbuf.astype(np.float64))
+        np.subtract(self.far, depth, out=depth)
+        np.divide(self.far * self.near, depth, out=depth)
         depth[zbuf >= 1.0] = 0.0  # nothing hit
         if self.noise is not None:
             depth = self.noise.apply(depth.astype(np.float32), k.fx, k.fy, k.cx, k.cy, self.rng)
