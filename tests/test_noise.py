@@ -118,3 +118,21 @@ def test_the_fast_noise_is_the_reference_bit_for_bit_on_rendered_frames():
             assert np.count_nonzero(b) > 1000
             assert np.array_equal(bits(a), bits(b)), f"{np.sum(a != b)} pixels differ"
         assert ra.standard_normal() == rb.standard_normal()
+
+
+@pytest.mark.parametrize("shape", [(2, 2), (5, 3), (33, 17), (64, 40), (97, 130)])
+def test_the_fast_noise_is_the_reference_bit_for_bit_at_any_size_and_layout(shape):
+    """Images smaller than a block of rows, one row over a block, several blocks; and a
+    transposed (not C-contiguous) depth image."""
+    h, w = shape
+    rng = np.random.default_rng(h * 1000 + w)
+    depth = rng.uniform(0.3, 5.0, (h, w)).astype(np.float32)
+    depth[rng.uniform(size=(h, w)) < 0.1] = 0.0
+    fx, cx, cy = 0.8 * w + 10.0, (w - 1) / 2, (h - 1) / 2
+    for d in (depth, np.ascontiguousarray(depth.T).T):
+        a = KinectNoise().apply(d, fx, fx, cx, cy, np.random.default_rng(3))
+        b = reference_apply(KinectNoise(), d, fx, fx, cx, cy, np.random.default_rng(3))
+        assert np.array_equal(bits(a), bits(b))
+        z = np.where(d > 0, d.astype(np.float64), 0.0)
+        zt = np.asfortranarray(z)
+        assert np.array_equal(bits(incidence_angle(zt, fx, fx, cx, cy)), bits(reference_incidence_angle(z, fx, fx, cx, cy)))

@@ -67,6 +67,7 @@ class KinectNoise:
         axial = rng.standard_normal((h, w)) if self.axial else None
         result = np.empty((h, w), np.float32)
         fb = fx * self.baseline
+        columns = np.arange(w)[None, :]
         for r0 in range(0, h, _BLOCK_ROWS):
             r1 = min(r0 + _BLOCK_ROWS, h)
             out, ok, th = z[r0:r1], valid[r0:r1], theta[r0:r1]
@@ -81,7 +82,7 @@ class KinectNoise:
                 uu = np.rint(tmp, out=tmp).astype(np.int64)
                 np.multiply(shift_v[r0:r1], sigma_l, out=tmp)  # type: ignore[index]
                 vv = np.rint(tmp, out=tmp).astype(np.int64)
-                uu += np.arange(w)[None, :]
+                uu += columns
                 np.clip(uu, 0, w - 1, out=uu)
                 vv += np.arange(r0, r1)[:, None]
                 np.clip(vv, 0, h - 1, out=vv)
@@ -141,11 +142,14 @@ def _rays(h: int, w: int, fx: float, fy: float, cx: float, cy: float
 
 
 def _column_gradient(f: npt.NDArray[np.float64], out: npt.NDArray[np.float64]) -> None:
-    """``numpy.gradient(f, axis=1)`` into ``out``: (f[:, j+1] - f[:, j-1]) / 2 inside,
-    one-sided differences at the first and last columns."""
-    inner = out[:, 1:-1]
-    np.subtract(f[:, 2:], f[:, :-2], out=inner)
-    np.divide(inner, 2.0, out=inner)
+    """``numpy.gradient(f, axis=1)`` of a C-contiguous block of rows into ``out`` (also
+    C-contiguous): (f[:, j+1] - f[:, j-1]) / 2 inside, one-sided differences at the first and
+    last columns. The inside is computed along the flattened rows (one contiguous run; the
+    values that straddle two rows land on the border columns, overwritten after)."""
+    flat, dst = f.reshape(-1), out.reshape(-1)
+    inner = dst[1:-1]
+    np.subtract(flat[2:], flat[:-2], out=inner)
+    np.multiply(inner, 0.5, out=inner)  # = / 2 exactly
     np.subtract(f[:, 1], f[:, 0], out=out[:, 0])
     np.subtract(f[:, -1], f[:, -2], out=out[:, -1])
 
@@ -157,7 +161,7 @@ def _row_gradient(f: npt.NDArray[np.float64], r0: int, r1: int, out: npt.NDArray
     if i1 > i0:
         inner = out[i0 - r0:i1 - r0]
         np.subtract(f[i0 + 1:i1 + 1], f[i0 - 1:i1 - 1], out=inner)
-        np.divide(inner, 2.0, out=inner)
+        np.multiply(inner, 0.5, out=inner)  # = / 2 exactly
     if r0 == 0:
         np.subtract(f[1], f[0], out=out[0])
     if r1 == h:
@@ -175,7 +179,7 @@ def incidence_angle(
     coordinate and per block of rows, with the operations and their order of the same on
     stacked (H, W, 3) points (``numpy.cross``, ``numpy.linalg.norm``): tests/test_noise.py
     compares the two bit for bit."""
-    z = np.asarray(depth, dtype=np.float64)
+    z = np.ascontiguousarray(depth, dtype=np.float64)
     h, w = z.shape
     u, v, ray_norm = _rays(h, w, float(fx), float(fy), float(cx), float(cy))
     X = z * u
