@@ -83,12 +83,16 @@ class KinectNoise:
                 np.multiply(shift_v[r0:r1], sigma_l, out=tmp)  # type: ignore[index]
                 vv = np.rint(tmp, out=tmp).astype(np.int64)
                 uu += columns
-                np.clip(uu, 0, w - 1, out=uu)
+                np.maximum(uu, 0, out=uu)  # clipped to the image (integers: = numpy.clip)
+                np.minimum(uu, w - 1, out=uu)
                 vv += np.arange(r0, r1)[:, None]
-                np.clip(vv, 0, h - 1, out=vv)
+                np.maximum(vv, 0, out=vv)
+                np.minimum(vv, h - 1, out=vv)
                 source = np.multiply(vv, w, out=vv)
                 source += uu  # the flat index of (vv, uu)
-                out, ok, th = np.take(z, source), np.take(valid, source), np.take(theta, source)
+                out, th = np.take(z, source), np.take(theta, source)
+                ok = np.isfinite(out)  # = valid at the source: a function of its depth
+                ok &= out > 0
             if self.axial:
                 # sigma_z = 0.0012 + 0.0019 (z - 0.4)^2 + (0.0001 / sqrt(z)) theta^2 / (pi/2 - theta)^2
                 zc = np.where(ok, out, 1.0)
