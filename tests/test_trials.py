@@ -266,3 +266,43 @@ def test_odometry_drifts_by_its_metres_per_metre(drift):
     assert abs(heading) <= drift + np.pi / 2 * drift + 1e-9
     with pytest.raises(ValueError, match="drift: expected"):
         WheelOdometry(start, -0.1, np.random.default_rng(0))
+
+
+def test_the_fast_camera_gives_the_frames_and_the_record_of_the_plain_one(monkeypatch):
+    """The camera's fast paths (the noise model's arithmetic in blocks, the EGL renderer spared
+    its default texture's mipmaps) against the plain ones (the noise formulas as first written,
+    tests/test_noise.py; the renderer's own mipmaps), over the first 2.5 s of a trial: every
+    frame the strategy got, bit for bit, and the record field by field but the wall-clock ones."""
+    import hashlib
+
+    import brickfit.trials.loop as loop
+    from brickfit.sim.noise import KinectNoise
+    from test_noise import reference_apply
+
+    def run(plain: bool):
+        hashes = []
+
+        class Camera(RgbdCamera):
+            def __init__(self, *args, **kwargs):
+                super().__init__(*args, skip_mipmaps=not plain, **kwargs)
+
+            def render(self, *args, **kwargs):
+                f = super().render(*args, **kwargs)
+                hashes.append(hashlib.sha1(f.rgb.tobytes() + f.depth.tobytes()).hexdigest())
+                return f
+
+        with monkeypatch.context() as m:
+            m.setattr(loop, "RgbdCamera", Camera)
+            if plain:
+                m.setattr(KinectNoise, "apply", reference_apply)
+            rec = run_trial(TrialConfig(seed=2, strategy="nonstop", width=320, height=240, timeout=2.5))
+        for key in ("wall_s", "tracker_estimates_per_s"):
+            rec.pop(key)
+        return rec, hashes
+
+    (fast, fast_frames), (plain, plain_frames) = run(False), run(True)
+    assert len(fast_frames) == len(plain_frames) > 60
+    assert fast_frames == plain_frames
+    assert len(fast["firings"]) >= 3 and fast["tracker_valid_share"] > 0.3  # the tracker saw the brick
+    assert fast == plain
+    gc.collect()
