@@ -1,19 +1,21 @@
 """One redundant step of pybullet's EGL renderer, skipped through the OpenGL API: the same images.
 
 Every image the EGL plugin renders starts with the shadow-map pass of bullet3's
-``GLInstancingRenderer::renderSceneInternal``, which calls ``glGenerateMipmap`` on whatever
-2-D texture is bound to unit 0 then: the renderer's default texture (256 x 256, every texel
-white, bound by its ``init()`` at the start of each pass). On Mesa's llvmpipe that costs about
-a quarter of each image's rendering (it flushes the pending work: 65 -> 49 ms of CPU per
-640 x 480 image here). The mipmaps of a texture whose texels are all the same are that same
+``GLInstancingRenderer::renderSceneInternal``, which calls ``glGenerateMipmap`` on the 2-D
+texture bound to unit 0 then: the renderer's default texture (256 x 256 RGB, every texel
+white; its ``init()`` binds it at the start of each pass). On Mesa's llvmpipe that call costs
+about a quarter of the image's rendering (65 -> 49 ms of CPU per 640 x 480 image measured
+here without it). The mipmaps of a texture whose texels are all the same colour are that
 colour at every level, so whichever levels are sampled, and however they are filtered, the
-colour read is the same: with the texture's ``GL_TEXTURE_MAX_LEVEL`` at 0 there is nothing to
-generate (``glGenerateMipmap`` returns at once), and the images are unchanged bit for bit
-(tests/test_sim.py renders them both ways).
+colour read is the same: with the texture's ``GL_TEXTURE_MAX_LEVEL`` at 0 there is nothing
+left to generate and the images are unchanged bit for bit (tests/test_sim.py renders them
+both ways, tests/test_trials.py a trial, bench/sweep_speed.py every frame of whole trials
+against the code before).
 
 The calls go to the calling thread's current OpenGL context, the one the plugin renders with
 (it makes its context current when it loads and never changes it). Without an OpenGL library
-(libglvnd's ``libOpenGL.so.0``, else ``libGL.so.1``) nothing changes: the same images, slower.
+(libglvnd's ``libOpenGL.so.0``, else ``libGL.so.1``), or if the texture is not found (another
+pybullet), nothing changes: the same images, rendered as before.
 """
 
 from __future__ import annotations
