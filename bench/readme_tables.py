@@ -73,6 +73,20 @@ def us_or_dash(v: float | None) -> str:
     return "-" if v is None else f"{v * 1e6:.0f} us"
 
 
+def sweep() -> list[str]:
+    d = load("sweep_speed.json")
+    s100, s20 = d["sweep_100"], d.get("side_by_side_20_busy")
+    line = (f"100 seeded nonstop trials on 2 workers: {s100['wall_s_after'] / 60:.1f} min with the faster camera "
+            f"({s100['wall_s_before'] / 60:.1f} min with the code before, run just before it on a machine busier "
+            f"then), records identical {s100['records_identical']}/{s100['records_compared']} but the wall-clock "
+            f"fields")
+    if s20:
+        line += (f"; 20 trials side by side, alternating: {s20['wall_s_before']:.0f} s before, "
+                 f"{s20['wall_s_after']:.0f} s after ({s20['ratio']:.2f}x), {s20['records_identical']}/"
+                 f"{s20['records_compared']} records identical")
+    return [line + " (bench/sweep_speed.py, bench/results/sweep_speed.json)."]
+
+
 def stages() -> list[str]:
     d = load("stage_table.json")
     lines = ["| distance | pixels of the brick | classified | est/s (every pixel) | segmentation | back-projection "
@@ -178,7 +192,9 @@ def allocations() -> list[str]:
     a = load("allocations.json")["per_call"]
     return [f"Heap allocations per `kf` update in steady state (bench/allocations.py): brickfit's own code "
             f"{a['kf_update_brickfit']:.0f}, PCL's registration {a['kf_update_pcl']:.0f}, OpenCV's internals "
-            f"{a['kf_update_opencv']:.0f}; alone, back-projection {a['back_project']:.0f}, model generation "
+            f"{a['kf_update_opencv']:.0f}, Eigen's (the Umeyama SVD's temporaries in the fused ICP) "
+            f"{a.get('kf_update_eigen', 0):.1f}; PCL's own ICP loop alone {a['icp_align_pcl']:.0f}, the fused loop "
+            f"{a.get('icp_align_fused', 0):.0f}; alone, back-projection {a['back_project']:.0f}, model generation "
             f"{a['generate_model']:.0f}, the refinement {a['refine_pose']:.0f}."]
 
 
@@ -193,7 +209,7 @@ def bench_time() -> list[str]:
     return [f"`make bench`'s Python part took {d['total_s'] / 60:.1f} minutes here (bench/results/run_all.json)."]
 
 
-TABLES = {"bench_time": bench_time, "measured": measured, "stages": stages, "roofline": roofline, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "faults": faults, "allocations": allocations, "fuzz": fuzz, "trials": trials_table.table}
+TABLES = {"bench_time": bench_time, "measured": measured, "stages": stages, "sweep": sweep, "roofline": roofline, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "faults": faults, "allocations": allocations, "fuzz": fuzz, "trials": trials_table.table}
 BLOCK = re.compile(r"(<!-- table:(\w+) -->\n)(.*?)(<!-- /table -->)", re.S)
 
 
