@@ -75,15 +75,18 @@ def us_or_dash(v: float | None) -> str:
 
 def sweep() -> list[str]:
     d = load("sweep_speed.json")
-    s100, s20 = d["sweep_100"], d.get("side_by_side_20_busy")
-    line = (f"100 seeded nonstop trials on 2 workers: {s100['wall_s_after'] / 60:.1f} min with the faster camera "
-            f"({s100['wall_s_before'] / 60:.1f} min with the code before, run just before it on a machine busier "
-            f"then), records identical {s100['records_identical']}/{s100['records_compared']} but the wall-clock "
-            f"fields")
-    if s20:
-        line += (f"; 20 trials side by side, alternating: {s20['wall_s_before']:.0f} s before, "
-                 f"{s20['wall_s_after']:.0f} s after ({s20['ratio']:.2f}x), {s20['records_identical']}/"
-                 f"{s20['records_compared']} records identical")
+    quiet, main, frames = d["sweep_100_quiet"], d.get("sweep_100_main"), d.get("frames_camera")
+    line = (f"100 seeded nonstop trials on 2 workers: {quiet['wall_s_before'] / 60:.1f} min with the code before "
+            f"(the issue measured 17.7 min), {quiet['wall_s_after'] / 60:.1f} min with the faster camera and the tracker before "
+            f"({quiet['ratio']:.2f}x; records identical {quiet['records_identical']}/{quiet['records_compared']} but the "
+            f"wall-clock fields)")
+    if main:
+        line += (f", {main['wall_s_after'] / 60:.1f} min with the faster tracker too ({main['ratio']:.2f}x; "
+                 f"{main['successes_after']}/{main['trials']} lifted as before, the records' other fields differ: "
+                 f"the estimates changed)")
+    if frames:
+        line += (f"; the camera's frames of seeds {', '.join(map(str, frames['seeds']))}: "
+                 f"{frames['frames_identical']}/{frames['frames_compared']} identical")
     return [line + " (bench/sweep_speed.py, bench/results/sweep_speed.json)."]
 
 
