@@ -30,6 +30,7 @@ add_library(brickfit_core STATIC
   src/pose.cpp
   src/segmentation.cpp
   src/colour_table.cpp
+  src/colour_labeller.cpp
   src/sampled_component.cpp
   src/model.cpp
   src/icp.cpp

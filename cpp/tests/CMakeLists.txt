@@ -4,6 +4,7 @@ add_executable(brickfit_core_tests
   test_pose.cpp
   test_segmentation.cpp
   test_sampled_segmentation.cpp
+  test_colour_labeller.cpp
   test_model.cpp
   test_icp.cpp
   test_refine.cpp

@@ -6,6 +6,7 @@ namespace py = pybind11;
 void define_types(py::module_& m);
 void define_pipeline(py::module_& m);
 void define_tracker(py::module_& m);
+void define_multi(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "brickfit C++ core (private; import brickfit instead)";
@@ -13,4 +14,5 @@ PYBIND11_MODULE(_core, m) {
   define_types(m);
   define_pipeline(m);
   define_tracker(m);
+  define_multi(m);
 }

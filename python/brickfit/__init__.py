@@ -26,6 +26,8 @@ from brickfit._core import (
     COLOURS,
     Brick,
     CameraIntrinsics,
+    ColourComponent,
+    ColourLabeller,
     Estimate,
     HsvRange,
     IcpConfig,
@@ -48,6 +50,7 @@ from brickfit.geometry import (
     transform_to_pose,
 )
 from brickfit.pipeline import generate_model, icp, icp_to_brick, initial_pose, initial_yaw, refine_pose, segment
+from brickfit.multi import MultiConfig, MultiTracker, Track
 from brickfit.tracking import MODES, Tracker
 
 __all__ = [
@@ -55,6 +58,8 @@ __all__ = [
     "MODES",
     "Brick",
     "CameraIntrinsics",
+    "ColourComponent",
+    "ColourLabeller",
     "Estimate",
     "HsvRange",
     "IcpConfig",
@@ -62,11 +67,14 @@ __all__ = [
     "KalmanConfig",
     "KalmanFilter",
     "ModelConfig",
+    "MultiConfig",
+    "MultiTracker",
     "RefineConfig",
     "RefineResult",
     "SegmentationResult",
     "Segmenter",
     "Tracker",
+    "Track",
     "TrackerConfig",
     "__version__",
     "centre_error",

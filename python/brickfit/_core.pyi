@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MAX_COORDINATE', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'transform_to_pose', 'view_angle']
+__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'ColourComponent', 'ColourLabeller', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MAX_COORDINATE', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'transform_to_pose', 'view_angle']
 class CameraIntrinsics:
     def __init__(self, fx: typing.SupportsFloat | typing.SupportsIndex = 525.0, fy: typing.SupportsFloat | typing.SupportsIndex = 525.0, cx: typing.SupportsFloat | typing.SupportsIndex = 319.5, cy: typing.SupportsFloat | typing.SupportsIndex = 239.5, width: typing.SupportsInt | typing.SupportsIndex = 640, height: typing.SupportsInt | typing.SupportsIndex = 480) -> None:
         """
@@ -681,6 +681,47 @@ class Tracker:
         """
         A copy of the configuration in use (changing it changes nothing).
         """
+class ColourComponent:
+    def __repr__(self) -> str:
+        ...
+    @property
+    def bbox(self) -> tuple[int, int, int, int]:
+        """
+        (x, y, width, height) in full-image pixels
+        """
+    @property
+    def colour(self) -> int:
+        """
+        index of its colour in the labeller's windows
+        """
+    @property
+    def samples(self) -> int:
+        """
+        grid samples in the component
+        """
+class ColourLabeller:
+    def __init__(self, windows: collections.abc.Sequence[HsvRange]) -> None:
+        """
+        One HSV window per colour (at most 8); where they overlap the first wins.
+        """
+    def codes(self) -> numpy.typing.NDArray[numpy.uint8]:
+        """
+        The last label()'s grid of colour codes: (rows, cols) uint8, 0 none, c + 1 colour c.
+        """
+    def label(self, rgb: typing.Any, step: typing.SupportsInt | typing.SupportsIndex = 2, min_samples: typing.SupportsInt | typing.SupportsIndex = 20) -> list[ColourComponent]:
+        """
+        Classifies the pixels of a grid of pitch `step` into the colours, labels every colour's connected components (8-connected on the grid) and returns those of at least `min_samples` samples, largest first.
+        """
+    def points(self, component: typing.SupportsInt | typing.SupportsIndex, depth: typing.Any, camera: CameraIntrinsics, min_depth: typing.SupportsFloat | typing.SupportsIndex = 0.30000001192092896, max_depth: typing.SupportsFloat | typing.SupportsIndex = 6.0, depth_jump: typing.SupportsFloat | typing.SupportsIndex = 0.05000000074505806) -> tuple[numpy.typing.NDArray[numpy.float32], numpy.typing.NDArray[numpy.bool], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.float32]]:
+        """
+        The component's samples with a valid depth: (N, 3) float32 points (camera frame, metres), (N,) bool interior (its four grid neighbours in the component, their depths within depth_jump), (N,) int32 pixel index v * W + u, (N, 3) float32 normals (camera frame, towards the camera; zero for border samples).
+        """
+    @property
+    def colours(self) -> int:
+        ...
+    @property
+    def step(self) -> int:
+        ...
 def default_T_world_camera(pitch: typing.SupportsFloat | typing.SupportsIndex = 0.7853981633974483) -> numpy.typing.NDArray[numpy.float64]:
     ...
 def generate_model(brick: Brick, T_camera_brick: typing.Any, config: ModelConfig = ...) -> tuple[numpy.typing.NDArray[numpy.float32], dict]:

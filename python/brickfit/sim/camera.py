@@ -68,6 +68,8 @@ class Frame:
     T_world_camera: npt.NDArray[np.float64]
     T_camera_brick: dict[int, npt.NDArray[np.float64]] = field(default_factory=dict)  # per body
     stamp: float = 0.0
+    # (H, W) int32 body id per pixel (-1: none), when rendered with segmentation=True
+    segmentation: Optional[npt.NDArray[np.int32]] = None
 
 
 class RgbdCamera:
@@ -138,7 +140,10 @@ class RgbdCamera:
             raise RuntimeError("renderer 'egl': the scene has no EGL renderer (BrickScene(renderer='egl'))")
         return pybullet.ER_TINY_RENDERER
 
-    def render(self, scene: BrickScene, T_world_camera: npt.ArrayLike, stamp: float = 0.0) -> Frame:
+    def render(self, scene: BrickScene, T_world_camera: npt.ArrayLike, stamp: float = 0.0,
+               segmentation: bool = False) -> Frame:
+        """One frame from ``T_world_camera``; ``segmentation``: also each pixel's body id
+        (``Frame.segmentation``, ground truth of what is visible; the images are the same)."""
         if not isinstance(scene, BrickScene):
             raise TypeError(f"scene: expected a BrickScene, got {type(scene).__name__}")
         T_world_camera = as_transform(T_world_camera, "T_world_camera")
@@ -150,9 +155,9 @@ class RgbdCamera:
         if hardware and scene.egl_default_textures:
             egl.set_max_level(scene.egl_default_textures, 0 if self.skip_mipmaps else egl.DEFAULT_MAX_LEVEL)
         with quiet_native_output(scene.quiet and hardware):
-            _, _, rgba, zbuf, _ = pybullet.getCameraImage(
+            _, _, rgba, zbuf, seg = pybullet.getCameraImage(
                 k.width, k.height, viewMatrix=list(view.T.flatten()), projectionMatrix=self._projection,
-                renderer=renderer, shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK,
+                renderer=renderer, shadow=0, flags=0 if segmentation else pybullet.ER_NO_SEGMENTATION_MASK,
                 physicsClientId=scene.client)
         if hardware and scene.egl_default_textures is None:
             # the plugin makes its default texture in its first image: looked for once, kept
@@ -175,5 +180,9 @@ class RgbdCamera:
             for body, T in truth.items():
                 mask |= brick_mask(k, scene.bricks[body], T)
             rgb, depth = self.appearance(rgb, depth, mask, self.appearance_rng)
+        ids = None
+        if segmentation:
+            ids = np.reshape(np.asarray(seg, dtype=np.int64), (k.height, k.width))
+            ids = np.where(ids >= 0, ids & ((1 << 24) - 1), -1).astype(np.int32)  # the body, not its link
         return Frame(np.ascontiguousarray(rgb), np.ascontiguousarray(depth, dtype=np.float32), T_world_camera, truth,
-                     stamp)
+                     stamp, ids)

@@ -1,0 +1,398 @@
+"""Bricks in one frame, every colour, split where the colour joins them (docs/multi_tracking.md).
+
+One frame's detections: the C++ labeller classifies a grid of pixels into the colours in one
+pass and labels each colour's components; each component's points, taken into the world frame
+(z up, the ground at z = 0), are split
+
+1. by layer: a brick lies on the ground or on a layer of bricks, so its top is at a multiple
+   of the brick's height; a point belongs to the layer below the next multiple;
+2. by gaps: within a layer, the points' footprint on the ground is rasterised at 1 cm and
+   split into its connected parts (bricks that do not touch);
+3. by the known cross-section: each part's smallest enclosing rectangle is tiled with the
+   brick's footprint (m along its length, n across), the tiling that fits the rectangle's
+   sides best; every tile is one brick hypothesis, its points those over it;
+
+and every hypothesis is refined against the exact box (``refine_pose``, point-to-box,
+depth-noise weighted) with the pose's covariance, which says which directions the seen part
+leaves free (a hidden end, a cut by the image border). Bricks lie flat (roll and pitch 0 in the
+world): the stockpile and wall case this is for; the single :class:`brickfit.Tracker` does
+not assume it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Optional
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from brickfit import _core
+
+FOOTPRINT_CELL = 0.01   # m: the ground raster that splits a layer into its parts
+LAYER_MARGIN = 0.02     # m: points of a top face this far below a layer's top still belong to it (noise)
+AMBIGUOUS_COST = 0.15   # tilings this close in misfit (brick sizes) explain a part equally
+MIN_SIDE_NORMALS = 20   # vertical faces' samples that fix a part's yaw (else its rectangle does)
+TILE_SIGMA = 0.004      # m: the least uncertainty of a centre that the tiling of a row fixes
+TILE_MISFIT = 0.02      # m per brick: a side further than this from whole bricks fixes nothing
+
+
+@dataclass
+class MultiConfig:
+    """The detector's and the multi-target tracker's settings (SI units)."""
+
+    step: int = 2                 # px: the labeller's grid pitch
+    min_samples: int = 30         # grid samples: smaller components are not bricks
+    min_points: int = 25          # interior points with depth a hypothesis needs
+    max_fit_points: int = 400     # points a hypothesis is refined with (evenly sub-sampled)
+    min_depth: float = 0.3        # m
+    max_depth: float = 6.0        # m
+    depth_jump: float = 0.04      # m: a sample next to a jump this large is a border sample
+    min_inlier_ratio: float = 0.7  # of a hypothesis's points within RefineConfig.inlier_distance
+    max_position_sigma: float = 0.01   # m: a pose is trusted when every direction is this sure
+    max_yaw_sigma: float = np.radians(2.0)  # rad
+    occluded_below: float = 0.75  # visible fraction under which a brick is marked occluded
+    # tracking (brickfit.multi.tracker)
+    gate: float = 3.0             # Mahalanobis distance (sigmas) of an association
+    gate_floor: float = 0.02      # m: the least position sigma the gate assumes
+    yaw_gate: float = np.radians(25.0)  # rad
+    birth_frames: int = 3         # consecutive detections before a track is born
+    coast_s: float = 2.0          # s: a track unseen this long is dropped
+    process_noise: float = 0.05   # m/s^2 (and rad/s^2 for yaw): constant-velocity model
+    refine: _core.RefineConfig = field(default_factory=lambda: _refine_config())
+
+    def validate(self) -> None:
+        for name in ("step", "min_samples", "min_points", "max_fit_points", "birth_frames"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"MultiConfig.{name}: expected an integer >= 1, got {value!r}")
+        for name in ("min_depth", "max_depth", "depth_jump", "max_position_sigma", "max_yaw_sigma", "gate",
+                     "gate_floor", "yaw_gate", "coast_s", "process_noise"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < 1e6:
+                raise ValueError(f"MultiConfig.{name}: expected a positive finite number, got {value!r}")
+        for name in ("min_inlier_ratio", "occluded_below"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not 0 <= value <= 1:
+                raise ValueError(f"MultiConfig.{name}: expected a share in [0, 1], got {value!r}")
+        if self.min_depth >= self.max_depth:
+            raise ValueError(f"MultiConfig.min_depth, max_depth: expected min < max, got {self.min_depth}, {self.max_depth}")
+
+
+def _refine_config() -> _core.RefineConfig:
+    c = _core.RefineConfig()
+    c.use_silhouette = False   # a component's outline is several bricks' outline
+    c.max_iterations = 10
+    return c
+
+
+@dataclass
+class Detection:
+    """One brick hypothesis that the frame's points support."""
+
+    colour: int                    # index into the tracker's bricks
+    T_world_brick: npt.NDArray[np.float64]
+    T_camera_brick: npt.NDArray[np.float64]
+    covariance: npt.NDArray[np.float64]  # (6, 6), brick frame [x y z rx ry rz] (RefineResult's)
+    points: int                    # points it was refined with
+    visible_fraction: float        # samples seen / samples of the whole brick's silhouette
+    in_image_fraction: float       # of the silhouette's area inside the image
+    inlier_ratio: float
+    constrained: bool              # every direction within the config's sigmas (and the tiling sure)
+    layer: int
+    ambiguous: bool = False        # the part's tiling could be turned by 90 degrees, nothing settled it
+
+
+def world_yaw(T_world_brick: npt.NDArray[np.float64]) -> float:
+    return float(np.arctan2(T_world_brick[1, 0], T_world_brick[0, 0]))
+
+
+def flat_pose(x: float, y: float, z: float, yaw: float) -> npt.NDArray[np.float64]:
+    c, s = np.cos(yaw), np.sin(yaw)
+    T = np.eye(4)
+    T[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+    T[:3, 3] = (x, y, z)
+    return T
+
+
+_CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float) / 2.0
+
+
+def silhouette(camera: _core.CameraIntrinsics, brick: _core.Brick,
+               T_camera_brick: npt.NDArray[np.float64]) -> tuple[float, float]:
+    """The brick's projected area in pixels, and the share of it inside the image (0 when it
+    is not wholly in front of the camera)."""
+    corners = (_CORNERS * (brick.length, brick.width, brick.height)) @ T_camera_brick[:3, :3].T + T_camera_brick[:3, 3]
+    if np.any(corners[:, 2] <= 0.05):
+        return 0.0, 0.0
+    uv = np.stack([camera.fx * corners[:, 0] / corners[:, 2] + camera.cx,
+                   camera.fy * corners[:, 1] / corners[:, 2] + camera.cy], axis=1).astype(np.float32)
+    hull = cv2.convexHull(uv)
+    area = float(cv2.contourArea(hull))
+    if area <= 0.0:
+        return 0.0, 0.0
+    box = np.array([[-0.5, -0.5], [camera.width - 0.5, -0.5], [camera.width - 0.5, camera.height - 0.5],
+                    [-0.5, camera.height - 0.5]], np.float32)
+    inside, _ = cv2.intersectConvexConvex(hull, box)
+    return area, float(min(1.0, inside / area))
+
+
+def _tiles(extent_a: float, extent_b: float, brick: _core.Brick) -> tuple[bool, int, int, bool]:
+    """Which side of the rectangle the brick's length lies along (True: a), how many bricks
+    along its length (m) and across (n) explain the rectangle best, and whether the other
+    choice explains it as well (a square of three green bricks: ambiguous)."""
+    fits = []
+    for long_a in (True, False):
+        e_long, e_across = (extent_a, extent_b) if long_a else (extent_b, extent_a)
+        m = max(1, int(round(e_long / brick.length)))
+        n = max(1, int(round(e_across / brick.width)))
+        # a side longer than the tiles is a misfit; a shorter one may be a part hidden
+        cost = (max(0.0, e_long - m * brick.length) / brick.length + max(0.0, e_across - n * brick.width) / brick.width
+                + 0.5 * abs(e_long - m * brick.length) / brick.length + 0.5 * abs(e_across - n * brick.width) / brick.width)
+        fits.append((cost, long_a, m, n))
+    fits.sort(key=lambda f: f[0])
+    ambiguous = fits[1][0] - fits[0][0] < AMBIGUOUS_COST
+    return fits[0][1], fits[0][2], fits[0][3], ambiguous
+
+
+def _parts(xy: npt.NDArray[np.float64]) -> list[npt.NDArray[np.intp]]:
+    """Indices of the footprint's connected parts (1 cm raster, gaps of 2 cells split)."""
+    lo = xy.min(axis=0)
+    cells = np.floor((xy - lo) / FOOTPRINT_CELL).astype(np.int32)
+    w, h = int(cells[:, 0].max()) + 1, int(cells[:, 1].max()) + 1
+    if w * h > 4_000_000:  # a footprint over 20 m wide: not bricks; one part
+        return [np.arange(len(xy))]
+    grid = np.zeros((h + 2, w + 2), np.uint8)
+    grid[cells[:, 1] + 1, cells[:, 0] + 1] = 255
+    grid = cv2.dilate(grid, np.ones((3, 3), np.uint8))
+    n, labels = cv2.connectedComponents(grid, connectivity=8)
+    if n <= 2:
+        return [np.arange(len(xy))]
+    lab = labels[cells[:, 1] + 1, cells[:, 0] + 1]
+    return [np.flatnonzero(lab == k) for k in range(1, n)]
+
+
+@dataclass
+class Part:
+    """The points of one layer of one colour component that touch one another, and the
+    rectangle (axes u1 = (cos yaw90, sin yaw90), u2 across) they fill on the ground."""
+
+    idx: npt.NDArray[np.intp]
+    layer: int
+    yaw90: float               # the vertical faces' direction, modulo pi / 2
+    origin: npt.NDArray[np.float64]
+    extents: tuple[float, float]
+    long_u1: bool
+    m: int
+    n: int
+    ambiguous: bool
+
+
+def _yaw90(xy: npt.NDArray[np.float64], side_normals: npt.NDArray[np.float64]) -> float:
+    """The vertical faces' direction modulo pi / 2: from their normals when enough were seen
+    (the circular mean of 4 theta), else from the footprint's smallest enclosing rectangle."""
+    if len(side_normals) >= MIN_SIDE_NORMALS:
+        theta = np.arctan2(side_normals[:, 1], side_normals[:, 0])
+        return float(np.angle(np.exp(4j * theta).sum()) / 4.0)
+    (_, _), (_, _), angle = cv2.minAreaRect(xy.astype(np.float32))
+    return float(np.radians(angle)) % (np.pi / 2)
+
+
+def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
+          brick: _core.Brick) -> list[Part]:
+    """One colour component's points (world frame) split by layer and by gaps, each part's
+    rectangle and tiling."""
+    out: list[Part] = []
+    nz = np.abs(normals_world[:, 2])
+    top = nz > 0.8
+    # a top face lies at a multiple of the height (less the noise margin); a side face's point
+    # belongs to the brick whose height span holds it
+    layers = np.where(top, np.floor((points_world[:, 2] - LAYER_MARGIN) / brick.height),
+                      np.floor(points_world[:, 2] / brick.height))
+    layers = np.clip(layers, 0, 50).astype(np.int64)
+    side = nz < 0.3
+    for layer in np.unique(layers):
+        in_layer = np.flatnonzero(layers == layer)
+        if len(in_layer) < 3:
+            continue
+        for part in _parts(points_world[in_layer, :2]):
+            if len(part) < 3:
+                continue
+            idx = in_layer[part]
+            xy = points_world[idx, :2]
+            yaw90 = _yaw90(xy, normals_world[idx[side[idx]], :2])
+            u1 = np.array([np.cos(yaw90), np.sin(yaw90)])
+            u2 = np.array([-u1[1], u1[0]])
+            s1, s2 = xy @ u1, xy @ u2  # the extents without the outermost 1 % (depth noise)
+            (lo1, hi1), (lo2, hi2) = np.percentile(s1, [1, 99]), np.percentile(s2, [1, 99])
+            e1, e2 = float(hi1 - lo1), float(hi2 - lo2)
+            long_u1, m, n, ambiguous = _tiles(e1, e2, brick)
+            out.append(Part(idx, int(layer), yaw90, lo1 * u1 + lo2 * u2, (e1, e2), long_u1, m, n, ambiguous))
+    return out
+
+
+def long_axis_from_prior(part: Part, prior_yaws: list[float]) -> Optional[bool]:
+    """For an ambiguous part: True / False when a prior yaw (a track's, or a part's that is
+    not ambiguous: stockpile rows lie parallel) says the length lies along u1 / u2; None when
+    there is none."""
+    if not prior_yaws:
+        return None
+    d = np.array([(y - part.yaw90 + np.pi / 2) % np.pi - np.pi / 2 for y in prior_yaws])  # u1's misfit, mod pi
+    votes_u1 = int(np.sum(np.abs(d) < np.pi / 8))
+    votes_u2 = int(np.sum(np.abs(np.abs(d) - np.pi / 2) < np.pi / 8))
+    if votes_u1 == votes_u2:
+        return None
+    return votes_u1 > votes_u2
+
+
+def tile_hypotheses(part: Part, points_world: npt.NDArray[np.float64], brick: _core.Brick,
+                    eye_world: npt.NDArray[np.float64],
+                    long_u1: Optional[bool] = None
+                    ) -> list[tuple[npt.NDArray[np.float64], npt.NDArray[np.intp], tuple[float, float]]]:
+    """The part's tiles as brick hypotheses: (T_world_brick guess, indices of their points,
+    how sure the tiling is of the centre along the brick's length and across it, one sigma in
+    metres: a part whose side is whole bricks long fixes their centres along it, to the misfit;
+    inf where the side is a part of a brick's)."""
+    u1 = np.array([np.cos(part.yaw90), np.sin(part.yaw90)])
+    u2 = np.array([-u1[1], u1[0]])
+    e1, e2 = part.extents
+    m, n = part.m, part.n
+    if long_u1 is None:
+        long_u1 = part.long_u1
+    elif long_u1 != part.long_u1:
+        m = max(1, int(round((e1 if long_u1 else e2) / brick.length)))
+        n = max(1, int(round((e2 if long_u1 else e1) / brick.width)))
+    u_long, u_across = (u1, u2) if long_u1 else (u2, u1)
+    e_long, e_across = (e1, e2) if long_u1 else (e2, e1)
+    idx = part.idx
+    rel = points_world[idx, :2] - part.origin
+    s_long, s_across = rel @ u_long, rel @ u_across
+    tile_long, tile_across = max(e_long / m, 1e-6), max(e_across / n, 1e-6)
+    i_long = np.clip(np.floor(s_long / tile_long), 0, m - 1).astype(np.int64)
+    i_across = np.clip(np.floor(s_across / tile_across), 0, n - 1).astype(np.int64)
+    yaw = float(np.arctan2(u_long[1], u_long[0]))
+    z = (part.layer + 0.5) * brick.height
+    miss_long, miss_across = abs(e_long - m * brick.length) / m, abs(e_across - n * brick.width) / n
+    sigma = (max(TILE_SIGMA, miss_long) if miss_long < TILE_MISFIT else np.inf,
+             max(TILE_SIGMA, miss_across) if miss_across < TILE_MISFIT else np.inf)
+    out = []
+    for i in range(m):
+        for j in range(n):
+            sel = idx[(i_long == i) & (i_across == j)]
+            if len(sel) < 3:
+                continue
+            centre = part.origin + (i + 0.5) * tile_long * u_long + (j + 0.5) * tile_across * u_across
+            # a tile narrower than the brick is a part of it: along an axis that points at the
+            # eye (a top face hidden under the next layer leaves the near face) the brick's
+            # centre lies half a brick behind the seen side; across the line of sight the
+            # hidden side is unknown, and the fit's covariance says so
+            to_eye = eye_world[:2] - centre
+            to_eye = to_eye / max(1e-9, float(np.linalg.norm(to_eye)))
+            for u, tile, size in ((u_across, tile_across, brick.width), (u_long, tile_long, brick.length)):
+                if tile < 0.6 * size and abs(float(to_eye @ u)) > 0.5:
+                    centre = centre - np.sign(to_eye @ u) * (size - tile) / 2 * u
+            out.append((flat_pose(centre[0], centre[1], z, yaw), sel, sigma))
+    return out
+
+
+class Detector:
+    """Every brick of the given colours in a frame (one labelling pass, then the splits)."""
+
+    def __init__(self, camera: _core.CameraIntrinsics, bricks: list[_core.Brick], config: MultiConfig) -> None:
+        self.camera = camera
+        self.bricks = bricks
+        self.config = config
+        self.labeller = _core.ColourLabeller([b.hsv for b in bricks])
+        self.components: list[_core.ColourComponent] = []
+        self.times: dict[str, float] = {}
+
+    def detect(self, rgb: npt.NDArray[np.uint8], depth: npt.NDArray[np.float32],
+               T_world_camera: npt.NDArray[np.float64],
+               prior_yaws: Optional[dict[int, list[float]]] = None) -> list[Detection]:
+        """This frame's bricks. ``prior_yaws``: per colour, the yaws (world, radians) of the
+        bricks tracked so far, which settle a part whose tiling is ambiguous."""
+        cfg = self.config
+        t0 = time.perf_counter()
+        self.components = self.labeller.label(rgb, cfg.step, cfg.min_samples)
+        t1 = time.perf_counter()
+        R, t = T_world_camera[:3, :3], T_world_camera[:3, 3]
+        T_camera_world = np.linalg.inv(T_world_camera)
+        # pass 1: every component's parts (layers, gaps, rectangles, tilings)
+        found = []
+        for k, comp in enumerate(self.components):
+            pts, interior, _, normals = self.labeller.points(k, depth, self.camera, cfg.min_depth, cfg.max_depth,
+                                                            cfg.depth_jump)
+            inner = np.flatnonzero(interior)
+            if len(inner) < cfg.min_points:
+                continue
+            brick = self.bricks[comp.colour]
+            world = pts[inner].astype(np.float64) @ R.T + t
+            found.append((comp, brick, pts, inner, world, parts(world, normals[inner].astype(np.float64) @ R.T, brick)))
+        # the long axes that no ambiguity clouds: stockpile rows (and walls) lie parallel
+        frame_yaws = [p.yaw90 + (0.0 if p.long_u1 else np.pi / 2) for *_, ps in found for p in ps
+                      if not p.ambiguous and p.m * p.n >= 1 and len(p.idx) >= cfg.min_points]
+        t2 = time.perf_counter()
+        detections: list[Detection] = []
+        for comp, brick, pts, inner, world, ps in found:
+            for part in ps:
+                long_u1: Optional[bool] = None
+                sure_yaw = not part.ambiguous
+                if part.ambiguous:
+                    long_u1 = long_axis_from_prior(part, (prior_yaws or {}).get(comp.colour, []))
+                    if long_u1 is None:
+                        long_u1 = long_axis_from_prior(part, frame_yaws)
+                    sure_yaw = long_u1 is not None
+                for T_world_guess, sel, tile_sigma in tile_hypotheses(part, world, brick, t, long_u1):
+                    if len(sel) < cfg.min_points:
+                        continue
+                    d = self._fit(brick, comp.colour, pts, inner, sel, T_world_guess, tile_sigma, T_world_camera,
+                                  part.layer)
+                    if d is not None:
+                        d.constrained = d.constrained and sure_yaw
+                        d.ambiguous = not sure_yaw
+                        detections.append(d)
+        t3 = time.perf_counter()
+        self.times = {"label": t1 - t0, "split": t2 - t1, "fit": t3 - t2}
+        return detections
+
+    def _fit(self, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32], inner: npt.NDArray[np.intp],
+             sel: npt.NDArray[np.intp], T_world_guess: npt.NDArray[np.float64], tile_sigma: tuple[float, float],
+             T_world_camera: npt.NDArray[np.float64], layer: int) -> Optional[Detection]:
+        cfg = self.config
+        members = inner[sel]
+        fit = members[:: max(1, len(members) // cfg.max_fit_points)]
+        guess = np.linalg.inv(T_world_camera) @ T_world_guess
+        res = _core.refine_pose(pts[fit], np.zeros((0, 2), np.float32), brick, self.camera, guess, cfg.refine)
+        if not res.ok or res.inlier_ratio < cfg.min_inlier_ratio:
+            return None
+        T_camera_brick = np.asarray(res.T_camera_brick)
+        cov = np.array(res.covariance)
+        # Along the brick's length (x) and across it (y), the depth may leave the fit free (a
+        # side face hidden by the touching neighbour, an end face seen grazing) where the
+        # tiling of the row fixes the centre: the two fused, each by its information.
+        T_world_brick = T_world_camera @ T_camera_brick
+        offset = T_world_brick[:3, :3].T @ (T_world_guess[:3, 3] - T_world_brick[:3, 3])  # brick frame
+        delta = np.zeros(3)
+        for j in (0, 1):
+            var_r, var_t = cov[j, j], tile_sigma[j] ** 2
+            if not np.isfinite(var_t) or not np.isfinite(var_r) or var_r <= 0:
+                continue
+            w = var_r / (var_r + var_t)  # the tile's weight
+            delta[j] = w * offset[j]
+            cov[j, :] *= np.sqrt(1.0 - w)
+            cov[:, j] *= np.sqrt(1.0 - w)
+        if np.any(delta):
+            T_camera_brick = T_camera_brick.copy()
+            T_camera_brick[:3, 3] += T_camera_brick[:3, :3] @ delta
+        # the tile's samples (border ones in proportion) over the whole brick's silhouette
+        area, in_image = silhouette(self.camera, brick, T_camera_brick)
+        expected = area / (cfg.step * cfg.step)
+        seen = len(members) * (len(pts) / max(1, len(inner)))
+        fraction = float(min(1.0, seen / expected)) if expected > 0 else 0.0
+        sig = np.sqrt(np.maximum(np.diag(cov), 0.0))
+        constrained = bool(np.all(np.isfinite(sig)) and sig[:3].max() <= cfg.max_position_sigma
+                           and sig[5] <= cfg.max_yaw_sigma)
+        return Detection(colour, T_world_camera @ T_camera_brick, T_camera_brick, cov, len(fit), fraction, in_image,
+                         float(res.inlier_ratio), constrained, layer)

@@ -1,0 +1,287 @@
+"""The multi-target tracker: one filter per brick, global association, birth and coasting.
+
+Every brick is filtered in the world frame (z up, the ground at z = 0) over its position and
+yaw with a constant-velocity model, so that static bricks stay put while the camera moves.
+Each frame's detections (:mod:`brickfit.multi.detect`) are associated with the tracks'
+predictions by the Hungarian method over Mahalanobis distances (gated by distance, yaw and
+colour); an unmatched detection starts a tentative track, born (given an id) after
+``birth_frames`` consecutive detections; a confirmed track that is not seen coasts on its
+prediction for ``coast_s`` seconds and takes back its identity when a detection reappears
+within the gate. A detection's covariance weights its update, so a part of a brick that
+leaves a direction free (a hidden end) does not move the track along it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Literal, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+from brickfit import _core
+from brickfit.geometry import as_transform, require_number
+from brickfit.multi.assignment import INFEASIBLE, linear_sum_assignment
+from brickfit.multi.detect import Detection, Detector, MultiConfig, flat_pose, world_yaw
+
+Status = Literal["tracked", "occluded", "truncated", "coasting", "new"]
+DEFAULT_CAMERA_HEIGHT = 0.70  # m: the thesis's camera mount, used when no T_world_camera is given
+BIG_VARIANCE = 1e4            # m^2: a direction a detection leaves free
+
+
+@dataclass
+class Track:
+    """One brick's track in one frame (see :class:`MultiTracker`)."""
+
+    id: int                     # stable for the life of the track
+    colour: str                 # the brick's name: "red" | "green" | "blue" | "orange"
+    valid: bool                 # a trusted pose this frame (seen, every direction within the config's sigmas)
+    pose: npt.NDArray[np.float64]           # (4, 4) T_camera_brick
+    T_world_brick: npt.NDArray[np.float64]  # (4, 4)
+    covariance: npt.NDArray[np.float64]     # (6, 6), brick frame [x y z rx ry rz], metres and radians
+    status: Status
+    visible_fraction: float     # of the brick's silhouette seen this frame (0 when coasting)
+    stamp: float                # s
+    age: int                    # frames since birth
+
+    @property
+    def sigma(self) -> npt.NDArray[np.float64]:
+        """Standard deviations of the pose, brick frame [x y z rx ry rz]."""
+        return np.sqrt(np.maximum(np.diag(self.covariance), 0.0))
+
+
+def _sane_covariance(cov: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    c = np.where(np.isfinite(cov), cov, 0.0)
+    c = 0.5 * (c + c.T)
+    d = np.diag(c).copy()
+    bad = ~np.isfinite(np.diag(cov)) | (d > BIG_VARIANCE) | (d < 0)
+    c[bad, :] = 0.0
+    c[:, bad] = 0.0
+    c[bad, bad] = BIG_VARIANCE
+    return c
+
+
+class _Filter:
+    """Constant velocity over [x, y, z, yaw] (world frame), yaw modulo pi (a box's symmetry)."""
+
+    def __init__(self, z: npt.NDArray[np.float64], R: npt.NDArray[np.float64], q: float) -> None:
+        self.x = np.concatenate([z, np.zeros(4)])
+        self.P = np.zeros((8, 8))
+        self.P[:4, :4] = R
+        self.P[4:, 4:] = np.diag([0.05**2] * 3 + [np.radians(5.0) ** 2])
+        self.q = q
+
+    def predict(self, dt: float) -> None:
+        if dt <= 0.0:
+            return
+        F = np.eye(8)
+        F[:4, 4:] = dt * np.eye(4)
+        self.x = F @ self.x
+        q2 = self.q**2
+        Q = np.zeros((8, 8))
+        Q[:4, :4] = q2 * dt**3 / 3 * np.eye(4)
+        Q[:4, 4:] = Q[4:, :4] = q2 * dt**2 / 2 * np.eye(4)
+        Q[4:, 4:] = q2 * dt * np.eye(4)
+        self.P = F @ self.P @ F.T + Q
+
+    def residual(self, z: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        r = z - self.x[:4]
+        r[3] = (r[3] + np.pi / 2) % np.pi - np.pi / 2
+        return r
+
+    def update(self, z: npt.NDArray[np.float64], R: npt.NDArray[np.float64]) -> None:
+        r = self.residual(z)
+        S = self.P[:4, :4] + R
+        K = np.linalg.solve(S, self.P[:4, :]).T
+        self.x = self.x + K @ r
+        self.P = self.P - K @ self.P[:4, :]
+        self.P = 0.5 * (self.P + self.P.T)
+
+
+@dataclass
+class _State:
+    colour: int
+    filter: _Filter
+    hits: int = 1
+    id: int = -1              # -1 until born
+    last_seen: float = 0.0
+    age: int = 0
+    rotation_var: tuple[float, float] = (0.0, 0.0)  # the last detection's rx, ry variances
+    detection: Optional[Detection] = None           # this frame's, or None
+
+
+def _measurement(d: Detection) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """[x, y, z, yaw] in the world and its covariance, from a detection's brick-frame one."""
+    cov = _sane_covariance(d.covariance)
+    R_wb = d.T_world_brick[:3, :3]
+    R = np.zeros((4, 4))
+    R[:3, :3] = R_wb @ cov[:3, :3] @ R_wb.T + np.eye(3) * 1e-6
+    R[3, 3] = cov[5, 5] + np.radians(0.2) ** 2
+    return np.array([*d.T_world_brick[:3, 3], world_yaw(d.T_world_brick)]), R
+
+
+class MultiTracker:
+    """Every brick of the given colours in RGB-D frames, each with a stable identity.
+
+    ``camera``: the intrinsics (the frames' size). ``bricks``: one :class:`brickfit.Brick` per
+    colour tracked (their HSV windows and sizes; where windows overlap the first wins).
+    ``T_world_camera``: the camera's pose used for frames that come without one (default: the
+    thesis's mount, 0.70 m above the ground, pitched 45 degrees down). The world frame has z
+    up and the ground at z = 0; bricks lie flat on it or on other bricks.
+
+    ``update(rgb, depth, T_world_camera=None, stamp=None)`` returns this frame's confirmed tracks
+    (:class:`Track`); ``reset()`` forgets them all. ``times`` holds the last update's stage
+    times (seconds): label, split, fit, associate.
+    """
+
+    def __init__(self, camera: _core.CameraIntrinsics, bricks: Optional[list[_core.Brick]] = None,
+                 config: Optional[MultiConfig] = None, T_world_camera: Optional[npt.ArrayLike] = None) -> None:
+        if not isinstance(camera, _core.CameraIntrinsics):
+            raise TypeError(f"camera: expected a brickfit.CameraIntrinsics, got {type(camera).__name__}")
+        if bricks is None:
+            bricks = [_core.Brick.mbzirc(c) for c in _core.COLOURS]
+        if isinstance(bricks, _core.Brick) or not isinstance(bricks, (list, tuple)) or not bricks:
+            raise TypeError(f"bricks: expected a non-empty list of brickfit.Brick, got {bricks!r}")
+        for k, b in enumerate(bricks):
+            if not isinstance(b, _core.Brick):
+                raise TypeError(f"bricks[{k}]: expected a brickfit.Brick, got {type(b).__name__}")
+        if len(bricks) > 8:
+            raise ValueError(f"bricks: expected at most 8 colours, got {len(bricks)}")
+        self.config = config if config is not None else MultiConfig()
+        if not isinstance(self.config, MultiConfig):
+            raise TypeError(f"config: expected a MultiConfig, got {type(self.config).__name__}")
+        self.config.validate()
+        self.camera = camera
+        self.bricks = list(bricks)
+        self.detector = Detector(camera, self.bricks, self.config)
+        if T_world_camera is None:
+            T = np.asarray(_core.default_T_world_camera(np.pi / 4))
+            T[2, 3] = DEFAULT_CAMERA_HEIGHT
+            self.default_T_world_camera = T
+        else:
+            self.default_T_world_camera = as_transform(T_world_camera, "T_world_camera")
+        self.times: dict[str, float] = {}
+        self.detections: list[Detection] = []
+        self.reset()
+
+    def reset(self) -> None:
+        """Forgets every track; identities start again from 0."""
+        self._states: list[_State] = []
+        self._next_id = 0
+        self._stamp: Optional[float] = None
+        self._frames = 0
+
+    def update(self, rgb: npt.NDArray[np.uint8], depth: npt.NDArray[np.float32],
+               T_world_camera: Optional[npt.ArrayLike] = None, stamp: Optional[float] = None) -> list[Track]:
+        """This frame's tracks. ``stamp`` in seconds, increasing (default: 30 Hz frames)."""
+        cfg = self.config
+        T_wc = self.default_T_world_camera if T_world_camera is None else as_transform(T_world_camera, "T_world_camera")
+        if stamp is None:
+            stamp = (self._stamp + 1.0 / 30.0) if self._stamp is not None else 0.0
+        require_number(stamp, "stamp", what="time in seconds")
+        stamp = float(stamp)
+        if self._stamp is not None and stamp < self._stamp:
+            raise ValueError(f"stamp: expected a time >= the previous frame's {self._stamp}, got {stamp}")
+        dt = 0.0 if self._stamp is None else stamp - self._stamp
+        self._stamp = stamp
+        self._frames += 1
+        for s in self._states:
+            s.filter.predict(dt)
+            s.detection = None
+        priors: dict[int, list[float]] = {}
+        for s in self._states:
+            if s.id >= 0:
+                priors.setdefault(s.colour, []).append(float(s.filter.x[3]))
+        self.detections = detections = self.detector.detect(rgb, depth, T_wc, priors)
+        t0 = time.perf_counter()
+        self._associate(detections, stamp)
+        out = self._report(T_wc, stamp)
+        self.times = dict(self.detector.times, associate=time.perf_counter() - t0)
+        return out
+
+    def _associate(self, detections: list[Detection], stamp: float) -> None:
+        cfg = self.config
+        measured = [_measurement(d) for d in detections]
+        states = self._states
+        cost = np.full((len(states), len(detections)), INFEASIBLE)
+        floor = np.eye(3) * cfg.gate_floor**2
+        for i, s in enumerate(states):
+            for j, d in enumerate(detections):
+                if d.colour != s.colour:
+                    continue
+                z, R = measured[j]
+                r = s.filter.residual(z)
+                if abs(r[3]) > cfg.yaw_gate:
+                    continue
+                S = s.filter.P[:3, :3] + R[:3, :3] + floor
+                d2 = float(r[:3] @ np.linalg.solve(S, r[:3]))
+                if d2 > cfg.gate**2:
+                    continue
+                # a detection goes to a born track before a tentative one
+                cost[i, j] = d2 + (0.0 if s.id >= 0 else cfg.gate**2)
+        matched_d = set()
+        for i, j in linear_sum_assignment(cost):
+            s, d = states[i], detections[j]
+            z, R = measured[j]
+            s.filter.update(z, R)
+            s.hits += 1
+            s.last_seen = stamp
+            s.detection = d
+            s.rotation_var = (float(_sane_covariance(d.covariance)[3, 3]), float(_sane_covariance(d.covariance)[4, 4]))
+            matched_d.add(j)
+        kept = []
+        for s in states:
+            if s.detection is None and (s.id < 0 or stamp - s.last_seen > cfg.coast_s):
+                continue  # a tentative track missed, or a born one unseen too long
+            kept.append(s)
+        # births: detections that no track took and that no track of their colour already covers
+        for j, d in enumerate(detections):
+            if j in matched_d:
+                continue
+            centre = d.T_world_brick[:3, 3]
+            width = self.bricks[d.colour].width
+            if any(s.colour == d.colour and np.linalg.norm(s.filter.x[:3] - centre) < 0.8 * width for s in kept):
+                continue
+            z, R = measured[j]
+            st = _State(d.colour, _Filter(z, R, cfg.process_noise), last_seen=stamp, detection=d)
+            st.rotation_var = (float(_sane_covariance(d.covariance)[3, 3]), float(_sane_covariance(d.covariance)[4, 4]))
+            kept.append(st)
+        self._states = kept
+
+    def _report(self, T_world_camera: npt.NDArray[np.float64], stamp: float) -> list[Track]:
+        cfg = self.config
+        T_camera_world = np.linalg.inv(T_world_camera)
+        out = []
+        for s in self._states:
+            born_now = False
+            if s.id < 0:
+                if s.hits < cfg.birth_frames:
+                    continue
+                s.id, self._next_id = self._next_id, self._next_id + 1
+                born_now = True
+            s.age += 1
+            x, y, z, yaw = s.filter.x[:4]
+            T_world_brick = flat_pose(x, y, z, yaw)
+            R_wb = T_world_brick[:3, :3]
+            cov = np.zeros((6, 6))
+            cov[:3, :3] = R_wb.T @ s.filter.P[:3, :3] @ R_wb
+            cov[3, 3], cov[4, 4] = s.rotation_var
+            cov[5, 5] = s.filter.P[3, 3]
+            d = s.detection
+            sig = np.sqrt(np.maximum(np.diag(cov), 0.0))
+            sure = bool(sig[:3].max() <= cfg.max_position_sigma and sig[5] <= cfg.max_yaw_sigma)
+            if d is None:
+                status: Status = "coasting"
+            elif born_now:
+                status = "new"
+            elif d.in_image_fraction < 0.95:
+                status = "truncated"
+            elif d.visible_fraction < cfg.occluded_below or not d.constrained:
+                status = "occluded"
+            else:
+                status = "tracked"
+            out.append(Track(s.id, self.bricks[s.colour].name, d is not None and sure, T_camera_world @ T_world_brick,
+                             T_world_brick, cov, status, d.visible_fraction if d is not None else 0.0, stamp, s.age))
+        out.sort(key=lambda t: t.id)
+        return out
