@@ -60,7 +60,10 @@ class MultiConfig:
     yaw_gate: float = np.radians(25.0)  # rad
     birth_frames: int = 3         # consecutive detections before a track is born
     coast_s: float = 2.0          # s: a track unseen this long is dropped
-    process_noise: float = 0.05   # m/s^2 (and rad/s^2 for yaw): constant-velocity model
+    # "static": a brick stays where it is (a random walk of process_noise m/sqrt(s), rad for yaw):
+    # stockpiles and walls; "constant_velocity": process_noise in m/s^2 (a carried brick)
+    motion: str = "static"
+    process_noise: float = 0.005
     refine: _core.RefineConfig = field(default_factory=lambda: _refine_config())
 
     def validate(self) -> None:
@@ -77,6 +80,8 @@ class MultiConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not 0 <= value <= 1:
                 raise ValueError(f"MultiConfig.{name}: expected a share in [0, 1], got {value!r}")
+        if self.motion not in ("static", "constant_velocity"):
+            raise ValueError(f"MultiConfig.motion: expected 'static' or 'constant_velocity', got {self.motion!r}")
         if self.min_depth >= self.max_depth:
             raise ValueError(f"MultiConfig.min_depth, max_depth: expected min < max, got {self.min_depth}, {self.max_depth}")
 
@@ -201,9 +206,10 @@ def _yaw90(xy: npt.NDArray[np.float64], side_normals: npt.NDArray[np.float64]) -
 
 
 def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
-          brick: _core.Brick) -> list[Part]:
+          brick: _core.Brick, eroded: float = 0.0) -> list[Part]:
     """One colour component's points (world frame) split by layer and by gaps, each part's
-    rectangle and tiling."""
+    rectangle and tiling. ``eroded``: metres the interior samples leave out of the footprint's
+    width (two grid steps at the part's range)."""
     out: list[Part] = []
     nz = np.abs(normals_world[:, 2])
     top = nz > 0.8
@@ -226,7 +232,9 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
             u1 = np.array([np.cos(yaw90), np.sin(yaw90)])
             u2 = np.array([-u1[1], u1[0]])
             s1, s2 = xy @ u1, xy @ u2  # the extents without the outermost 1 % (depth noise)
-            (lo1, hi1), (lo2, hi2) = np.percentile(s1, [1, 99]), np.percentile(s2, [1, 99])
+            (lo1, hi1), (lo2, hi2) = np.percentile(s1, [0.5, 99.5]), np.percentile(s2, [0.5, 99.5])
+            # the interior samples stop a grid step short of the silhouette's edge on each side
+            lo1, hi1, lo2, hi2 = lo1 - eroded / 2, hi1 + eroded / 2, lo2 - eroded / 2, hi2 + eroded / 2
             e1, e2 = float(hi1 - lo1), float(hi2 - lo2)
             long_u1, m, n, ambiguous = _tiles(e1, e2, brick)
             out.append(Part(idx, int(layer), yaw90, lo1 * u1 + lo2 * u2, (e1, e2), long_u1, m, n, ambiguous))
@@ -329,7 +337,9 @@ class Detector:
                 continue
             brick = self.bricks[comp.colour]
             world = pts[inner].astype(np.float64) @ R.T + t
-            found.append((comp, brick, pts, inner, world, parts(world, normals[inner].astype(np.float64) @ R.T, brick)))
+            eroded = 2.0 * cfg.step * float(np.median(pts[inner, 2])) / self.camera.fx
+            found.append((comp, brick, pts, inner, world,
+                          parts(world, normals[inner].astype(np.float64) @ R.T, brick, eroded)))
         # the long axes that no ambiguity clouds: stockpile rows (and walls) lie parallel
         frame_yaws = [p.yaw90 + (0.0 if p.long_u1 else np.pi / 2) for *_, ps in found for p in ps
                       if not p.ambiguous and p.m * p.n >= 1 and len(p.idx) >= cfg.min_points]
@@ -367,12 +377,14 @@ class Detector:
         res = _core.refine_pose(pts[fit], np.zeros((0, 2), np.float32), brick, self.camera, guess, cfg.refine)
         if not res.ok or res.inlier_ratio < cfg.min_inlier_ratio:
             return None
-        T_camera_brick = np.asarray(res.T_camera_brick)
+        # bricks lie flat: the fit's roll and pitch (free where few points were seen) set to 0
+        T_fit = T_world_camera @ np.asarray(res.T_camera_brick)
+        T_world_brick = flat_pose(*T_fit[:3, 3], world_yaw(T_fit))
+        T_camera_brick = np.linalg.inv(T_world_camera) @ T_world_brick
         cov = np.array(res.covariance)
         # Along the brick's length (x) and across it (y), the depth may leave the fit free (a
         # side face hidden by the touching neighbour, an end face seen grazing) where the
         # tiling of the row fixes the centre: the two fused, each by its information.
-        T_world_brick = T_world_camera @ T_camera_brick
         offset = T_world_brick[:3, :3].T @ (T_world_guess[:3, 3] - T_world_brick[:3, 3])  # brick frame
         delta = np.zeros(3)
         for j in (0, 1):

@@ -63,17 +63,23 @@ def _sane_covariance(cov: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
 
 
 class _Filter:
-    """Constant velocity over [x, y, z, yaw] (world frame), yaw modulo pi (a box's symmetry)."""
+    """[x, y, z, yaw] (world frame) and their rates, yaw modulo pi (a box's symmetry): a random
+    walk ("static": the rates stay 0) or constant velocity."""
 
-    def __init__(self, z: npt.NDArray[np.float64], R: npt.NDArray[np.float64], q: float) -> None:
+    def __init__(self, z: npt.NDArray[np.float64], R: npt.NDArray[np.float64], q: float, static: bool) -> None:
         self.x = np.concatenate([z, np.zeros(4)])
         self.P = np.zeros((8, 8))
         self.P[:4, :4] = R
-        self.P[4:, 4:] = np.diag([0.05**2] * 3 + [np.radians(5.0) ** 2])
+        if not static:
+            self.P[4:, 4:] = np.diag([0.05**2] * 3 + [np.radians(5.0) ** 2])
         self.q = q
+        self.static = static
 
     def predict(self, dt: float) -> None:
         if dt <= 0.0:
+            return
+        if self.static:
+            self.P[:4, :4] += self.q**2 * dt * np.eye(4)
             return
         F = np.eye(8)
         F[:4, 4:] = dt * np.eye(4)
@@ -111,14 +117,20 @@ class _State:
     detection: Optional[Detection] = None           # this frame's, or None
 
 
-def _measurement(d: Detection) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """[x, y, z, yaw] in the world and its covariance, from a detection's brick-frame one."""
+def _measurement(d: Detection, yaw: Optional[float] = None) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """[x, y, z, yaw] in the world and its covariance, from a detection's brick-frame one.
+    ``yaw``: the track's, for a detection that leaves a direction free (a part of a brick): its
+    free direction is taken along the track's axes, not its own (a part's yaw is the least sure
+    of its angles, and a free direction turned by a few degrees would pull the track across)."""
     cov = _sane_covariance(d.covariance)
-    R_wb = d.T_world_brick[:3, :3]
+    z = np.array([*d.T_world_brick[:3, 3], world_yaw(d.T_world_brick)])
+    R_wb = d.T_world_brick[:3, :3] if yaw is None or d.constrained else flat_pose(0, 0, 0, yaw)[:3, :3]
     R = np.zeros((4, 4))
     R[:3, :3] = R_wb @ cov[:3, :3] @ R_wb.T + np.eye(3) * 1e-6
     R[3, 3] = cov[5, 5] + np.radians(0.2) ** 2
-    return np.array([*d.T_world_brick[:3, 3], world_yaw(d.T_world_brick)]), R
+    if yaw is not None and not d.constrained:
+        R[3, 3] = max(R[3, 3], np.radians(10.0) ** 2)
+    return z, R
 
 
 class MultiTracker:
@@ -175,7 +187,7 @@ class MultiTracker:
     def update(self, rgb: npt.NDArray[np.uint8], depth: npt.NDArray[np.float32],
                T_world_camera: Optional[npt.ArrayLike] = None, stamp: Optional[float] = None) -> list[Track]:
         """This frame's tracks. ``stamp`` in seconds, increasing (default: 30 Hz frames)."""
-        cfg = self.config
+        rgb, depth = self._check_frame(rgb, depth)
         T_wc = self.default_T_world_camera if T_world_camera is None else as_transform(T_world_camera, "T_world_camera")
         if stamp is None:
             stamp = (self._stamp + 1.0 / 30.0) if self._stamp is not None else 0.0
@@ -200,6 +212,17 @@ class MultiTracker:
         self.times = dict(self.detector.times, associate=time.perf_counter() - t0)
         return out
 
+    def _check_frame(self, rgb: object, depth: object) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32]]:
+        h, w = self.camera.height, self.camera.width
+        if not isinstance(rgb, np.ndarray) or rgb.dtype != np.uint8 or rgb.shape != (h, w, 3):
+            got = f"{rgb.dtype} array of shape {rgb.shape}" if isinstance(rgb, np.ndarray) else type(rgb).__name__
+            raise ValueError(f"rgb: expected a uint8 array of shape ({h}, {w}, 3), got {got}")
+        if (not isinstance(depth, np.ndarray) or depth.shape != (h, w)
+                or not np.issubdtype(depth.dtype, np.floating)):
+            got = f"{depth.dtype} array of shape {depth.shape}" if isinstance(depth, np.ndarray) else type(depth).__name__
+            raise ValueError(f"depth: expected a float32 array of shape ({h}, {w}) in metres, got {got}")
+        return rgb, np.ascontiguousarray(depth, dtype=np.float32)
+
     def _associate(self, detections: list[Detection], stamp: float) -> None:
         cfg = self.config
         measured = [_measurement(d) for d in detections]
@@ -210,7 +233,7 @@ class MultiTracker:
             for j, d in enumerate(detections):
                 if d.colour != s.colour:
                     continue
-                z, R = measured[j]
+                z, R = measured[j] if d.constrained else _measurement(d, float(s.filter.x[3]))
                 r = s.filter.residual(z)
                 if abs(r[3]) > cfg.yaw_gate:
                     continue
@@ -223,7 +246,7 @@ class MultiTracker:
         matched_d = set()
         for i, j in linear_sum_assignment(cost):
             s, d = states[i], detections[j]
-            z, R = measured[j]
+            z, R = measured[j] if d.constrained else _measurement(d, float(s.filter.x[3]))
             s.filter.update(z, R)
             s.hits += 1
             s.last_seen = stamp
@@ -244,7 +267,7 @@ class MultiTracker:
             if any(s.colour == d.colour and np.linalg.norm(s.filter.x[:3] - centre) < 0.8 * width for s in kept):
                 continue
             z, R = measured[j]
-            st = _State(d.colour, _Filter(z, R, cfg.process_noise), last_seen=stamp, detection=d)
+            st = _State(d.colour, _Filter(z, R, cfg.process_noise, cfg.motion == "static"), last_seen=stamp, detection=d)
             st.rotation_var = (float(_sane_covariance(d.covariance)[3, 3]), float(_sane_covariance(d.covariance)[4, 4]))
             kept.append(st)
         self._states = kept

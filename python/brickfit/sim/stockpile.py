@@ -138,8 +138,7 @@ def occlusion_sequence(seed: int = 0, colour: str = "red", hidden_s: float = 1.0
     ratio = 1.0 - d_pillar / x_brick
     span = brick.length * d_pillar / x_brick
     half = 0.5 * (span + hidden_s * speed * ratio)
-    pillar = _core.Brick()
-    pillar.name, pillar.length, pillar.width, pillar.height = "pillar", 0.1, 2 * half, 1.6
+    pillar = _core.Brick("pillar", 0.1, 2 * half, 1.6, 50.0, _core.Brick.mbzirc("red").hsv)  # grey: no window takes it
     scene.add_brick(pillar, planar_transform(d_pillar, 0.0, 0.8, 0.0), rgba=PILLAR_RGBA)
     camera = RgbdCamera(intrinsics or _core.CameraIntrinsics(), noise=noise, seed=seed, renderer=renderer)  # type: ignore[arg-type]
     occluded_y = 2.0 * (half + span / 2) / ratio  # camera travel with any of it hidden

@@ -1,0 +1,221 @@
+"""Many bricks at once (brickfit.MultiTracker) against the simulator's truth.
+
+Scenes rendered 640x480 with Kinect-like noise; tolerances stated per test. The truth is the
+simulator's: body poses and, for what is visible, its segmentation.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+import brickfit
+from brickfit.geometry import planar_transform
+from brickfit.multi.assignment import INFEASIBLE, linear_sum_assignment
+from brickfit.multi.scoring import Scorer, yaw_error
+from brickfit.sim import BrickScene, KinectNoise, RgbdCamera, look_at
+from brickfit.sim.stockpile import PILLAR_RGBA, occlusion_sequence
+
+FRAMES = 6           # static frames per scene: the tracks are born after MultiConfig.birth_frames (3)
+POSITION_TOL = 0.015  # m
+YAW_TOL = np.radians(3.0)
+
+
+def _bricks_on(scene, placed):
+    """placed: [(colour, x, y, layer, yaw)] -> {body: colour}."""
+    colours = {}
+    for colour, x, y, layer, yaw in placed:
+        b = brickfit.Brick.mbzirc(colour)
+        body = scene.add_brick(b, planar_transform(x, y, (layer + 0.5) * b.height, yaw))
+        colours[body] = colour
+    return colours
+
+
+def _track_static(scene, T_world_camera, frames=FRAMES, seed=0, camera=None):
+    cam = camera or brickfit.CameraIntrinsics()
+    rgbd = RgbdCamera(cam, noise=KinectNoise(), seed=seed)
+    mt = brickfit.MultiTracker(cam)
+    tracks, frame = [], None
+    for k in range(frames):
+        frame = rgbd.render(scene, T_world_camera, stamp=k / 30.0, segmentation=True)
+        tracks = mt.update(frame.rgb, frame.depth, T_world_camera=frame.T_world_camera, stamp=frame.stamp)
+    return mt, tracks, frame
+
+
+def _nearest(track, frame, colours):
+    """(error m, body) of the nearest brick of the track's colour."""
+    T_world = {b: frame.T_world_camera @ frame.T_camera_brick[b] for b in colours}
+    return min((float(np.linalg.norm(track.T_world_brick[:3, 3] - T_world[b][:3, 3])), b)
+               for b, c in colours.items() if c == track.colour)
+
+
+def test_two_touching_red_bricks_are_two_tracks():
+    with BrickScene() as scene:
+        colours = _bricks_on(scene, [("red", 1.6, -0.1005, 0, 0.0), ("red", 1.6, 0.1005, 0, 0.0)])
+        _, tracks, frame = _track_static(scene, look_at([0.0, 0.0, 0.9], [1.6, 0.0, 0.1]))
+    assert len(tracks) == 2
+    matched = set()
+    for tr in tracks:
+        err, body = _nearest(tr, frame, colours)
+        assert tr.valid and tr.colour == "red"
+        assert err < POSITION_TOL, err
+        assert yaw_error(tr.T_world_brick, frame.T_world_camera @ frame.T_camera_brick[body]) < YAW_TOL
+        matched.add(body)
+    assert matched == set(colours)  # one track per brick, not two on one
+
+
+def test_a_brick_stacked_on_another_is_its_own_track():
+    with BrickScene() as scene:
+        colours = _bricks_on(scene, [("red", 1.6, 0.0, 0, 0.3), ("red", 1.6, 0.0, 1, 0.3)])
+        _, tracks, frame = _track_static(scene, look_at([0.0, 0.3, 1.0], [1.6, 0.0, 0.2]))
+    assert len(tracks) == 2
+    heights = sorted(tr.T_world_brick[2, 3] for tr in tracks)
+    assert heights == pytest.approx([0.1, 0.3], abs=POSITION_TOL)
+    assert {_nearest(tr, frame, colours)[1] for tr in tracks} == set(colours)
+    for tr in tracks:
+        assert _nearest(tr, frame, colours)[0] < 0.03
+
+
+def test_a_half_hidden_brick_is_occluded_with_its_covariance_larger_along_the_hidden_length():
+    """A red brick broadside (its length across the view), its left half behind a grey pillar.
+    Seen whole, its length is fixed to millimetres; half hidden, the seen part cannot say where
+    the hidden end is: the track is occluded and says so in its covariance along the length."""
+    eye, target = [0.0, 0.0, 0.8], [1.8, 0.0, 0.1]
+    seen = {}
+    for hidden in (False, True):
+        with BrickScene() as scene:
+            colours = _bricks_on(scene, [("red", 1.8, 0.0, 0, np.pi / 2)])
+            if hidden:
+                # halfway to the brick, y in [0, 0.08]: the sight lines to the brick's +y half
+                pillar = brickfit.Brick("pillar", 0.05, 0.08, 1.2, 20.0, brickfit.Brick.mbzirc("red").hsv)
+                scene.add_brick(pillar, planar_transform(0.9, 0.04, 0.6, 0.0), rgba=PILLAR_RGBA)
+            _, tracks, frame = _track_static(scene, look_at(eye, target), frames=FRAMES + 2)
+        assert len(tracks) == 1, tracks
+        seen[hidden] = (tracks[0], frame, colours)
+    whole, half = seen[False][0], seen[True][0]
+    assert whole.status == "tracked" and whole.valid
+    assert whole.visible_fraction > 0.75
+    assert half.status == "occluded"
+    assert half.visible_fraction < whole.visible_fraction - 0.2
+    # the brick frame's x is the length: far less sure of it half hidden, and less sure along it
+    # than across it
+    assert half.sigma[0] > 3.0 * whole.sigma[0]
+    assert half.sigma[0] > 3.0 * half.sigma[1]
+    if half.valid:  # trusted only if every direction is fixed; then it must be right
+        assert _nearest(half, seen[True][1], seen[True][2])[0] < 0.03
+
+
+def test_a_brick_hidden_for_a_second_comes_back_with_its_identity():
+    seq = occlusion_sequence(seed=3, hidden_s=1.0)
+    cam = brickfit.CameraIntrinsics()
+    mt = brickfit.MultiTracker(cam)
+    scorer = Scorer(cam, seq.colours)
+    body = next(iter(seq.colours))
+    ids_before, back_at, half_again, hidden_frames = set(), None, None, 0
+    was_hidden = False
+    for k, frame in enumerate(seq):
+        tracks = mt.update(frame.rgb, frame.depth, T_world_camera=frame.T_world_camera, stamp=frame.stamp)
+        vis = scorer.add(frame, tracks)[body]
+        seen = [t for t in tracks if t.status != "coasting"]
+        if vis == 0.0:
+            was_hidden = True
+            hidden_frames += 1
+        if not was_hidden:
+            ids_before |= {t.id for t in seen}
+        elif vis >= 0.5:
+            half_again = k if half_again is None else half_again
+            if back_at is None and seen:
+                back_at = k
+                assert {t.id for t in seen} == ids_before
+    seq.close()
+    assert len(ids_before) == 1
+    assert hidden_frames >= 25  # about a second at 30 Hz, wholly hidden
+    assert back_at is not None and half_again is not None
+    assert back_at <= half_again + 3  # back within 3 frames of being half visible again
+    r = scorer.result
+    assert r.identity_switches == 0 and r.wrong_valid == 0
+    assert r.good >= 0.9 * r.half_visible
+
+
+def test_an_empty_scene_and_broken_frames_give_no_tracks():
+    cam = brickfit.CameraIntrinsics()
+    mt = brickfit.MultiTracker(cam)
+    with BrickScene() as scene:
+        rgbd = RgbdCamera(cam, noise=KinectNoise())
+        for k in range(FRAMES):
+            f = rgbd.render(scene, look_at([0, 0, 0.9], [1.5, 0, 0]), stamp=k / 30.0)
+            assert mt.update(f.rgb, f.depth, T_world_camera=f.T_world_camera, stamp=f.stamp) == []
+    # a brick with no depth at all, then all NaN: seen by colour, nothing to fit: no track, no crash
+    with BrickScene() as scene:
+        _bricks_on(scene, [("red", 1.5, 0.0, 0, 0.0)])
+        f = RgbdCamera(cam, noise=None).render(scene, look_at([0, 0, 0.9], [1.5, 0, 0]))
+    for k, depth in enumerate((np.zeros_like(f.depth), np.full_like(f.depth, np.nan))):
+        assert mt.update(f.rgb, depth, T_world_camera=f.T_world_camera, stamp=1.0 + k) == []
+
+
+def test_colours_never_swap():
+    placed = [("red", 1.7, -0.9, 0, 0.0), ("green", 1.9, -0.35, 0, 0.1), ("blue", 2.2, 0.3, 0, -0.1),
+              ("orange", 3.0, 1.3, 0, 0.2)]
+    with BrickScene() as scene:
+        colours = _bricks_on(scene, placed)
+        _, tracks, frame = _track_static(scene, look_at([0.0, 0.0, 1.2], [2.2, 0.0, 0.1]))
+    assert sorted(t.colour for t in tracks if t.valid) == sorted(c for c, *_ in placed[:3]) or \
+        {t.colour for t in tracks} >= {"red", "green", "blue"}
+    T_world = {b: frame.T_world_camera @ frame.T_camera_brick[b] for b in colours}
+    for tr in tracks:
+        nearest = min(colours, key=lambda b: np.linalg.norm(T_world[b][:3, 3] - tr.T_world_brick[:3, 3]))
+        assert colours[nearest] == tr.colour
+    assert {t.colour for t in tracks if t.valid} >= {"red", "green", "blue"}
+
+
+def test_bad_inputs_name_the_argument():
+    cam = brickfit.CameraIntrinsics()
+    with pytest.raises(TypeError, match="camera"):
+        brickfit.MultiTracker("camera")
+    with pytest.raises(TypeError, match="bricks"):
+        brickfit.MultiTracker(cam, bricks=brickfit.Brick.mbzirc("red"))
+    with pytest.raises(TypeError, match=r"bricks\[1\]"):
+        brickfit.MultiTracker(cam, bricks=[brickfit.Brick.mbzirc("red"), "green"])
+    bad = brickfit.MultiConfig()
+    bad.birth_frames = 0
+    with pytest.raises(ValueError, match="birth_frames"):
+        brickfit.MultiTracker(cam, config=bad)
+    mt = brickfit.MultiTracker(cam)
+    rgb, depth = np.zeros((480, 640, 3), np.uint8), np.ones((480, 640), np.float32)
+    with pytest.raises(ValueError, match="rgb"):
+        mt.update(rgb[:, :, 0], depth)
+    with pytest.raises(ValueError, match="depth"):
+        mt.update(rgb, depth[:100])
+    with pytest.raises(ValueError, match="T_world_camera"):
+        mt.update(rgb, depth, T_world_camera=np.eye(3))
+    mt.update(rgb, depth, stamp=1.0)
+    with pytest.raises(ValueError, match="stamp"):
+        mt.update(rgb, depth, stamp=0.5)
+    mt.reset()
+    assert mt.update(rgb, depth, stamp=0.5) == []
+
+
+def test_the_assignment_is_the_cheapest_one():
+    rng = np.random.default_rng(5)
+    for shape in [(3, 3), (2, 5), (5, 2), (4, 4), (1, 3)]:
+        for _ in range(30):
+            cost = rng.uniform(0, 10, shape)
+            cost[rng.uniform(size=shape) < 0.3] = INFEASIBLE
+            pairs = linear_sum_assignment(cost)
+            assert len({i for i, _ in pairs}) == len(pairs) == len({j for _, j in pairs})
+            assert all(cost[i, j] < INFEASIBLE for i, j in pairs)
+            # brute force: the most pairs, then the least cost
+            n, m = shape
+            best = (0, 0.0)
+            for perm in itertools.permutations(range(max(n, m)), min(n, m)):
+                ps = [(i, j) for i, j in (zip(range(n), perm) if n <= m else zip(perm, range(m)))
+                      if cost[i, j] < INFEASIBLE]
+                key = (len(ps), -sum(cost[i, j] for i, j in ps))
+                best = max(best, key)
+            got = (len(pairs), -sum(cost[i, j] for i, j in pairs))
+            assert got[0] == best[0] and got[1] == pytest.approx(best[1])
+    assert linear_sum_assignment(np.zeros((0, 3))) == []
+    with pytest.raises(ValueError, match="cost"):
+        linear_sum_assignment(np.full((2, 2), np.nan))
