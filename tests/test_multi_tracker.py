@@ -156,17 +156,18 @@ def test_an_empty_scene_and_broken_frames_give_no_tracks():
 
 
 def test_colours_never_swap():
-    placed = [("red", 1.7, -0.9, 0, 0.0), ("green", 1.9, -0.35, 0, 0.1), ("blue", 2.2, 0.3, 0, -0.1),
-              ("orange", 3.0, 1.3, 0, 0.2)]
+    """Four bricks of the four colours apart, all in view: every track is of its brick's colour."""
+    placed = [("red", 1.7, -0.6, 0, 0.0), ("green", 2.0, -0.05, 0, 0.1), ("blue", 2.4, 0.55, 0, -0.1),
+              ("orange", 3.5, 0.2, 0, np.pi / 2)]
     with BrickScene() as scene:
         colours = _bricks_on(scene, placed)
-        _, tracks, frame = _track_static(scene, look_at([0.0, 0.0, 1.2], [2.2, 0.0, 0.1]))
-    assert sorted(t.colour for t in tracks if t.valid) == sorted(c for c, *_ in placed[:3]) or \
-        {t.colour for t in tracks} >= {"red", "green", "blue"}
+        _, tracks, frame = _track_static(scene, look_at([0.0, 0.0, 1.4], [2.5, 0.1, 0.0]))
     T_world = {b: frame.T_world_camera @ frame.T_camera_brick[b] for b in colours}
     for tr in tracks:
         nearest = min(colours, key=lambda b: np.linalg.norm(T_world[b][:3, 3] - tr.T_world_brick[:3, 3]))
         assert colours[nearest] == tr.colour
+    # the orange brick, 3.5 m away, has about 2 cm of depth noise: seen, not always trusted
+    assert {t.colour for t in tracks} == {"red", "green", "blue", "orange"}
     assert {t.colour for t in tracks if t.valid} >= {"red", "green", "blue"}
 
 

@@ -37,6 +37,9 @@ AMBIGUOUS_COST = 0.15   # tilings this close in misfit (brick sizes) explain a p
 MIN_SIDE_NORMALS = 20   # vertical faces' samples that fix a part's yaw (else its rectangle does)
 TILE_SIGMA = 0.004      # m: the least uncertainty of a centre that the tiling of a row fixes
 TILE_MISFIT = 0.02      # m per brick: a side further than this from whole bricks fixes nothing
+PART_SLACK = 0.03       # m: a tile this much shorter than the brick is still the whole brick
+POSITION_FLOOR = 0.003  # m: the least position sigma a detection claims (depth noise is correlated)
+YAW_FLOOR = np.radians(0.5)
 
 
 @dataclass
@@ -162,10 +165,11 @@ def _tiles(extent_a: float, extent_b: float, brick: _core.Brick) -> tuple[bool, 
     return fits[0][1], fits[0][2], fits[0][3], ambiguous
 
 
-def _parts(xy: npt.NDArray[np.float64]) -> list[npt.NDArray[np.intp]]:
-    """Indices of the footprint's connected parts (1 cm raster, gaps of 2 cells split)."""
+def _parts(xy: npt.NDArray[np.float64], gap: float = 2 * FOOTPRINT_CELL) -> list[npt.NDArray[np.intp]]:
+    """Indices of the footprint's connected parts: points closer than about ``gap`` metres
+    join (a raster of gap / 2 cells, each point's cell grown by one)."""
     lo = xy.min(axis=0)
-    cells = np.floor((xy - lo) / FOOTPRINT_CELL).astype(np.int32)
+    cells = np.floor((xy - lo) / max(FOOTPRINT_CELL, gap / 2)).astype(np.int32)
     w, h = int(cells[:, 0].max()) + 1, int(cells[:, 1].max()) + 1
     if w * h > 4_000_000:  # a footprint over 20 m wide: not bricks; one part
         return [np.arange(len(xy))]
@@ -206,10 +210,11 @@ def _yaw90(xy: npt.NDArray[np.float64], side_normals: npt.NDArray[np.float64]) -
 
 
 def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
-          brick: _core.Brick, eroded: float = 0.0) -> list[Part]:
+          brick: _core.Brick, eroded: float = 0.0, gap: float = 2 * FOOTPRINT_CELL) -> list[Part]:
     """One colour component's points (world frame) split by layer and by gaps, each part's
     rectangle and tiling. ``eroded``: metres the interior samples leave out of the footprint's
-    width (two grid steps at the part's range)."""
+    width (two grid steps at the part's range). ``gap``: the spacing of the samples on the
+    ground beyond which parts split (it grows with range: a top face seen at a grazing angle)."""
     out: list[Part] = []
     nz = np.abs(normals_world[:, 2])
     top = nz > 0.8
@@ -223,10 +228,18 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
         in_layer = np.flatnonzero(layers == layer)
         if len(in_layer) < 3:
             continue
-        for part in _parts(points_world[in_layer, :2]):
+        for part in _parts(points_world[in_layer, :2], gap):
             if len(part) < 3:
                 continue
             idx = in_layer[part]
+            if layer > 0:
+                # a brick on a layer shows its top at the next multiple of the height, or a
+                # vertical face most of that height: not the noise on the layer's own top
+                z = points_world[idx, 2]
+                tops = top[idx] & (np.abs(z - (layer + 1) * brick.height) < LAYER_MARGIN)
+                span = float(np.percentile(z, 95) - np.percentile(z, 5))
+                if tops.sum() < max(3, len(idx) // 4) and span < brick.height / 3:
+                    continue
             xy = points_world[idx, :2]
             yaw90 = _yaw90(xy, normals_world[idx[side[idx]], :2])
             u1 = np.array([np.cos(yaw90), np.sin(yaw90)])
@@ -257,12 +270,14 @@ def long_axis_from_prior(part: Part, prior_yaws: list[float]) -> Optional[bool]:
 
 def tile_hypotheses(part: Part, points_world: npt.NDArray[np.float64], brick: _core.Brick,
                     eye_world: npt.NDArray[np.float64],
-                    long_u1: Optional[bool] = None
-                    ) -> list[tuple[npt.NDArray[np.float64], npt.NDArray[np.intp], tuple[float, float]]]:
+                    long_u1: Optional[bool] = None, covered: bool = False
+                    ) -> list[tuple[npt.NDArray[np.float64], npt.NDArray[np.intp], tuple[float, float],
+                                    tuple[float, float]]]:
     """The part's tiles as brick hypotheses: (T_world_brick guess, indices of their points,
     how sure the tiling is of the centre along the brick's length and across it, one sigma in
     metres: a part whose side is whole bricks long fixes their centres along it, to the misfit;
-    inf where the side is a part of a brick's)."""
+    inf where the side is a part of a brick's; and the standard deviation of where a part's
+    brick lies along the sides it is shorter than the brick, 0 along whole ones)."""
     u1 = np.array([np.cos(part.yaw90), np.sin(part.yaw90)])
     u2 = np.array([-u1[1], u1[0]])
     e1, e2 = part.extents
@@ -292,17 +307,57 @@ def tile_hypotheses(part: Part, points_world: npt.NDArray[np.float64], brick: _c
             if len(sel) < 3:
                 continue
             centre = part.origin + (i + 0.5) * tile_long * u_long + (j + 0.5) * tile_across * u_across
-            # a tile narrower than the brick is a part of it: along an axis that points at the
-            # eye (a top face hidden under the next layer leaves the near face) the brick's
-            # centre lies half a brick behind the seen side; across the line of sight the
-            # hidden side is unknown, and the fit's covariance says so
+            # A tile shorter than the brick is a part of it. Under a next layer (``covered``),
+            # along an axis that points at the eye (a top face hidden under the next layer
+            # leaves the near face) the brick's centre lies half a brick behind the seen side. Across the line of sight the
+            # hidden side is unknown: the centre is anywhere the brick still covers the seen
+            # part, uniformly, a standard deviation of slack / sqrt(12) (the local fit's
+            # covariance cannot know it).
             to_eye = eye_world[:2] - centre
             to_eye = to_eye / max(1e-9, float(np.linalg.norm(to_eye)))
-            for u, tile, size in ((u_across, tile_across, brick.width), (u_long, tile_long, brick.length)):
-                if tile < 0.6 * size and abs(float(to_eye @ u)) > 0.5:
+            slack = [0.0, 0.0]  # along the length, across
+            for k, (u, tile, size) in enumerate(((u_long, tile_long, brick.length), (u_across, tile_across, brick.width))):
+                if tile >= size - PART_SLACK:
+                    continue
+                if covered and tile < 0.6 * size and abs(float(to_eye @ u)) > 0.5:
                     centre = centre - np.sign(to_eye @ u) * (size - tile) / 2 * u
-            out.append((flat_pose(centre[0], centre[1], z, yaw), sel, sigma))
+                else:
+                    slack[k] = (size - tile) / np.sqrt(12.0)
+            tile_sigma = (sigma[0] if not slack[0] else np.inf, sigma[1] if not slack[1] else np.inf)
+            out.append((flat_pose(centre[0], centre[1], z, yaw), sel, tile_sigma, (slack[0], slack[1])))
     return out
+
+
+def _boxes_overlap(T_a: npt.NDArray[np.float64], T_b: npt.NDArray[np.float64], brick: _core.Brick) -> bool:
+    """Whether either brick's centre lies within the other's footprint shrunk by a fifth: two
+    boxes of one brick, not two bricks side by side (which touch, not overlap)."""
+    for T1, T2 in ((T_a, T_b), (T_b, T_a)):
+        rel = T1[:3, :3].T @ (T2[:3, 3] - T1[:3, 3])
+        if abs(rel[0]) < 0.4 * brick.length and abs(rel[1]) < 0.4 * brick.width and abs(rel[2]) < 0.5 * brick.height:
+            return True
+    return False
+
+
+def _fuse_with_tiling(T_world_fit: npt.NDArray[np.float64], cov: npt.NDArray[np.float64],
+                      T_world_tile: npt.NDArray[np.float64], tile_sigma: tuple[float, float]
+                      ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Along the brick's length (x) and across it (y) the depth may leave a fit free (a side
+    face hidden by the touching neighbour, an end face seen grazing) where the tiling of the
+    part fixes the centre: the two fused, each weighted by its information."""
+    offset = T_world_fit[:3, :3].T @ (T_world_tile[:3, 3] - T_world_fit[:3, 3])  # brick frame
+    cov = cov.copy()
+    delta = np.zeros(3)
+    for j in (0, 1):
+        var_r, var_t = cov[j, j], tile_sigma[j] ** 2
+        if not np.isfinite(var_t) or not np.isfinite(var_r) or var_r <= 0:
+            continue
+        w = var_r / (var_r + var_t)  # the tile's weight
+        delta[j] = w * offset[j]
+        cov[j, :] *= np.sqrt(1.0 - w)
+        cov[:, j] *= np.sqrt(1.0 - w)
+    T = T_world_fit.copy()
+    T[:3, 3] += T[:3, :3] @ delta
+    return T, cov
 
 
 class Detector:
@@ -337,9 +392,14 @@ class Detector:
                 continue
             brick = self.bricks[comp.colour]
             world = pts[inner].astype(np.float64) @ R.T + t
-            eroded = 2.0 * cfg.step * float(np.median(pts[inner, 2])) / self.camera.fx
+            z = float(np.median(pts[inner, 2]))
+            eroded = 2.0 * cfg.step * z / self.camera.fx
+            # consecutive sampled rows of a top face lie step z^2 / (f h) apart on the ground
+            # (h: the eye's height over it): parts closer than 2.5 of that join
+            h = max(0.3, t[2] - brick.height)
+            gap = float(np.clip(2.5 * cfg.step * z * z / (self.camera.fy * h), 0.03, 0.15))
             found.append((comp, brick, pts, inner, world,
-                          parts(world, normals[inner].astype(np.float64) @ R.T, brick, eroded)))
+                          parts(world, normals[inner].astype(np.float64) @ R.T, brick, eroded, gap)))
         # the long axes that no ambiguity clouds: stockpile rows (and walls) lie parallel
         frame_yaws = [p.yaw90 + (0.0 if p.long_u1 else np.pi / 2) for *_, ps in found for p in ps
                       if not p.ambiguous and p.m * p.n >= 1 and len(p.idx) >= cfg.min_points]
@@ -354,22 +414,102 @@ class Detector:
                     if long_u1 is None:
                         long_u1 = long_axis_from_prior(part, frame_yaws)
                     sure_yaw = long_u1 is not None
-                for T_world_guess, sel, tile_sigma in tile_hypotheses(part, world, brick, t, long_u1):
+                covered = any(q.layer == part.layer + 1 and len(q.idx) >= cfg.min_points for q in ps)
+                row = self._fit_row(part, brick, comp.colour, pts, inner, world, t, long_u1, T_world_camera)
+                if row is not None:
+                    for d in row:
+                        d.constrained = d.constrained and sure_yaw
+                        d.ambiguous = not sure_yaw
+                    detections.extend(row)
+                    continue
+                for T_world_guess, sel, tile_sigma, slack in tile_hypotheses(part, world, brick, t, long_u1, covered):
                     if len(sel) < cfg.min_points:
                         continue
-                    d = self._fit(brick, comp.colour, pts, inner, sel, T_world_guess, tile_sigma, T_world_camera,
+                    d = self._fit(brick, comp.colour, pts, inner, sel, T_world_guess, tile_sigma, slack, T_world_camera,
                                   part.layer)
                     if d is not None:
                         d.constrained = d.constrained and sure_yaw
                         d.ambiguous = not sure_yaw
                         detections.append(d)
+        detections = self._merge(detections)
         t3 = time.perf_counter()
         self.times = {"label": t1 - t0, "split": t2 - t1, "fit": t3 - t2}
         return detections
 
+    def _merge(self, detections: list[Detection]) -> list[Detection]:
+        """One brick seen in pieces (on both sides of an occluder) gives overlapping boxes of
+        one colour: the one with the most points stays."""
+        kept: list[Detection] = []
+        for d in sorted(detections, key=lambda d: -d.points):
+            brick = self.bricks[d.colour]
+            if any(k.colour == d.colour and _boxes_overlap(k.T_world_brick, d.T_world_brick, brick) for k in kept):
+                continue
+            kept.append(d)
+        return kept
+
+    def _fit_row(self, part: Part, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32],
+                 inner: npt.NDArray[np.intp], world: npt.NDArray[np.float64], eye: npt.NDArray[np.float64],
+                 long_u1: Optional[bool], T_world_camera: npt.NDArray[np.float64]) -> Optional[list[Detection]]:
+        """A part that is whole bricks side by side (or end to end), every side a whole number
+        of bricks long: the row fitted as one box of their joint size (its touching faces are
+        hidden, its outer faces fix it), each brick's pose the row's, offset by its place in it.
+        None when the part is not such a row (a part of one, or one brick)."""
+        cfg = self.config
+        tiles = tile_hypotheses(part, world, brick, eye, long_u1)
+        if len(tiles) < 2 or any(sl[0] or sl[1] for *_, sl in tiles):
+            return None
+        lu1 = part.long_u1 if long_u1 is None else long_u1
+        e_long, e_across = part.extents if lu1 else part.extents[::-1]
+        m = max(1, int(round(e_long / brick.length)))
+        n = max(1, int(round(e_across / brick.width)))
+        if m * n < 2 or abs(e_long - m * brick.length) > TILE_MISFIT * m or abs(e_across - n * brick.width) > TILE_MISFIT * n:
+            return None
+        row = _core.Brick(brick.name, m * brick.length, n * brick.width, brick.height, brick.mass * m * n, brick.hsv)
+        u1 = np.array([np.cos(part.yaw90), np.sin(part.yaw90)])
+        u2 = np.array([-u1[1], u1[0]])
+        u_long, u_across = (u1, u2) if lu1 else (u2, u1)
+        e1, e2 = part.extents
+        centre = part.origin + e1 / 2 * u1 + e2 / 2 * u2
+        T_world_row_guess = flat_pose(centre[0], centre[1], (part.layer + 0.5) * brick.height,
+                                      float(np.arctan2(u_long[1], u_long[0])))
+        members_all = inner[part.idx]
+        fit = members_all[:: max(1, len(members_all) // (2 * cfg.max_fit_points))]
+        T_camera_world = np.linalg.inv(T_world_camera)
+        res = _core.refine_pose(pts[fit], np.zeros((0, 2), np.float32), row, self.camera,
+                                T_camera_world @ T_world_row_guess, cfg.refine)
+        if not res.ok or res.inlier_ratio < cfg.min_inlier_ratio:
+            return None
+        T_fit = T_world_camera @ np.asarray(res.T_camera_brick)
+        T_world_row = flat_pose(*T_fit[:3, 3], world_yaw(T_fit))
+        miss_long, miss_across = abs(e_long - m * brick.length), abs(e_across - n * brick.width)
+        row_sigma = (max(TILE_SIGMA, miss_long), max(TILE_SIGMA, miss_across))
+        T_world_row, cov_row = _fuse_with_tiling(T_world_row, np.array(res.covariance), T_world_row_guess, row_sigma)
+        sig_yaw = float(np.sqrt(max(cov_row[5, 5], 0.0)))
+        # the points of each brick: those over its place in the row
+        rel = (world[part.idx, :2] - T_world_row[:2, 3]) @ T_world_row[:2, :2]  # row frame (x along the length)
+        i_long = np.clip(np.floor(rel[:, 0] / brick.length + m / 2), 0, m - 1).astype(np.int64)
+        i_across = np.clip(np.floor(rel[:, 1] / brick.width + n / 2), 0, n - 1).astype(np.int64)
+        out = []
+        for i in range(m):
+            for j in range(n):
+                members = members_all[(i_long == i) & (i_across == j)]
+                if len(members) < cfg.min_points:
+                    continue
+                offset = np.array([(i + 0.5 - m / 2) * brick.length, (j + 0.5 - n / 2) * brick.width, 0.0])
+                T_world_brick = T_world_row.copy()
+                T_world_brick[:3, 3] += T_world_row[:3, :3] @ offset
+                T_camera_brick = T_camera_world @ T_world_brick
+                cov = cov_row.copy()
+                # the row's yaw uncertainty moves a brick off its centre by its lever arm
+                cov[0, 0] += (offset[1] * sig_yaw) ** 2
+                cov[1, 1] += (offset[0] * sig_yaw) ** 2
+                out.append(self._detection(brick, colour, pts, inner, members, T_camera_brick, T_world_camera, cov,
+                                           len(fit), float(res.inlier_ratio), part.layer, (0.0, 0.0)))
+        return out
+
     def _fit(self, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32], inner: npt.NDArray[np.intp],
              sel: npt.NDArray[np.intp], T_world_guess: npt.NDArray[np.float64], tile_sigma: tuple[float, float],
-             T_world_camera: npt.NDArray[np.float64], layer: int) -> Optional[Detection]:
+             slack: tuple[float, float], T_world_camera: npt.NDArray[np.float64], layer: int) -> Optional[Detection]:
         cfg = self.config
         members = inner[sel]
         fit = members[:: max(1, len(members) // cfg.max_fit_points)]
@@ -382,22 +522,33 @@ class Detector:
         T_world_brick = flat_pose(*T_fit[:3, 3], world_yaw(T_fit))
         T_camera_brick = np.linalg.inv(T_world_camera) @ T_world_brick
         cov = np.array(res.covariance)
-        # Along the brick's length (x) and across it (y), the depth may leave the fit free (a
-        # side face hidden by the touching neighbour, an end face seen grazing) where the
-        # tiling of the row fixes the centre: the two fused, each by its information.
-        offset = T_world_brick[:3, :3].T @ (T_world_guess[:3, 3] - T_world_brick[:3, 3])  # brick frame
-        delta = np.zeros(3)
-        for j in (0, 1):
-            var_r, var_t = cov[j, j], tile_sigma[j] ** 2
-            if not np.isfinite(var_t) or not np.isfinite(var_r) or var_r <= 0:
-                continue
-            w = var_r / (var_r + var_t)  # the tile's weight
-            delta[j] = w * offset[j]
-            cov[j, :] *= np.sqrt(1.0 - w)
-            cov[:, j] *= np.sqrt(1.0 - w)
-        if np.any(delta):
-            T_camera_brick = T_camera_brick.copy()
-            T_camera_brick[:3, 3] += T_camera_brick[:3, :3] @ delta
+        T_world_brick, cov = _fuse_with_tiling(T_world_brick, cov, T_world_guess, tile_sigma)
+        T_camera_brick = np.linalg.inv(T_world_camera) @ T_world_brick
+        return self._detection(brick, colour, pts, inner, members, T_camera_brick, T_world_camera, cov, len(fit),
+                               float(res.inlier_ratio), layer, slack)
+
+    def _detection(self, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32], inner: npt.NDArray[np.intp],
+                   members: npt.NDArray[np.intp], T_camera_brick: npt.NDArray[np.float64],
+                   T_world_camera: npt.NDArray[np.float64], cov: npt.NDArray[np.float64], points: int,
+                   inlier_ratio: float, layer: int, slack: tuple[float, float]) -> Detection:
+        cfg = self.config
+        # no direction surer than the part's slack along it, nor than the floors; and none
+        # less sure than the seen points allow: the centre is within a brick's length of them
+        # (a fit's unbounded variance would only make the filter's equations ill-conditioned)
+        cov = np.where(np.isfinite(cov), cov, 0.0)
+        cap = (2.0 * brick.length) ** 2
+        for j, floor in ((0, slack[0]), (1, slack[1]), (2, 0.0)):
+            if not cov[j, j] < cap:
+                cov[j, :] = 0.0
+                cov[:, j] = 0.0
+                cov[j, j] = cap
+            cov[j, j] = max(cov[j, j], floor**2, POSITION_FLOOR**2)
+        for j in (3, 4, 5):
+            if not cov[j, j] < (np.pi / 2) ** 2:
+                cov[j, :] = 0.0
+                cov[:, j] = 0.0
+                cov[j, j] = (np.pi / 2) ** 2
+        cov[5, 5] = max(cov[5, 5], YAW_FLOOR**2)
         # the tile's samples (border ones in proportion) over the whole brick's silhouette
         area, in_image = silhouette(self.camera, brick, T_camera_brick)
         expected = area / (cfg.step * cfg.step)
@@ -406,5 +557,5 @@ class Detector:
         sig = np.sqrt(np.maximum(np.diag(cov), 0.0))
         constrained = bool(np.all(np.isfinite(sig)) and sig[:3].max() <= cfg.max_position_sigma
                            and sig[5] <= cfg.max_yaw_sigma)
-        return Detection(colour, T_world_camera @ T_camera_brick, T_camera_brick, cov, len(fit), fraction, in_image,
-                         float(res.inlier_ratio), constrained, layer)
+        return Detection(colour, T_world_camera @ T_camera_brick, T_camera_brick, cov, points, fraction, in_image,
+                         inlier_ratio, constrained, layer)

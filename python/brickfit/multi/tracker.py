@@ -23,7 +23,7 @@ import numpy.typing as npt
 from brickfit import _core
 from brickfit.geometry import as_transform, require_number
 from brickfit.multi.assignment import INFEASIBLE, linear_sum_assignment
-from brickfit.multi.detect import Detection, Detector, MultiConfig, flat_pose, world_yaw
+from brickfit.multi.detect import Detection, Detector, MultiConfig, _boxes_overlap, flat_pose, world_yaw
 
 Status = Literal["tracked", "occluded", "truncated", "coasting", "new"]
 DEFAULT_CAMERA_HEIGHT = 0.70  # m: the thesis's camera mount, used when no T_world_camera is given
@@ -262,9 +262,8 @@ class MultiTracker:
         for j, d in enumerate(detections):
             if j in matched_d:
                 continue
-            centre = d.T_world_brick[:3, 3]
-            width = self.bricks[d.colour].width
-            if any(s.colour == d.colour and np.linalg.norm(s.filter.x[:3] - centre) < 0.8 * width for s in kept):
+            if any(s.colour == d.colour and _boxes_overlap(flat_pose(*s.filter.x[:4]), d.T_world_brick, self.bricks[d.colour])
+                   for s in kept):
                 continue
             z, R = measured[j]
             st = _State(d.colour, _Filter(z, R, cfg.process_noise, cfg.motion == "static"), last_seen=stamp, detection=d)
