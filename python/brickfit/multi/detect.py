@@ -34,10 +34,14 @@ from brickfit import _core
 FOOTPRINT_CELL = 0.01   # m: the ground raster that splits a layer into its parts
 LAYER_MARGIN = 0.02     # m: points of a top face this far below a layer's top still belong to it (noise)
 AMBIGUOUS_COST = 0.15   # tilings this close in misfit (brick sizes) explain a part equally
+PRIOR_MARGIN = 0.3      # misfit (brick sizes) by which a part's extents overrule the prior direction
 MIN_SIDE_NORMALS = 20   # vertical faces' samples that fix a part's yaw (else its rectangle does)
 TILE_SIGMA = 0.004      # m: the least uncertainty of a centre that the tiling of a row fixes
-TILE_MISFIT = 0.02      # m per brick: a side further than this from whole bricks fixes nothing
-PART_SLACK = 0.03       # m: a tile this much shorter than the brick is still the whole brick
+PART_SLACK = 0.03       # m, plus 3 % of the size: a tile this much shorter than a brick is the whole brick
+
+
+def _slack(size: float) -> float:
+    return PART_SLACK + 0.03 * size
 POSITION_FLOOR = 0.003  # m: the least position sigma a detection claims (depth noise is correlated)
 YAW_FLOOR = np.radians(0.5)
 
@@ -147,10 +151,11 @@ def silhouette(camera: _core.CameraIntrinsics, brick: _core.Brick,
     return area, float(min(1.0, inside / area))
 
 
-def _tiles(extent_a: float, extent_b: float, brick: _core.Brick) -> tuple[bool, int, int, bool]:
+def _tiles(extent_a: float, extent_b: float, brick: _core.Brick) -> tuple[bool, int, int, bool, float]:
     """Which side of the rectangle the brick's length lies along (True: a), how many bricks
-    along its length (m) and across (n) explain the rectangle best, and whether the other
-    choice explains it as well (a square of three green bricks: ambiguous)."""
+    along its length (m) and across (n) explain the rectangle best, whether the other
+    choice explains it as well (a square of three green bricks: ambiguous), and the misfit of
+    the length along a less that along b."""
     fits = []
     for long_a in (True, False):
         e_long, e_across = (extent_a, extent_b) if long_a else (extent_b, extent_a)
@@ -160,9 +165,10 @@ def _tiles(extent_a: float, extent_b: float, brick: _core.Brick) -> tuple[bool, 
         cost = (max(0.0, e_long - m * brick.length) / brick.length + max(0.0, e_across - n * brick.width) / brick.width
                 + 0.5 * abs(e_long - m * brick.length) / brick.length + 0.5 * abs(e_across - n * brick.width) / brick.width)
         fits.append((cost, long_a, m, n))
+    costs = {f[1]: f[0] for f in fits}
     fits.sort(key=lambda f: f[0])
     ambiguous = fits[1][0] - fits[0][0] < AMBIGUOUS_COST
-    return fits[0][1], fits[0][2], fits[0][3], ambiguous
+    return fits[0][1], fits[0][2], fits[0][3], ambiguous, costs[True] - costs[False]
 
 
 def _parts(xy: npt.NDArray[np.float64], gap: float = 2 * FOOTPRINT_CELL) -> list[npt.NDArray[np.intp]]:
@@ -197,6 +203,7 @@ class Part:
     m: int
     n: int
     ambiguous: bool
+    cost_u1_less_u2: float = 0.0  # the tiling's misfit with the length along u1, less along u2
 
 
 def _yaw90(xy: npt.NDArray[np.float64], side_normals: npt.NDArray[np.float64]) -> float:
@@ -249,8 +256,9 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
             # the interior samples stop a grid step short of the silhouette's edge on each side
             lo1, hi1, lo2, hi2 = lo1 - eroded / 2, hi1 + eroded / 2, lo2 - eroded / 2, hi2 + eroded / 2
             e1, e2 = float(hi1 - lo1), float(hi2 - lo2)
-            long_u1, m, n, ambiguous = _tiles(e1, e2, brick)
-            out.append(Part(idx, int(layer), yaw90, lo1 * u1 + lo2 * u2, (e1, e2), long_u1, m, n, ambiguous))
+            long_u1, m, n, ambiguous, cost_u1_less_u2 = _tiles(e1, e2, brick)
+            out.append(Part(idx, int(layer), yaw90, lo1 * u1 + lo2 * u2, (e1, e2), long_u1, m, n, ambiguous,
+                            cost_u1_less_u2))
     return out
 
 
@@ -290,23 +298,33 @@ def tile_hypotheses(part: Part, points_world: npt.NDArray[np.float64], brick: _c
     u_long, u_across = (u1, u2) if long_u1 else (u2, u1)
     e_long, e_across = (e1, e2) if long_u1 else (e2, e1)
     idx = part.idx
-    rel = points_world[idx, :2] - part.origin
-    s_long, s_across = rel @ u_long, rel @ u_across
+    # A side that is whole bricks long (to within _slack each) is tiled with the bricks'
+    # own size, centred on the side (its two ends are measured with the same noise, so its
+    # middle is surer than either end); a shorter one is shared out among its tiles.
+    origin = np.array(part.origin, dtype=np.float64)
     tile_long, tile_across = max(e_long / m, 1e-6), max(e_across / n, 1e-6)
+    if abs(e_long - m * brick.length) < _slack(brick.length) * m:
+        origin += (e_long - m * brick.length) / 2 * u_long
+        tile_long = brick.length
+    if abs(e_across - n * brick.width) < _slack(brick.width) * n:
+        origin += (e_across - n * brick.width) / 2 * u_across
+        tile_across = brick.width
+    rel = points_world[idx, :2] - origin
+    s_long, s_across = rel @ u_long, rel @ u_across
     i_long = np.clip(np.floor(s_long / tile_long), 0, m - 1).astype(np.int64)
     i_across = np.clip(np.floor(s_across / tile_across), 0, n - 1).astype(np.int64)
     yaw = float(np.arctan2(u_long[1], u_long[0]))
     z = (part.layer + 0.5) * brick.height
     miss_long, miss_across = abs(e_long - m * brick.length) / m, abs(e_across - n * brick.width) / n
-    sigma = (max(TILE_SIGMA, miss_long) if miss_long < TILE_MISFIT else np.inf,
-             max(TILE_SIGMA, miss_across) if miss_across < TILE_MISFIT else np.inf)
+    sigma = (max(TILE_SIGMA, miss_long) if miss_long < _slack(brick.length) else np.inf,
+             max(TILE_SIGMA, miss_across) if miss_across < _slack(brick.width) else np.inf)
     out = []
     for i in range(m):
         for j in range(n):
             sel = idx[(i_long == i) & (i_across == j)]
             if len(sel) < 3:
                 continue
-            centre = part.origin + (i + 0.5) * tile_long * u_long + (j + 0.5) * tile_across * u_across
+            centre = origin + (i + 0.5) * tile_long * u_long + (j + 0.5) * tile_across * u_across
             # A tile shorter than the brick is a part of it. Under a next layer (``covered``),
             # along an axis that points at the eye (a top face hidden under the next layer
             # leaves the near face) the brick's centre lies half a brick behind the seen side. Across the line of sight the
@@ -317,7 +335,7 @@ def tile_hypotheses(part: Part, points_world: npt.NDArray[np.float64], brick: _c
             to_eye = to_eye / max(1e-9, float(np.linalg.norm(to_eye)))
             slack = [0.0, 0.0]  # along the length, across
             for k, (u, tile, size) in enumerate(((u_long, tile_long, brick.length), (u_across, tile_across, brick.width))):
-                if tile >= size - PART_SLACK:
+                if tile >= size - _slack(size):
                     continue
                 if covered and tile < 0.6 * size and abs(float(to_eye @ u)) > 0.5:
                     centre = centre - np.sign(to_eye @ u) * (size - tile) / 2 * u
@@ -407,13 +425,17 @@ class Detector:
         detections: list[Detection] = []
         for comp, brick, pts, inner, world, ps in found:
             for part in ps:
-                long_u1: Optional[bool] = None
-                sure_yaw = not part.ambiguous
-                if part.ambiguous:
-                    long_u1 = long_axis_from_prior(part, (prior_yaws or {}).get(comp.colour, []))
-                    if long_u1 is None:
-                        long_u1 = long_axis_from_prior(part, frame_yaws)
-                    sure_yaw = long_u1 is not None
+                # The length's direction: the tracked bricks' of this colour say it first, else
+                # the parts of this frame that are not ambiguous (rows lie parallel), unless the
+                # part's own extents contradict them clearly; with none, the part's tiling,
+                # unsure when the other way fits it as well.
+                long_u1: Optional[bool] = long_axis_from_prior(part, (prior_yaws or {}).get(comp.colour, []))
+                if long_u1 is None:
+                    long_u1 = long_axis_from_prior(part, frame_yaws)
+                against = part.cost_u1_less_u2 if long_u1 else -part.cost_u1_less_u2
+                if long_u1 is not None and against > PRIOR_MARGIN:
+                    long_u1 = None
+                sure_yaw = long_u1 is not None or not part.ambiguous
                 covered = any(q.layer == part.layer + 1 and len(q.idx) >= cfg.min_points for q in ps)
                 row = self._fit_row(part, brick, comp.colour, pts, inner, world, t, long_u1, T_world_camera)
                 if row is not None:
@@ -462,7 +484,8 @@ class Detector:
         e_long, e_across = part.extents if lu1 else part.extents[::-1]
         m = max(1, int(round(e_long / brick.length)))
         n = max(1, int(round(e_across / brick.width)))
-        if m * n < 2 or abs(e_long - m * brick.length) > TILE_MISFIT * m or abs(e_across - n * brick.width) > TILE_MISFIT * n:
+        if (m * n < 2 or abs(e_long - m * brick.length) > _slack(brick.length) * m
+                or abs(e_across - n * brick.width) > _slack(brick.width) * n):
             return None
         row = _core.Brick(brick.name, m * brick.length, n * brick.width, brick.height, brick.mass * m * n, brick.hsv)
         u1 = np.array([np.cos(part.yaw90), np.sin(part.yaw90)])

@@ -1,0 +1,152 @@
+"""Many bricks at once (issue: every brick of every colour, with identities): brickfit.MultiTracker
+on rendered MBZIRC-like stockpiles and on a brick hidden for a second, scored against the
+simulator's truth, and its one-pass labelling timed against today's per-colour segmentation.
+
+Stockpile sequences (brickfit.sim.stockpile.stockpile_sequence): 14 bricks in the four colours
+(rows of 4 red, 3 green, 2 blue, 2 orange side by side, touching; 2 red and 1 green on top), a
+camera 0.9 m high driving past at 0.5 m/s and turning to keep aiming at the pile, 6 s at 30 Hz,
+640x480, Kinect-like noise, seeded. Occlusion sequences (occlusion_sequence): a red brick 2 m
+ahead, a pillar hiding it wholly for 1 s. Targets (the issue): >= 95 % of the bricks at least
+half visible tracked valid within 10 mm and 3 deg; no valid pose more than 3 cm off; 0 identity
+switches; back within 3 frames of being half visible again, with the old identity; >= 150 frames/s
+for MultiTracker.update with 12 bricks in view.
+
+    python bench/multi_tracking.py [--seeds 0 1 2] [--occlusion-seeds 0 1]
+
+Saves bench/results/multi_tracking.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import brickfit  # noqa: E402
+import common  # noqa: E402
+from brickfit.multi.scoring import Scorer  # noqa: E402
+from brickfit.sim.stockpile import occlusion_sequence, stockpile_sequence  # noqa: E402
+
+
+def run_sequence(seq, label: str) -> tuple[dict[str, Any], list]:
+    cam = seq.camera.intrinsics
+    mt = brickfit.MultiTracker(cam)
+    scorer = Scorer(cam, seq.colours)
+    times, stages, frames, in_view = [], [], [], []
+    body = next(iter(seq.colours))
+    hidden_seen, back_at, half_again, ids_before = False, None, None, set()
+    for k, frame in enumerate(seq):
+        t0 = time.perf_counter()
+        tracks = mt.update(frame.rgb, frame.depth, T_world_camera=frame.T_world_camera, stamp=frame.stamp)
+        times.append(time.perf_counter() - t0)
+        stages.append(dict(mt.times))
+        vis = scorer.add(frame, tracks)
+        in_view.append(sum(v > 0.0 for v in vis.values()))
+        if k % 10 == 0:
+            frames.append(frame)
+        # reacquisition of the first brick after it was wholly hidden (occlusion sequences)
+        seen_ids = {t.id for t in tracks if t.status != "coasting"}
+        if vis[body] == 0.0:
+            hidden_seen = True
+        elif not hidden_seen:
+            ids_before |= seen_ids
+        elif vis[body] >= 0.5:
+            half_again = k if half_again is None else half_again
+        if hidden_seen and vis[body] > 0.0 and back_at is None and seen_ids & ids_before:
+            back_at = k
+        print(f"\r  {label}: frame {k + 1}/{len(seq)}, {len(tracks)} tracks", end="", file=sys.stderr)
+    print(file=sys.stderr)
+    seq.close()
+    t = np.asarray(times)
+    out = scorer.result.summary()
+    out.update({
+        "median_update_s": float(np.median(t)), "p95_update_s": float(np.percentile(t, 95)),
+        "frames_per_s": float(1.0 / np.median(t)),
+        "median_bricks_in_view": float(np.median(in_view)), "max_bricks_in_view": int(max(in_view)),
+        "stage_median_s": {k: float(np.median([s[k] for s in stages])) for k in stages[0]},
+    })
+    if hidden_seen:
+        out["hidden_then"] = {"back_at_frame": back_at, "half_visible_again_at_frame": half_again,
+                              "frames_late": None if back_at is None or half_again is None else back_at - half_again,
+                              "same_identity": back_at is not None}
+    return out, frames
+
+
+def labelling(frames: list, repeat: int = 5) -> dict[str, Any]:
+    """Classification and components of all four colours: one pass (ColourLabeller) against
+    today's per-colour segmentation of the whole frame, four times (Segmenter, every pixel, and
+    with the tracker's budget: the largest component only, as the single tracker needs)."""
+    bricks = [brickfit.Brick.mbzirc(c) for c in brickfit.COLOURS]
+    lab = brickfit.ColourLabeller([b.hsv for b in bricks])
+    dense, budget = brickfit.Segmenter(budget=0), brickfit.Segmenter(budget=brickfit.TrackerConfig().segmentation_budget)
+    cases = {
+        "one_pass_step2": lambda f: lab.label(f.rgb, 2, 30),
+        "one_pass_step1": lambda f: lab.label(f.rgb, 1, 120),
+        "per_colour_dense_x4": lambda f: [dense.segment(f.rgb, b.hsv, None, 120, 0) for b in bricks],
+        "per_colour_budget_x4": lambda f: [budget.segment(f.rgb, b.hsv, None, 120, 0) for b in bricks],
+    }
+    times: dict[str, list[float]] = {k: [] for k in cases}
+    for _ in range(repeat):
+        for f in frames:
+            for name, fn in cases.items():  # same frame, one after another
+                t0 = time.perf_counter()
+                fn(f)
+                times[name].append(time.perf_counter() - t0)
+    med = {k: float(np.median(v)) for k, v in times.items()}
+    return {"median_s": med, "frames": len(frames), "repeat": repeat,
+            "speedup_vs_dense_x4": med["per_colour_dense_x4"] / med["one_pass_step2"],
+            "speedup_step1_vs_dense_x4": med["per_colour_dense_x4"] / med["one_pass_step1"],
+            "note": "one pass finds every component of every colour; the per-colour runs the largest of each"}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--occlusion-seeds", type=int, nargs="+", default=[0, 1])
+    args = parser.parse_args(argv)
+    result: dict[str, Any] = {"stockpile": {}, "occlusion": {}}
+    sample_frames: list = []
+    for seed in args.seeds:
+        r, frames = run_sequence(stockpile_sequence(seed=seed), f"stockpile seed {seed}")
+        result["stockpile"][str(seed)] = r
+        sample_frames += frames
+    for seed in args.occlusion_seeds:
+        r, _ = run_sequence(occlusion_sequence(seed=seed), f"occlusion seed {seed}")
+        result["occlusion"][str(seed)] = r
+    result["labelling"] = labelling(sample_frames)
+    piles = list(result["stockpile"].values())
+    result["totals"] = {
+        "stockpile_half_visible": sum(p["half_visible"] for p in piles),
+        "stockpile_good": sum(p["good"] for p in piles),
+        "stockpile_good_share": sum(p["good"] for p in piles) / max(1, sum(p["half_visible"] for p in piles)),
+        "stockpile_wrong_valid": sum(p["wrong_valid"] for p in piles),
+        "stockpile_valid_poses": sum(p["valid_poses"] for p in piles),
+        "identity_switches": sum(p["identity_switches"] for p in piles + list(result["occlusion"].values())),
+        "colour_swaps": sum(p["colour_swaps"] for p in piles),
+        "stockpile_median_frames_per_s": float(np.median([p["frames_per_s"] for p in piles])),
+    }
+    result["config"] = {"resolution": "640x480", "noise": "KinectNoise()", "fps": 30, "speed_m_s": 0.5,
+                        "bricks": 14, "seeds": args.seeds, "occlusion_seeds": args.occlusion_seeds,
+                        "multi_config": {k: v for k, v in vars(brickfit.MultiConfig()).items() if k != "refine"}}
+    path = common.write_json("multi_tracking.json", result)
+    tot = result["totals"]
+    print(f"stockpile: {tot['stockpile_good']}/{tot['stockpile_half_visible']} half-visible bricks tracked within "
+          f"10 mm and 3 deg ({100 * tot['stockpile_good_share']:.1f} %), {tot['stockpile_wrong_valid']} of "
+          f"{tot['stockpile_valid_poses']} valid poses more than 3 cm off, {tot['identity_switches']} identity "
+          f"switches, {tot['colour_swaps']} colour swaps, {tot['stockpile_median_frames_per_s']:.0f} frames/s")
+    for seed, r in result["occlusion"].items():
+        print(f"occlusion seed {seed}: {r['good']}/{r['half_visible']} good, {r['wrong_valid']} wrong, "
+              f"hidden then: {r.get('hidden_then')}")
+    lab = result["labelling"]["median_s"]
+    print("labelling (ms): " + ", ".join(f"{k} {1e3 * v:.2f}" for k, v in lab.items()))
+    print(f"saved {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
