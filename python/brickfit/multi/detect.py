@@ -346,14 +346,18 @@ def tile_hypotheses(part: Part, points_world: npt.NDArray[np.float64], brick: _c
     return out
 
 
-def _boxes_overlap(T_a: npt.NDArray[np.float64], T_b: npt.NDArray[np.float64], brick: _core.Brick) -> bool:
-    """Whether either brick's centre lies within the other's footprint shrunk by a fifth: two
-    boxes of one brick, not two bricks side by side (which touch, not overlap)."""
+def _boxes_overlap(T_a: npt.NDArray[np.float64], T_b: npt.NDArray[np.float64], brick: _core.Brick,
+                   share: float = 0.25) -> bool:
+    """Whether two boxes of the brick's size overlap by more than ``share`` of a footprint
+    (each measured in the other's frame, the larger taken): two boxes of one brick, not two
+    bricks side by side or end to end, which touch but do not overlap."""
+    best = 0.0
     for T1, T2 in ((T_a, T_b), (T_b, T_a)):
         rel = T1[:3, :3].T @ (T2[:3, 3] - T1[:3, 3])
-        if abs(rel[0]) < 0.4 * brick.length and abs(rel[1]) < 0.4 * brick.width and abs(rel[2]) < 0.5 * brick.height:
-            return True
-    return False
+        if abs(rel[2]) >= 0.5 * brick.height:
+            return False
+        best = max(best, max(0.0, 1.0 - abs(rel[0]) / brick.length) * max(0.0, 1.0 - abs(rel[1]) / brick.width))
+    return best > share
 
 
 def _fuse_with_tiling(T_world_fit: npt.NDArray[np.float64], cov: npt.NDArray[np.float64],

@@ -51,6 +51,7 @@ class SequenceScore:
     wrong_valid: int = 0           # valid poses more than WRONG_M from their brick (or of no brick)
     colour_swaps: int = 0          # valid tracks nearer a brick of another colour than any of theirs
     identity_switches: int = 0
+    ghosts: int = 0                # (track, frame) pairs seen but matching no brick one to one
     position_errors_m: list[float] = field(default_factory=list)  # of the good and the not good valid ones
     yaw_errors_rad: list[float] = field(default_factory=list)
     worst_valid_error_m: float = 0.0
@@ -62,7 +63,7 @@ class SequenceScore:
             "frames": self.frames, "half_visible": self.half_visible, "good": self.good,
             "good_share": self.good / self.half_visible if self.half_visible else None,
             "valid_poses": self.valid_poses, "wrong_valid": self.wrong_valid, "colour_swaps": self.colour_swaps,
-            "identity_switches": self.identity_switches,
+            "identity_switches": self.identity_switches, "ghosts": self.ghosts,
             "median_position_error_m": float(np.median(pe)) if len(pe) else None,
             "p95_position_error_m": float(np.percentile(pe, 95)) if len(pe) else None,
             "median_yaw_error_deg": float(np.median(ye)) if len(ye) else None,
@@ -89,12 +90,13 @@ class Scorer:
         T_world = {b: frame.T_world_camera @ frame.T_camera_brick[b] for b in self.bricks}
         best: dict[int, tuple[float, Track]] = {}   # body -> (error, its nearest valid track)
         matched: dict[int, Optional[int]] = {b: None for b in self.bricks}
+        pairs = []
         for tr in tracks:
             same = [(float(np.linalg.norm(tr.T_world_brick[:3, 3] - T_world[b][:3, 3])), b)
                     for b, c in self.colours.items() if c == tr.colour]
             other = [float(np.linalg.norm(tr.T_world_brick[:3, 3] - T_world[b][:3, 3]))
                      for b, c in self.colours.items() if c != tr.colour]
-            err, body = min(same) if same else (np.inf, -1)
+            err = min(same)[0] if same else np.inf
             if tr.valid:
                 r.valid_poses += 1
                 if err > WRONG_M:
@@ -103,8 +105,15 @@ class Scorer:
                     r.colour_swaps += 1
                 if np.isfinite(err):
                     r.worst_valid_error_m = max(r.worst_valid_error_m, err)
-            if err > MATCH_M:
+            pairs += [(e, b, tr) for e, b in same if e <= MATCH_M]
+        # one track per brick and one brick per track, nearest first: a second track on a
+        # brick is a ghost, not a change of identity
+        used_bodies, used_tracks = set(), set()
+        for err, body, tr in sorted(pairs, key=lambda p: p[0]):
+            if body in used_bodies or id(tr) in used_tracks:
                 continue
+            used_bodies.add(body)
+            used_tracks.add(id(tr))
             if tr.status != "coasting":
                 # identities: the id a body was last seen with, and the body an id last followed
                 if body in self._last_id and self._last_id[body] != tr.id:
@@ -114,8 +123,9 @@ class Scorer:
                 self._last_id[body] = tr.id
                 self._last_body[tr.id] = body
                 matched[body] = tr.id
-            if tr.valid and (body not in best or err < best[body][0]):
+            if tr.valid:
                 best[body] = (err, tr)
+        r.ghosts += sum(1 for tr in tracks if tr.status != "coasting" and id(tr) not in used_tracks)
         for body, (err, tr) in best.items():
             r.position_errors_m.append(err)
             r.yaw_errors_rad.append(yaw_error(tr.T_world_brick, T_world[body]))
