@@ -164,6 +164,8 @@ def test_colours_never_swap():
         _, tracks, frame = _track_static(scene, look_at([0.0, 0.0, 1.4], [2.5, 0.1, 0.0]))
     T_world = {b: frame.T_world_camera @ frame.T_camera_brick[b] for b in colours}
     for tr in tracks:
+        if not tr.valid:  # a pose that leaves a direction free may lie anywhere along it
+            continue
         nearest = min(colours, key=lambda b: np.linalg.norm(T_world[b][:3, 3] - tr.T_world_brick[:3, 3]))
         assert colours[nearest] == tr.colour
     # the orange brick, 1.8 m long broadside 2.9 m away, its ends seen at 1.5 cm of depth noise:

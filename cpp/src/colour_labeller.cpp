@@ -184,7 +184,7 @@ int ColourLabeller::label(const cv::Mat& rgb, int step, int min_samples) {
 }
 
 int ColourLabeller::points(int i, const cv::Mat& depth, const CameraIntrinsics& camera, float min_depth,
-                           float max_depth, float depth_jump, std::vector<float>& xyz,
+                           float max_depth, float depth_jump, float depth_jump_per_m2, std::vector<float>& xyz,
                            std::vector<std::uint8_t>& interior, std::vector<std::int32_t>& pixels,
                            std::vector<float>& normals) const {
   if (i < 0 || i >= static_cast<int>(components_.size())) {
@@ -207,10 +207,13 @@ int ColourLabeller::points(int i, const cv::Mat& depth, const CameraIntrinsics& 
     for (int x = run.x_begin; x < run.x_end; ++x) {
       const float z = depth_at(x, y);
       if (!valid(z)) continue;
+      const float jump_here = depth_jump + depth_jump_per_m2 * z * z;
       bool inner = x > run.x_begin && x + 1 < run.x_end && up && down && up[x] == i && down[x] == i;
       if (inner) {
-        const float zn[4] = {depth_at(x - 1, y), depth_at(x + 1, y), depth_at(x, y - 1), depth_at(x, y + 1)};
-        for (float w : zn) inner = inner && valid(w) && std::abs(w - z) <= depth_jump;
+        // a surface, however slanted, has (nearly) no second difference of depth; an edge has
+        const float zl = depth_at(x - 1, y), zr = depth_at(x + 1, y), zu = depth_at(x, y - 1), zd = depth_at(x, y + 1);
+        inner = valid(zl) && valid(zr) && valid(zu) && valid(zd) && std::abs(zl + zr - 2.0f * z) <= jump_here &&
+                std::abs(zu + zd - 2.0f * z) <= jump_here;
       }
       const int u = off + x * step_;
       const float fu = static_cast<float>(u), fv = static_cast<float>(v), s = static_cast<float>(step_);
@@ -224,9 +227,9 @@ int ColourLabeller::points(int i, const cv::Mat& depth, const CameraIntrinsics& 
           component_of_.ptr<int>(y)[x - r] == i && component_of_.ptr<int>(y)[x + r] == i &&
           component_of_.ptr<int>(y - r)[x] == i && component_of_.ptr<int>(y + r)[x] == i) {
         const float zl = depth_at(x - r, y), zr = depth_at(x + r, y), zu = depth_at(x, y - r), zd = depth_at(x, y + r);
-        const float jump = depth_jump * static_cast<float>(r);
-        if (valid(zl) && valid(zr) && valid(zu) && valid(zd) && std::abs(zl - z) <= jump && std::abs(zr - z) <= jump &&
-            std::abs(zu - z) <= jump && std::abs(zd - z) <= jump) {
+        const float jump = jump_here * static_cast<float>(r);
+        if (valid(zl) && valid(zr) && valid(zu) && valid(zd) && std::abs(zl + zr - 2.0f * z) <= jump &&
+            std::abs(zu + zd - 2.0f * z) <= jump) {
           const float d = s * static_cast<float>(r);
           const Eigen::Vector3f dx = camera.back_project(fu + d, fv, zr) - camera.back_project(fu - d, fv, zl);
           const Eigen::Vector3f dy = camera.back_project(fu, fv + d, zd) - camera.back_project(fu, fv - d, zu);

@@ -99,7 +99,7 @@ TEST(ColourLabeller, BackProjectsSamplesAndMarksTheBorderAndDepthSteps) {
   std::vector<std::uint8_t> interior;
   std::vector<std::int32_t> pixels;
   std::vector<float> normals;
-  const int n = labeller.points(0, depth, cam, 0.3f, 4.0f, 0.05f, xyz, interior, pixels, normals);
+  const int n = labeller.points(0, depth, cam, 0.3f, 4.0f, 0.05f, 0.0f, xyz, interior, pixels, normals);
   EXPECT_EQ(n, 20 * 20 - 1);  // every sample but the hole
   int inner = 0, normal_count = 0;
   for (int k = 0; k < n; ++k) {
@@ -122,8 +122,8 @@ TEST(ColourLabeller, BackProjectsSamplesAndMarksTheBorderAndDepthSteps) {
   }
   EXPECT_GT(inner, 200);
   EXPECT_GT(normal_count, 100);  // 14 x 14 samples at least 3 from the border, less those whose reach crosses the step
-  EXPECT_THROW(labeller.points(1, depth, cam, 0.3f, 4.0f, 0.05f, xyz, interior, pixels, normals), std::invalid_argument);
-  EXPECT_THROW(labeller.points(0, depth(cv::Rect(0, 0, 50, 50)).clone(), cam, 0.3f, 4.0f, 0.05f, xyz, interior, pixels,
+  EXPECT_THROW(labeller.points(1, depth, cam, 0.3f, 4.0f, 0.05f, 0.0f, xyz, interior, pixels, normals), std::invalid_argument);
+  EXPECT_THROW(labeller.points(0, depth(cv::Rect(0, 0, 50, 50)).clone(), cam, 0.3f, 4.0f, 0.05f, 0.0f, xyz, interior, pixels,
                                normals),
                std::invalid_argument);
   EXPECT_THROW(ColourLabeller(std::vector<HsvRange>{}), std::invalid_argument);

@@ -65,7 +65,7 @@ void define_multi(py::module_& m) {
       .def(
           "points",
           [](const PyLabeller& l, int component, const py::handle& depth, const CameraIntrinsics& cam,
-             float min_depth, float max_depth, float depth_jump) {
+             float min_depth, float max_depth, float depth_jump, float depth_jump_per_m2) {
             py::object keep;
             const cv::Mat d = io::depth_view(depth, cam.height, cam.width, keep);
             std::vector<float> xyz;
@@ -73,7 +73,7 @@ void define_multi(py::module_& m) {
             std::vector<std::int32_t> pixels;
             std::vector<float> normals;
             const int n = io::locked(l, [&] {
-              return l.points(component, d, cam, min_depth, max_depth, depth_jump, xyz, interior, pixels, normals);
+              return l.points(component, d, cam, min_depth, max_depth, depth_jump, depth_jump_per_m2, xyz, interior, pixels, normals);
             });
             py::array_t<float> nrm({n, 3});
             py::array_t<float> p({n, 3});
@@ -88,8 +88,8 @@ void define_multi(py::module_& m) {
             return py::make_tuple(p, in, px, nrm);
           },
           py::arg("component"), py::arg("depth"), py::arg("camera"), py::arg("min_depth") = 0.3f,
-          py::arg("max_depth") = 6.0f, py::arg("depth_jump") = 0.05f,
+          py::arg("max_depth") = 6.0f, py::arg("depth_jump") = 0.05f, py::arg("depth_jump_per_m2") = 0.0f,
           "The component's samples with a valid depth: (N, 3) float32 points (camera frame, metres), (N,) bool "
-          "interior (its four grid neighbours in the component, their depths within depth_jump), (N,) int32 pixel "
+          "interior (its four grid neighbours in the component, the depth's second differences across it within depth_jump + depth_jump_per_m2 z^2), (N,) int32 pixel "
           "index v * W + u, (N, 3) float32 normals (camera frame, towards the camera; zero for border samples).");
 }

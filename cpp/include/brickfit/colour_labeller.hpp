@@ -57,14 +57,16 @@ class ColourLabeller {
   // The samples of component i, back-projected with the aligned depth (CV_32FC1, metres, the
   // rgb's size): xyz (camera frame) of the samples with a valid depth in [min_depth, max_depth],
   // and for each whether it is interior (its four grid neighbours are of the same component and
-  // their depths within depth_jump of its own; border samples are mixed pixels more often),
+  // the depth's second differences across it, horizontal and vertical, within depth_jump: a
+  // slanted face passes, an edge does not; border samples are mixed pixels more often),
   // its pixel index (v * width + u) and, for interior samples, the surface normal (camera
   // frame, unit, towards the camera) from the points kNormalReach samples away each way (the
   // cross product of the horizontal and vertical differences; zero where those are not the
-  // component's, or lie across a depth jump).
+  // component's, or lie across an edge in depth).
   // Returns the number of samples written (into the cleared vectors).
+  // The edge threshold at depth z is depth_jump + depth_jump_per_m2 z^2 (depth noise grows so).
   int points(int i, const cv::Mat& depth, const CameraIntrinsics& camera, float min_depth, float max_depth,
-             float depth_jump, std::vector<float>& xyz, std::vector<std::uint8_t>& interior,
+             float depth_jump, float depth_jump_per_m2, std::vector<float>& xyz, std::vector<std::uint8_t>& interior,
              std::vector<std::int32_t>& pixels, std::vector<float>& normals) const;
 
  private:

@@ -33,6 +33,7 @@ from brickfit import _core
 
 FOOTPRINT_CELL = 0.01   # m: the ground raster that splits a layer into its parts
 LAYER_MARGIN = 0.02     # m: points of a top face this far below a layer's top still belong to it (noise)
+EDGE_MARGIN = 0.005     # m: other points this little above a layer's top are its edge (normals across it tilt)
 AMBIGUOUS_COST = 0.15   # tilings this close in misfit (brick sizes) explain a part equally
 PRIOR_MARGIN = 0.3      # misfit (brick sizes) by which a part's extents overrule the prior direction
 MIN_SIDE_NORMALS = 20   # vertical faces' samples that fix a part's yaw (else its rectangle does)
@@ -56,7 +57,11 @@ class MultiConfig:
     max_fit_points: int = 400     # points a hypothesis is refined with (evenly sub-sampled)
     min_depth: float = 0.3        # m
     max_depth: float = 6.0        # m
-    depth_jump: float = 0.04      # m: a sample next to a jump this large is a border sample
+    # m: a sample across which the depth's second difference exceeds depth_jump +
+    # depth_jump_per_m2 z^2 is on an edge (a border sample); the second term follows the depth
+    # noise, which grows with z^2
+    depth_jump: float = 0.04
+    depth_jump_per_m2: float = 0.01
     min_inlier_ratio: float = 0.7  # of a hypothesis's points within RefineConfig.inlier_distance
     max_position_sigma: float = 0.01   # m: a pose is trusted when every direction is this sure
     max_yaw_sigma: float = np.radians(2.0)  # rad
@@ -78,7 +83,7 @@ class MultiConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
                 raise ValueError(f"MultiConfig.{name}: expected an integer >= 1, got {value!r}")
-        for name in ("min_depth", "max_depth", "depth_jump", "max_position_sigma", "max_yaw_sigma", "gate",
+        for name in ("min_depth", "max_depth", "depth_jump", "depth_jump_per_m2", "max_position_sigma", "max_yaw_sigma", "gate",
                      "gate_floor", "yaw_gate", "coast_s", "process_noise"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < 1e6:
@@ -228,7 +233,7 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
     # a top face lies at a multiple of the height (less the noise margin); a side face's point
     # belongs to the brick whose height span holds it
     layers = np.where(top, np.floor((points_world[:, 2] - LAYER_MARGIN) / brick.height),
-                      np.floor(points_world[:, 2] / brick.height))
+                      np.floor((points_world[:, 2] - EDGE_MARGIN) / brick.height))
     layers = np.clip(layers, 0, 50).astype(np.int64)
     side = nz < 0.3
     for layer in np.unique(layers):
@@ -404,15 +409,23 @@ class Detector:
         t1 = time.perf_counter()
         R, t = T_world_camera[:3, :3], T_world_camera[:3, 3]
         T_camera_world = np.linalg.inv(T_world_camera)
-        # pass 1: every component's parts (layers, gaps, rectangles, tilings)
-        found = []
+        # pass 1: every colour's points (all its components together: a highlight or an
+        # occluder cuts a brick's pixels apart, not its points) split into parts (layers,
+        # gaps on the ground, rectangles, tilings)
+        per_colour: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
         for k, comp in enumerate(self.components):
             pts, interior, _, normals = self.labeller.points(k, depth, self.camera, cfg.min_depth, cfg.max_depth,
-                                                            cfg.depth_jump)
+                                                            cfg.depth_jump, cfg.depth_jump_per_m2)
+            per_colour.setdefault(comp.colour, []).append((pts, interior, normals))
+        found = []
+        for colour, pieces in per_colour.items():
+            pts = np.concatenate([p for p, _, _ in pieces])
+            interior = np.concatenate([i for _, i, _ in pieces])
+            normals = np.concatenate([n for _, _, n in pieces])
             inner = np.flatnonzero(interior)
             if len(inner) < cfg.min_points:
                 continue
-            brick = self.bricks[comp.colour]
+            brick = self.bricks[colour]
             world = pts[inner].astype(np.float64) @ R.T + t
             z = float(np.median(pts[inner, 2]))
             eroded = 2.0 * cfg.step * z / self.camera.fx
@@ -420,20 +433,20 @@ class Detector:
             # (h: the eye's height over it): parts closer than 2.5 of that join
             h = max(0.3, t[2] - brick.height)
             gap = float(np.clip(2.5 * cfg.step * z * z / (self.camera.fy * h), 0.03, 0.15))
-            found.append((comp, brick, pts, inner, world,
+            found.append((colour, brick, pts, inner, world,
                           parts(world, normals[inner].astype(np.float64) @ R.T, brick, eroded, gap)))
         # the long axes that no ambiguity clouds: stockpile rows (and walls) lie parallel
         frame_yaws = [p.yaw90 + (0.0 if p.long_u1 else np.pi / 2) for *_, ps in found for p in ps
                       if not p.ambiguous and p.m * p.n >= 1 and len(p.idx) >= cfg.min_points]
         t2 = time.perf_counter()
         detections: list[Detection] = []
-        for comp, brick, pts, inner, world, ps in found:
+        for colour, brick, pts, inner, world, ps in found:
             for part in ps:
                 # The length's direction: the tracked bricks' of this colour say it first, else
                 # the parts of this frame that are not ambiguous (rows lie parallel), unless the
                 # part's own extents contradict them clearly; with none, the part's tiling,
                 # unsure when the other way fits it as well.
-                long_u1: Optional[bool] = long_axis_from_prior(part, (prior_yaws or {}).get(comp.colour, []))
+                long_u1: Optional[bool] = long_axis_from_prior(part, (prior_yaws or {}).get(colour, []))
                 if long_u1 is None:
                     long_u1 = long_axis_from_prior(part, frame_yaws)
                 against = part.cost_u1_less_u2 if long_u1 else -part.cost_u1_less_u2
@@ -441,7 +454,7 @@ class Detector:
                     long_u1 = None
                 sure_yaw = long_u1 is not None or not part.ambiguous
                 covered = any(q.layer == part.layer + 1 and len(q.idx) >= cfg.min_points for q in ps)
-                row = self._fit_row(part, brick, comp.colour, pts, inner, world, t, long_u1, T_world_camera)
+                row = self._fit_row(part, brick, colour, pts, inner, world, t, long_u1, T_world_camera)
                 if row is not None:
                     for d in row:
                         d.constrained = d.constrained and sure_yaw
@@ -451,7 +464,7 @@ class Detector:
                 for T_world_guess, sel, tile_sigma, slack in tile_hypotheses(part, world, brick, t, long_u1, covered):
                     if len(sel) < cfg.min_points:
                         continue
-                    d = self._fit(brick, comp.colour, pts, inner, sel, T_world_guess, tile_sigma, slack, T_world_camera,
+                    d = self._fit(brick, colour, pts, inner, sel, T_world_guess, tile_sigma, slack, T_world_camera,
                                   part.layer)
                     if d is not None:
                         d.constrained = d.constrained and sure_yaw
