@@ -365,6 +365,16 @@ def _boxes_overlap(T_a: npt.NDArray[np.float64], T_b: npt.NDArray[np.float64], b
     return best > share
 
 
+def _on_layer(T_world_fit: npt.NDArray[np.float64], layer: int, brick: _core.Brick) -> Optional[npt.NDArray[np.float64]]:
+    """A fitted pose put where a brick can lie: flat (the fit's roll and pitch, free where few
+    points were seen, set to 0) on the ground or on a layer (its centre at (layer + 1/2) height);
+    None when the fit is further than a quarter height from there (it explains no brick)."""
+    z = (layer + 0.5) * brick.height
+    if not abs(T_world_fit[2, 3] - z) < brick.height / 4:
+        return None
+    return flat_pose(T_world_fit[0, 3], T_world_fit[1, 3], z, world_yaw(T_world_fit))
+
+
 def _fuse_with_tiling(T_world_fit: npt.NDArray[np.float64], cov: npt.NDArray[np.float64],
                       T_world_tile: npt.NDArray[np.float64], tile_sigma: tuple[float, float]
                       ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
@@ -520,7 +530,9 @@ class Detector:
         if not res.ok or res.inlier_ratio < cfg.min_inlier_ratio:
             return None
         T_fit = T_world_camera @ np.asarray(res.T_camera_brick)
-        T_world_row = flat_pose(*T_fit[:3, 3], world_yaw(T_fit))
+        T_world_row = _on_layer(T_fit, part.layer, brick)
+        if T_world_row is None:
+            return None
         miss_long, miss_across = abs(e_long - m * brick.length), abs(e_across - n * brick.width)
         row_sigma = (max(TILE_SIGMA, miss_long), max(TILE_SIGMA, miss_across))
         T_world_row, cov_row = _fuse_with_tiling(T_world_row, np.array(res.covariance), T_world_row_guess, row_sigma)
@@ -557,9 +569,10 @@ class Detector:
         res = _core.refine_pose(pts[fit], np.zeros((0, 2), np.float32), brick, self.camera, guess, cfg.refine)
         if not res.ok or res.inlier_ratio < cfg.min_inlier_ratio:
             return None
-        # bricks lie flat: the fit's roll and pitch (free where few points were seen) set to 0
         T_fit = T_world_camera @ np.asarray(res.T_camera_brick)
-        T_world_brick = flat_pose(*T_fit[:3, 3], world_yaw(T_fit))
+        T_world_brick = _on_layer(T_fit, layer, brick)
+        if T_world_brick is None:
+            return None
         T_camera_brick = np.linalg.inv(T_world_camera) @ T_world_brick
         cov = np.array(res.covariance)
         T_world_brick, cov = _fuse_with_tiling(T_world_brick, cov, T_world_guess, tile_sigma)
