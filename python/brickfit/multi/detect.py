@@ -33,6 +33,7 @@ from brickfit import _core
 
 FOOTPRINT_CELL = 0.01   # m: the ground raster that splits a layer into its parts
 LAYER_MARGIN = 0.02     # m: points of a top face this far below a layer's top still belong to it (noise)
+BORDER_SAMPLES = 3      # grid samples from the image's border: a point there may be a cut end's
 EDGE_MARGIN = 0.005     # m: other points this little above a layer's top are its edge (normals across it tilt)
 AMBIGUOUS_COST = 0.15   # tilings this close in misfit (brick sizes) explain a part equally
 PRIOR_MARGIN = 0.3      # misfit (brick sizes) by which a part's extents overrule the prior direction
@@ -209,6 +210,9 @@ class Part:
     n: int
     ambiguous: bool
     cost_u1_less_u2: float = 0.0  # the tiling's misfit with the length along u1, less along u2
+    # ends cut by the image's border (their points at it), (low u1, high u1, low u2, high u2):
+    # the part may go on beyond them, so the tiling starts from the other end
+    cut: tuple[bool, bool, bool, bool] = (False, False, False, False)
 
 
 def _yaw90(xy: npt.NDArray[np.float64], side_normals: npt.NDArray[np.float64]) -> float:
@@ -222,11 +226,13 @@ def _yaw90(xy: npt.NDArray[np.float64], side_normals: npt.NDArray[np.float64]) -
 
 
 def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
-          brick: _core.Brick, eroded: float = 0.0, gap: float = 2 * FOOTPRINT_CELL) -> list[Part]:
+          brick: _core.Brick, eroded: float = 0.0, gap: float = 2 * FOOTPRINT_CELL,
+          at_border: Optional[npt.NDArray[np.bool_]] = None) -> list[Part]:
     """One colour component's points (world frame) split by layer and by gaps, each part's
     rectangle and tiling. ``eroded``: metres the interior samples leave out of the footprint's
     width (two grid steps at the part's range). ``gap``: the spacing of the samples on the
-    ground beyond which parts split (it grows with range: a top face seen at a grazing angle)."""
+    ground beyond which parts split (it grows with range: a top face seen at a grazing angle).
+    ``at_border``: per point, whether its pixel is at the image's border."""
     out: list[Part] = []
     nz = np.abs(normals_world[:, 2])
     top = nz > 0.8
@@ -262,8 +268,14 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
             lo1, hi1, lo2, hi2 = lo1 - eroded / 2, hi1 + eroded / 2, lo2 - eroded / 2, hi2 + eroded / 2
             e1, e2 = float(hi1 - lo1), float(hi2 - lo2)
             long_u1, m, n, ambiguous, cost_u1_less_u2 = _tiles(e1, e2, brick)
+            cut = (False, False, False, False)
+            if at_border is not None and at_border[idx].any():
+                b = at_border[idx]
+                tol1, tol2 = 0.05 * e1 + 0.01, 0.05 * e2 + 0.01  # the outermost 5 % of each side
+                cut = tuple(bool(np.mean(b[sel]) > 0.2) if sel.any() else False
+                            for sel in (s1 < lo1 + tol1, s1 > hi1 - tol1, s2 < lo2 + tol2, s2 > hi2 - tol2))
             out.append(Part(idx, int(layer), yaw90, lo1 * u1 + lo2 * u2, (e1, e2), long_u1, m, n, ambiguous,
-                            cost_u1_less_u2))
+                            cost_u1_less_u2, cut))
     return out
 
 
@@ -306,14 +318,28 @@ def tile_hypotheses(part: Part, points_world: npt.NDArray[np.float64], brick: _c
     # A side that is whole bricks long (to within _slack each) is tiled with the bricks'
     # own size, centred on the side (its two ends are measured with the same noise, so its
     # middle is surer than either end); a shorter one is shared out among its tiles.
+    # An end cut by the image's border is not the part's end: the tiles start from the other.
     origin = np.array(part.origin, dtype=np.float64)
     tile_long, tile_across = max(e_long / m, 1e-6), max(e_across / n, 1e-6)
-    if abs(e_long - m * brick.length) < _slack(brick.length) * m:
-        origin += (e_long - m * brick.length) / 2 * u_long
-        tile_long = brick.length
-    if abs(e_across - n * brick.width) < _slack(brick.width) * n:
-        origin += (e_across - n * brick.width) / 2 * u_across
-        tile_across = brick.width
+    cut_long = part.cut[0:2] if long_u1 else part.cut[2:4]      # (low, high) ends along the length
+    cut_across = part.cut[2:4] if long_u1 else part.cut[0:2]
+    for k, (extent, count, size, cut) in enumerate(((e_long, m, brick.length, cut_long),
+                                                     (e_across, n, brick.width, cut_across))):
+        u = u_long if k == 0 else u_across
+        whole = abs(extent - count * size) < _slack(size) * count
+        if not (whole or any(cut)):
+            continue
+        if cut[0] and not cut[1]:
+            shift = extent - count * size   # anchored at the high end
+        elif cut[1] and not cut[0]:
+            shift = 0.0                     # anchored at the low end
+        else:
+            shift = (extent - count * size) / 2
+        origin += shift * u
+        if k == 0:
+            tile_long = size
+        else:
+            tile_across = size
     rel = points_world[idx, :2] - origin
     s_long, s_across = rel @ u_long, rel @ u_across
     i_long = np.clip(np.floor(s_long / tile_long), 0, m - 1).astype(np.int64)
@@ -424,14 +450,18 @@ class Detector:
         # gaps on the ground, rectangles, tilings)
         per_colour: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
         for k, comp in enumerate(self.components):
-            pts, interior, _, normals = self.labeller.points(k, depth, self.camera, cfg.min_depth, cfg.max_depth,
-                                                            cfg.depth_jump, cfg.depth_jump_per_m2)
-            per_colour.setdefault(comp.colour, []).append((pts, interior, normals))
+            pts, interior, pixels, normals = self.labeller.points(k, depth, self.camera, cfg.min_depth,
+                                                                 cfg.max_depth, cfg.depth_jump, cfg.depth_jump_per_m2)
+            u, v = pixels % self.camera.width, pixels // self.camera.width
+            edge = BORDER_SAMPLES * cfg.step
+            at_border = (u < edge) | (v < edge) | (u >= self.camera.width - edge) | (v >= self.camera.height - edge)
+            per_colour.setdefault(comp.colour, []).append((pts, interior, normals, at_border))
         found = []
         for colour, pieces in per_colour.items():
-            pts = np.concatenate([p for p, _, _ in pieces])
-            interior = np.concatenate([i for _, i, _ in pieces])
-            normals = np.concatenate([n for _, _, n in pieces])
+            pts = np.concatenate([p[0] for p in pieces])
+            interior = np.concatenate([p[1] for p in pieces])
+            normals = np.concatenate([p[2] for p in pieces])
+            at_border = np.concatenate([p[3] for p in pieces])
             inner = np.flatnonzero(interior)
             if len(inner) < cfg.min_points:
                 continue
@@ -444,7 +474,7 @@ class Detector:
             h = max(0.3, t[2] - brick.height)
             gap = float(np.clip(2.5 * cfg.step * z * z / (self.camera.fy * h), 0.03, 0.15))
             found.append((colour, brick, pts, inner, world,
-                          parts(world, normals[inner].astype(np.float64) @ R.T, brick, eroded, gap)))
+                          parts(world, normals[inner].astype(np.float64) @ R.T, brick, eroded, gap, at_border[inner])))
         # the long axes that no ambiguity clouds: stockpile rows (and walls) lie parallel
         frame_yaws = [p.yaw90 + (0.0 if p.long_u1 else np.pi / 2) for *_, ps in found for p in ps
                       if not p.ambiguous and p.m * p.n >= 1 and len(p.idx) >= cfg.min_points]
