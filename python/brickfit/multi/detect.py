@@ -72,6 +72,8 @@ class MultiConfig:
     gate_floor: float = 0.02      # m: the least position sigma the gate assumes
     yaw_gate: float = np.radians(25.0)  # rad
     birth_frames: int = 3         # consecutive detections before a track is born
+    fuse_gate: float = 4.0        # Mahalanobis distance (sigmas, no floor) beyond which a detection is an outlier
+    reinit_after: int = 5         # outliers in a row after which a track restarts from the detection
     coast_s: float = 2.0          # s: a track unseen this long is dropped
     # "static": a brick stays where it is (a random walk of process_noise m/sqrt(s), rad for yaw):
     # stockpiles and walls; "constant_velocity": process_noise in m/s^2 (a carried brick)
@@ -80,11 +82,12 @@ class MultiConfig:
     refine: _core.RefineConfig = field(default_factory=lambda: _refine_config())
 
     def validate(self) -> None:
-        for name in ("step", "min_samples", "min_points", "max_fit_points", "birth_frames"):
+        for name in ("step", "min_samples", "min_points", "max_fit_points", "birth_frames", "reinit_after"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
                 raise ValueError(f"MultiConfig.{name}: expected an integer >= 1, got {value!r}")
-        for name in ("min_depth", "max_depth", "depth_jump", "depth_jump_per_m2", "max_position_sigma", "max_yaw_sigma", "gate",
+        for name in ("min_depth", "max_depth", "depth_jump", "depth_jump_per_m2", "max_position_sigma", "max_yaw_sigma",
+                     "gate", "fuse_gate",
                      "gate_floor", "yaw_gate", "coast_s", "process_noise"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < 1e6:

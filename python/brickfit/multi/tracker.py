@@ -114,6 +114,7 @@ class _State:
     last_seen: float = 0.0
     age: int = 0
     rotation_var: tuple[float, float] = (0.0, 0.0)  # the last detection's rx, ry variances
+    outliers: int = 0         # detections in a row left out by the matching step
     detection: Optional[Detection] = None           # this frame's, or None
 
 
@@ -247,6 +248,21 @@ class MultiTracker:
         for i, j in linear_sum_assignment(cost):
             s, d = states[i], detections[j]
             z, R = measured[j] if d.constrained else _measurement(d, float(s.filter.x[3]))
+            # the thesis's matching step (eq. 7-11) for a brick that stays put: a detection far
+            # from a settled track, by both their covariances (no floor), is an outlier and left
+            # out; as many in a row as reinit_after say the track is what was wrong: it restarts
+            r = s.filter.residual(z)
+            S = s.filter.P[:4, :4] + R
+            if s.id >= 0 and float(r @ np.linalg.solve(S, r)) > cfg.fuse_gate**2:
+                s.outliers += 1
+                if s.outliers < cfg.reinit_after:
+                    s.hits += 1
+                    s.last_seen = stamp
+                    s.detection = d
+                    matched_d.add(j)
+                    continue
+                s.filter = _Filter(z, R, cfg.process_noise, cfg.motion == "static")
+            s.outliers = 0
             s.filter.update(z, R)
             s.hits += 1
             s.last_seen = stamp
