@@ -218,6 +218,15 @@ class Part:
     cut: tuple[bool, bool, bool, bool] = (False, False, False, False)
 
 
+def _trimmed_range(s: npt.NDArray[np.float64], share: float = 0.005) -> tuple[float, float]:
+    """The values' range without the outermost ``share`` at each end (depth noise's outliers)."""
+    k = int(share * (len(s) - 1))
+    if k == 0:
+        return float(s.min()), float(s.max())
+    part = np.partition(s, (k, len(s) - 1 - k))
+    return float(part[k]), float(part[len(s) - 1 - k])
+
+
 def _yaw90(xy: npt.NDArray[np.float64], side_normals: npt.NDArray[np.float64]) -> float:
     """The vertical faces' direction modulo pi / 2: from their normals when enough were seen
     (the circular mean of 4 theta), else from the footprint's smallest enclosing rectangle."""
@@ -266,7 +275,7 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
             u1 = np.array([np.cos(yaw90), np.sin(yaw90)])
             u2 = np.array([-u1[1], u1[0]])
             s1, s2 = xy @ u1, xy @ u2  # the extents without the outermost 1 % (depth noise)
-            (lo1, hi1), (lo2, hi2) = np.percentile(s1, [0.5, 99.5]), np.percentile(s2, [0.5, 99.5])
+            (lo1, hi1), (lo2, hi2) = _trimmed_range(s1), _trimmed_range(s2)
             # the interior samples stop a grid step short of the silhouette's edge on each side
             lo1, hi1, lo2, hi2 = lo1 - eroded / 2, hi1 + eroded / 2, lo2 - eroded / 2, hi2 + eroded / 2
             e1, e2 = float(hi1 - lo1), float(hi2 - lo2)

@@ -27,7 +27,6 @@ from brickfit.multi.detect import Detection, Detector, MultiConfig, _boxes_overl
 
 Status = Literal["tracked", "occluded", "truncated", "coasting", "new"]
 DEFAULT_CAMERA_HEIGHT = 0.70  # m: the thesis's camera mount, used when no T_world_camera is given
-BIG_VARIANCE = 1e4            # m^2: a direction a detection leaves free
 
 
 @dataclass
@@ -49,17 +48,6 @@ class Track:
     def sigma(self) -> npt.NDArray[np.float64]:
         """Standard deviations of the pose, brick frame [x y z rx ry rz]."""
         return np.sqrt(np.maximum(np.diag(self.covariance), 0.0))
-
-
-def _sane_covariance(cov: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    c = np.where(np.isfinite(cov), cov, 0.0)
-    c = 0.5 * (c + c.T)
-    d = np.diag(c).copy()
-    bad = ~np.isfinite(np.diag(cov)) | (d > BIG_VARIANCE) | (d < 0)
-    c[bad, :] = 0.0
-    c[:, bad] = 0.0
-    c[bad, bad] = BIG_VARIANCE
-    return c
 
 
 class _Filter:
@@ -123,7 +111,7 @@ def _measurement(d: Detection, yaw: Optional[float] = None) -> tuple[npt.NDArray
     ``yaw``: the track's, for a detection that leaves a direction free (a part of a brick): its
     free direction is taken along the track's axes, not its own (a part's yaw is the least sure
     of its angles, and a free direction turned by a few degrees would pull the track across)."""
-    cov = _sane_covariance(d.covariance)
+    cov = d.covariance  # finite and bounded (Detector._detection)
     z = np.array([*d.T_world_brick[:3, 3], world_yaw(d.T_world_brick)])
     R_wb = d.T_world_brick[:3, :3] if yaw is None or d.constrained else flat_pose(0, 0, 0, yaw)[:3, :3]
     R = np.zeros((4, 4))
@@ -267,7 +255,7 @@ class MultiTracker:
             s.hits += 1
             s.last_seen = stamp
             s.detection = d
-            s.rotation_var = (float(_sane_covariance(d.covariance)[3, 3]), float(_sane_covariance(d.covariance)[4, 4]))
+            s.rotation_var = (float(d.covariance[3, 3]), float(d.covariance[4, 4]))
             matched_d.add(j)
         kept = []
         for s in states:
@@ -283,7 +271,7 @@ class MultiTracker:
                 continue
             z, R = measured[j]
             st = _State(d.colour, _Filter(z, R, cfg.process_noise, cfg.motion == "static"), last_seen=stamp, detection=d)
-            st.rotation_var = (float(_sane_covariance(d.covariance)[3, 3]), float(_sane_covariance(d.covariance)[4, 4]))
+            st.rotation_var = (float(d.covariance[3, 3]), float(d.covariance[4, 4]))
             kept.append(st)
         self._states = kept
 
