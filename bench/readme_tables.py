@@ -191,6 +191,35 @@ def faults() -> list[str]:
     return lines
 
 
+def multi() -> list[str]:
+    d = load("multi_tracking.json")
+    lines = ["| sequence | frames | half-visible (brick, frame) | tracked within 10 mm, 3 deg | valid poses | "
+             "valid > 3 cm off | worst valid | identity switches | ghosts | frames/s |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for kind in ("stockpile", "occlusion"):
+        for seed, r in d[kind].items():
+            lines.append(f"| {kind} seed {seed} | {r['frames']} | {r['half_visible']} | {r['good_share']:.1%} | "
+                         f"{r['valid_poses']} | {r['wrong_valid']} | {100 * r['worst_valid_error_m']:.1f} cm | "
+                         f"{r['identity_switches']} | {r['ghosts']} | {r['frames_per_s']:.0f} |")
+    t, lab = d["totals"], d["labelling"]["median_s"]
+    occ = [r["hidden_then"] for r in d["occlusion"].values()]
+    st = [r["stage_median_s"] for r in d["stockpile"].values()]
+    stages = ", ".join(f"{k} {1e3 * sum(s[k] for s in st) / len(st):.1f} ms" for k in st[0])
+    lines += ["", f"Stockpiles together: {t['stockpile_good']}/{t['stockpile_half_visible']} "
+              f"({t['stockpile_good_share']:.1%}) tracked within 10 mm and 3 deg, {t['stockpile_wrong_valid']} of "
+              f"{t['stockpile_valid_poses']} valid poses more than 3 cm off, {t['identity_switches']} identity "
+              f"switches, {t['colour_swaps']} colour swaps, {t['stockpile_median_frames_per_s']:.0f} frames/s "
+              f"(stages, median: {stages}). Hidden for a second: back with its identity "
+              + ", ".join(f"{-o['frames_late']} frames before" if o["frames_late"] is not None and o["frames_late"] < 0
+                          else f"{o['frames_late']} frames after" for o in occ)
+              + f" being half visible again. One pass for all four colours: {1e3 * lab['one_pass_step2']:.2f} ms "
+              f"on a 2-pixel grid ({1e3 * lab['one_pass_step1']:.2f} ms every pixel) against "
+              f"{1e3 * lab['per_colour_dense_x4']:.2f} ms for today's segmentation of the whole frame per colour "
+              f"({d['labelling']['speedup_vs_dense_x4']:.1f}x; {1e3 * lab['per_colour_budget_x4']:.2f} ms with the "
+              f"tracker's fixed budget, which finds only each colour's largest component)."]
+    return lines
+
+
 def allocations() -> list[str]:
     a = load("allocations.json")["per_call"]
     return [f"Heap allocations per `kf` update in steady state (bench/allocations.py): brickfit's own code "
@@ -212,7 +241,7 @@ def bench_time() -> list[str]:
     return [f"`make bench`'s Python part took {d['total_s'] / 60:.1f} minutes here (bench/results/run_all.json)."]
 
 
-TABLES = {"bench_time": bench_time, "measured": measured, "stages": stages, "sweep": sweep, "roofline": roofline, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "faults": faults, "allocations": allocations, "fuzz": fuzz, "trials": trials_table.table}
+TABLES = {"bench_time": bench_time, "measured": measured, "stages": stages, "sweep": sweep, "roofline": roofline, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "faults": faults, "allocations": allocations, "multi": multi, "fuzz": fuzz, "trials": trials_table.table}
 BLOCK = re.compile(r"(<!-- table:(\w+) -->\n)(.*?)(<!-- /table -->)", re.S)
 
 
