@@ -264,6 +264,44 @@ def fuzz_segmenter(g: Gen) -> None:
          g.array(), brickfit.Brick.mbzirc("red"), g.array() if g.bool() else None, call(g.camera, ["Camera"]))
 
 
+def fuzz_multi(g: Gen) -> None:
+    """The many-bricks API: ColourLabeller and MultiTracker on odd frames, configs and poses."""
+    cam = call(g.camera, ["CameraIntrinsics"])
+    if cam is None:
+        return
+    windows = [brickfit.Brick.mbzirc(c).hsv for c in brickfit.COLOURS][: g.int(0, 4)] + \
+        ([brickfit.HsvRange(0, 179)] * g.int(0, 6) if g.bool() else [])
+    lab = call(brickfit.ColourLabeller, ["windows"], windows)
+    if lab is not None:
+        rgb, depth = g.frame(cam)
+        comps = call(lab.label, ["rgb", "step", "min_samples"], rgb, g.pick([1, 2, 3, 0, -1, 65]), g.int(-2, 50))
+        if comps:
+            call(lab.points, ["component", "depth", "camera"], g.int(-1, len(comps)), depth, cam, g.number(),
+                 g.number(), g.number(), g.number())
+        lab.codes()
+    cfg = brickfit.MultiConfig()
+    if g.bool():
+        name = g.pick(["step", "min_samples", "birth_frames", "gate", "coast_s", "motion", "max_depth",
+                       "occluded_below", "depth_jump"])
+        setattr(cfg, name, g.pick([0, -1, 2, 0.5, np.nan, np.inf, "x", True, 10**9]))
+    mt = call(brickfit.MultiTracker, ["camera", "bricks", "config", "MultiConfig", "T_world_camera"], cam,
+              g.pick([None, [brickfit.Brick.mbzirc("red")], [], "red", [brickfit.Brick.mbzirc("red"), 3]]), cfg,
+              g.transform() if g.bool() else None)
+    if mt is None:
+        return
+    stamp = 0.0
+    for _ in range(g.int(1, 4)):
+        rgb, depth = g.frame(cam)
+        stamp += g.f.ConsumeFloatInRange(-0.01, 0.2)
+        tracks = call(mt.update, ["rgb", "depth", "T_world_camera", "stamp"], rgb, depth,
+                      g.transform() if g.bool() else None, g.pick([None, stamp, np.nan]))
+        for tr in tracks or []:
+            if tr.valid and not (np.isfinite(tr.pose).all() and np.isfinite(tr.covariance).all()):
+                raise Finding(f"a valid track with a non-finite pose or covariance: {tr}")
+        if g.int(0, 4) == 0:
+            mt.reset()
+
+
 def points(g: Gen) -> object:
     if g.bool():
         n = g.pick([0, 1, 2, 3, 10, 200])
@@ -369,7 +407,7 @@ def fuzz_sim(g: Gen) -> None:
                  g.transform(), None, g.number())
 
 
-TARGETS = [fuzz_tracker, fuzz_tracker, fuzz_segmenter, fuzz_steps, fuzz_steps, fuzz_kalman, fuzz_sim]
+TARGETS = [fuzz_tracker, fuzz_tracker, fuzz_segmenter, fuzz_steps, fuzz_steps, fuzz_kalman, fuzz_sim, fuzz_multi]
 
 
 def test_one_input(data: bytes) -> None:
