@@ -41,6 +41,7 @@ install: venv $(VENV)/.installed
 demo: install
 	$(VENV)/bin/brickfit trials --n 1 --strategy nonstop --seed 2 --video --out $(OUT)/trial
 	$(VENV)/bin/brickfit demo --out $(OUT)/tracking
+	$(VENV)/bin/brickfit stockpile --duration 3 --out $(OUT)/stockpile
 
 trial: install
 	$(VENV)/bin/brickfit trials --n 1 --strategy nonstop --seed 2 --video --out out/trial

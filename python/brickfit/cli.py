@@ -22,6 +22,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     demo.add_argument("--speed", type=float, default=0.5, help="approach speed, m/s (default 0.5)")
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--colour", default="red", choices=COLOURS)
+    pile = sub.add_parser("stockpile", help="track every brick of a rendered stockpile as the camera drives past")
+    pile.add_argument("--out", default="out/stockpile", help="folder for tracks.jsonl, summary.json, overlay.png")
+    pile.add_argument("--seed", type=int, default=0)
+    pile.add_argument("--duration", type=float, default=6.0, help="seconds of driving past (default 6)")
+    pile.add_argument("--frames", type=int, default=None, help="stop after this many frames")
+    pile.add_argument("--video", action="store_true", help="also tracks.avi, every frame with the boxes")
     trials = sub.add_parser("trials", help="randomised grasp trials in the simulator")
     trials.add_argument("--n", type=int, default=10, help="number of trials")
     trials.add_argument("--strategy", default="nonstop", choices=STRATEGIES,
@@ -69,6 +75,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers, base, video=args.video,
                              time_limit_s=args.time_limit)
         return _trials_exit_code(summary)
+    if args.command == "stockpile":
+        from brickfit.stockpile_demo import run_stockpile
+
+        try:
+            return run_stockpile(out=args.out, seed=args.seed, duration=args.duration, video=args.video,
+                                 frames=args.frames)
+        except ValueError as e:
+            parser.error(str(e))
     if args.command == "demo":
         from brickfit.demo import run_demo
 

@@ -74,6 +74,34 @@ def draw_estimate(
     return out
 
 
+# Box colours per brick colour (RGB), bright enough to see on the brick itself.
+TRACK_RGB = {"red": (255, 150, 150), "green": (150, 255, 150), "blue": (150, 190, 255), "orange": (255, 220, 120)}
+
+
+def draw_tracks(rgb: npt.NDArray[np.uint8], camera: _core.CameraIntrinsics, tracks: Sequence[object],
+                bricks: dict[str, _core.Brick], lines: Sequence[str] = ()) -> npt.NDArray[np.uint8]:
+    """An RGB picture of brickfit.MultiTracker's tracks: each box drawn at its pose (thick when
+    valid, thin when not; coasting ones not drawn), labelled with its id and status."""
+    out = np.ascontiguousarray(rgb.copy())
+    for tr in tracks:
+        if tr.status == "coasting":
+            continue
+        brick = bricks[tr.colour]
+        colour = TRACK_RGB.get(tr.colour, (255, 255, 255))
+        draw_box(out, tr.pose, brick, camera, colour, 2 if tr.valid else 1)
+        if tr.pose[2, 3] > 0.05:
+            u, v = project(tr.pose[:3, 3][None], camera)[0]
+            if np.isfinite(u) and np.isfinite(v):
+                cv2.putText(out, f"{tr.id} {tr.status[:5]}", (int(u) - 20, int(v)), cv2.FONT_HERSHEY_SIMPLEX, 0.4,
+                            (255, 255, 255), 1, cv2.LINE_AA)
+    if lines:
+        banner = out[: 8 + 20 * len(lines)]
+        banner[:] = (banner.astype(np.float32) * 0.35).astype(np.uint8)
+    for i, text in enumerate(lines):
+        cv2.putText(out, text, (8, 20 + 20 * i), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
+    return out
+
+
 def save_rgb(path: str, rgb: npt.NDArray[np.uint8]) -> None:
     """Writes an RGB image (PNG or JPEG by the path's suffix)."""
     if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
