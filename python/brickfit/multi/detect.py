@@ -542,9 +542,10 @@ class Detector:
                  inner: npt.NDArray[np.intp], world: npt.NDArray[np.float64], eye: npt.NDArray[np.float64],
                  long_u1: Optional[bool], T_world_camera: npt.NDArray[np.float64]) -> Optional[list[Detection]]:
         """A part that is whole bricks side by side (or end to end), every side a whole number
-        of bricks long: the row fitted as one box of their joint size (its touching faces are
-        hidden, its outer faces fix it), each brick's pose the row's, offset by its place in it.
-        None when the part is not such a row (a part of one, or one brick)."""
+        of bricks long (to _slack each) and no end at the image's border: the row fitted as one
+        box of their joint size (its touching faces are hidden, its outer faces fix it), each
+        brick's pose the row's, offset by its place in it. None when the part is not such a
+        row (a part of one, one cut by the border, or one brick)."""
         cfg = self.config
         tiles = tile_hypotheses(part, world, brick, eye, long_u1)
         if len(tiles) < 2 or any(sl[0] or sl[1] for *_, sl in tiles):
@@ -553,7 +554,7 @@ class Detector:
         e_long, e_across = part.extents if lu1 else part.extents[::-1]
         m = max(1, int(round(e_long / brick.length)))
         n = max(1, int(round(e_across / brick.width)))
-        if (m * n < 2 or abs(e_long - m * brick.length) > _slack(brick.length) * m
+        if (m * n < 2 or any(part.cut) or abs(e_long - m * brick.length) > _slack(brick.length) * m
                 or abs(e_across - n * brick.width) > _slack(brick.width) * n):
             return None
         row = _core.Brick(brick.name, m * brick.length, n * brick.width, brick.height, brick.mass * m * n, brick.hsv)
