@@ -40,6 +40,7 @@ def test_stockpile_tracks_every_brick_and_scores_them(tmp_path):
     assert len({t["id"] for t in last}) == len(last) >= 10  # the tracks are born, one id each
     assert {t["colour"] for t in last} >= {"red", "green", "blue"}
     assert (out / "overlay.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    bad = subprocess.run([sys.executable, "-m", "brickfit", "stockpile", "--duration", "0", "--out", str(out)],
-                         capture_output=True, text=True, timeout=60)
-    assert bad.returncode == 2 and "duration" in bad.stderr
+    for duration in ("0", "0.01", "nan", "inf"):
+        bad = subprocess.run([sys.executable, "-m", "brickfit", "stockpile", "--duration", duration, "--out", str(out)],
+                             capture_output=True, text=True, timeout=60)
+        assert bad.returncode == 2 and "duration" in bad.stderr, duration

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import itertools
 
+import pybullet
+
 import numpy as np
 import pytest
 
@@ -51,9 +53,12 @@ def _nearest(track, frame, colours):
                for b, c in colours.items() if c == track.colour)
 
 
-def test_two_touching_red_bricks_are_two_tracks():
+@pytest.mark.parametrize("yaw", [0.0, 0.4])
+def test_two_touching_red_bricks_are_two_tracks(yaw):
+    c, s = np.cos(yaw), np.sin(yaw)
+    placed = [("red", 1.6 - k * 0.1005 * s, k * 0.1005 * c, 0, yaw) for k in (-1, 1)]  # side by side
     with BrickScene() as scene:
-        colours = _bricks_on(scene, [("red", 1.6, -0.1005, 0, 0.0), ("red", 1.6, 0.1005, 0, 0.0)])
+        colours = _bricks_on(scene, placed)
         _, tracks, frame = _track_static(scene, look_at([0.0, 0.0, 0.9], [1.6, 0.0, 0.1]))
     assert len(tracks) == 2
     matched = set()
@@ -75,7 +80,10 @@ def test_a_brick_stacked_on_another_is_its_own_track():
     assert heights == pytest.approx([0.1, 0.3], abs=POSITION_TOL)
     assert {_nearest(tr, frame, colours)[1] for tr in tracks} == set(colours)
     for tr in tracks:
-        assert _nearest(tr, frame, colours)[0] < 0.03
+        err, body = _nearest(tr, frame, colours)
+        assert err < 0.03
+        assert yaw_error(tr.T_world_brick, frame.T_world_camera @ frame.T_camera_brick[body]) < YAW_TOL
+    assert any(tr.valid for tr in tracks)  # the top one at least: every face of it is seen
 
 
 def test_a_half_hidden_brick_is_occluded_with_its_covariance_larger_along_the_hidden_length():
@@ -162,12 +170,10 @@ def test_colours_never_swap():
     with BrickScene() as scene:
         colours = _bricks_on(scene, placed)
         _, tracks, frame = _track_static(scene, look_at([0.0, 0.0, 1.4], [2.5, 0.1, 0.0]))
-    T_world = {b: frame.T_world_camera @ frame.T_camera_brick[b] for b in colours}
+    assert len(tracks) == 4
     for tr in tracks:
-        if not tr.valid:  # a pose that leaves a direction free may lie anywhere along it
-            continue
-        nearest = min(colours, key=lambda b: np.linalg.norm(T_world[b][:3, 3] - tr.T_world_brick[:3, 3]))
-        assert colours[nearest] == tr.colour
+        if tr.valid:  # a pose that leaves a direction free may lie anywhere along it: only valid ones
+            assert _nearest(tr, frame, colours)[0] < 0.03
     # the orange brick, 1.8 m long broadside 2.9 m away, its ends seen at 1.5 cm of depth noise:
     # tracked, its length not always trusted (at 3.5 m it flickers in and out: not tested)
     assert {t.colour for t in tracks} == {"red", "green", "blue", "orange"}
@@ -223,3 +229,58 @@ def test_the_assignment_is_the_cheapest_one():
     assert linear_sum_assignment(np.zeros((0, 3))) == []
     with pytest.raises(ValueError, match="cost"):
         linear_sum_assignment(np.full((2, 2), np.nan))
+
+
+def test_a_moved_brick_is_not_trusted_at_its_old_place_then_found_at_its_new_one():
+    """The matching step: a settled track whose brick is moved 8 cm (pushed by the arm, say)
+    leaves the detections out (not trusted, its identity kept) until five in a row restart it
+    where the brick now is."""
+    cam = brickfit.CameraIntrinsics()
+    rgbd = RgbdCamera(cam, noise=KinectNoise(), seed=1)
+    mt = brickfit.MultiTracker(cam)
+    T_wc = look_at([0.0, 0.0, 0.9], [1.6, 0.0, 0.1])
+    with BrickScene() as scene:
+        body = scene.add_brick(brickfit.Brick.mbzirc("red"), planar_transform(1.6, 0.0, 0.1, 0.3))
+        for k in range(8):
+            f = rgbd.render(scene, T_wc, stamp=k / 30.0)
+            tracks = mt.update(f.rgb, f.depth, T_world_camera=T_wc, stamp=f.stamp)
+        assert len(tracks) == 1 and tracks[0].valid
+        first = tracks[0].id
+        pybullet.resetBasePositionAndOrientation(body, [1.6, 0.08, 0.1], pybullet.getQuaternionFromEuler([0, 0, 0.3]),
+                                                 physicsClientId=scene.client)
+        seen = []
+        for k in range(8, 20):
+            f = rgbd.render(scene, T_wc, stamp=k / 30.0)
+            tracks = mt.update(f.rgb, f.depth, T_world_camera=T_wc, stamp=f.stamp)
+            seen.append(tracks)
+    truth = np.array([1.6, 0.08, 0.1])
+    for tracks in seen:
+        assert [t.id for t in tracks] == [first]  # one track, its identity kept
+        tr = tracks[0]
+        if tr.valid:  # trusted only where the brick is
+            assert np.linalg.norm(tr.T_world_brick[:3, 3] - truth) < POSITION_TOL
+    assert not seen[0][0].valid  # the first frame after the move: left out
+    assert seen[-1][0].valid  # restarted where the brick is
+
+
+def test_the_labeller_finds_every_colour_from_python():
+    lab = brickfit.ColourLabeller([brickfit.Brick.mbzirc(c).hsv for c in brickfit.COLOURS])
+    rgb = np.full((60, 80, 3), 110, np.uint8)
+    rgb[10:30, 10:40] = (217, 20, 20)
+    rgb[35:55, 50:70] = (25, 64, 217)
+    comps = lab.label(rgb, step=1, min_samples=5)
+    assert [(c.colour, c.samples, c.bbox) for c in comps] == [(0, 600, (10, 10, 30, 20)), (2, 400, (50, 35, 20, 20))]
+    codes = lab.codes()
+    assert codes.shape == (60, 80) and codes[20, 20] == 1 and codes[40, 60] == 3 and codes[0, 0] == 0
+    depth = np.full((60, 80), 1.5, np.float32)
+    cam = brickfit.CameraIntrinsics(fx=80, fy=80, cx=39.5, cy=29.5, width=80, height=60)
+    pts, interior, pixels, normals = lab.points(0, depth, cam)
+    assert pts.shape == (600, 3) and pts[:, 2] == pytest.approx(1.5)
+    assert interior.sum() == 28 * 18  # the border samples are not interior
+    assert np.all(normals[interior & (np.abs(normals).sum(axis=1) > 0)][:, 2] < -0.99)
+    with pytest.raises(ValueError, match="step"):
+        lab.label(rgb, step=0)
+    with pytest.raises(ValueError, match="component"):
+        lab.points(5, depth, cam)
+    with pytest.raises(ValueError, match="windows"):
+        brickfit.ColourLabeller([])

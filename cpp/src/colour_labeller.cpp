@@ -66,6 +66,12 @@ int ColourLabeller::label(const cv::Mat& rgb, int step, int min_samples) {
   image_size_ = rgb.size();
   const int off = step / 2;
   const int gw = (rgb.cols - off + step - 1) / step, gh = (rgb.rows - off + step - 1) / step;
+  if (gw <= 0 || gh <= 0) {  // an image smaller than half a step: no sample at all
+    codes_.create(std::max(gh, 0), std::max(gw, 0), CV_8UC1);
+    runs_.clear(), runs_sorted_.clear(), components_.clear();
+    component_of_.create(std::max(gh, 0), std::max(gw, 0), CV_32SC1);
+    return 0;
+  }
   codes_.create(gh, gw, CV_8UC1);
   const std::uint8_t* blocks = blocks_.data();
   // Classification: one table read per sample (a second only in a mixed block).

@@ -129,3 +129,31 @@ TEST(ColourLabeller, BackProjectsSamplesAndMarksTheBorderAndDepthSteps) {
   EXPECT_THROW(ColourLabeller(std::vector<HsvRange>{}), std::invalid_argument);
   EXPECT_THROW(labeller.label(rgb, 0, 1), std::invalid_argument);
 }
+
+TEST(ColourLabeller, OddSizesAndStepsStayInsideTheImage) {
+  ColourLabeller labeller({Brick::mbzirc("red").hsv});
+  CameraIntrinsics cam;
+  for (const cv::Size size : {cv::Size(1, 1), cv::Size(5, 1), cv::Size(1, 5), cv::Size(3, 3), cv::Size(7, 9),
+                              cv::Size(65, 3), cv::Size(641, 481)}) {
+    cv::Mat rgb(size, CV_8UC3, kRed), depth(size, CV_32FC1, cv::Scalar(1.0f));
+    cam.width = size.width, cam.height = size.height, cam.cx = size.width / 2.0, cam.cy = size.height / 2.0;
+    for (int step : {1, 2, 3, 4, 7, 63, 64}) {
+      const int n = labeller.label(rgb, step, 1);
+      const int off = step / 2;
+      const bool any_sample = off < size.width && off < size.height;
+      ASSERT_EQ(n, any_sample ? 1 : 0) << size << " step " << step;
+      if (!n) continue;
+      const auto& c = labeller.components()[0];
+      EXPECT_GE(c.bbox.x, 0);
+      EXPECT_GE(c.bbox.y, 0);
+      EXPECT_LE(c.bbox.x + c.bbox.width, size.width);
+      EXPECT_LE(c.bbox.y + c.bbox.height, size.height);
+      std::vector<float> xyz, normals;
+      std::vector<std::uint8_t> interior;
+      std::vector<std::int32_t> pixels;
+      const int m = labeller.points(0, depth, cam, 0.1f, 5.0f, 0.05f, 0.0f, xyz, interior, pixels, normals);
+      EXPECT_EQ(m, c.samples);
+      for (int p : pixels) EXPECT_LT(p, size.area());
+    }
+  }
+}

@@ -91,5 +91,5 @@ void define_multi(py::module_& m) {
           py::arg("max_depth") = 6.0f, py::arg("depth_jump") = 0.05f, py::arg("depth_jump_per_m2") = 0.0f,
           "The component's samples with a valid depth: (N, 3) float32 points (camera frame, metres), (N,) bool "
           "interior (its four grid neighbours in the component, the depth's second differences across it within depth_jump + depth_jump_per_m2 z^2), (N,) int32 pixel "
-          "index v * W + u, (N, 3) float32 normals (camera frame, towards the camera; zero for border samples).");
+          "index v * W + u, (N, 3) float32 normals (camera frame, towards the camera; zero where none was taken: border samples, and interior ones within 3 samples of the component's edge or across a depth edge).");
 }

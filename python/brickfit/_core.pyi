@@ -714,7 +714,7 @@ class ColourLabeller:
         """
     def points(self, component: typing.SupportsInt | typing.SupportsIndex, depth: typing.Any, camera: CameraIntrinsics, min_depth: typing.SupportsFloat | typing.SupportsIndex = 0.30000001192092896, max_depth: typing.SupportsFloat | typing.SupportsIndex = 6.0, depth_jump: typing.SupportsFloat | typing.SupportsIndex = 0.05000000074505806, depth_jump_per_m2: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> tuple[numpy.typing.NDArray[numpy.float32], numpy.typing.NDArray[numpy.bool], numpy.typing.NDArray[numpy.int32], numpy.typing.NDArray[numpy.float32]]:
         """
-        The component's samples with a valid depth: (N, 3) float32 points (camera frame, metres), (N,) bool interior (its four grid neighbours in the component, the depth's second differences across it within depth_jump + depth_jump_per_m2 z^2), (N,) int32 pixel index v * W + u, (N, 3) float32 normals (camera frame, towards the camera; zero for border samples).
+        The component's samples with a valid depth: (N, 3) float32 points (camera frame, metres), (N,) bool interior (its four grid neighbours in the component, the depth's second differences across it within depth_jump + depth_jump_per_m2 z^2), (N,) int32 pixel index v * W + u, (N, 3) float32 normals (camera frame, towards the camera; zero where none was taken: border samples, and interior ones within 3 samples of the component's edge or across a depth edge).
         """
     @property
     def colours(self) -> int:

@@ -24,11 +24,20 @@ def run_stockpile(out: str = "out/stockpile", seed: int = 0, duration: float = 6
     ``tracks.jsonl`` (per frame: every track's id, colour, status, validity, T_world_brick,
     sigma), ``summary.json``, ``overlay.png`` (the middle frame with the boxes) and, with
     ``video``, ``tracks.avi``."""
-    if duration <= 0 or (frames is not None and frames < 1):
-        raise ValueError(f"duration, frames: expected a positive duration and frames >= 1, got {duration}, {frames}")
+    if not (isinstance(duration, (int, float)) and 1.0 / 30.0 <= duration <= 600.0):
+        raise ValueError(f"duration: expected seconds in [1/30, 600] (one frame at least), got {duration!r}")
+    if frames is not None and frames < 1:
+        raise ValueError(f"frames: expected at least 1, got {frames}")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     seq = stockpile_sequence(seed=seed, duration=duration)
+    try:
+        return _run(seq, out_dir, seed, video, frames)
+    finally:
+        seq.close()
+
+
+def _run(seq, out_dir: Path, seed: int, video: bool, frames: Optional[int]) -> int:
     if frames is not None:
         del seq.T_world_cameras[frames:]
     cam = seq.camera.intrinsics
@@ -65,7 +74,6 @@ def run_stockpile(out: str = "out/stockpile", seed: int = 0, duration: float = 6
                       f"{1e3 * times[-1]:.1f} ms", flush=True)
     if writer is not None:
         writer.release()
-    seq.close()
     summary = {"seed": seed, "frames": len(times), "bricks": len(seq.colours), **scorer.result.summary(),
                "median_update_s": float(np.median(times)), "frames_per_s": float(1.0 / np.median(times))}
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")

@@ -21,6 +21,7 @@ not assume it.
 
 from __future__ import annotations
 
+import numbers
 import time
 from dataclasses import dataclass, field
 from typing import Optional
@@ -36,6 +37,7 @@ LAYER_MARGIN = 0.02     # m: points of a top face this far below a layer's top s
 BORDER_SAMPLES = 3      # grid samples from the image's border: a point there may be a cut end's
 EDGE_MARGIN = 0.005     # m: other points this little above a layer's top are its edge (normals across it tilt)
 AMBIGUOUS_COST = 0.15   # tilings this close in misfit (brick sizes) explain a part equally
+PRIOR_SEEN = 0.4        # of a brick's length a part must show along the length a prior gives it
 PRIOR_MARGIN = 0.3      # misfit (brick sizes) by which a part's extents overrule the prior direction
 MIN_SIDE_NORMALS = 20   # vertical faces' samples that fix a part's yaw (else its rectangle does)
 TILE_SIGMA = 0.004      # m: the least uncertainty of a centre that the tiling of a row fixes
@@ -84,17 +86,21 @@ class MultiConfig:
     def validate(self) -> None:
         for name in ("step", "min_samples", "min_points", "max_fit_points", "birth_frames", "reinit_after"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"MultiConfig.{name}: expected an integer >= 1, got {value!r}")
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 1 <= value <= 10**6:
+                raise ValueError(f"MultiConfig.{name}: expected an integer in [1, 1e6], got {value!r}")
+        if self.step > 64:
+            raise ValueError(f"MultiConfig.step: expected a grid pitch in [1, 64] pixels, got {self.step}")
+        if not isinstance(self.refine, _core.RefineConfig):
+            raise TypeError(f"MultiConfig.refine: expected a brickfit.RefineConfig, got {type(self.refine).__name__}")
         for name in ("min_depth", "max_depth", "depth_jump", "depth_jump_per_m2", "max_position_sigma", "max_yaw_sigma",
                      "gate", "fuse_gate",
                      "gate_floor", "yaw_gate", "coast_s", "process_noise"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < 1e6:
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0 < value < 1e6:
                 raise ValueError(f"MultiConfig.{name}: expected a positive finite number, got {value!r}")
         for name in ("min_inlier_ratio", "occluded_below"):
             value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not 0 <= value <= 1:
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0 <= value <= 1:
                 raise ValueError(f"MultiConfig.{name}: expected a share in [0, 1], got {value!r}")
         if self.motion not in ("static", "constant_velocity"):
             raise ValueError(f"MultiConfig.motion: expected 'static' or 'constant_velocity', got {self.motion!r}")
@@ -253,7 +259,7 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
     layers = np.where(top, np.floor((points_world[:, 2] - LAYER_MARGIN) / brick.height),
                       np.floor((points_world[:, 2] - EDGE_MARGIN) / brick.height))
     layers = np.clip(layers, 0, 50).astype(np.int64)
-    side = nz < 0.3
+    side = (nz < 0.3) & (np.einsum('ij,ij->i', normals_world, normals_world) > 0.25)  # zero: no normal there
     for layer in np.unique(layers):
         in_layer = np.flatnonzero(layers == layer)
         if len(in_layer) < 3:
@@ -274,7 +280,7 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
             yaw90 = _yaw90(xy, normals_world[idx[side[idx]], :2])
             u1 = np.array([np.cos(yaw90), np.sin(yaw90)])
             u2 = np.array([-u1[1], u1[0]])
-            s1, s2 = xy @ u1, xy @ u2  # the extents without the outermost 1 % (depth noise)
+            s1, s2 = xy @ u1, xy @ u2  # the extents without the outermost 0.5 % (depth noise)
             (lo1, hi1), (lo2, hi2) = _trimmed_range(s1), _trimmed_range(s2)
             # the interior samples stop a grid step short of the silhouette's edge on each side
             lo1, hi1, lo2, hi2 = lo1 - eroded / 2, hi1 + eroded / 2, lo2 - eroded / 2, hi2 + eroded / 2
@@ -501,9 +507,14 @@ class Detector:
                 long_u1: Optional[bool] = long_axis_from_prior(part, (prior_yaws or {}).get(colour, []))
                 if long_u1 is None:
                     long_u1 = long_axis_from_prior(part, frame_yaws)
-                against = part.cost_u1_less_u2 if long_u1 else -part.cost_u1_less_u2
-                if long_u1 is not None and against > PRIOR_MARGIN:
-                    long_u1 = None
+                if long_u1 is not None:
+                    # the prior's tiling must be plausible: the part's extent along the prior's
+                    # length at least PRIOR_SEEN of a brick (or its end at the image's border)
+                    against = part.cost_u1_less_u2 if long_u1 else -part.cost_u1_less_u2
+                    e_long = part.extents[0] if long_u1 else part.extents[1]
+                    cut = any(part.cut[0:2] if long_u1 else part.cut[2:4])
+                    if against > PRIOR_MARGIN or (e_long < PRIOR_SEEN * brick.length and not cut):
+                        long_u1 = None
                 sure_yaw = long_u1 is not None or not part.ambiguous
                 covered = any(q.layer == part.layer + 1 and len(q.idx) >= cfg.min_points for q in ps)
                 row = self._fit_row(part, brick, colour, pts, inner, world, t, long_u1, T_world_camera)
@@ -557,7 +568,7 @@ class Detector:
         if (m * n < 2 or any(part.cut) or abs(e_long - m * brick.length) > _slack(brick.length) * m
                 or abs(e_across - n * brick.width) > _slack(brick.width) * n):
             return None
-        row = _core.Brick(brick.name, m * brick.length, n * brick.width, brick.height, brick.mass * m * n, brick.hsv)
+        row = _core.Brick(brick.name, m * brick.length, n * brick.width, brick.height, brick.mass, brick.hsv)  # mass unused
         u1 = np.array([np.cos(part.yaw90), np.sin(part.yaw90)])
         u2 = np.array([-u1[1], u1[0]])
         u_long, u_across = (u1, u2) if lu1 else (u2, u1)

@@ -1,7 +1,8 @@
 """The multi-target tracker: one filter per brick, global association, birth and coasting.
 
 Every brick is filtered in the world frame (z up, the ground at z = 0) over its position and
-yaw with a constant-velocity model, so that static bricks stay put while the camera moves.
+yaw (a random walk by default, MultiConfig.motion; constant velocity optionally), so that
+static bricks stay put while the camera moves.
 Each frame's detections (:mod:`brickfit.multi.detect`) are associated with the tracks'
 predictions by the Hungarian method over Mahalanobis distances (gated by distance, yaw and
 colour); an unmatched detection starts a tentative track, born (given an id) after
@@ -103,6 +104,9 @@ class _State:
     age: int = 0
     rotation_var: tuple[float, float] = (0.0, 0.0)  # the last detection's rx, ry variances
     outliers: int = 0         # detections in a row left out by the matching step
+    fused: bool = False       # this frame's detection went into the filter
+    constrained_seen: bool = False  # a detection that fixed every direction went in once
+    displaced: int = 0        # frames in a row an unmatched detection lay over this unseen track
     detection: Optional[Detection] = None           # this frame's, or None
 
 
@@ -190,6 +194,7 @@ class MultiTracker:
         for s in self._states:
             s.filter.predict(dt)
             s.detection = None
+            s.fused = False
         priors: dict[int, list[float]] = {}
         for s in self._states:
             if s.id >= 0:
@@ -241,17 +246,19 @@ class MultiTracker:
             # out; as many in a row as reinit_after say the track is what was wrong: it restarts
             r = s.filter.residual(z)
             S = s.filter.P[:4, :4] + R
+            s.fused = True
             if s.id >= 0 and float(r @ np.linalg.solve(S, r)) > cfg.fuse_gate**2:
                 s.outliers += 1
                 if s.outliers < cfg.reinit_after:
-                    s.hits += 1
-                    s.last_seen = stamp
-                    s.detection = d
-                    matched_d.add(j)
-                    continue
-                s.filter = _Filter(z, R, cfg.process_noise, cfg.motion == "static")
-            s.outliers = 0
-            s.filter.update(z, R)
+                    s.fused = False  # seen (its identity kept), not trusted this frame
+                else:
+                    s.filter = _Filter(z, R, cfg.process_noise, cfg.motion == "static")  # restarted from it
+                    s.outliers = 0
+            else:
+                s.outliers = 0
+                s.filter.update(z, R)
+            s.constrained_seen |= d.constrained and s.fused
+            s.displaced = 0
             s.hits += 1
             s.last_seen = stamp
             s.detection = d
@@ -266,11 +273,24 @@ class MultiTracker:
         for j, d in enumerate(detections):
             if j in matched_d:
                 continue
-            if any(s.colour == d.colour and _boxes_overlap(flat_pose(*s.filter.x[:4]), d.T_world_brick, self.bricks[d.colour])
-                   for s in kept):
+            over = [s for s in kept if s.colour == d.colour and
+                    _boxes_overlap(flat_pose(*s.filter.x[:4]), d.T_world_brick, self.bricks[d.colour])]
+            if over:
+                # one brick seen twice: no birth. But a born track that sees nothing of its own
+                # while this detection persists over it, reinit_after frames in a row, is where
+                # the brick was: it restarts from the detection (a pushed brick keeps its id)
+                s = over[0]
+                if s.id >= 0 and s.detection is None:
+                    s.displaced += 1
+                    if s.displaced >= cfg.reinit_after:
+                        z, R = measured[j]
+                        s.filter = _Filter(z, R, cfg.process_noise, cfg.motion == "static")
+                        s.detection, s.fused, s.last_seen, s.displaced = d, True, stamp, 0
+                        s.constrained_seen = d.constrained
                 continue
             z, R = measured[j]
-            st = _State(d.colour, _Filter(z, R, cfg.process_noise, cfg.motion == "static"), last_seen=stamp, detection=d)
+            st = _State(d.colour, _Filter(z, R, cfg.process_noise, cfg.motion == "static"), last_seen=stamp, detection=d,
+                        fused=True, constrained_seen=d.constrained)
             st.rotation_var = (float(d.covariance[3, 3]), float(d.covariance[4, 4]))
             kept.append(st)
         self._states = kept
@@ -307,7 +327,10 @@ class MultiTracker:
                 status = "occluded"
             else:
                 status = "tracked"
-            out.append(Track(s.id, self.bricks[s.colour].name, d is not None and sure, T_camera_world @ T_world_brick,
+            # trusted: seen and fused this frame, every direction sure, and once fixed by a
+            # detection that fixed every direction itself (not by ambiguous parts alone)
+            valid = d is not None and s.fused and s.constrained_seen and sure
+            out.append(Track(s.id, self.bricks[s.colour].name, valid, T_camera_world @ T_world_brick,
                              T_world_brick, cov, status, d.visible_fraction if d is not None else 0.0, stamp, s.age))
         out.sort(key=lambda t: t.id)
         return out
