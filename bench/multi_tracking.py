@@ -2,7 +2,8 @@
 on rendered MBZIRC-like stockpiles and on a brick hidden for a second, scored against the
 simulator's truth, and its one-pass labelling timed against today's per-colour segmentation.
 
-Stockpile sequences (brickfit.sim.stockpile.stockpile_sequence): 14 bricks in the four colours
+Stockpile sequences (brickfit.sim.stockpile.stockpile_sequence, and stockpile_approach_sequence
+driving towards the pile from 4.5 m to 1.6 m): 14 bricks in the four colours
 (rows of 4 red, 3 green, 2 blue, 2 orange side by side, touching; 2 red and 1 green on top), a
 camera 0.9 m high driving past at 0.5 m/s and turning to keep aiming at the pile, 6 s at 30 Hz,
 640x480, Kinect-like noise, seeded. Occlusion sequences (occlusion_sequence): a red brick 2 m
@@ -30,7 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import brickfit  # noqa: E402
 import common  # noqa: E402
 from brickfit.multi.scoring import Scorer  # noqa: E402
-from brickfit.sim.stockpile import occlusion_sequence, stockpile_sequence  # noqa: E402
+from brickfit.sim.stockpile import occlusion_sequence, stockpile_approach_sequence, stockpile_sequence  # noqa: E402
 
 
 def run_sequence(seq, label: str) -> tuple[dict[str, Any], list]:
@@ -108,13 +109,17 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--occlusion-seeds", type=int, nargs="+", default=[0, 1])
+    parser.add_argument("--approach-seeds", type=int, nargs="+", default=[0])
     args = parser.parse_args(argv)
-    result: dict[str, Any] = {"stockpile": {}, "occlusion": {}}
+    result: dict[str, Any] = {"stockpile": {}, "approach": {}, "occlusion": {}}
     sample_frames: list = []
     for seed in args.seeds:
         r, frames = run_sequence(stockpile_sequence(seed=seed), f"stockpile seed {seed}")
         result["stockpile"][str(seed)] = r
         sample_frames += frames
+    for seed in args.approach_seeds:
+        r, _ = run_sequence(stockpile_approach_sequence(seed=seed), f"approach seed {seed}")
+        result["approach"][str(seed)] = r
     for seed in args.occlusion_seeds:
         r, _ = run_sequence(occlusion_sequence(seed=seed), f"occlusion seed {seed}")
         result["occlusion"][str(seed)] = r
@@ -126,12 +131,14 @@ def main(argv: list[str] | None = None) -> int:
         "stockpile_good_share": sum(p["good"] for p in piles) / max(1, sum(p["half_visible"] for p in piles)),
         "stockpile_wrong_valid": sum(p["wrong_valid"] for p in piles),
         "stockpile_valid_poses": sum(p["valid_poses"] for p in piles),
-        "identity_switches": sum(p["identity_switches"] for p in piles + list(result["occlusion"].values())),
+        "identity_switches": sum(p["identity_switches"] for p in piles + list(result["occlusion"].values())
+                                 + list(result["approach"].values())),
         "colour_swaps": sum(p["colour_swaps"] for p in piles),
         "stockpile_median_frames_per_s": float(np.median([p["frames_per_s"] for p in piles])),
     }
     result["config"] = {"resolution": "640x480", "noise": "KinectNoise()", "fps": 30, "speed_m_s": 0.5,
                         "bricks": 14, "seeds": args.seeds, "occlusion_seeds": args.occlusion_seeds,
+                        "approach_seeds": args.approach_seeds, "approach": "4.5 m to 1.6 m at 0.5 m/s, 0.9 m high",
                         "multi_config": {k: v for k, v in vars(brickfit.MultiConfig()).items() if k != "refine"}}
     path = common.write_json("multi_tracking.json", result)
     tot = result["totals"]

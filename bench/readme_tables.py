@@ -196,8 +196,8 @@ def multi() -> list[str]:
     lines = ["| sequence | frames | half-visible (brick, frame) | tracked within 10 mm, 3 deg | valid poses | "
              "valid > 3 cm off | worst valid | identity switches | ghosts | frames/s |",
              "|---|---|---|---|---|---|---|---|---|---|"]
-    for kind in ("stockpile", "occlusion"):
-        for seed, r in d[kind].items():
+    for kind in ("stockpile", "approach", "occlusion"):
+        for seed, r in d.get(kind, {}).items():
             lines.append(f"| {kind} seed {seed} | {r['frames']} | {r['half_visible']} | {r['good_share']:.1%} | "
                          f"{r['valid_poses']} | {r['wrong_valid']} | {100 * r['worst_valid_error_m']:.1f} cm | "
                          f"{r['identity_switches']} | {r['ghosts']} | {r['frames_per_s']:.0f} |")

@@ -47,6 +47,7 @@ PART_SLACK = 0.03       # m, plus 3 % of the size: a tile this much shorter than
 def _slack(size: float) -> float:
     return PART_SLACK + 0.03 * size
 POSITION_FLOOR = 0.003  # m: the least position sigma a detection claims (depth noise is correlated)
+DEPTH_FLOOR_SHARE = 0.5  # ... and at least this share of the depth noise at the brick's range
 YAW_FLOOR = np.radians(0.5)
 
 
@@ -644,12 +645,17 @@ class Detector:
         # (a fit's unbounded variance would only make the filter's equations ill-conditioned)
         cov = np.where(np.isfinite(cov), cov, 0.0)
         cap = (2.0 * brick.length) ** 2
+        # the floor grows with the depth noise at the brick's range (its errors are correlated
+        # over the brick's points: averaging them does not take it away)
+        z = float(T_camera_brick[2, 3])
+        sigma_z = cfg.refine.depth_sigma_a + cfg.refine.depth_sigma_b * (z - 0.4) ** 2
+        position_floor = max(POSITION_FLOOR, DEPTH_FLOOR_SHARE * sigma_z)
         for j, floor in ((0, slack[0]), (1, slack[1]), (2, 0.0)):
             if not cov[j, j] < cap:
                 cov[j, :] = 0.0
                 cov[:, j] = 0.0
                 cov[j, j] = cap
-            cov[j, j] = max(cov[j, j], floor**2, POSITION_FLOOR**2)
+            cov[j, j] = max(cov[j, j], floor**2, position_floor**2)
         for j in (3, 4, 5):
             if not cov[j, j] < (np.pi / 2) ** 2:
                 cov[j, :] = 0.0

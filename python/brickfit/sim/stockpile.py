@@ -4,7 +4,8 @@ MBZIRC 2020's ground robots took bricks from stockpiles: same-colour bricks side
 rows (their long faces touching), in four colours (red 0.30 m, green 0.60 m, blue 1.20 m,
 orange 1.80 m; all 0.20 x 0.20 m in section). :func:`stockpile_scene` lays such rows on the
 ground, a second layer on some, with seeded small offsets; :func:`stockpile_sequence` drives a
-camera past it at 0.5 m/s while turning to keep it in view; :func:`occlusion_sequence` moves a
+camera past it at 0.5 m/s while turning to keep it in view, :func:`stockpile_approach_sequence`
+towards it; :func:`occlusion_sequence` moves a
 camera sideways so that a pillar hides a brick for about a second.
 """
 
@@ -117,6 +118,26 @@ def stockpile_sequence(seed: int = 0, speed: float = 0.5, duration: float = 6.0,
         eye = np.array([0.0, y0 + speed * k / fps, height])
         target = pile.centre + np.array([0.0, 0.4 * (eye[1] - pile.centre[1]), 0.0])
         poses.append(look_at(eye, target))
+    return MultiSequence(pile.scene, camera, pile.colours, poses, fps)
+
+
+def stockpile_approach_sequence(seed: int = 0, speed: float = 0.5, start: float = 4.5, end: float = 1.6,
+                                fps: float = 30.0, height: float = 0.9,
+                                intrinsics: Optional[_core.CameraIntrinsics] = None,
+                                noise: Optional[KinectNoise] = KinectNoise(), renderer: str = "auto",
+                                rows: tuple[tuple[str, int, int], ...] = DEFAULT_ROWS) -> MultiSequence:
+    """A camera ``height`` m up driving at ``speed`` m/s towards a seeded stockpile, from
+    ``start`` to ``end`` metres before its centre, aiming at it (the pile's yaw and the line's
+    lateral offset are seeded)."""
+    if not 0 < end < start or speed <= 0:
+        raise ValueError(f"start, end, speed: expected 0 < end < start and speed > 0, got {start}, {end}, {speed}")
+    rng = np.random.default_rng([seed, 8])
+    yaw = float(rng.uniform(-0.3, 0.3))
+    pile = stockpile_scene(seed, rows=rows, origin=(start, 0.0), yaw=yaw, renderer=renderer)
+    camera = RgbdCamera(intrinsics or _core.CameraIntrinsics(), noise=noise, seed=seed, renderer=renderer)  # type: ignore[arg-type]
+    lateral = float(rng.uniform(-0.3, 0.3))
+    n = int(np.floor((start - end) / speed * fps)) + 1
+    poses = [look_at(np.array([speed * k / fps, lateral, height]), pile.centre) for k in range(n)]
     return MultiSequence(pile.scene, camera, pile.colours, poses, fps)
 
 
