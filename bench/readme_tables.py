@@ -207,8 +207,9 @@ def multi() -> list[str]:
     stages = ", ".join(f"{k} {1e3 * sum(s[k] for s in st) / len(st):.1f} ms" for k in st[0])
     lines += ["", f"Stockpiles together: {t['stockpile_good']}/{t['stockpile_half_visible']} "
               f"({t['stockpile_good_share']:.1%}) tracked within 10 mm and 3 deg, {t['stockpile_wrong_valid']} of "
-              f"{t['stockpile_valid_poses']} valid poses more than 3 cm off, {t['identity_switches']} identity "
-              f"switches, {t['colour_swaps']} colour swaps, {t['stockpile_median_frames_per_s']:.0f} frames/s "
+              f"{t['stockpile_valid_poses']} valid poses more than 3 cm off, "
+              f"{sum(r['identity_switches'] for r in d['stockpile'].values())} identity switches, "
+              f"{t['colour_swaps']} colour swaps, {t['stockpile_median_frames_per_s']:.0f} frames/s "
               f"(stages, median: {stages}). Hidden for a second: back with its identity "
               + ", ".join(f"{-o['frames_late']} frames before" if o["frames_late"] is not None and o["frames_late"] < 0
                           else f"{o['frames_late']} frames after" for o in occ)
