@@ -62,7 +62,7 @@ test-cpp: system build/core/.configured
 # there (CPython keeps its own allocations to the end by design).
 SAN_PRELOAD = $(shell gcc -print-file-name=libasan.so) $(shell gcc -print-file-name=libstdc++.so)
 SAN_TESTS   = tests/test_api.py tests/test_bad_inputs.py tests/test_pipeline_steps.py tests/test_moving_camera.py tests/test_ground_truth.py \
-              tests/test_threads.py
+              tests/test_threads.py tests/test_multi_tracker.py
 build/sanitize/.configured: CMakeLists.txt cpp/CMakeLists.txt cpp/tests/CMakeLists.txt | install
 	cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBRICKFIT_BUILD_TESTS=ON -DBRICKFIT_SANITIZE=ON \
 	  -DBRICKFIT_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(CURDIR)/$(PY) -Dpybind11_DIR=$$($(PY) -m pybind11 --cmakedir)

@@ -18,6 +18,12 @@ Example::
     est = tracker.update(rgb, depth)          # uint8 (H, W, 3) RGB, float32 (H, W) metres
     if est.valid:
         T_camera_brick = est.pose             # (4, 4) float64
+
+Every brick of every colour at once, with identities (docs/multi_tracking.md)::
+
+    mt = brickfit.MultiTracker(cam)           # the four MBZIRC colours
+    for tr in mt.update(rgb, depth, T_world_camera=T, stamp=t):
+        tr.id, tr.colour, tr.valid, tr.status, tr.T_world_brick, tr.covariance
 """
 
 from __future__ import annotations
