@@ -66,12 +66,7 @@ def draw_estimate(
             inside = (uv[:, 0] >= 0) & (uv[:, 0] < out.shape[1]) & (uv[:, 1] >= 0) & (uv[:, 1] < out.shape[0])
             out[uv[inside, 1], uv[inside, 0]] = (255, 230, 0)
         draw_box(out, T_camera_brick, brick, camera, (0, 220, 0), 2)
-    if lines:
-        banner = out[: 8 + 20 * len(lines)]
-        banner[:] = (banner.astype(np.float32) * 0.35).astype(np.uint8)
-    for i, text in enumerate(lines):
-        cv2.putText(out, text, (8, 20 + 20 * i), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
-    return out
+    return _banner(out, lines)
 
 
 # Box colours per brick colour (RGB), bright enough to see on the brick itself.
@@ -94,9 +89,14 @@ def draw_tracks(rgb: npt.NDArray[np.uint8], camera: _core.CameraIntrinsics, trac
             if np.isfinite(u) and np.isfinite(v):
                 cv2.putText(out, f"{tr.id} {tr.status[:5]}", (int(u) - 20, int(v)), cv2.FONT_HERSHEY_SIMPLEX, 0.4,
                             (255, 255, 255), 1, cv2.LINE_AA)
+    return _banner(out, lines)
+
+
+def _banner(out: npt.NDArray[np.uint8], lines: Sequence[str]) -> npt.NDArray[np.uint8]:
+    """Text lines at the top left, on a darkened band."""
     if lines:
-        banner = out[: 8 + 20 * len(lines)]
-        banner[:] = (banner.astype(np.float32) * 0.35).astype(np.uint8)
+        band = out[: 8 + 20 * len(lines)]
+        band[:] = (band.astype(np.float32) * 0.35).astype(np.uint8)
     for i, text in enumerate(lines):
         cv2.putText(out, text, (8, 20 + 20 * i), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
     return out
