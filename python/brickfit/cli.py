@@ -28,6 +28,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     pile.add_argument("--duration", type=float, default=6.0, help="seconds of driving past (default 6)")
     pile.add_argument("--frames", type=int, default=None, help="stop after this many frames")
     pile.add_argument("--video", action="store_true", help="also tracks.avi, every frame with the boxes")
+    track = sub.add_parser("track", help="track every brick in a recording (ROS 1/2 bag, MCAP, TUM RGB-D folder)")
+    track.add_argument("input", help="a ROS 1 .bag, a ROS 2 bag (folder, .db3 or .mcap), an .mcap file, or a TUM folder")
+    track.add_argument("--out", default="out/track", help="folder for tracks.jsonl, <id>_<colour>.tum, summary.json")
+    track.add_argument("--colours", default=",".join(COLOURS), help="comma-separated (default all four)")
+    track.add_argument("--every", type=int, default=1, help="track every N-th frame")
+    track.add_argument("--rgb-topic", default=None)
+    track.add_argument("--depth-topic", default=None)
+    track.add_argument("--info-topic", default=None)
+    track.add_argument("--intrinsics", default=None, metavar="FX,FY,CX,CY", help="pixels; for a TUM folder")
+    track.add_argument("--camera-height", type=float, default=0.7, help="metres above the ground (default 0.7)")
+    track.add_argument("--camera-pitch", type=float, default=45.0, help="degrees down (default 45)")
+    track.add_argument("--video", action="store_true", help="also tracks.avi with the boxes drawn")
     trials = sub.add_parser("trials", help="randomised grasp trials in the simulator")
     trials.add_argument("--n", type=int, default=10, help="number of trials")
     trials.add_argument("--strategy", default="nonstop", choices=STRATEGIES,
@@ -75,6 +87,27 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers, base, video=args.video,
                              time_limit_s=args.time_limit)
         return _trials_exit_code(summary)
+    if args.command == "track":
+        from brickfit.recordings.readers import RecordingError
+        from brickfit.recordings.track import run_track
+
+        intr = None
+        if args.intrinsics is not None:
+            try:
+                intr = tuple(float(v) for v in args.intrinsics.split(","))
+            except ValueError:
+                parser.error(f"--intrinsics: expected fx,fy,cx,cy in pixels, got {args.intrinsics!r}")
+        try:
+            summary = run_track(args.input, args.out, [c for c in args.colours.split(",") if c], args.every,
+                                args.rgb_topic, args.depth_topic, args.info_topic, intr,  # type: ignore[arg-type]
+                                args.camera_height, args.camera_pitch, args.video)
+        except RecordingError as e:
+            print(f"brickfit track: {e}", file=sys.stderr)
+            return 1
+        except ValueError as e:
+            parser.error(str(e))
+        print(f"{summary['frames']} frames, bricks {summary['bricks']}; wrote {args.out}/")
+        return 0
     if args.command == "stockpile":
         from brickfit.stockpile_demo import run_stockpile
 

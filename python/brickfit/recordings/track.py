@@ -1,0 +1,115 @@
+"""``brickfit track INPUT --out DIR``: the trackers over a recording, standard trajectories out.
+
+Writes ``DIR/tracks.jsonl`` (a line per frame: its stamp and every brick's id, colour, validity,
+status, pose as translation + quaternion (x, y, z, w) in the camera's optical frame, covariance
+in the brick frame), one TUM trajectory per brick ``DIR/<id>_<colour>.tum`` (``timestamp tx ty
+tz qx qy qz qw``, the brick in the camera's optical frame, valid poses only: what evo and SLAM
+tools read), ``DIR/summary.json`` and, with ``video``, ``DIR/tracks.avi``."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Optional, Sequence
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+import brickfit
+from brickfit.draw import draw_tracks
+from brickfit.recordings.readers import RecordingError, open_recording
+
+
+def quaternion_xyzw(R: npt.NDArray[np.float64]) -> list[float]:
+    """A rotation matrix as a unit quaternion (x, y, z, w), w >= 0."""
+    w = np.sqrt(max(0.0, 1.0 + R[0, 0] + R[1, 1] + R[2, 2])) / 2
+    x = np.copysign(np.sqrt(max(0.0, 1.0 + R[0, 0] - R[1, 1] - R[2, 2])) / 2, R[2, 1] - R[1, 2])
+    y = np.copysign(np.sqrt(max(0.0, 1.0 - R[0, 0] + R[1, 1] - R[2, 2])) / 2, R[0, 2] - R[2, 0])
+    z = np.copysign(np.sqrt(max(0.0, 1.0 - R[0, 0] - R[1, 1] + R[2, 2])) / 2, R[1, 0] - R[0, 1])
+    q = np.array([x, y, z, w])
+    return (q / np.linalg.norm(q)).tolist()
+
+
+def mount(height: float, pitch_deg: float) -> npt.NDArray[np.float64]:
+    """T_world_camera of a camera ``height`` m above the ground pitched down by ``pitch_deg``."""
+    T = np.asarray(brickfit.default_T_world_camera(np.radians(pitch_deg)))
+    T[2, 3] = height
+    return T
+
+
+def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOURS), every: int = 1,
+              rgb_topic: Optional[str] = None, depth_topic: Optional[str] = None, info_topic: Optional[str] = None,
+              intrinsics: Optional[tuple[float, float, float, float]] = None, camera_height: float = 0.7,
+              camera_pitch_deg: float = 45.0, video: bool = False, progress: bool = True) -> dict:
+    """Tracks every brick of ``colours`` (brickfit.MultiTracker) in the recording at ``path``;
+    the camera's pose is its mount (``camera_height`` m above the ground, pitched down by
+    ``camera_pitch_deg``: the world frame the tracker needs for the ground). Frames up to an
+    error in the recording are processed and written; the error is raised after."""
+    for c in colours:
+        if c not in brickfit.COLOURS:
+            raise ValueError(f"colours: expected names among {list(brickfit.COLOURS)}, got {c!r}")
+    if not colours:
+        raise ValueError("colours: expected at least one colour")
+    if not (isinstance(every, int) and every >= 1):
+        raise ValueError(f"every: expected an integer >= 1, got {every!r}")
+    rec = open_recording(path, rgb_topic, depth_topic, info_topic, intrinsics)
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    bricks = [brickfit.Brick.mbzirc(c) for c in colours]
+    T_world_camera = mount(camera_height, camera_pitch_deg)
+    mt = brickfit.MultiTracker(rec.camera, bricks, T_world_camera=T_world_camera)
+    trajectories: dict[str, list[str]] = {}
+    writer, frames, times, error = None, 0, [], None
+    try:
+        with open(out_dir / "tracks.jsonl", "w") as log:
+            for k, frame in enumerate(rec):
+                if k % every:
+                    continue
+                t0 = time.perf_counter()
+                tracks = mt.update(frame.rgb, frame.depth, stamp=frame.stamp)
+                times.append(time.perf_counter() - t0)
+                frames += 1
+                rows = []
+                for tr in tracks:
+                    q = quaternion_xyzw(tr.pose[:3, :3])
+                    t = tr.pose[:3, 3].tolist()
+                    rows.append({"id": tr.id, "colour": tr.colour, "valid": tr.valid, "status": tr.status,
+                                 "translation": t, "quaternion_xyzw": q, "covariance": tr.covariance.tolist(),
+                                 "visible_fraction": tr.visible_fraction})
+                    if tr.valid:
+                        trajectories.setdefault(f"{tr.id}_{tr.colour}", []).append(
+                            f"{frame.stamp:.6f} " + " ".join(f"{v:.6f}" for v in t + q))
+                log.write(json.dumps({"stamp": frame.stamp, "bricks": rows}) + "\n")
+                if video:
+                    if writer is None:
+                        writer = cv2.VideoWriter(str(out_dir / "tracks.avi"), cv2.VideoWriter_fourcc(*"MJPG"), 30.0,
+                                                 (rec.camera.width, rec.camera.height))
+                    pic = draw_tracks(frame.rgb, rec.camera, tracks, {b.name: b for b in bricks},
+                                      [f"{frame.stamp:.3f} s, {len(tracks)} bricks"])
+                    writer.write(cv2.cvtColor(pic, cv2.COLOR_RGB2BGR))
+                if progress and frames % 30 == 1:
+                    print(f"\r  frame {k + 1}: {len(tracks)} bricks ({sum(t.valid for t in tracks)} valid)", end="",
+                          file=sys.stderr, flush=True)
+    except RecordingError as e:
+        error = e
+    finally:
+        if progress:
+            print(file=sys.stderr)
+        if writer is not None:
+            writer.release()
+        rec.close()
+    for name, lines in trajectories.items():
+        (out_dir / f"{name}.tum").write_text("# timestamp tx ty tz qx qy qz qw (brick in the camera's optical frame)\n"
+                                             + "\n".join(lines) + "\n")
+    summary = {"input": str(path), "source": rec.source, "frames": frames, "bricks": sorted(trajectories),
+               "camera": {"fx": rec.camera.fx, "fy": rec.camera.fy, "cx": rec.camera.cx, "cy": rec.camera.cy,
+                          "width": rec.camera.width, "height": rec.camera.height},
+               "median_update_s": float(np.median(times)) if times else None,
+               "error": None if error is None else str(error)}
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    if error is not None:
+        raise error
+    return summary
