@@ -12,7 +12,7 @@ OUT      ?= out/demo
 CORE_SRC := $(shell find cpp -name '*.cpp' -o -name '*.hpp' -o -name CMakeLists.txt -o -name '*.cmake') CMakeLists.txt
 PY_BIND  := $(wildcard python/bindings/*.cpp python/bindings/*.hpp)
 
-.PHONY: all demo trial test test-cpp test-python test-sanitize leak-check fuzz fuzz-smoke bench bench-cpp bench-python bench-visp stubs system venv install clean
+.PHONY: all demo sample trial test test-cpp test-python test-sanitize leak-check fuzz fuzz-smoke bench bench-cpp bench-python bench-visp stubs system venv install clean
 
 all: install
 
@@ -42,6 +42,13 @@ demo: install
 	$(VENV)/bin/brickfit trials --n 1 --strategy nonstop --seed 2 --video --out $(OUT)/trial
 	$(VENV)/bin/brickfit demo --out $(OUT)/tracking
 	$(VENV)/bin/brickfit stockpile --duration 3 --out $(OUT)/stockpile
+
+# The package's sample recording (a ROS 2 MCAP bag rendered from the simulator, about 2 s) and
+# `brickfit track` over it: the README's recordings example.
+sample: install
+	rm -rf out/sample out/track
+	$(VENV)/bin/brickfit sample --out out/sample
+	$(VENV)/bin/brickfit track out/sample --out out/track
 
 trial: install
 	$(VENV)/bin/brickfit trials --n 1 --strategy nonstop --seed 2 --video --out out/trial

@@ -19,9 +19,9 @@ from brickfit.recordings.track import mount, quaternion_xyzw, run_track
 from brickfit.sim import BrickScene, KinectNoise, RgbdCamera
 
 rosbags = pytest.importorskip("rosbags")
-from rosbags.rosbag1 import Writer as Writer1  # noqa: E402
-from rosbags.rosbag2 import StoragePlugin, Writer as Writer2  # noqa: E402
 from rosbags.typesys import Stores, get_typestore  # noqa: E402
+
+from brickfit.recordings.writer import frame_messages, image_message, write_bag, write_sample  # noqa: E402
 
 FRAMES = 8
 TS = get_typestore(Stores.ROS2_HUMBLE)
@@ -43,65 +43,20 @@ def rendered():
     return cam, frames, truth
 
 
-def _header(stamp: float, frame_id: str = "camera_color_optical_frame"):
-    sec = int(stamp)
-    return TS.types["std_msgs/msg/Header"](
-        stamp=TS.types["builtin_interfaces/msg/Time"](sec=sec, nanosec=int(round((stamp - sec) * 1e9))), frame_id=frame_id)
-
-
-def _image(stamp: float, array: np.ndarray, encoding: str):
-    h, w = array.shape[:2]
-    data = np.ascontiguousarray(array).view(np.uint8).reshape(-1)
-    return TS.types["sensor_msgs/msg/Image"](header=_header(stamp), height=h, width=w, encoding=encoding,
-                                             is_bigendian=0, step=data.size // h, data=data)
-
-
-def _info(stamp: float, cam):
-    k = np.array([cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1], float)
-    roi = TS.types["sensor_msgs/msg/RegionOfInterest"](x_offset=0, y_offset=0, height=0, width=0, do_rectify=False)
-    return TS.types["sensor_msgs/msg/CameraInfo"](
-        header=_header(stamp), height=cam.height, width=cam.width, distortion_model="plumb_bob", d=np.zeros(5),
-        k=k, r=np.eye(3).reshape(-1), p=np.concatenate([k.reshape(3, 3), np.zeros((3, 1))], axis=1).reshape(-1),
-        binning_x=0, binning_y=0, roi=roi)
-
-
 def _messages(cam, frames, colour_encoding="rgb8", depth_encoding="16UC1", extra_colour_topic=False):
-    out = []
-    for f in frames:
-        rgb = f.rgb
-        if colour_encoding == "bgr8":
-            rgb = rgb[:, :, ::-1]
-        elif colour_encoding in ("rgba8", "bgra8"):
-            rgb = np.concatenate([rgb if colour_encoding == "rgba8" else rgb[:, :, ::-1],
-                                  np.full(rgb.shape[:2] + (1,), 255, np.uint8)], axis=2)
-        depth = (np.round(f.depth * 1000.0).astype(np.uint16) if depth_encoding == "16UC1"
-                 else f.depth.astype(np.float32))
-        t = f.stamp
-        out.append(("/camera/color/image_raw", "sensor_msgs/msg/Image", t, _image(t, rgb, colour_encoding)))
-        out.append(("/camera/aligned_depth_to_color/image_raw", "sensor_msgs/msg/Image", t + 0.004,
-                    _image(t + 0.004, depth, depth_encoding)))
-        out.append(("/camera/color/camera_info", "sensor_msgs/msg/CameraInfo", t, _info(t, cam)))
-        if extra_colour_topic:
-            out.append(("/other/image", "sensor_msgs/msg/Image", t, _image(t, f.rgb, "rgb8")))
+    out = frame_messages(frames, cam, colour_encoding, depth_encoding)
+    if extra_colour_topic:
+        out += [("/other/image", "sensor_msgs/msg/Image", f.stamp, image_message(TS, f.stamp, f.rgb, "rgb8"))
+                for f in frames]
     return out
 
 
-def write_ros2(path, messages, storage=StoragePlugin.SQLITE3):
-    with Writer2(path, version=9, storage_plugin=storage) as w:
-        conns = {}
-        for topic, msgtype, t, msg in messages:
-            if topic not in conns:
-                conns[topic] = w.add_connection(topic, msgtype, typestore=TS)
-            w.write(conns[topic], int(t * 1e9), TS.serialize_cdr(msg, msgtype))
+def write_ros2(path, messages, storage="ros2"):
+    write_bag(path, messages, storage)
 
 
 def write_ros1(path, messages):
-    with Writer1(path) as w:
-        conns = {}
-        for topic, msgtype, t, msg in messages:
-            if topic not in conns:
-                conns[topic] = w.add_connection(topic, msgtype, typestore=TS)
-            w.write(conns[topic], int(t * 1e9), TS.serialize_ros1(msg, msgtype))
+    write_bag(path, messages, "ros1")
 
 
 def _check(out, truth, frames=FRAMES):
@@ -130,7 +85,7 @@ def test_bags_of_every_kind_are_tracked_against_the_truth(rendered, tmp_path, ki
         write_ros1(path, msgs)
     else:
         path = tmp_path / "rec"
-        write_ros2(path, msgs, StoragePlugin.MCAP if kind == "mcap" else StoragePlugin.SQLITE3)
+        write_ros2(path, msgs, kind)
     out = tmp_path / "out"
     summary = run_track(str(path), str(out), colours=["red"], progress=False)
     assert summary["source"]["rgb"] == "/camera/color/image_raw"
@@ -182,7 +137,7 @@ def test_bad_recordings_are_named(rendered, tmp_path):
     assert open_recording(tmp_path / "two", rgb_topic="/other/image").rgb_topic == "/other/image"
     # an unsupported depth encoding
     msgs = _messages(cam, frames[:2])
-    msgs = [(t, ty, s, _image(s, np.zeros((cam.height, cam.width), np.uint8), "mono8"))
+    msgs = [(t, ty, s, image_message(TS, s, np.zeros((cam.height, cam.width), np.uint8), "mono8"))
             if "depth" in t else (t, ty, s, m) for t, ty, s, m in msgs]
     write_ros2(tmp_path / "mono8", msgs)
     with pytest.raises(RecordingError, match="--depth-topic"):
@@ -193,7 +148,7 @@ def test_bad_recordings_are_named(rendered, tmp_path):
     # images whose size disagrees with the camera info: the frames before it are processed
     small = cv2.resize(frames[2].rgb, (320, 240))
     msgs = _messages(cam, frames[:3])
-    msgs = [(t, ty, s, _image(s, small, "rgb8")) if t.endswith("color/image_raw") and s == frames[2].stamp
+    msgs = [(t, ty, s, image_message(TS, s, small, "rgb8")) if t.endswith("color/image_raw") and s == frames[2].stamp
             else (t, ty, s, m) for t, ty, s, m in msgs]
     write_ros2(tmp_path / "sizes", msgs)
     out = tmp_path / "out_sizes"
@@ -216,3 +171,12 @@ def test_quaternions_are_unit_and_round_trip():
                       [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
         got = np.array(quaternion_xyzw(R))
         assert np.allclose(got, q * np.sign(w), atol=1e-9)
+
+
+def test_the_sample_recording_shows_its_two_bricks(tmp_path):
+    path = write_sample(tmp_path / "sample", seconds=0.5, fps=10)
+    summary = run_track(str(path), str(tmp_path / "out"), progress=False)
+    assert summary["frames"] == 5
+    last = json.loads((tmp_path / "out" / "tracks.jsonl").read_text().splitlines()[-1])["bricks"]
+    assert {b["colour"] for b in last} == {"red", "blue"}
+    assert any(b["valid"] and b["colour"] == "red" for b in last)

@@ -40,6 +40,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     track.add_argument("--camera-height", type=float, default=0.7, help="metres above the ground (default 0.7)")
     track.add_argument("--camera-pitch", type=float, default=45.0, help="degrees down (default 45)")
     track.add_argument("--video", action="store_true", help="also tracks.avi with the boxes drawn")
+    sample = sub.add_parser("sample", help="write the package's sample recording (rendered, RealSense-style topics)")
+    sample.add_argument("--out", default="out/sample", help="the bag to write (a folder for ROS 2, a .bag for ROS 1)")
+    sample.add_argument("--kind", default="mcap", choices=("mcap", "ros2", "ros1"),
+                        help="ROS 2 with MCAP storage (default), ROS 2 sqlite3, or ROS 1")
+    sample.add_argument("--seconds", type=float, default=2.0)
     trials = sub.add_parser("trials", help="randomised grasp trials in the simulator")
     trials.add_argument("--n", type=int, default=10, help="number of trials")
     trials.add_argument("--strategy", default="nonstop", choices=STRATEGIES,
@@ -107,6 +112,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         except ValueError as e:
             parser.error(str(e))
         print(f"{summary['frames']} frames, bricks {summary['bricks']}; wrote {args.out}/")
+        return 0
+    if args.command == "sample":
+        from pathlib import Path
+
+        from brickfit.recordings.writer import write_sample
+
+        if Path(args.out).exists():
+            parser.error(f"--out: {args.out} exists; remove it or name another")
+        if not 0.1 <= args.seconds <= 60:
+            parser.error(f"--seconds: expected 0.1 to 60, got {args.seconds}")
+        print(f"wrote {write_sample(args.out, args.seconds, kind=args.kind)}")
         return 0
     if args.command == "stockpile":
         from brickfit.stockpile_demo import run_stockpile
