@@ -1,4 +1,5 @@
 #include "brickfit/colour_labeller.hpp"
+#include "brickfit/union_find.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,20 +8,6 @@
 #include <string>
 
 namespace brickfit {
-
-namespace {
-std::uint32_t block_code(const ColourTable::View& view, std::uint32_t k) {
-  return (view.blocks[k >> 2] >> ((k & 3) * 2)) & 3u;
-}
-
-int find_root(std::vector<int>& parent, int i) {
-  while (parent[i] != i) {
-    parent[i] = parent[parent[i]];
-    i = parent[i];
-  }
-  return i;
-}
-}  // namespace
 
 ColourLabeller::ColourLabeller(const std::vector<HsvRange>& windows) {
   if (windows.empty() || windows.size() > static_cast<std::size_t>(kMaxColours)) {
@@ -37,7 +24,7 @@ ColourLabeller::ColourLabeller(const std::vector<HsvRange>& windows) {
   for (std::uint32_t k = 0; k < (1u << 15); ++k) {
     std::uint8_t code = 0;
     for (std::size_t c = 0; c < views_.size(); ++c) {
-      const std::uint32_t b = block_code(views_[c], k);
+      const std::uint32_t b = views_[c].block_code(k);
       if (b == ColourTable::kAllOut) continue;
       code = b == ColourTable::kAllIn ? static_cast<std::uint8_t>(c + 1) : kMixed;
       break;
@@ -47,8 +34,7 @@ ColourLabeller::ColourLabeller(const std::vector<HsvRange>& windows) {
 }
 
 int ColourLabeller::classify(std::uint8_t r, std::uint8_t g, std::uint8_t b) const {
-  const std::uint32_t k = (std::uint32_t{r} >> 3 << 10) | (std::uint32_t{g} >> 3 << 5) | (std::uint32_t{b} >> 3);
-  const std::uint8_t code = blocks_[k];
+  const std::uint8_t code = blocks_[ColourTable::block_of(r, g, b)];
   if (code != kMixed) return code;
   for (std::size_t c = 0; c < views_.size(); ++c) {
     if (views_[c].contains(r, g, b)) return static_cast<int>(c + 1);
@@ -80,7 +66,7 @@ int ColourLabeller::label(const cv::Mat& rgb, int step, int min_samples) {
     std::uint8_t* out = codes_.ptr<std::uint8_t>(j);
     for (int i = 0; i < gw; ++i, row += step) {
       const std::uint8_t r = (*row)[0], g = (*row)[1], b = (*row)[2];
-      const std::uint8_t code = blocks[(std::uint32_t{r} >> 3 << 10) | (std::uint32_t{g} >> 3 << 5) | (std::uint32_t{b} >> 3)];
+      const std::uint8_t code = blocks[ColourTable::block_of(r, g, b)];
       out[i] = code != kMixed ? code : static_cast<std::uint8_t>(classify(r, g, b));
     }
   }
@@ -110,8 +96,7 @@ int ColourLabeller::label(const cv::Mat& rgb, int step, int min_samples) {
       while (p < prev_end && runs_[p].x_end < i) ++p;  // previous runs wholly to the left
       for (int q = p; q < prev_end && runs_[q].x_begin <= e; ++q) {
         if (run_code[q] != code) continue;
-        const int a = find_root(parent_, q), b = find_root(parent_, id);
-        if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+        join(parent_, q, id);
       }
       i = e;
     }
@@ -127,7 +112,7 @@ int ColourLabeller::label(const cv::Mat& rgb, int step, int min_samples) {
   minx.clear(), miny.clear(), maxx.clear(), maxy.clear();
   run_component_.assign(n, -1);
   for (int r = 0; r < n; ++r) {
-    const int root = find_root(parent_, r);
+    const int root = root_of(parent_, r);
     int& c = root_component[root];
     if (c < 0) {
       c = static_cast<int>(components_.size());

@@ -1,4 +1,5 @@
 #include "brickfit/sampled_component.hpp"
+#include "brickfit/union_find.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -53,22 +54,6 @@ bool SampledComponent::find(const cv::Mat& rgb, const ColourTable& table, cv::Re
   find_runs(rgb, table);
   return cells_ > 0;
 }
-
-namespace {
-// Union-find over runs, with path halving.
-int root_of(std::vector<std::int32_t>& parent, int k) {
-  while (parent[k] != k) {
-    parent[k] = parent[parent[k]];
-    k = parent[k];
-  }
-  return k;
-}
-void join(std::vector<std::int32_t>& parent, int a, int b) {
-  a = root_of(parent, a);
-  b = root_of(parent, b);
-  if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the earlier run is the root
-}
-}  // namespace
 
 void SampledComponent::collect_runs(std::uint8_t value) {
   // The runs of samples equal to `value` along each grid row; row_begin_[j] is row j's first.

@@ -78,7 +78,7 @@ class ColourLabeller {
   int step_ = 1;
   cv::Size image_size_;
   std::vector<ColourRun> runs_;         // in raster order
-  std::vector<int> parent_;             // union-find over runs_
+  std::vector<std::int32_t> parent_;    // union-find over runs_ (union_find.hpp)
   std::vector<int> run_component_;      // runs_ index -> component, or -1
   std::vector<ColourRun> runs_sorted_;  // grouped by component
   std::vector<ColourComponent> components_;

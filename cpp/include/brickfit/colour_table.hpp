@@ -22,15 +22,21 @@ class ColourTable {
 
   // The table's arrays by raw pointer, for loops that write bytes (through which the compiler
   // must assume the table's members change, and reload them at every pixel).
+  // The block (8 x 8 x 8 colours) that a colour lies in: 15 bits, (r, g, b) >> 3.
+  static std::uint32_t block_of(std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+    return (std::uint32_t{r} >> 3 << 10) | (std::uint32_t{g} >> 3 << 5) | (std::uint32_t{b} >> 3);
+  }
+
   struct View {
     const std::uint8_t* blocks;
     const std::uint64_t* bits;
+    // Block k's 2-bit code: kAllOut, kAllIn or kMixed.
+    std::uint32_t block_code(std::uint32_t k) const { return (blocks[k >> 2] >> ((k & 3) * 2)) & 3u; }
     bool contains(std::uint8_t r, std::uint8_t g, std::uint8_t b) const {
       // Most colours lie in a block of 8 x 8 x 8 that is wholly in or wholly out of the
       // window: the block's 2-bit code (8 KB for all blocks, cache-resident) answers; only
       // colours in a block that the window's border crosses read the 2 MB of bits.
-      const std::uint32_t k = (std::uint32_t{r} >> 3 << 10) | (std::uint32_t{g} >> 3 << 5) | (std::uint32_t{b} >> 3);
-      const std::uint32_t code = (blocks[k >> 2] >> ((k & 3) * 2)) & 3u;
+      const std::uint32_t code = block_code(block_of(r, g, b));
       if (code != kMixed) return code == kAllIn;
       const std::uint32_t i = (std::uint32_t{r} << 16) | (std::uint32_t{g} << 8) | b;
       return (bits[i >> 6] >> (i & 63)) & 1u;
