@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 import brickfit
-from brickfit.geometry import planar_transform
+from brickfit.geometry import camera_mount, planar_transform
 from brickfit.recordings import RecordingError, open_recording
-from brickfit.recordings.track import mount, quaternion_xyzw, run_track
+from brickfit.recordings.track import quaternion_xyzw, run_track
 from brickfit.sim import BrickScene, KinectNoise, RgbdCamera
 
 rosbags = pytest.importorskip("rosbags")
@@ -32,7 +32,7 @@ POSITION_TOL = 0.015  # m
 def rendered():
     """8 frames of a red brick in front of the default mount (0.7 m, pitched 45 degrees)."""
     cam = brickfit.CameraIntrinsics()
-    T_wc = mount(0.7, 45.0)
+    T_wc = camera_mount(0.7, np.radians(45.0))
     ahead = T_wc[:3, 2] * (T_wc[2, 3] / -T_wc[2, 2])  # where the optical axis meets the ground
     with BrickScene() as scene:
         brick = brickfit.Brick.mbzirc("red")

@@ -59,6 +59,14 @@ def planar_transform(x: float, y: float, z: float, yaw: float) -> npt.NDArray[np
     return T
 
 
+def camera_mount(height: float, pitch: float) -> npt.NDArray[np.float64]:
+    """T_world_camera of a camera ``height`` metres above the ground (world z = 0), pitched down
+    by ``pitch`` radians, no roll: :func:`default_T_world_camera` raised to its mount."""
+    T = np.asarray(_core.default_T_world_camera(pitch), dtype=np.float64).copy()
+    T[2, 3] = height
+    return T
+
+
 def planar_yaw(T: npt.ArrayLike) -> float:
     """The heading of a transform's x axis on the ground (about z, rad): the inverse of
     :func:`planar_transform`'s yaw."""

@@ -31,6 +31,7 @@ import numpy as np
 import numpy.typing as npt
 
 from brickfit import _core
+from brickfit.geometry import planar_transform, planar_yaw
 
 FOOTPRINT_CELL = 0.01   # m: the ground raster that splits a layer into its parts
 LAYER_MARGIN = 0.02     # m: points of a top face this far below a layer's top still belong to it (noise)
@@ -42,13 +43,14 @@ PRIOR_MARGIN = 0.3      # misfit (brick sizes) by which a part's extents overrul
 MIN_SIDE_NORMALS = 20   # vertical faces' samples that fix a part's yaw (else its rectangle does)
 TILE_SIGMA = 0.004      # m: the least uncertainty of a centre that the tiling of a row fixes
 PART_SLACK = 0.03       # m, plus 3 % of the size: a tile this much shorter than a brick is the whole brick
-
-
-def _slack(size: float) -> float:
-    return PART_SLACK + 0.03 * size
 POSITION_FLOOR = 0.003  # m: the least position sigma a detection claims (depth noise is correlated)
 DEPTH_FLOOR_SHARE = 0.5  # ... and at least this share of the depth noise at the brick's range
 YAW_FLOOR = np.radians(0.5)
+
+
+def _slack(size: float) -> float:
+    """How much shorter than whole bricks a side may be and still be whole bricks (PART_SLACK)."""
+    return PART_SLACK + 0.03 * size
 
 
 @dataclass
@@ -131,18 +133,6 @@ class Detection:
     constrained: bool              # every direction within the config's sigmas (and the tiling sure)
     layer: int
     ambiguous: bool = False        # the part's tiling could be turned by 90 degrees, nothing settled it
-
-
-def world_yaw(T_world_brick: npt.NDArray[np.float64]) -> float:
-    return float(np.arctan2(T_world_brick[1, 0], T_world_brick[0, 0]))
-
-
-def flat_pose(x: float, y: float, z: float, yaw: float) -> npt.NDArray[np.float64]:
-    c, s = np.cos(yaw), np.sin(yaw)
-    T = np.eye(4)
-    T[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
-    T[:3, 3] = (x, y, z)
-    return T
 
 
 _CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float) / 2.0
@@ -392,7 +382,7 @@ def tile_hypotheses(part: Part, points_world: npt.NDArray[np.float64], brick: _c
                 else:
                     slack[k] = (size - tile) / np.sqrt(12.0)
             tile_sigma = (sigma[0] if not slack[0] else np.inf, sigma[1] if not slack[1] else np.inf)
-            out.append((flat_pose(centre[0], centre[1], z, yaw), sel, tile_sigma, (slack[0], slack[1])))
+            out.append((planar_transform(centre[0], centre[1], z, yaw), sel, tile_sigma, (slack[0], slack[1])))
     return out
 
 
@@ -417,7 +407,7 @@ def _on_layer(T_world_fit: npt.NDArray[np.float64], layer: int, brick: _core.Bri
     z = (layer + 0.5) * brick.height
     if not abs(T_world_fit[2, 3] - z) < brick.height / 4:
         return None
-    return flat_pose(T_world_fit[0, 3], T_world_fit[1, 3], z, world_yaw(T_world_fit))
+    return planar_transform(T_world_fit[0, 3], T_world_fit[1, 3], z, planar_yaw(T_world_fit))
 
 
 def _fuse_with_tiling(T_world_fit: npt.NDArray[np.float64], cov: npt.NDArray[np.float64],
@@ -518,14 +508,15 @@ class Detector:
                         long_u1 = None
                 sure_yaw = long_u1 is not None or not part.ambiguous
                 covered = any(q.layer == part.layer + 1 and len(q.idx) >= cfg.min_points for q in ps)
-                row = self._fit_row(part, brick, colour, pts, inner, world, t, long_u1, T_world_camera)
+                tiles = tile_hypotheses(part, world, brick, t, long_u1, covered)
+                row = self._fit_row(part, tiles, brick, colour, pts, inner, world, long_u1, T_world_camera)
                 if row is not None:
                     for d in row:
                         d.constrained = d.constrained and sure_yaw
                         d.ambiguous = not sure_yaw
                     detections.extend(row)
                     continue
-                for T_world_guess, sel, tile_sigma, slack in tile_hypotheses(part, world, brick, t, long_u1, covered):
+                for T_world_guess, sel, tile_sigma, slack in tiles:
                     if len(sel) < cfg.min_points:
                         continue
                     d = self._fit(brick, colour, pts, inner, sel, T_world_guess, tile_sigma, slack, T_world_camera,
@@ -550,16 +541,17 @@ class Detector:
             kept.append(d)
         return kept
 
-    def _fit_row(self, part: Part, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32],
-                 inner: npt.NDArray[np.intp], world: npt.NDArray[np.float64], eye: npt.NDArray[np.float64],
-                 long_u1: Optional[bool], T_world_camera: npt.NDArray[np.float64]) -> Optional[list[Detection]]:
+    def _fit_row(self, part: Part, tiles: list, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32],
+                 inner: npt.NDArray[np.intp], world: npt.NDArray[np.float64], long_u1: Optional[bool],
+                 T_world_camera: npt.NDArray[np.float64]) -> Optional[list[Detection]]:
         """A part that is whole bricks side by side (or end to end), every side a whole number
         of bricks long (to _slack each) and no end at the image's border: the row fitted as one
         box of their joint size (its touching faces are hidden, its outer faces fix it), each
         brick's pose the row's, offset by its place in it. None when the part is not such a
         row (a part of one, one cut by the border, or one brick)."""
         cfg = self.config
-        tiles = tile_hypotheses(part, world, brick, eye, long_u1)
+        # (the part's tiles: a row's sides are whole bricks, so the under-a-layer shift, which
+        # only moves tiles shorter than 0.6 of a brick, never touches them)
         if len(tiles) < 2 or any(sl[0] or sl[1] for *_, sl in tiles):
             return None
         lu1 = part.long_u1 if long_u1 is None else long_u1
@@ -575,7 +567,7 @@ class Detector:
         u_long, u_across = (u1, u2) if lu1 else (u2, u1)
         e1, e2 = part.extents
         centre = part.origin + e1 / 2 * u1 + e2 / 2 * u2
-        T_world_row_guess = flat_pose(centre[0], centre[1], (part.layer + 0.5) * brick.height,
+        T_world_row_guess = planar_transform(centre[0], centre[1], (part.layer + 0.5) * brick.height,
                                       float(np.arctan2(u_long[1], u_long[0])))
         members_all = inner[part.idx]
         fit = members_all[:: max(1, len(members_all) // (2 * cfg.max_fit_points))]
@@ -628,9 +620,7 @@ class Detector:
         T_world_brick = _on_layer(T_fit, layer, brick)
         if T_world_brick is None:
             return None
-        T_camera_brick = np.linalg.inv(T_world_camera) @ T_world_brick
-        cov = np.array(res.covariance)
-        T_world_brick, cov = _fuse_with_tiling(T_world_brick, cov, T_world_guess, tile_sigma)
+        T_world_brick, cov = _fuse_with_tiling(T_world_brick, np.array(res.covariance), T_world_guess, tile_sigma)
         T_camera_brick = np.linalg.inv(T_world_camera) @ T_world_brick
         return self._detection(brick, colour, pts, inner, members, T_camera_brick, T_world_camera, cov, len(fit),
                                float(res.inlier_ratio), layer, slack)

@@ -14,7 +14,8 @@ import numpy as np
 import numpy.typing as npt
 
 from brickfit import _core
-from brickfit.multi.detect import silhouette, world_yaw
+from brickfit.geometry import planar_yaw
+from brickfit.multi.detect import silhouette
 from brickfit.multi.tracker import Track
 
 MATCH_M = 0.15          # m: a track further than this from every brick of its colour matches none
@@ -38,7 +39,7 @@ def visible_fractions(frame: Any, camera: _core.CameraIntrinsics, bricks: dict[i
 
 def yaw_error(T_a: npt.NDArray[np.float64], T_b: npt.NDArray[np.float64]) -> float:
     """Radians between two flat bricks' long axes (modulo pi: a box turned by pi is the same)."""
-    d = world_yaw(T_a) - world_yaw(T_b)
+    d = planar_yaw(T_a) - planar_yaw(T_b)
     return float(abs((d + np.pi / 2) % np.pi - np.pi / 2))
 
 

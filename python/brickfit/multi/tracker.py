@@ -22,9 +22,9 @@ import numpy as np
 import numpy.typing as npt
 
 from brickfit import _core
-from brickfit.geometry import as_transform, require_number
+from brickfit.geometry import as_transform, camera_mount, planar_transform, planar_yaw, require_number
 from brickfit.multi.assignment import INFEASIBLE, linear_sum_assignment
-from brickfit.multi.detect import Detection, Detector, MultiConfig, _boxes_overlap, flat_pose, world_yaw
+from brickfit.multi.detect import Detection, Detector, MultiConfig, _boxes_overlap
 
 Status = Literal["tracked", "occluded", "truncated", "coasting", "new"]
 DEFAULT_CAMERA_HEIGHT = 0.70  # m: the thesis's camera mount, used when no T_world_camera is given
@@ -116,8 +116,8 @@ def _measurement(d: Detection, yaw: Optional[float] = None) -> tuple[npt.NDArray
     free direction is taken along the track's axes, not its own (a part's yaw is the least sure
     of its angles, and a free direction turned by a few degrees would pull the track across)."""
     cov = d.covariance  # finite and bounded (Detector._detection)
-    z = np.array([*d.T_world_brick[:3, 3], world_yaw(d.T_world_brick)])
-    R_wb = d.T_world_brick[:3, :3] if yaw is None or d.constrained else flat_pose(0, 0, 0, yaw)[:3, :3]
+    z = np.array([*d.T_world_brick[:3, 3], planar_yaw(d.T_world_brick)])
+    R_wb = d.T_world_brick[:3, :3] if yaw is None or d.constrained else planar_transform(0, 0, 0, yaw)[:3, :3]
     R = np.zeros((4, 4))
     R[:3, :3] = R_wb @ cov[:3, :3] @ R_wb.T + np.eye(3) * 1e-6
     R[3, 3] = cov[5, 5] + np.radians(0.2) ** 2
@@ -161,9 +161,7 @@ class MultiTracker:
         self.bricks = list(bricks)
         self.detector = Detector(camera, self.bricks, self.config)
         if T_world_camera is None:
-            T = np.asarray(_core.default_T_world_camera(np.pi / 4))
-            T[2, 3] = DEFAULT_CAMERA_HEIGHT
-            self.default_T_world_camera = T
+            self.default_T_world_camera = camera_mount(DEFAULT_CAMERA_HEIGHT, np.pi / 4)
         else:
             self.default_T_world_camera = as_transform(T_world_camera, "T_world_camera")
         self.times: dict[str, float] = {}
@@ -274,7 +272,7 @@ class MultiTracker:
             if j in matched_d:
                 continue
             over = [s for s in kept if s.colour == d.colour and
-                    _boxes_overlap(flat_pose(*s.filter.x[:4]), d.T_world_brick, self.bricks[d.colour])]
+                    _boxes_overlap(planar_transform(*s.filter.x[:4]), d.T_world_brick, self.bricks[d.colour])]
             if over:
                 # one brick seen twice: no birth. But a born track that sees nothing of its own
                 # while this detection persists over it, reinit_after frames in a row, is where
@@ -308,7 +306,7 @@ class MultiTracker:
                 born_now = True
             s.age += 1
             x, y, z, yaw = s.filter.x[:4]
-            T_world_brick = flat_pose(x, y, z, yaw)
+            T_world_brick = planar_transform(x, y, z, yaw)
             R_wb = T_world_brick[:3, :3]
             cov = np.zeros((6, 6))
             cov[:3, :3] = R_wb.T @ s.filter.P[:3, :3] @ R_wb

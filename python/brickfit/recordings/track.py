@@ -19,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 import brickfit
+from brickfit.geometry import camera_mount
 from brickfit.draw import draw_tracks
 from brickfit.recordings.readers import RecordingError, open_recording
 
@@ -31,13 +32,6 @@ def quaternion_xyzw(R: npt.NDArray[np.float64]) -> list[float]:
     z = np.copysign(np.sqrt(max(0.0, 1.0 - R[0, 0] - R[1, 1] + R[2, 2])) / 2, R[1, 0] - R[0, 1])
     q = np.array([x, y, z, w])
     return (q / np.linalg.norm(q)).tolist()
-
-
-def mount(height: float, pitch_deg: float) -> npt.NDArray[np.float64]:
-    """T_world_camera of a camera ``height`` m above the ground pitched down by ``pitch_deg``."""
-    T = np.asarray(brickfit.default_T_world_camera(np.radians(pitch_deg)))
-    T[2, 3] = height
-    return T
 
 
 def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOURS), every: int = 1,
@@ -59,7 +53,7 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     bricks = [brickfit.Brick.mbzirc(c) for c in colours]
-    T_world_camera = mount(camera_height, camera_pitch_deg)
+    T_world_camera = camera_mount(camera_height, np.radians(camera_pitch_deg))
     mt = brickfit.MultiTracker(rec.camera, bricks, T_world_camera=T_world_camera)
     trajectories: dict[str, list[str]] = {}
     writer, frames, times, error = None, 0, [], None

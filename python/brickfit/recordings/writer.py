@@ -104,11 +104,11 @@ def write_sample(path: str | Path, seconds: float = 2.0, fps: float = 10.0, seed
     default mount), over a red and a blue brick, rendered 640x480 with Kinect-like noise at
     ``fps`` for ``seconds``, written as a RealSense-style recording (depth 16UC1 aligned)."""
     from brickfit.geometry import planar_transform
-    from brickfit.recordings.track import mount
+    from brickfit.geometry import camera_mount
     from brickfit.sim import BrickScene, KinectNoise, RgbdCamera
 
     camera = _core.CameraIntrinsics()
-    T_wc = mount(0.7, 45.0)
+    T_wc = camera_mount(0.7, np.radians(45.0))
     with BrickScene() as scene:
         scene.add_brick(_core.Brick.mbzirc("red"), planar_transform(0.9, -0.15, 0.1, 0.4))
         scene.add_brick(_core.Brick.mbzirc("blue"), planar_transform(1.35, 0.25, 0.1, 1.2))
