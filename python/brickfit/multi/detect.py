@@ -509,7 +509,8 @@ class Detector:
                 sure_yaw = long_u1 is not None or not part.ambiguous
                 covered = any(q.layer == part.layer + 1 and len(q.idx) >= cfg.min_points for q in ps)
                 tiles = tile_hypotheses(part, world, brick, t, long_u1, covered)
-                row = self._fit_row(part, tiles, brick, colour, pts, inner, world, long_u1, T_world_camera)
+                row = self._fit_row(part, tiles, brick, colour, pts, inner, world, long_u1, T_world_camera,
+                                    T_camera_world)
                 if row is not None:
                     for d in row:
                         d.constrained = d.constrained and sure_yaw
@@ -520,7 +521,7 @@ class Detector:
                     if len(sel) < cfg.min_points:
                         continue
                     d = self._fit(brick, colour, pts, inner, sel, T_world_guess, tile_sigma, slack, T_world_camera,
-                                  part.layer)
+                                  T_camera_world, part.layer)
                     if d is not None:
                         d.constrained = d.constrained and sure_yaw
                         d.ambiguous = not sure_yaw
@@ -543,7 +544,8 @@ class Detector:
 
     def _fit_row(self, part: Part, tiles: list, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32],
                  inner: npt.NDArray[np.intp], world: npt.NDArray[np.float64], long_u1: Optional[bool],
-                 T_world_camera: npt.NDArray[np.float64]) -> Optional[list[Detection]]:
+                 T_world_camera: npt.NDArray[np.float64],
+                 T_camera_world: npt.NDArray[np.float64]) -> Optional[list[Detection]]:
         """A part that is whole bricks side by side (or end to end), every side a whole number
         of bricks long (to _slack each) and no end at the image's border: the row fitted as one
         box of their joint size (its touching faces are hidden, its outer faces fix it), each
@@ -571,7 +573,6 @@ class Detector:
                                       float(np.arctan2(u_long[1], u_long[0])))
         members_all = inner[part.idx]
         fit = members_all[:: max(1, len(members_all) // (2 * cfg.max_fit_points))]
-        T_camera_world = np.linalg.inv(T_world_camera)
         res = _core.refine_pose(pts[fit], np.zeros((0, 2), np.float32), row, self.camera,
                                 T_camera_world @ T_world_row_guess, cfg.refine)
         if not res.ok or res.inlier_ratio < cfg.min_inlier_ratio:
@@ -608,11 +609,12 @@ class Detector:
 
     def _fit(self, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32], inner: npt.NDArray[np.intp],
              sel: npt.NDArray[np.intp], T_world_guess: npt.NDArray[np.float64], tile_sigma: tuple[float, float],
-             slack: tuple[float, float], T_world_camera: npt.NDArray[np.float64], layer: int) -> Optional[Detection]:
+             slack: tuple[float, float], T_world_camera: npt.NDArray[np.float64],
+             T_camera_world: npt.NDArray[np.float64], layer: int) -> Optional[Detection]:
         cfg = self.config
         members = inner[sel]
         fit = members[:: max(1, len(members) // cfg.max_fit_points)]
-        guess = np.linalg.inv(T_world_camera) @ T_world_guess
+        guess = T_camera_world @ T_world_guess
         res = _core.refine_pose(pts[fit], np.zeros((0, 2), np.float32), brick, self.camera, guess, cfg.refine)
         if not res.ok or res.inlier_ratio < cfg.min_inlier_ratio:
             return None
@@ -621,7 +623,7 @@ class Detector:
         if T_world_brick is None:
             return None
         T_world_brick, cov = _fuse_with_tiling(T_world_brick, np.array(res.covariance), T_world_guess, tile_sigma)
-        T_camera_brick = np.linalg.inv(T_world_camera) @ T_world_brick
+        T_camera_brick = T_camera_world @ T_world_brick
         return self._detection(brick, colour, pts, inner, members, T_camera_brick, T_world_camera, cov, len(fit),
                                float(res.inlier_ratio), layer, slack)
 
