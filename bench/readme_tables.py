@@ -221,6 +221,20 @@ def multi() -> list[str]:
     return lines
 
 
+def recording() -> list[str]:
+    d = load("recording_speed.json")
+    lines = ["| mode | frames/s, whole pipeline | read | decode | track | write | read + decode | poses vs in-memory |",
+             "|---|---|---|---|---|---|---|---|"]
+    for mode, r in d["modes"].items():
+        st, same = r["stages_ms"], r["versus_in_memory"]
+        lines.append(f"| `{mode}` | {r['frames_per_s']:.0f} | {st['read']:.2f} ms | {st['decode']:.2f} ms | "
+                     f"{st['track']:.2f} ms | {st['write']:.2f} ms | {r['decode_share']:.0%} | "
+                     f"{same['poses_compared']} poses, max {same['max_translation_difference_m']:.1e} m |")
+    lines += ["", f"{d['frames']} frames, {d['resolution']}, {d['recording']} ({d['recording_bytes'] / 1e6:.0f} MB), "
+              f"bricks {', '.join(d['colours'])}; median of the runs (bench/recording_speed.py)."]
+    return lines
+
+
 def allocations() -> list[str]:
     a = load("allocations.json")["per_call"]
     return [f"Heap allocations per `kf` update in steady state (bench/allocations.py): brickfit's own code "
@@ -242,7 +256,7 @@ def bench_time() -> list[str]:
     return [f"`make bench`'s Python part took {d['total_s'] / 60:.1f} minutes here (bench/results/run_all.json)."]
 
 
-TABLES = {"bench_time": bench_time, "measured": measured, "stages": stages, "sweep": sweep, "roofline": roofline, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "faults": faults, "allocations": allocations, "multi": multi, "fuzz": fuzz, "trials": trials_table.table}
+TABLES = {"bench_time": bench_time, "measured": measured, "stages": stages, "sweep": sweep, "roofline": roofline, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "faults": faults, "allocations": allocations, "multi": multi, "recording": recording, "fuzz": fuzz, "trials": trials_table.table}
 BLOCK = re.compile(r"(<!-- table:(\w+) -->\n)(.*?)(<!-- /table -->)", re.S)
 
 

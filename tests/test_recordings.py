@@ -180,3 +180,49 @@ def test_the_sample_recording_shows_its_two_bricks(tmp_path):
     last = json.loads((tmp_path / "out" / "tracks.jsonl").read_text().splitlines()[-1])["bricks"]
     assert {b["colour"] for b in last} == {"red", "blue"}
     assert any(b["valid"] and b["colour"] == "red" for b in last)
+
+
+@pytest.mark.parametrize("mode", ["multi", "kf"])
+def test_recorded_poses_equal_the_in_memory_trackers(rendered, tmp_path, mode):
+    """32FC1 depth and rgb8 carry the rendered arrays bit for bit, so the recorded-then-tracked
+    poses are the in-memory tracker's (stamps round-trip through nanoseconds: within 1e-6 m)."""
+    from brickfit.recordings.track import SingleTrackers
+
+    cam, frames, _ = rendered
+    write_ros2(tmp_path / "rec", _messages(cam, frames, "rgb8", "32FC1"), "mcap")
+    summary = run_track(str(tmp_path / "rec"), str(tmp_path / "out"), colours=["red", "blue"], progress=False,
+                        mode=mode)
+    assert summary["mode"] == mode and set(summary["stages_s"]) == {"read", "decode", "track", "write"}
+    bricks = [brickfit.Brick.mbzirc(c) for c in ("red", "blue")]
+    T_wc = camera_mount(0.7, np.radians(45.0))
+    tracker = (brickfit.MultiTracker(cam, bricks, T_world_camera=T_wc) if mode == "multi"
+               else SingleTrackers(cam, bricks, mode, T_wc))
+    lines = (tmp_path / "out" / "tracks.jsonl").read_text().splitlines()
+    assert len(lines) == FRAMES
+    compared = 0
+    for f, line in zip(frames, lines):
+        memory = {(t.id, t.colour): t for t in tracker.update(f.rgb, f.depth.astype(np.float32), stamp=f.stamp)}
+        recorded = {(b["id"], b["colour"]): b for b in json.loads(line)["bricks"]}
+        assert set(memory) == set(recorded)
+        for key, t in memory.items():
+            assert recorded[key]["valid"] == t.valid and recorded[key]["status"] == t.status
+            assert np.linalg.norm(np.array(recorded[key]["translation"]) - t.pose[:3, 3]) < 1e-6
+            compared += 1
+    assert compared >= FRAMES - 2  # the red brick at least, from its birth (the multi tracker confirms in 3 frames)
+
+
+def test_every_nth_frame_and_the_single_tracker_mode(rendered, tmp_path):
+    cam, frames, truth = rendered
+    write_ros2(tmp_path / "rec", _messages(cam, frames), "mcap")
+    proc = subprocess.run([sys.executable, "-m", "brickfit", "track", str(tmp_path / "rec"), "--out",
+                           str(tmp_path / "out"), "--mode", "kf", "--colours", "red", "--every", "2"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "frames/s" in proc.stdout and f"{FRAMES}/{FRAMES} frames" in proc.stderr
+    lines = [json.loads(x) for x in (tmp_path / "out" / "tracks.jsonl").read_text().splitlines()]
+    assert [round(x["stamp"], 4) for x in lines] == [round(f.stamp, 4) for f in frames[::2]]
+    red = lines[-1]["bricks"]
+    assert len(red) == 1 and red[0]["status"] == "tracked" and red[0]["visible_fraction"] is None
+    assert np.linalg.norm(np.array(red[0]["translation"]) - frames[-2].T_camera_brick[next(iter(frames[-2].T_camera_brick))][:3, 3]) < POSITION_TOL
+    with pytest.raises(ValueError, match="mode"):
+        run_track(str(tmp_path / "rec"), str(tmp_path / "out2"), colours=["red"], mode="fast")

@@ -32,6 +32,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     track.add_argument("input", help="a ROS 1 .bag, a ROS 2 bag (folder, .db3 or .mcap), an .mcap file, or a TUM folder")
     track.add_argument("--out", default="out/track", help="folder for tracks.jsonl, <id>_<colour>.tum, summary.json")
     track.add_argument("--colours", default=",".join(COLOURS), help="comma-separated (default all four)")
+    track.add_argument("--mode", default="multi", choices=("multi",) + tuple(MODES),
+                       help="multi: every brick of each colour, with identities (default); single, init, kf: "
+                            "the thesis's tracker, the largest brick of each colour")
     track.add_argument("--every", type=int, default=1, help="track every N-th frame")
     track.add_argument("--rgb-topic", default=None)
     track.add_argument("--depth-topic", default=None)
@@ -105,13 +108,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         try:
             summary = run_track(args.input, args.out, [c for c in args.colours.split(",") if c], args.every,
                                 args.rgb_topic, args.depth_topic, args.info_topic, intr,  # type: ignore[arg-type]
-                                args.camera_height, args.camera_pitch, args.video)
+                                args.camera_height, args.camera_pitch, args.video, mode=args.mode)
         except RecordingError as e:
             print(f"brickfit track: {e}", file=sys.stderr)
             return 1
         except ValueError as e:
             parser.error(str(e))
-        print(f"{summary['frames']} frames, bricks {summary['bricks']}; wrote {args.out}/")
+        st = summary["stages_s"]
+        print(f"{summary['frames']} frames, bricks {summary['bricks']}; {summary['frames_per_s']:.0f} frames/s (ms per "
+              f"frame: read {1e3 * st['read']:.2f}, decode {1e3 * st['decode']:.2f}, track {1e3 * st['track']:.2f}, "
+              f"write {1e3 * st['write']:.2f}); wrote {args.out}/")
         return 0
     if args.command == "sample":
         from pathlib import Path

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator, Optional
 
+import time
+
 import cv2
 import numpy as np
 import numpy.typing as npt
@@ -63,7 +65,10 @@ def depth_image(msg: Any) -> npt.NDArray[np.float32]:
     if step < w * dtype.itemsize or data.size < h * step:
         raise RecordingError(f"depth image: {data.size} bytes for {w}x{h} {enc} with step {step}: truncated")
     rows = data[: h * step].reshape(h, step)[:, : w * dtype.itemsize]
-    img = np.ascontiguousarray(rows).view(dtype).reshape(h, w).astype(np.float32) * DEPTH_ENCODINGS[enc]
+    raw = np.ascontiguousarray(rows).view(dtype).reshape(h, w)  # a view when the rows are packed
+    if dtype.kind == "u":  # millimetres to metres in one pass (integers are finite)
+        return np.multiply(raw, np.float32(DEPTH_ENCODINGS[enc]), dtype=np.float32)
+    img = raw.astype(np.float32)  # a copy: the message's buffer is read-only
     img[~np.isfinite(img)] = 0.0
     return img
 
@@ -73,11 +78,21 @@ def _stamp(msg: Any) -> float:
 
 
 class Recording:
-    """Frames of one recording (iterate), its camera (``camera``) and what was chosen
-    (``source``: the topics or files)."""
+    """Frames of one recording (iterate), its camera (``camera``), what was chosen (``source``:
+    the topics or files) and the seconds spent so far (``timing``: ``read``, reading and
+    deserialising the messages or files; ``decode``, turning them into RGB and metres)."""
 
     camera: _core.CameraIntrinsics
     source: dict[str, str]
+    timing: dict[str, float]
+    colour_frames: int  # colour images in the recording (the frames, less those left unpaired)
+
+    _every = 1
+
+    def frames(self, every: int = 1) -> Iterator[RgbdFrame]:
+        """Every ``every``-th paired frame, the others neither decoded nor returned."""
+        self._every = every
+        return iter(self)
 
     def __iter__(self) -> Iterator[RgbdFrame]:
         raise NotImplementedError
@@ -96,6 +111,7 @@ class BagRecording(Recording):
         except ImportError as e:  # pragma: no cover - the extra is in the test set
             raise RecordingError("reading bags needs rosbags: pip install 'brickfit[bags]'") from e
         self.tolerance = tolerance
+        self.timing = {"read": 0.0, "decode": 0.0}
         try:
             self.reader = AnyReader([path])
             self.reader.open()
@@ -128,6 +144,7 @@ class BagRecording(Recording):
         self.camera = _core.CameraIntrinsics(fx=float(k[0, 0]), fy=float(k[1, 1]), cx=float(k[0, 2]),
                                              cy=float(k[1, 2]), width=int(info.width), height=int(info.height))
         self.source = {"rgb": self.rgb_topic, "depth": self.depth_topic, "info": self.info_topic, "path": str(path)}
+        self.colour_frames = sum(int(c.msgcount) for c in conns if c.topic == self.rgb_topic)
 
     def _first(self, topic: str) -> Any:
         conns = [c for c in self.reader.connections if c.topic == topic]
@@ -150,17 +167,21 @@ class BagRecording(Recording):
 
     def __iter__(self) -> Iterator[RgbdFrame]:
         conns = [c for c in self.reader.connections if c.topic in (self.rgb_topic, self.depth_topic)]
+        self._paired = 0
         depths: deque[tuple[float, Any]] = deque(maxlen=64)
         pending: deque[tuple[float, Any]] = deque()
+        t0 = time.perf_counter()
         for conn, _, raw in self.reader.messages(connections=conns):
             msg = self.reader.deserialize(raw, conn.msgtype)
             if conn.topic == self.depth_topic:
                 depths.append((_stamp(msg), msg))
             else:
                 pending.append((_stamp(msg), msg))
+            self.timing["read"] += time.perf_counter() - t0
             # a colour image is paired once no later depth can be nearer (depth came past it)
             while pending and depths and depths[-1][0] > pending[0][0] + self.tolerance:
                 yield from self._pair(pending.popleft(), depths)
+            t0 = time.perf_counter()
         while pending:
             yield from self._pair(pending.popleft(), depths)
 
@@ -171,7 +192,12 @@ class BagRecording(Recording):
         d_stamp, d_msg = min(depths, key=lambda d: abs(d[0] - stamp))
         if abs(d_stamp - stamp) > self.tolerance:
             return
+        self._paired += 1
+        if (self._paired - 1) % self._every:
+            return
+        t0 = time.perf_counter()
         rgb, depth = colour_image(msg), depth_image(d_msg)
+        self.timing["decode"] += time.perf_counter() - t0
         if rgb.shape[:2] != (self.camera.height, self.camera.width) or depth.shape != rgb.shape[:2]:
             raise RecordingError(f"at {stamp:.3f} s: colour {rgb.shape[1]}x{rgb.shape[0]}, depth "
                                  f"{depth.shape[1]}x{depth.shape[0]}, camera info {self.camera.width}x"
@@ -187,6 +213,7 @@ class TumRecording(Recording):
 
     def __init__(self, path: Path, intrinsics: tuple[float, float, float, float], tolerance: float) -> None:
         self.path, self.tolerance = path, tolerance
+        self.timing = {"read": 0.0, "decode": 0.0}
         self.rgb = self._list(path / "rgb.txt")
         self.depth = self._list(path / "depth.txt")
         if not self.rgb or not self.depth:
@@ -197,6 +224,7 @@ class TumRecording(Recording):
         fx, fy, cx, cy = intrinsics
         self.camera = _core.CameraIntrinsics(fx=fx, fy=fy, cx=cx, cy=cy, width=first.shape[1], height=first.shape[0])
         self.source = {"rgb": str(path / "rgb.txt"), "depth": str(path / "depth.txt"), "path": str(path)}
+        self.colour_frames = len(self.rgb)
 
     @staticmethod
     def _list(path: Path) -> list[tuple[float, str]]:
@@ -215,12 +243,19 @@ class TumRecording(Recording):
 
     def __iter__(self) -> Iterator[RgbdFrame]:
         d_stamps = np.array([s for s, _ in self.depth])
+        paired = 0
         for stamp, name in self.rgb:
             k = int(np.argmin(np.abs(d_stamps - stamp)))
             if abs(d_stamps[k] - stamp) > self.tolerance:
                 continue
+            paired += 1
+            if (paired - 1) % self._every:
+                continue
+            t0 = time.perf_counter()
             bgr = cv2.imread(str(self.path / name), cv2.IMREAD_COLOR)
             raw = cv2.imread(str(self.path / self.depth[k][1]), cv2.IMREAD_UNCHANGED)
+            t1 = time.perf_counter()
+            self.timing["read"] += t1 - t0
             if bgr is None or raw is None:
                 raise RecordingError(f"{self.path}: could not read {name} or {self.depth[k][1]}")
             if raw.dtype != np.uint16 or raw.ndim != 2:
@@ -230,7 +265,9 @@ class TumRecording(Recording):
                 raise RecordingError(f"{name}: colour {bgr.shape[1]}x{bgr.shape[0]}, depth {raw.shape[1]}x"
                                      f"{raw.shape[0]}, the first image {self.camera.width}x{self.camera.height}: "
                                      f"sizes disagree")
-            yield RgbdFrame(stamp, np.ascontiguousarray(bgr[:, :, ::-1]), raw.astype(np.float32) / TUM_DEPTH_SCALE)
+            frame = RgbdFrame(stamp, np.ascontiguousarray(bgr[:, :, ::-1]), raw.astype(np.float32) / TUM_DEPTH_SCALE)
+            self.timing["decode"] += time.perf_counter() - t1
+            yield frame
 
 
 def open_recording(path: str | Path, rgb_topic: Optional[str] = None, depth_topic: Optional[str] = None,

@@ -4,7 +4,8 @@ Writes ``DIR/tracks.jsonl`` (a line per frame: its stamp and every brick's id, c
 status, pose as translation + quaternion (x, y, z, w) in the camera's optical frame, covariance
 in the brick frame), one TUM trajectory per brick ``DIR/<id>_<colour>.tum`` (``timestamp tx ty
 tz qx qy qz qw``, the brick in the camera's optical frame, valid poses only: what evo and SLAM
-tools read), ``DIR/summary.json`` and, with ``video``, ``DIR/tracks.avi``."""
+tools read), ``DIR/summary.json`` (frames, topics, camera, rate and the stage breakdown) and,
+with ``video``, ``DIR/tracks.avi``."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Any, Optional, Sequence
 
 import cv2
 import numpy as np
@@ -34,14 +35,56 @@ def quaternion_xyzw(R: npt.NDArray[np.float64]) -> list[float]:
     return (q / np.linalg.norm(q)).tolist()
 
 
+TRACK_MODES: tuple[str, ...] = ("multi",) + tuple(brickfit.MODES)
+
+
+class SingleTrackers:
+    """One thesis tracker (``brickfit.Tracker`` in ``mode``) per colour, giving what
+    MultiTracker gives: a ``brickfit.Track`` per colour whose brick was found this frame, its
+    id the colour's index in the list, status ``tracked`` when valid, else the core's reason
+    (``fit_rejected``, ``truncated``, ``too_few_points``, ``not_converged``)."""
+
+    def __init__(self, camera: brickfit.CameraIntrinsics, bricks: Sequence[brickfit.Brick], mode: str,
+                 T_world_camera: npt.NDArray[np.float64]) -> None:
+        self.trackers = [brickfit.Tracker(camera, b, mode=mode) for b in bricks]  # type: ignore[arg-type]
+        self.T_world_camera = T_world_camera
+
+    def update(self, rgb: npt.NDArray[np.uint8], depth: npt.NDArray[np.float32], stamp: float) -> list[brickfit.Track]:
+        out = []
+        for k, tr in enumerate(self.trackers):
+            est = tr.update(rgb, depth, self.T_world_camera, stamp)
+            if est.status == "no_brick":
+                continue
+            pose = np.asarray(est.pose)
+            out.append(brickfit.Track(id=k, colour=tr.brick.name, valid=bool(est.valid), pose=pose,
+                                      T_world_brick=self.T_world_camera @ pose,
+                                      covariance=np.asarray(est.pose_covariance),
+                                      status="tracked" if est.valid else est.status,  # type: ignore[arg-type]
+                                      visible_fraction=float("nan"), stamp=stamp, age=0))
+        return out
+
+
+def _progress(done: int, total: int, elapsed: float, tracks: Sequence[brickfit.Track]) -> None:
+    share = min(1.0, done / max(total, 1))
+    eta = elapsed / share * (1.0 - share) if share > 0 else 0.0
+    sys.stderr.write(f"\r[{'#' * int(30 * share):<30}] {done}/{total} frames, {done / max(elapsed, 1e-9):.0f} frames/s, "
+                     f"{len(tracks)} bricks ({sum(t.valid for t in tracks)} valid), eta {eta:3.0f} s")
+    sys.stderr.flush()
+
+
 def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOURS), every: int = 1,
               rgb_topic: Optional[str] = None, depth_topic: Optional[str] = None, info_topic: Optional[str] = None,
               intrinsics: Optional[tuple[float, float, float, float]] = None, camera_height: float = 0.7,
-              camera_pitch_deg: float = 45.0, video: bool = False, progress: bool = True) -> dict:
-    """Tracks every brick of ``colours`` (brickfit.MultiTracker) in the recording at ``path``;
-    the camera's pose is its mount (``camera_height`` m above the ground, pitched down by
-    ``camera_pitch_deg``: the world frame the tracker needs for the ground). Frames up to an
-    error in the recording are processed and written; the error is raised after."""
+              camera_pitch_deg: float = 45.0, video: bool = False, progress: bool = True,
+              mode: str = "multi") -> dict:
+    """Tracks every brick of ``colours`` in the recording at ``path``: ``mode`` "multi"
+    (brickfit.MultiTracker: every brick of each colour, with identities) or one of the thesis
+    tracker's modes (``brickfit.MODES``: the largest brick of each colour, one
+    brickfit.Tracker per colour). The camera's pose is its mount (``camera_height`` m above
+    the ground, pitched down by ``camera_pitch_deg``: the world frame the trackers need for the
+    ground). Frames up to an error in the recording are processed and written; the error is
+    raised after. Returns the summary (also ``DIR/summary.json``), with the seconds per frame
+    of each stage (``stages_s``: read, decode, track, write)."""
     for c in colours:
         if c not in brickfit.COLOURS:
             raise ValueError(f"colours: expected names among {list(brickfit.COLOURS)}, got {c!r}")
@@ -49,22 +92,27 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
         raise ValueError("colours: expected at least one colour")
     if not (isinstance(every, int) and every >= 1):
         raise ValueError(f"every: expected an integer >= 1, got {every!r}")
+    if mode not in TRACK_MODES:
+        raise ValueError(f"mode: expected one of {TRACK_MODES}, got {mode!r}")
     rec = open_recording(path, rgb_topic, depth_topic, info_topic, intrinsics)
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     bricks = [brickfit.Brick.mbzirc(c) for c in colours]
     T_world_camera = camera_mount(camera_height, np.radians(camera_pitch_deg))
-    mt = brickfit.MultiTracker(rec.camera, bricks, T_world_camera=T_world_camera)
+    tracker: Any = (brickfit.MultiTracker(rec.camera, bricks, T_world_camera=T_world_camera) if mode == "multi"
+                    else SingleTrackers(rec.camera, bricks, mode, T_world_camera))
     trajectories: dict[str, list[str]] = {}
     writer, frames, times, error = None, 0, [], None
+    tracks: Sequence[brickfit.Track] = []
+    t_write = 0.0
+    t_start = time.perf_counter()
     try:
         with open(out_dir / "tracks.jsonl", "w") as log:
-            for k, frame in enumerate(rec):
-                if k % every:
-                    continue
+            for k, frame in enumerate(rec.frames(every)):
                 t0 = time.perf_counter()
-                tracks = mt.update(frame.rgb, frame.depth, stamp=frame.stamp)
-                times.append(time.perf_counter() - t0)
+                tracks = tracker.update(frame.rgb, frame.depth, stamp=frame.stamp)
+                t1 = time.perf_counter()
+                times.append(t1 - t0)
                 frames += 1
                 rows = []
                 for tr in tracks:
@@ -72,11 +120,12 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
                     t = tr.pose[:3, 3].tolist()
                     rows.append({"id": tr.id, "colour": tr.colour, "valid": tr.valid, "status": tr.status,
                                  "translation": t, "quaternion_xyzw": q, "covariance": tr.covariance.tolist(),
-                                 "visible_fraction": tr.visible_fraction})
+                                 "visible_fraction": tr.visible_fraction if np.isfinite(tr.visible_fraction) else None})
                     if tr.valid:
                         trajectories.setdefault(f"{tr.id}_{tr.colour}", []).append(
                             f"{frame.stamp:.6f} " + " ".join(f"{v:.6f}" for v in t + q))
                 log.write(json.dumps({"stamp": frame.stamp, "bricks": rows}) + "\n")
+                t_write += time.perf_counter() - t1
                 if video:
                     if writer is None:
                         writer = cv2.VideoWriter(str(out_dir / "tracks.avi"), cv2.VideoWriter_fourcc(*"MJPG"), 30.0,
@@ -85,12 +134,13 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
                                       [f"{frame.stamp:.3f} s, {len(tracks)} bricks"])
                     writer.write(cv2.cvtColor(pic, cv2.COLOR_RGB2BGR))
                 if progress and frames % 30 == 1:
-                    print(f"\r  frame {k + 1}: {len(tracks)} bricks ({sum(t.valid for t in tracks)} valid)", end="",
-                          file=sys.stderr, flush=True)
+                    _progress(every * k + 1, rec.colour_frames, time.perf_counter() - t_start, tracks)
     except RecordingError as e:
         error = e
     finally:
+        wall = time.perf_counter() - t_start
         if progress:
+            _progress(rec.colour_frames if error is None else every * frames, rec.colour_frames, wall, tracks)
             print(file=sys.stderr)
         if writer is not None:
             writer.release()
@@ -101,7 +151,10 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
     summary = {"input": str(path), "source": rec.source, "frames": frames, "bricks": sorted(trajectories),
                "camera": {"fx": rec.camera.fx, "fy": rec.camera.fy, "cx": rec.camera.cx, "cy": rec.camera.cy,
                           "width": rec.camera.width, "height": rec.camera.height},
-               "median_update_s": float(np.median(times)) if times else None,
+               "mode": mode, "median_update_s": float(np.median(times)) if times else None,
+               "wall_s": wall, "frames_per_s": frames / wall if wall > 0 else None,
+               "stages_s": {"read": rec.timing["read"] / max(frames, 1), "decode": rec.timing["decode"] / max(frames, 1),
+                            "track": float(np.sum(times)) / max(frames, 1), "write": t_write / max(frames, 1)},
                "error": None if error is None else str(error)}
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     if error is not None:

@@ -99,12 +99,11 @@ def write_bag(path: str | Path, messages: list[tuple[str, str, float, Any]], kin
     return path
 
 
-def write_sample(path: str | Path, seconds: float = 2.0, fps: float = 10.0, seed: int = 0, kind: Kind = "mcap") -> Path:
-    """The package's sample: a camera 0.7 m high, pitched 45 degrees down (``brickfit track``'s
-    default mount), over a red and a blue brick, rendered 640x480 with Kinect-like noise at
-    ``fps`` for ``seconds``, written as a RealSense-style recording (depth 16UC1 aligned)."""
-    from brickfit.geometry import planar_transform
-    from brickfit.geometry import camera_mount
+def sample_frames(seconds: float = 2.0, fps: float = 10.0, seed: int = 0) -> tuple[_core.CameraIntrinsics, list]:
+    """The sample's rendered frames (brickfit.sim Frames): a camera 0.7 m high, pitched 45
+    degrees down (``brickfit track``'s default mount), over a red and a blue brick, 640x480
+    with Kinect-like noise, at ``fps`` for ``seconds``, stamps from 100 s."""
+    from brickfit.geometry import camera_mount, planar_transform
     from brickfit.sim import BrickScene, KinectNoise, RgbdCamera
 
     camera = _core.CameraIntrinsics()
@@ -114,4 +113,11 @@ def write_sample(path: str | Path, seconds: float = 2.0, fps: float = 10.0, seed
         scene.add_brick(_core.Brick.mbzirc("blue"), planar_transform(1.35, 0.25, 0.1, 1.2))
         rgbd = RgbdCamera(camera, noise=KinectNoise(), seed=seed)
         frames = [rgbd.render(scene, T_wc, stamp=100.0 + k / fps) for k in range(max(1, int(round(seconds * fps))))]
+    return camera, frames
+
+
+def write_sample(path: str | Path, seconds: float = 2.0, fps: float = 10.0, seed: int = 0, kind: Kind = "mcap") -> Path:
+    """The package's sample (:func:`sample_frames`) written as a RealSense-style recording
+    (colour rgb8, depth 16UC1 aligned, camera info)."""
+    camera, frames = sample_frames(seconds, fps, seed)
     return write_bag(path, frame_messages(frames, camera), kind)
