@@ -3,6 +3,7 @@ position on the plate (Fig. 17), and a trial seen from the robot's camera."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Any, Optional
 
@@ -15,8 +16,20 @@ from brickfit.strategy.controller import planned_distance
 from brickfit.trials.scenario import TrialConfig, scaled_intrinsics
 
 
-def _canvas(w: int = 640, h: int = 420) -> np.ndarray:
-    return np.full((h, w, 3), 255, np.uint8)
+PLOTS_MISSING = ("the trial figures (distance.png, offsets.png) need matplotlib, an optional extra: "
+                 "pip install 'brickfit[plots]'")
+
+
+def pyplot() -> Any:
+    """matplotlib's pyplot on the headless Agg backend, or None when matplotlib is missing."""
+    try:
+        import matplotlib
+    except ImportError:
+        return None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
 
 
 def write_video(record: dict[str, Any], path: Path, cfg: TrialConfig, fps: float = 10.0) -> Optional[Path]:
@@ -42,56 +55,79 @@ def write_video(record: dict[str, Any], path: Path, cfg: TrialConfig, fps: float
     return path
 
 
-def draw_distance(records: list[dict[str, Any]], path: Path, config: Optional[StrategyConfig] = None) -> None:
-    """Fig. 16: estimated distance from the base to the brick over time, every trial, and the
-    strategy's planned profile from the median start."""
-    import cv2
+def draw_figures(records: list[dict[str, Any]], out_dir: Path, colour: str = "red",
+                 config: Optional[StrategyConfig] = None) -> list[Path]:
+    """``distance.png`` (Fig. 16) and ``offsets.png`` (Fig. 17) in ``out_dir``; none, and a
+    message on stderr, without matplotlib. Returns the paths written."""
+    plt = pyplot()
+    if plt is None:
+        sys.stderr.write(f"note: {PLOTS_MISSING}\n")
+        return []
+    return [draw_distance(records, out_dir / "distance.png", config, plt),
+            draw_offsets(records, out_dir / "offsets.png", colour, plt)]
 
-    img = _canvas()
-    x0, y0, x1, y1 = 60, 20, 620, 380
-    traced = [r for r in records if r["trace"]["t"]]
-    t_max = max((max(r["trace"]["t"]) for r in traced), default=1.0)
-    d_max = max((max(r["trace"]["distance_est_m"]) for r in traced), default=1.0)
-    cv2.rectangle(img, (x0, y0), (x1, y1), (0, 0, 0), 1)
 
-    def points(t: np.ndarray, d: np.ndarray) -> np.ndarray:
-        return np.stack([x0 + (x1 - x0) * t / t_max, y1 - (y1 - y0) * d / d_max], axis=1).astype(np.int32)
-
+def draw_distance(records: list[dict[str, Any]], path: Path, config: Optional[StrategyConfig] = None,
+                  plt: Any = None) -> Path:
+    """Fig. 16 of the thesis: the estimated distance from the base to the brick over time, one
+    line per trial (failed ones in red), against the strategy's planned profile from the
+    median start (the expected outcome)."""
+    plt = plt or pyplot()
+    if plt is None:
+        raise ImportError(PLOTS_MISSING)
+    fig, ax = plt.subplots(figsize=(7.0, 4.2))
+    traced = [r for r in records if len(r["trace"]["t"]) >= 2]
+    labelled: set[str] = set()
     for r in traced:
-        t, d = np.array(r["trace"]["t"]), np.array(r["trace"]["distance_est_m"])
-        if len(t) >= 2:
-            cv2.polylines(img, [points(t, d)], False, (40, 120, 220) if r["success"] else (30, 30, 200), 1,
-                          cv2.LINE_AA)
+        kind = "trials" if r["success"] else "failed trials"
+        ax.plot(r["trace"]["t"], r["trace"]["distance_est_m"], color="tab:blue" if r["success"] else "tab:red",
+                lw=0.8, alpha=0.7, label=None if kind in labelled else kind)
+        labelled.add(kind)
     if traced:
         start = float(np.median([r["trace"]["distance_est_m"][0] for r in traced]))
+        t_max = max(r["trace"]["t"][-1] for r in traced)
         t, d = planned_distance(start, config or StrategyConfig(), t_max)
-        cv2.polylines(img, [points(t, d)], False, (60, 60, 60), 2, cv2.LINE_AA)
-    cv2.putText(img, "grey: planned profile (median start); orange: trials (red: failed)", (x0 + 8, y0 + 18),
-                cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.putText(img, f"distance base-brick (estimated), 0..{d_max:.1f} m  vs  time 0..{t_max:.1f} s",
-                (x0, y1 + 25), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.imwrite(str(path), img)
+        ax.plot(t, d, "k--", lw=1.8, label=f"planned (from the median start, {start:.2f} m)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("distance base to brick, estimated (m)")
+    ax.set_title(f"Approach over time, {len(records)} trials (thesis Fig. 16)")
+    ax.grid(True, alpha=0.3)
+    ax.set_xlim(left=0.0)
+    ax.set_ylim(bottom=0.0)
+    if traced:
+        ax.legend(loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
-def draw_offsets(records: list[dict[str, Any]], path: Path, colour: str = "red") -> None:
-    """Fig. 17: the magnet's final position relative to the plate's centre, from above (brick
-    frame), with the brick's top face and the plate (``PLATE_SHARE`` of it) drawn to scale."""
-    import cv2
-
+def draw_offsets(records: list[dict[str, Any]], path: Path, colour: str = "red", plt: Any = None) -> Path:
+    """Fig. 17 of the thesis: where the magnet was at the grip, relative to the brick's centre,
+    seen from above in the brick frame (x along the brick), with the brick's top face and the
+    plate (``PLATE_SHARE`` of it) to scale; centimetres."""
+    plt = plt or pyplot()
+    if plt is None:
+        raise ImportError(PLOTS_MISSING)
     brick = brickfit.Brick.mbzirc(colour)
-    img = _canvas(520, 420)
-    c = (260, 200)
-    scale = min(1200.0, 440.0 / brick.length)  # px per metre
-    for share, colour_bgr in ((1.0, (60, 60, 200)), (PLATE_SHARE, (160, 160, 160))):
-        hx, hy = share * brick.length / 2 * scale, share * brick.width / 2 * scale
-        cv2.rectangle(img, (int(c[0] - hx), int(c[1] - hy)), (int(c[0] + hx), int(c[1] + hy)), colour_bgr, 2)
-    cv2.drawMarker(img, c, (0, 0, 255), cv2.MARKER_CROSS, 16, 2)
-    for r in records:
-        if r["final_offset_m"] is None:
-            continue
-        x, y = r["final_offset_m"][:2]
-        cv2.drawMarker(img, (int(c[0] + x * scale), int(c[1] - y * scale)), (200, 80, 0), cv2.MARKER_CROSS, 10, 1)
-    cv2.putText(img, f"magnet at grip vs plate centre (brick frame, from above); {brick.length:.2f} x "
-                f"{brick.width:.2f} m top, grey: the plate", (10, 400), cv2.FONT_HERSHEY_SIMPLEX, 0.36, (0, 0, 0), 1,
-                cv2.LINE_AA)
-    cv2.imwrite(str(path), img)
+    fig, ax = plt.subplots(figsize=(6.4, 5.0))
+    for share, style, label in ((1.0, "-", f"{colour} brick's top, {100 * brick.length:.0f} x {100 * brick.width:.0f} cm"),
+                                (PLATE_SHARE, ":", "the steel plate")):
+        hx, hy = 100 * share * brick.length / 2, 100 * share * brick.width / 2
+        ax.plot([-hx, hx, hx, -hx, -hx], [-hy, -hy, hy, hy, -hy], style, color="0.35", lw=1.5, label=label)
+    xy = np.array([r["final_offset_m"][:2] for r in records if r["final_offset_m"] is not None]).reshape(-1, 2) * 100
+    ax.plot(xy[:, 0], xy[:, 1], "+", color="tab:blue", ms=8, mew=1.2,
+            label=f"magnet at the grip ({len(xy)} of {len(records)} trials)")
+    ax.plot([0], [0], "+", color="tab:red", ms=18, mew=2.5, label="brick's centre", zorder=5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x along the brick (cm)")
+    ax.set_ylabel("y across the brick (cm)")
+    ax.set_title("Final end-effector position on the brick (thesis Fig. 17)")
+    ax.grid(True, alpha=0.3)
+    ax.set_xlim(-100 * brick.length / 2 * 1.15, 100 * brick.length / 2 * 1.15)
+    ax.set_ylim(-100 * brick.width / 2 * 1.5, 100 * brick.width / 2 * 1.5)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

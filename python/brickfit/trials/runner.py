@@ -18,7 +18,7 @@ import numpy as np
 
 from brickfit.trials.isolation import TrialFunction, TrialPool
 from brickfit.trials.loop import run_trial
-from brickfit.trials.plots import draw_distance, draw_offsets, write_video
+from brickfit.trials.plots import draw_figures, write_video
 from brickfit.trials.scenario import TrialConfig
 
 
@@ -149,8 +149,7 @@ def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, 
                    config={k: v for k, v in asdict(base).items() if k != "seed"})
     if out_dir:
         (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
-        draw_distance(records, out_dir / "distance.png")
-        draw_offsets(records, out_dir / "offsets.png", base.colour)
+        draw_figures(records, out_dir, base.colour)
     print_table(records, summary)
     if interrupted:
         sys.stderr.write(f"interrupted: {len(records)} of {n} trials finished; "

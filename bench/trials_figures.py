@@ -1,0 +1,29 @@
+"""Redraws the trial figures (distance.png, thesis Fig. 16; offsets.png, Fig. 17) of every run in
+bench/results/trials/ from its records (trials.jsonl.gz), with the package's matplotlib
+drawing (brickfit.trials.plots; needs the `.[plots]` extra).
+
+    python bench/trials_figures.py
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+from pathlib import Path
+
+from brickfit.trials.plots import draw_figures
+
+TRIALS = Path(__file__).resolve().parent / "results" / "trials"
+
+
+def main() -> None:
+    for folder in sorted(p for p in TRIALS.iterdir() if (p / "trials.jsonl.gz").exists()):
+        with gzip.open(folder / "trials.jsonl.gz", "rt") as f:
+            records = [json.loads(line) for line in f if line.strip()]
+        colour = json.loads((folder / "summary.json").read_text())["config"].get("colour", "red")
+        written = draw_figures(records, folder, colour)
+        print(f"{folder.name}: {len(records)} trials, wrote {', '.join(p.name for p in written) or 'nothing'}")
+
+
+if __name__ == "__main__":
+    main()
