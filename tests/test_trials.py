@@ -216,8 +216,15 @@ def test_runner_writes_lines_summary_pictures_and_video(tmp_path):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
     video = cv2.VideoCapture(str(tmp_path / "trial_2.avi"))
     ok, frame = video.read()
-    assert ok and frame.shape == (240, 320, 3)
-    assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) > 10
+    assert ok and frame.shape == (240, 320 + 320, 3)  # the wrist camera beside the third-person view
+    record = json.loads(lines[0])
+    # every camera frame of the trial, at the camera's rate
+    assert int(video.get(cv2.CAP_PROP_FRAME_COUNT)) == record["video_frames"] > 30
+    assert video.get(cv2.CAP_PROP_FPS) == pytest.approx(30.0)
+    assert record["video_frames"] >= round(0.95 * record["sim_time_s"] * 30)
+    # the third-person half shows the scene (the robot is yellow), not a blank image
+    third = cv2.cvtColor(frame[:, 320:], cv2.COLOR_BGR2HSV)
+    assert ((third[..., 0] > 20) & (third[..., 0] < 35) & (third[..., 1] > 120)).sum() > 200
     with pytest.raises(ValueError, match="n: expected at least 1"):
         run_trials(0, "paper")
 

@@ -57,7 +57,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     trials.add_argument("--workers", type=int, default=1, help="trials run in parallel")
     trials.add_argument("--colour", default="red", choices=COLOURS)
     trials.add_argument("--resolution", default="640x480", help="camera WIDTHxHEIGHT (default 640x480)")
-    trials.add_argument("--video", action="store_true", help="also a video of the first trial from the robot's camera")
+    trials.add_argument("--video", action="store_true", help="also a video of the first trial: the wrist camera with the fit beside a third-person "
+                             "view, every frame")
     trials.add_argument("--delay-by-compute", action="store_true",
                         help="the tracker's output acts only after its measured compute time (simulation time)")
     trials.add_argument("--appearance", default="rendered", choices=("rendered", "painted"),

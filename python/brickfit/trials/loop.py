@@ -51,10 +51,11 @@ def _apply(robot: Robot, commands: list[Command], dt: float) -> None:
             robot.set_magnet(c.on)
 
 
-def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None, record_frames: bool = False,
+def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None, video: Optional[str] = None,
               check_guards: bool = False, observer: Optional[Callable[[GraspPolicy], None]] = None) -> dict[str, Any]:
-    """Runs one trial and scores it against the truth. Returns a JSON-ready record (with
-    ``record_frames``, also ``_frames``: every third step's image, mask and estimate).
+    """Runs one trial and scores it against the truth. Returns a JSON-ready record. ``video``:
+    a path for the trial on film (brickfit.trials.film: every frame, the wrist camera with the
+    mask and the fit beside a third-person view; the record's ``video_frames`` counts them).
     ``check_guards`` makes the net verify that no guard changes the strategy's state;
     ``observer`` is called with the strategy after each of its steps (for tests and tools)."""
     scenario = Scenario.sample(cfg)
@@ -78,7 +79,12 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
         score = Score(brick)
         control_dt = 1.0 / cfg.fps
         steps_per_tick = int(round(PHYSICS_HZ / cfg.fps))
-        frames: list[tuple] = []
+        film = None
+        if video is not None:
+            from brickfit.trials.film import TrialFilm, third_person_pose
+
+            film = TrialFilm(video, scene, intr, brick, third_person_pose(robot.T_world_base(), scene.T_world_brick(body)),
+                             cfg.fps, cfg.renderer)
         steps, tick, stage, end_at = 0, 0, "search", None
         wall0 = wallclock.perf_counter()
         while steps <= cfg.timeout * PHYSICS_HZ:
@@ -95,10 +101,10 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
             compute = wallclock.perf_counter() - t0
             if observer is not None:
                 observer(strategy)
-            if record_frames and tick % 3 == 0:  # 10 frames per simulated second, after the tracker ran
+            if film is not None:  # every frame, after the tracker ran on it
                 T = strategy.estimator.T_odom_brick
                 T_camera_brick = None if T is None else np.linalg.inv(T_odom_camera) @ T
-                frames.append((now, f.rgb, strategy.estimator.tracker.mask(), T_camera_brick))
+                film.add(now, f, strategy.estimator.tracker.mask(), T_camera_brick, stage, cfg.seed)
             tick += 1
             # With delay_by_compute the commands act only once the strategy's measured compute
             # time has passed in simulation time, and the next frame waits for it.
@@ -147,8 +153,9 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
         if not success and not record["reason"]:
             record["reason"] = "the strategy said done but the brick was not held up" if stage == "done" else \
                 f"trial time out in {stage}"
-        if record_frames:
-            record["_frames"] = frames
+        if film is not None:
+            film.close()
+            record["video_frames"] = film.frames
         return record
     finally:
         if robot is not None:

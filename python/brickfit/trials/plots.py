@@ -1,5 +1,5 @@
-"""Pictures of a batch of trials: the approach over time (thesis Fig. 16), the magnet's final
-position on the plate (Fig. 17), and a trial seen from the robot's camera."""
+"""The figures of a batch of trials, drawn with matplotlib (the ``.[plots]`` extra): the approach
+over time (thesis Fig. 16) and the magnet's final position on the plate (Fig. 17)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,6 @@ import brickfit
 from brickfit.sim.scene import PLATE_SHARE
 from brickfit.strategy import StrategyConfig
 from brickfit.strategy.controller import planned_distance
-from brickfit.trials.scenario import TrialConfig, scaled_intrinsics
 
 
 PLOTS_MISSING = ("the trial figures (distance.png, offsets.png) need matplotlib, an optional extra: "
@@ -30,29 +29,6 @@ def pyplot() -> Any:
     import matplotlib.pyplot as plt
 
     return plt
-
-
-def write_video(record: dict[str, Any], path: Path, cfg: TrialConfig, fps: float = 10.0) -> Optional[Path]:
-    """The trial seen from the robot's camera, with the segmented pixels and the estimated brick
-    drawn over it, as an MJPG AVI (OpenCV). Returns the path, or None if OpenCV cannot write it."""
-    import cv2
-
-    from brickfit.draw import draw_estimate
-
-    frames = record.get("_frames") or []
-    if not frames:
-        return None
-    h, w = frames[0][1].shape[:2]
-    intr = scaled_intrinsics(w, h)
-    brick = brickfit.Brick.mbzirc(cfg.colour)
-    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), fps, (w, h))
-    if not writer.isOpened():
-        return None
-    for t, rgb, mask, T_camera_brick in frames:
-        img = draw_estimate(rgb, intr, brick, mask, T_camera_brick, None, None, [f"t = {t:.1f} s, seed {record['seed']}"])
-        writer.write(cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
-    writer.release()
-    return path
 
 
 def draw_figures(records: list[dict[str, Any]], out_dir: Path, colour: str = "red",

@@ -18,7 +18,7 @@ import numpy as np
 
 from brickfit.trials.isolation import TrialFunction, TrialPool
 from brickfit.trials.loop import run_trial
-from brickfit.trials.plots import draw_figures, write_video
+from brickfit.trials.plots import draw_figures
 from brickfit.trials.scenario import TrialConfig
 
 
@@ -57,12 +57,9 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def filmed_trial(cfg: TrialConfig, video_path: str) -> dict[str, Any]:
-    """One trial with its video from the robot's camera written to ``video_path`` (in the
+    """One trial on film, written to ``video_path`` as it runs (brickfit.trials.film; in the
     trial's own process, so the frames never cross a pipe)."""
-    record = run_trial(cfg, record_frames=True)
-    write_video(record, Path(video_path), cfg)
-    record.pop("_frames", None)
-    return record
+    return run_trial(cfg, video=video_path)
 
 
 def read_records(path: Path) -> list[dict[str, Any]]:
