@@ -32,7 +32,7 @@ venv: system $(VENV)/.deps
 # brickfit itself, editable: the Python files are used in place; the C++ module is rebuilt
 # incrementally (scikit-build-core's build-dir is kept under build/) when a source changes.
 $(VENV)/.installed: $(VENV)/.deps $(CORE_SRC) $(PY_BIND) pyproject.toml
-	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation -e ".[test]"
+	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(PY) -m pip install -q --no-build-isolation -e ".[test,plots,rerun]"
 	touch $@
 install: venv $(VENV)/.installed
 

@@ -22,6 +22,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     demo.add_argument("--speed", type=float, default=0.5, help="approach speed, m/s (default 0.5)")
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--colour", default="red", choices=COLOURS)
+    _rerun_options(demo)
     pile = sub.add_parser("stockpile", help="track every brick of a rendered stockpile as the camera drives past")
     pile.add_argument("--out", default="out/stockpile", help="folder for tracks.jsonl, summary.json, overlay.png")
     pile.add_argument("--seed", type=int, default=0)
@@ -43,6 +44,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     track.add_argument("--camera-height", type=float, default=0.7, help="metres above the ground (default 0.7)")
     track.add_argument("--camera-pitch", type=float, default=45.0, help="degrees down (default 45)")
     track.add_argument("--video", action="store_true", help="also tracks.avi with the boxes drawn")
+    _rerun_options(track)
     sample = sub.add_parser("sample", help="write the package's sample recording (rendered, RealSense-style topics)")
     sample.add_argument("--out", default="out/sample", help="the bag to write (a folder for ROS 2, a .bag for ROS 1)")
     sample.add_argument("--kind", default="mcap", choices=("mcap", "ros2", "ros1"),
@@ -59,6 +61,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     trials.add_argument("--resolution", default="640x480", help="camera WIDTHxHEIGHT (default 640x480)")
     trials.add_argument("--video", action="store_true", help="also a video of the first trial: the wrist camera with the fit beside a third-person "
                              "view, every frame")
+    _rerun_options(trials, "the first trial ")
     trials.add_argument("--delay-by-compute", action="store_true",
                         help="the tracker's output acts only after its measured compute time (simulation time)")
     trials.add_argument("--appearance", default="rendered", choices=("rendered", "painted"),
@@ -93,8 +96,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                                odometry_drift=args.odometry_drift, appearance=args.appearance)
         except ValueError as e:
             parser.error(str(e))
+        if args.rerun or args.rerun_save:
+            try:
+                from brickfit.viewer import _rerun
+
+                _rerun()
+            except ImportError as e:
+                parser.error(str(e))
         summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers, base, video=args.video,
-                             time_limit_s=args.time_limit)
+                             time_limit_s=args.time_limit, rerun=args.rerun, rerun_save=args.rerun_save)
         return _trials_exit_code(summary)
     if args.command == "track":
         from brickfit.recordings.readers import RecordingError
@@ -109,7 +119,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         try:
             summary = run_track(args.input, args.out, [c for c in args.colours.split(",") if c], args.every,
                                 args.rgb_topic, args.depth_topic, args.info_topic, intr,  # type: ignore[arg-type]
-                                args.camera_height, args.camera_pitch, args.video, mode=args.mode)
+                                args.camera_height, args.camera_pitch, args.video, mode=args.mode,
+                                rerun=args.rerun, rerun_save=args.rerun_save)
+        except ImportError as e:
+            parser.error(str(e))
         except RecordingError as e:
             print(f"brickfit track: {e}", file=sys.stderr)
             return 1
@@ -142,9 +155,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.command == "demo":
         from brickfit.demo import run_demo
 
-        return run_demo(out=args.out, mode=args.mode, frames=args.frames, seed=args.seed,
-                        colour=args.colour, speed=args.speed)
+        try:
+            return run_demo(out=args.out, mode=args.mode, frames=args.frames, seed=args.seed,
+                            colour=args.colour, speed=args.speed, rerun=args.rerun, rerun_save=args.rerun_save)
+        except ImportError as e:
+            parser.error(str(e))
     return 2
+
+
+def _rerun_options(parser: argparse.ArgumentParser, what: str = "") -> None:
+    parser.add_argument("--rerun", action="store_true", help=f"{what}in a rerun viewer it spawns (the .[rerun] extra)")
+    parser.add_argument("--rerun-save", default=None, metavar="FILE.rrd",
+                        help=f"{what}as a rerun recording, to open later with `rerun FILE.rrd`")
 
 
 def _trials_exit_code(summary: dict) -> int:

@@ -12,15 +12,34 @@ import numpy as np
 import brickfit
 from brickfit.draw import draw_estimate, save_rgb
 from brickfit.sim.protocols import approach_sequence
+from brickfit.viewer import RerunView, open_view
+
+
+def _log_frame(view: RerunView, k: int, frame, tracker: brickfit.Tracker, est, T_true: np.ndarray, rec: dict) -> None:
+    """One frame of the demo in the rerun view (world frame: the simulator's)."""
+    T_wc = frame.T_world_camera
+    view.set_time(frame.stamp, k)
+    view.camera(tracker.camera, T_wc, frame.rgb, frame.depth, tracker.mask())
+    pts = tracker.scene_points()
+    view.points(pts @ T_wc[:3, :3].T + T_wc[:3, 3])
+    view.brick("estimate", tracker.brick, T_wc @ est.pose if est.valid else None, est.status, colour=(0, 220, 0))
+    view.brick("brick", tracker.brick, T_wc @ T_true, "truth", path="world/truth", colour=(60, 90, 255))
+    view.scalar("error/centre_mm", 1e3 * rec["centre_error_m"] if est.valid else None)
+    view.scalar("error/long_axis_deg", float(np.degrees(rec["long_axis_error_rad"])) if est.valid else None)
+    view.scalar("distance_m", rec["distance_m"])
+    view.scalar("update_ms", 1e3 * rec["update_s"])
 
 
 def run_demo(out: str = "out/demo", mode: str = "kf", frames: Optional[int] = None, seed: int = 0,
-             colour: str = "red", speed: float = 0.5) -> int:
+             colour: str = "red", speed: float = 0.5, rerun: bool = False, rerun_save: Optional[str] = None) -> int:
     """Renders the approach from 2.0 m to 0.6 m at ``speed`` m/s and 30 frames/s (the first
     ``frames`` frames only, when given), tracks every frame, prints the error against ground
-    truth and the rate, and writes ``overlay.png`` and ``track.json``."""
+    truth and the rate, and writes ``overlay.png`` and ``track.json``. ``rerun`` spawns a rerun
+    viewer, ``rerun_save`` writes an .rrd file (brickfit.viewer: the images, the mask, the
+    points, the fitted and the true box, the errors over time)."""
     if frames is not None and frames < 1:
         raise ValueError(f"frames: expected at least 1, got {frames}")
+    view = open_view("brickfit demo", rerun, rerun_save)
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     brick = brickfit.Brick.mbzirc(colour)
@@ -53,6 +72,8 @@ def run_demo(out: str = "out/demo", mode: str = "kf", frames: Optional[int] = No
             rec["centre_error_m"] = brickfit.centre_error(est.pose, T_true)
             rec["long_axis_error_rad"] = brickfit.long_axis_error(est.pose, T_true)
         records.append(rec)
+        if view is not None:
+            _log_frame(view, k, frame, tracker, est, T_true, rec)
         c = f"{rec['centre_error_m'] * 1e3:9.2f}" if est.valid else f"{'-':>9}"
         a = f"{np.degrees(rec['long_axis_error_rad']):8.2f}" if est.valid else f"{'-':>8}"
         print(f"{k:5d} {dist:7.2f} {str(est.valid):>5} {c} {a} {est.rms * 1e3:7.2f} "
@@ -67,6 +88,8 @@ def run_demo(out: str = "out/demo", mode: str = "kf", frames: Optional[int] = No
                  f"axis {np.degrees(rec.get('long_axis_error_rad', float('nan'))):.2f} deg",
                  "cyan: mask  yellow: model  green: estimate  blue: truth"])
     seq.close()
+    if view is not None:
+        view.close()
 
     valid = [r for r in records if r["valid"]]
     times = np.array([r["update_s"] for r in records])
@@ -86,5 +109,6 @@ def run_demo(out: str = "out/demo", mode: str = "kf", frames: Optional[int] = No
           f"{(med_c or float('nan')) * 1e3:.2f} mm, long-axis error {np.degrees(med_a or float('nan')):.2f} deg; "
           f"median update {summary['median_update_s'] * 1e3:.2f} ms = {summary['median_estimates_per_s']:.0f} "
           f"estimates/s (rendering took {summary['render_s_per_frame'] * 1e3:.0f} ms/frame, not counted)")
-    print(f"wrote {out_dir / 'overlay.png'} and {out_dir / 'track.json'}")
+    print(f"wrote {out_dir / 'overlay.png'} and {out_dir / 'track.json'}"
+          + (f"; the rerun recording {rerun_save} (open it with: rerun {rerun_save})" if rerun_save else ""))
     return 0 if len(valid) == len(records) else 1

@@ -22,7 +22,8 @@ import numpy.typing as npt
 import brickfit
 from brickfit.geometry import camera_mount
 from brickfit.draw import draw_tracks
-from brickfit.recordings.readers import RecordingError, open_recording
+from brickfit.recordings.readers import RecordingError, RgbdFrame, open_recording
+from brickfit.viewer import RerunView, open_view
 
 
 def quaternion_xyzw(R: npt.NDArray[np.float64]) -> list[float]:
@@ -64,6 +65,23 @@ class SingleTrackers:
         return out
 
 
+def _log_frame(view: RerunView, k: int, frame: RgbdFrame, tracker: Any, tracks: Sequence[brickfit.Track],
+               bricks: dict[str, brickfit.Brick], T_world_camera: npt.NDArray[np.float64],
+               camera: brickfit.CameraIntrinsics, update_s: float) -> None:
+    view.set_time(frame.stamp, k)
+    mask = None
+    if isinstance(tracker, SingleTrackers):
+        masks = [t.mask() for t in tracker.trackers]
+        mask = np.logical_or.reduce(masks)
+        pts = np.concatenate([t.scene_points() for t in tracker.trackers]).reshape(-1, 3)
+        view.points(pts @ T_world_camera[:3, :3].T + T_world_camera[:3, 3])
+    view.camera(camera, T_world_camera, frame.rgb, frame.depth, mask)
+    view.tracks(tracks, bricks, T_world_camera)
+    view.scalar("bricks/valid", sum(t.valid for t in tracks))
+    view.scalar("bricks/all", len(tracks))
+    view.scalar("update_ms", 1e3 * update_s)
+
+
 def _progress(done: int, total: int, elapsed: float, tracks: Sequence[brickfit.Track]) -> None:
     share = min(1.0, done / max(total, 1))
     eta = elapsed / share * (1.0 - share) if share > 0 else 0.0
@@ -76,7 +94,7 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
               rgb_topic: Optional[str] = None, depth_topic: Optional[str] = None, info_topic: Optional[str] = None,
               intrinsics: Optional[tuple[float, float, float, float]] = None, camera_height: float = 0.7,
               camera_pitch_deg: float = 45.0, video: bool = False, progress: bool = True,
-              mode: str = "multi") -> dict:
+              mode: str = "multi", rerun: bool = False, rerun_save: Optional[str] = None) -> dict:
     """Tracks every brick of ``colours`` in the recording at ``path``: ``mode`` "multi"
     (brickfit.MultiTracker: every brick of each colour, with identities) or one of the thesis
     tracker's modes (``brickfit.MODES``: the largest brick of each colour, one
@@ -84,7 +102,8 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
     the ground, pitched down by ``camera_pitch_deg``: the world frame the trackers need for the
     ground). Frames up to an error in the recording are processed and written; the error is
     raised after. Returns the summary (also ``DIR/summary.json``), with the seconds per frame
-    of each stage (``stages_s``: read, decode, track, write)."""
+    of each stage (``stages_s``: read, decode, track, write). ``rerun`` spawns a rerun viewer,
+    ``rerun_save`` writes an .rrd file (brickfit.viewer; not counted in the stages)."""
     for c in colours:
         if c not in brickfit.COLOURS:
             raise ValueError(f"colours: expected names among {list(brickfit.COLOURS)}, got {c!r}")
@@ -101,6 +120,8 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
     T_world_camera = camera_mount(camera_height, np.radians(camera_pitch_deg))
     tracker: Any = (brickfit.MultiTracker(rec.camera, bricks, T_world_camera=T_world_camera) if mode == "multi"
                     else SingleTrackers(rec.camera, bricks, mode, T_world_camera))
+    view = open_view("brickfit track", rerun, rerun_save)
+    by_name = {b.name: b for b in bricks}
     trajectories: dict[str, list[str]] = {}
     writer, frames, times, error = None, 0, [], None
     tracks: Sequence[brickfit.Track] = []
@@ -126,6 +147,8 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
                             f"{frame.stamp:.6f} " + " ".join(f"{v:.6f}" for v in t + q))
                 log.write(json.dumps({"stamp": frame.stamp, "bricks": rows}) + "\n")
                 t_write += time.perf_counter() - t1
+                if view is not None:
+                    _log_frame(view, k, frame, tracker, tracks, by_name, T_world_camera, rec.camera, t1 - t0)
                 if video:
                     if writer is None:
                         writer = cv2.VideoWriter(str(out_dir / "tracks.avi"), cv2.VideoWriter_fourcc(*"MJPG"), 30.0,
@@ -144,6 +167,8 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
             print(file=sys.stderr)
         if writer is not None:
             writer.release()
+        if view is not None:
+            view.close()
         rec.close()
     for name, lines in trajectories.items():
         (out_dir / f"{name}.tum").write_text("# timestamp tx ty tz qx qy qz qw (brick in the camera's optical frame)\n"

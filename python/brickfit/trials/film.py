@@ -62,3 +62,37 @@ class TrialFilm:
 
     def close(self) -> None:
         self.writer.release()
+
+
+ARM_CHAIN = ("arm_link1", "arm_link2", "arm_link3", "arm_link4", "arm_link5", "arm_link6", "magnet", "magnet_face")
+BASE_SIZE = (0.80, 0.55, 0.20)  # m, the ATRV-like base's body (models/atrv_arm.urdf)
+
+
+class TrialView:
+    """One trial in a rerun view (brickfit.viewer), every frame: the wrist camera at its true
+    pose with its image, depth and mask, the points the tracker fitted, the estimated brick
+    (where the tracker put it relative to the camera) and the true one, the robot's base and
+    arm, the centre error and the distance over time, the net's stage."""
+
+    def __init__(self, view, robot, brick: brickfit.Brick, body: int, scene: BrickScene,
+                 intrinsics: brickfit.CameraIntrinsics) -> None:
+        self.view, self.robot, self.brick, self.body, self.scene, self.intr = view, robot, brick, body, scene, intrinsics
+
+    def add(self, k: int, now: float, frame: Frame, strategy, stage: str,
+            T_odom_camera: npt.NDArray[np.float64]) -> None:
+        v, est = self.view, strategy.estimator
+        T_wc = frame.T_world_camera
+        v.set_time(now, k)
+        tracker = est.tracker
+        v.camera(self.intr, T_wc, frame.rgb, frame.depth, tracker.mask())
+        pts = tracker.scene_points()
+        v.points(pts @ T_wc[:3, :3].T + T_wc[:3, 3])
+        T_true = self.scene.T_world_brick(self.body)
+        T_est = None if est.T_odom_brick is None else T_wc @ np.linalg.inv(T_odom_camera) @ est.T_odom_brick
+        v.brick("estimate", self.brick, T_est, "estimate", colour=(0, 220, 0))
+        v.brick("brick", self.brick, T_true, "truth", path="world/truth", colour=(60, 90, 255))
+        v.box("world/robot/base", self.robot.T_world_base(), BASE_SIZE, (215, 190, 40))
+        v.links([self.robot.T_world_link(n)[:3, 3] for n in ARM_CHAIN])
+        v.scalar("error/centre_mm", None if T_est is None else 1e3 * brickfit.centre_error(T_est, T_true))
+        v.scalar("distance_m", strategy.distance())
+        v.stage(stage)

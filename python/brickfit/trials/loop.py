@@ -52,10 +52,12 @@ def _apply(robot: Robot, commands: list[Command], dt: float) -> None:
 
 
 def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None, video: Optional[str] = None,
-              check_guards: bool = False, observer: Optional[Callable[[GraspPolicy], None]] = None) -> dict[str, Any]:
+              check_guards: bool = False, observer: Optional[Callable[[GraspPolicy], None]] = None,
+              rerun: bool = False, rerun_save: Optional[str] = None) -> dict[str, Any]:
     """Runs one trial and scores it against the truth. Returns a JSON-ready record. ``video``:
     a path for the trial on film (brickfit.trials.film: every frame, the wrist camera with the
     mask and the fit beside a third-person view; the record's ``video_frames`` counts them).
+    ``rerun`` / ``rerun_save``: the trial in a rerun viewer / an .rrd file (brickfit.viewer).
     ``check_guards`` makes the net verify that no guard changes the strategy's state;
     ``observer`` is called with the strategy after each of its steps (for tests and tools)."""
     scenario = Scenario.sample(cfg)
@@ -85,6 +87,12 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
 
             film = TrialFilm(video, scene, intr, brick, third_person_pose(robot.T_world_base(), scene.T_world_brick(body)),
                              cfg.fps, cfg.renderer)
+        view = None
+        if rerun or rerun_save:
+            from brickfit.trials.film import TrialView
+            from brickfit.viewer import RerunView
+
+            view = TrialView(RerunView(f"brickfit trial {cfg.seed}", rerun, rerun_save), robot, brick, body, scene, intr)
         steps, tick, stage, end_at = 0, 0, "search", None
         wall0 = wallclock.perf_counter()
         while steps <= cfg.timeout * PHYSICS_HZ:
@@ -105,6 +113,8 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
                 T = strategy.estimator.T_odom_brick
                 T_camera_brick = None if T is None else np.linalg.inv(T_odom_camera) @ T
                 film.add(now, f, strategy.estimator.tracker.mask(), T_camera_brick, stage, cfg.seed)
+            if view is not None:
+                view.add(tick, now, f, strategy, stage, T_odom_camera)
             tick += 1
             # With delay_by_compute the commands act only once the strategy's measured compute
             # time has passed in simulation time, and the next frame waits for it.
@@ -156,6 +166,8 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
         if film is not None:
             film.close()
             record["video_frames"] = film.frames
+        if view is not None:
+            view.view.close()
         return record
     finally:
         if robot is not None:

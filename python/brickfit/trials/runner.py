@@ -56,10 +56,11 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
-def filmed_trial(cfg: TrialConfig, video_path: str) -> dict[str, Any]:
-    """One trial on film, written to ``video_path`` as it runs (brickfit.trials.film; in the
-    trial's own process, so the frames never cross a pipe)."""
-    return run_trial(cfg, video=video_path)
+def filmed_trial(cfg: TrialConfig, video_path: Optional[str] = None, rerun: bool = False,
+                 rerun_save: Optional[str] = None) -> dict[str, Any]:
+    """One trial on film, written to ``video_path`` as it runs (brickfit.trials.film), and/or
+    in a rerun view (in the trial's own process, so the frames never cross a pipe)."""
+    return run_trial(cfg, video=video_path, rerun=rerun, rerun_save=rerun_save)
 
 
 def read_records(path: Path) -> list[dict[str, Any]]:
@@ -90,13 +91,14 @@ def _append(path: Path, record: dict[str, Any]) -> None:
 def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, workers: int = 1,
                base: Optional[TrialConfig] = None, progress: bool = True, video: bool = False,
                time_limit_s: Optional[float] = 600.0, trial: TrialFunction = run_trial,
-               resume: bool = False) -> dict[str, Any]:
+               resume: bool = False, rerun: bool = False, rerun_save: Optional[str] = None) -> dict[str, Any]:
     """Runs ``n`` trials with seeds seed .. seed + n - 1, each in its own process
     (``brickfit.trials.isolation``): a trial that raises, runs past ``time_limit_s`` seconds of
     wall-clock time or kills its process is recorded as failed with the reason, and the others
     go on. Into ``out`` when given: ``run.json`` (this call's arguments), ``trials.jsonl`` (one
     line per trial, appended and flushed as each ends), ``summary.json`` and pictures, and with
-    ``video`` a video of the first trial from the robot's camera. Ctrl-C stops the trials still
+    ``video`` a video of the first trial (the wrist camera beside a third-person view);
+    ``rerun`` / ``rerun_save``: the first trial in a rerun viewer / an .rrd file. Ctrl-C stops the trials still
     running and writes the summary of those that finished (``"interrupted": true``).
     ``resume`` continues the run in ``out`` (see ``resume_trials``). ``trial`` is the function
     that runs one trial (module-level, it is pickled; tests pass failing ones). Returns the
@@ -120,8 +122,10 @@ def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, 
             "n": n, "strategy": strategy, "seed": seed, "video": video, "time_limit_s": time_limit_s,
             "config": {k: v for k, v in asdict(base).items() if k not in ("seed", "strategy")}}, indent=1))
     jobs: list[tuple[TrialFunction, TrialConfig]] = [(trial, c) for c in configs]
-    if video and out_dir and jobs and jobs[0][1].seed == seed and trial is run_trial:
-        jobs[0] = (partial(filmed_trial, video_path=str(out_dir / f"trial_{seed}.avi")), jobs[0][1])
+    filmed = (video and out_dir) or rerun or rerun_save
+    if filmed and jobs and jobs[0][1].seed == seed and trial is run_trial:
+        jobs[0] = (partial(filmed_trial, video_path=str(out_dir / f"trial_{seed}.avi") if video and out_dir else None,
+                           rerun=rerun, rerun_save=rerun_save), jobs[0][1])
     t0 = time.perf_counter()
     interrupted = False
     pool = TrialPool(workers, time_limit_s)
