@@ -36,8 +36,7 @@ from typing import Any, Optional
 
 RESULTS = Path(__file__).resolve().parent / "results"
 OUT = RESULTS / "sweep_speed.json"
-# What a trial's record measures in wall-clock time: the only fields allowed to differ.
-WALL_CLOCK_FIELDS = ("wall_s", "tracker_estimates_per_s")
+from brickfit.trials.runner import WALL_CLOCK_FIELDS  # noqa: E402 - the only fields allowed to differ
 
 # Runs inside either interpreter: every frame the trial's camera renders, hashed (colour and
 # noisy depth, as the strategy gets them), and the record without its wall-clock fields.

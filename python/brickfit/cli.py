@@ -57,6 +57,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     trials.add_argument("--seed", type=int, default=0, help="first trial's seed (then +1 each)")
     trials.add_argument("--out", default="out/trials", help="folder for trials.jsonl, summary.json, pictures")
     trials.add_argument("--workers", type=int, default=1, help="trials run in parallel")
+    trials.add_argument("--backend", default="local", choices=("local", "ray"),
+                        help="local: a process pool here (default); ray: Ray tasks (the .[cluster] extra), on the "
+                             "cluster at --ray-address or a local Ray with --workers CPUs")
+    trials.add_argument("--ray-address", default=None, metavar="ADDR",
+                        help="an existing Ray cluster: 'auto' on one of its nodes, or ray://HOST:10001")
     trials.add_argument("--colour", default="red", choices=COLOURS)
     trials.add_argument("--resolution", default="640x480", help="camera WIDTHxHEIGHT (default 640x480)")
     trials.add_argument("--video", action="store_true", help="also a video of the first trial: the wrist camera with the fit beside a third-person "
@@ -80,9 +85,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.command == "trials":
         from brickfit.trials import TrialConfig, resume_trials, run_trials
 
+        if args.ray_address is not None and args.backend != "ray":
+            parser.error("--ray-address: only with --backend ray")
+        if args.backend == "ray":
+            try:
+                from brickfit.trials.ray_backend import _ray
+
+                _ray()
+            except ImportError as e:
+                parser.error(str(e))
         if args.resume is not None:
             try:
-                summary = resume_trials(args.resume, args.workers)
+                summary = resume_trials(args.resume, args.workers, backend=args.backend, ray_address=args.ray_address)
             except ValueError as e:
                 parser.error(str(e))
             return _trials_exit_code(summary)
@@ -104,7 +118,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             except ImportError as e:
                 parser.error(str(e))
         summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers, base, video=args.video,
-                             time_limit_s=args.time_limit, rerun=args.rerun, rerun_save=args.rerun_save)
+                             time_limit_s=args.time_limit, rerun=args.rerun, rerun_save=args.rerun_save,
+                             backend=args.backend, ray_address=args.ray_address)
         return _trials_exit_code(summary)
     if args.command == "track":
         from brickfit.recordings.readers import RecordingError

@@ -22,6 +22,12 @@ from brickfit.trials.plots import draw_figures
 from brickfit.trials.scenario import TrialConfig
 
 
+BACKENDS = ("local", "ray")
+# What a trial's record measures in wall-clock time: the only fields that may differ between
+# two runs of the same seed (on another machine, backend or load).
+WALL_CLOCK_FIELDS = ("wall_s", "tracker_estimates_per_s")
+
+
 def _median(values: list[float]) -> Optional[float]:
     return float(np.median(values)) if values else None
 
@@ -91,7 +97,8 @@ def _append(path: Path, record: dict[str, Any]) -> None:
 def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, workers: int = 1,
                base: Optional[TrialConfig] = None, progress: bool = True, video: bool = False,
                time_limit_s: Optional[float] = 600.0, trial: TrialFunction = run_trial,
-               resume: bool = False, rerun: bool = False, rerun_save: Optional[str] = None) -> dict[str, Any]:
+               resume: bool = False, rerun: bool = False, rerun_save: Optional[str] = None,
+               backend: str = "local", ray_address: Optional[str] = None) -> dict[str, Any]:
     """Runs ``n`` trials with seeds seed .. seed + n - 1, each in its own process
     (``brickfit.trials.isolation``): a trial that raises, runs past ``time_limit_s`` seconds of
     wall-clock time or kills its process is recorded as failed with the reason, and the others
@@ -101,8 +108,12 @@ def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, 
     ``rerun`` / ``rerun_save``: the first trial in a rerun viewer / an .rrd file. Ctrl-C stops the trials still
     running and writes the summary of those that finished (``"interrupted": true``).
     ``resume`` continues the run in ``out`` (see ``resume_trials``). ``trial`` is the function
-    that runs one trial (module-level, it is pickled; tests pass failing ones). Returns the
-    summary."""
+    that runs one trial (module-level, it is pickled; tests pass failing ones). ``backend``:
+    "local" (a process pool on this machine, the default) or "ray" (Ray tasks,
+    brickfit.trials.ray_backend, on the cluster at ``ray_address`` or a local Ray); the same
+    seeds give the same records on either. Returns the summary."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend: expected one of {BACKENDS}, got {backend!r}")
     if n < 1:
         raise ValueError(f"n: expected at least 1 trial, got {n}")
     if workers < 1:
@@ -128,7 +139,12 @@ def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, 
                            rerun=rerun, rerun_save=rerun_save), jobs[0][1])
     t0 = time.perf_counter()
     interrupted = False
-    pool = TrialPool(workers, time_limit_s)
+    if backend == "ray":
+        from brickfit.trials.ray_backend import RayPool
+
+        pool: Any = RayPool(workers, time_limit_s, ray_address)
+    else:
+        pool = TrialPool(workers, time_limit_s)
     try:
         for rec in pool.run(jobs):
             records.append(rec)
@@ -139,12 +155,16 @@ def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, 
     except KeyboardInterrupt:
         interrupted = True
         pool.stop()
+    finally:
+        if hasattr(pool, "close"):
+            pool.close()
     if progress:
         sys.stderr.write("\n")
     records.sort(key=lambda r: r["seed"])
     summary = summarise(records)
     finished = {r["seed"] for r in records}
-    summary.update(strategy=strategy, first_seed=seed, last_seed=seed + n - 1, requested=n,
+    summary.update(strategy=strategy, first_seed=seed, last_seed=seed + n - 1, requested=n, backend=backend,
+                   workers=workers,
                    wall_s=time.perf_counter() - t0, interrupted=interrupted,
                    unfinished_seeds=[s for s in range(seed, seed + n) if s not in finished],
                    config={k: v for k, v in asdict(base).items() if k != "seed"})
@@ -158,7 +178,8 @@ def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, 
     return summary
 
 
-def resume_trials(out: str, workers: int = 1, progress: bool = True, trial: TrialFunction = run_trial) -> dict[str, Any]:
+def resume_trials(out: str, workers: int = 1, progress: bool = True, trial: TrialFunction = run_trial,
+                  backend: str = "local", ray_address: Optional[str] = None) -> dict[str, Any]:
     """Continues the run whose ``run.json`` and ``trials.jsonl`` are in ``out``: the trials
     with no record yet run with the run's own settings, their records are appended, and the
     summary covers them all."""
@@ -170,7 +191,7 @@ def resume_trials(out: str, workers: int = 1, progress: bool = True, trial: Tria
     config["distance"] = tuple(config["distance"])
     base = TrialConfig(strategy=run["strategy"], **config)
     return run_trials(run["n"], run["strategy"], run["seed"], out, workers, base, progress, run["video"],
-                      run["time_limit_s"], trial, resume=True)
+                      run["time_limit_s"], trial, resume=True, backend=backend, ray_address=ray_address)
 
 
 def _progress(records: list[dict[str, Any]], n: int, elapsed: float) -> None:
