@@ -235,6 +235,18 @@ def recording() -> list[str]:
     return lines
 
 
+def ray() -> list[str]:
+    d = load("ray_scaling.json")
+    lines = ["| backend | workers | wall time | lifted | records identical to Ray, 1 worker |", "|---|---|---|---|---|"]
+    for name, r in d["runs"].items():
+        lines.append(f"| {r['backend']} | {r['workers']} | {r['wall_s']:.0f} s | {r['successes']}/{d['n']} | "
+                     f"{d['records_identical'][name]}/{d['n']} |")
+    lines += ["", f"{d['n']} trials (seeds {d['first_seed']}-{d['first_seed'] + d['n'] - 1}), {d['resolution']}: Ray "
+              f"from 1 to 2 workers {d['speedup_ray_1_to_2']:.2f}x faster; Ray with 2 workers takes "
+              f"{d['ray_2_vs_local_2']:.2f}x the local pool's time (bench/results/ray_scaling.json)."]
+    return lines
+
+
 def allocations() -> list[str]:
     a = load("allocations.json")["per_call"]
     return [f"Heap allocations per `kf` update in steady state (bench/allocations.py): brickfit's own code "
@@ -256,7 +268,7 @@ def bench_time() -> list[str]:
     return [f"`make bench`'s Python part took {d['total_s'] / 60:.1f} minutes here (bench/results/run_all.json)."]
 
 
-TABLES = {"bench_time": bench_time, "measured": measured, "stages": stages, "sweep": sweep, "roofline": roofline, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "faults": faults, "allocations": allocations, "multi": multi, "recording": recording, "fuzz": fuzz, "trials": trials_table.table}
+TABLES = {"bench_time": bench_time, "measured": measured, "stages": stages, "sweep": sweep, "roofline": roofline, "sway": sway, "peers": peers, "visp": visp, "threads": threads, "faults": faults, "allocations": allocations, "multi": multi, "recording": recording, "ray": ray, "fuzz": fuzz, "trials": trials_table.table}
 BLOCK = re.compile(r"(<!-- table:(\w+) -->\n)(.*?)(<!-- /table -->)", re.S)
 
 

@@ -130,13 +130,20 @@ def test_at_the_end_of_a_real_trial_the_strategy_holds_nothing_of_the_world():
     from brickfit.trials.scoring import Score
 
     held = {}
-    r = run_trial(TrialConfig(seed=3, strategy="nonstop", **SMALL), observer=lambda p: held.setdefault("p", p))
+
+    def observe(p):
+        held.setdefault("p", p)
+        if p.sensors.frame is not None:  # the last frame it was sent (none from the grip on)
+            held["frame"] = p.sensors.frame
+
+    r = run_trial(TrialConfig(seed=3, strategy="nonstop", **SMALL), observer=observe)
     assert r["success"], r["reason"]
-    objects = reachable(held["p"])
+    assert held["p"].sensors.frame is None  # the lift reads no frame: the camera did not render
+    objects = reachable(held["p"]) + reachable(held["frame"])
     assert {"SimRobotInterface", "ArmKinematics", "Sensors", "CameraFrame"} <= {type(o).__name__ for o in objects}
     assert not any(isinstance(o, (*WORLD, WheelOdometry, Score)) for o in objects)
-    sensors = held["p"].sensors
-    for a in (sensors.T_odom_base, sensors.arm_q, sensors.frame.rgb, sensors.frame.depth, sensors.frame.T_odom_camera):
+    sensors, frame = held["p"].sensors, held["frame"]
+    for a in (sensors.T_odom_base, sensors.arm_q, frame.rgb, frame.depth, frame.T_odom_camera):
         assert not a.flags.writeable
 
 

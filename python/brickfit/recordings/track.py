@@ -77,6 +77,10 @@ def _log_frame(view: RerunView, k: int, frame: RgbdFrame, tracker: Any, tracks: 
         view.points(pts @ T_world_camera[:3, :3].T + T_world_camera[:3, 3])
     view.camera(camera, T_world_camera, frame.rgb, frame.depth, mask)
     view.tracks(tracks, bricks, T_world_camera)
+    for t in tracks:  # each brick's position over time, in the camera's optical frame (as the TUM files)
+        if t.valid:
+            for axis, v in zip("xyz", t.pose[:3, 3]):
+                view.scalar(f"bricks/{t.id}_{t.colour}/{axis}_m", float(v))
     view.scalar("bricks/valid", sum(t.valid for t in tracks))
     view.scalar("bricks/all", len(tracks))
     view.scalar("update_ms", 1e3 * update_s)

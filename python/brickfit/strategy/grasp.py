@@ -31,6 +31,8 @@ from brickfit.strategy.nets import STAGES, net_for
 from brickfit.strategy.perception import BrickEstimator
 from brickfit.strategy.petri import PetriNet
 
+NO_FRAME_STAGES = ("grip", "lift", "retreat", "done", "failed")  # the pose is not used there
+
 
 @dataclass
 class Log:
@@ -85,6 +87,15 @@ class GraspPolicy:
         self.log.base_speed_cmd.append(speed)
         self.log.stage.append(stage)
         return stage
+
+    def wants_frame(self) -> bool:
+        """Whether the next control step reads a camera frame: while estimating, in every stage
+        that uses the brick's pose (search, track, settle, reach, descend). From the grip on
+        (grip, lift, retreat, done, failed) the magnet's contact and the encoders decide, so the
+        robot need not render (nor the tracker run) there; a retry's search starts estimating
+        again. The loop asks before each step and sends no frame (``Sensors.frame`` None) when
+        this is False."""
+        return self.estimator.running and self.stage() not in NO_FRAME_STAGES
 
     def stage(self) -> str:
         for name in STAGES:

@@ -78,15 +78,16 @@ class TrialView:
                  intrinsics: brickfit.CameraIntrinsics) -> None:
         self.view, self.robot, self.brick, self.body, self.scene, self.intr = view, robot, brick, body, scene, intrinsics
 
-    def add(self, k: int, now: float, frame: Frame, strategy, stage: str,
+    def add(self, k: int, now: float, frame: Frame, mask: Optional[npt.NDArray[np.bool_]], strategy, stage: str,
             T_odom_camera: npt.NDArray[np.float64]) -> None:
+        """One step; ``mask`` None: the strategy read no frame this step (nor points)."""
         v, est = self.view, strategy.estimator
         T_wc = frame.T_world_camera
         v.set_time(now, k)
-        tracker = est.tracker
-        v.camera(self.intr, T_wc, frame.rgb, frame.depth, tracker.mask())
-        pts = tracker.scene_points()
-        v.points(pts @ T_wc[:3, :3].T + T_wc[:3, 3])
+        v.camera(self.intr, T_wc, frame.rgb, frame.depth, mask)
+        if mask is not None:
+            pts = est.tracker.scene_points()
+            v.points(pts @ T_wc[:3, :3].T + T_wc[:3, 3])
         T_true = self.scene.T_world_brick(self.body)
         T_est = None if est.T_odom_brick is None else T_wc @ np.linalg.inv(T_odom_camera) @ est.T_odom_brick
         v.brick("estimate", self.brick, T_est, "estimate", colour=(0, 220, 0))

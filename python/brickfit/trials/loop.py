@@ -93,28 +93,38 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
             from brickfit.viewer import RerunView
 
             view = TrialView(RerunView(f"brickfit trial {cfg.seed}", rerun, rerun_save), robot, brick, body, scene, intr)
-        steps, tick, stage, end_at = 0, 0, "search", None
+        film_camera = RgbdCamera(intr, noise=None, renderer=cfg.renderer) if (film or view) else None
+        steps, tick, stage, end_at, frames_rendered = 0, 0, "search", None, 0
         wall0 = wallclock.perf_counter()
         while steps <= cfg.timeout * PHYSICS_HZ:
             now = steps / PHYSICS_HZ
             T_world_base = robot.T_world_base()
             T_odom_base = odometry.update(T_world_base)
-            f = camera.render(scene, robot.T_world_camera(), stamp=now)
-            T_odom_camera = T_odom_base @ np.linalg.inv(T_world_base) @ f.T_world_camera
+            # The camera renders only for a step that reads its frame (GraspPolicy.wants_frame):
+            # the images and their noise are those of every frame before, step for step.
+            T_world_camera = robot.T_world_camera()
+            f = camera.render(scene, T_world_camera, stamp=now) if strategy.wants_frame() else None
+            T_odom_camera = T_odom_base @ np.linalg.inv(T_world_base) @ T_world_camera
             iface.publish(Sensors(now, _frozen(T_odom_base), _frozen(robot.arm_angles()), robot.magnet_switched_on,
-                                  robot.magnet_contact(),
+                                  robot.magnet_contact(), None if f is None else
                                   CameraFrame(_frozen(f.rgb), _frozen(f.depth), _frozen(T_odom_camera), now)))
+            frames_rendered += f is not None
             t0 = wallclock.perf_counter()
             stage = strategy.tick()
             compute = wallclock.perf_counter() - t0
             if observer is not None:
                 observer(strategy)
-            if film is not None:  # every frame, after the tracker ran on it
+            if film is not None or view is not None:  # every step, after the tracker ran
+                # a step the strategy did not read is filmed by a camera of its own (no noise),
+                # so that filming leaves the trial's camera, and the trial, as they are
+                shown = f if f is not None else film_camera.render(scene, T_world_camera, stamp=now)
+                mask = strategy.estimator.tracker.mask() if f is not None else None
                 T = strategy.estimator.T_odom_brick
                 T_camera_brick = None if T is None else np.linalg.inv(T_odom_camera) @ T
-                film.add(now, f, strategy.estimator.tracker.mask(), T_camera_brick, stage, cfg.seed)
-            if view is not None:
-                view.add(tick, now, f, strategy, stage, T_odom_camera)
+                if film is not None:
+                    film.add(now, shown, mask, T_camera_brick, stage, cfg.seed)
+                if view is not None:
+                    view.add(tick, now, shown, mask, strategy, stage, T_odom_camera)
             tick += 1
             # With delay_by_compute the commands act only once the strategy's measured compute
             # time has passed in simulation time, and the next frame waits for it.
@@ -153,6 +163,7 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
             "final_offset_norm_m": None if score.offset is None else float(np.linalg.norm(score.offset[:2])),
             "tracker_estimates_per_s": float(1.0 / np.median(est.tracker_s)) if est.tracker_s else None,
             "tracker_valid_share": float(np.mean(est.valid)) if est.valid else 0.0,
+            "frames_rendered": frames_rendered, "control_steps": tick,
             "reinitialisations": est.reinitialisations,
             "brick": {"distance_m": scenario.distance, "lateral_m": scenario.lateral, "yaw_rad": scenario.yaw},
             "prior_error_m": scenario.prior_error, "wall_s": wall,
