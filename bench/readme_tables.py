@@ -84,6 +84,13 @@ def sweep() -> list[str]:
         line += (f", {main['wall_s_after'] / 60:.1f} min with the faster tracker too ({main['ratio']:.2f}x; "
                  f"{main['successes_after']}/{main['trials']} lifted as before, the records' other fields differ: "
                  f"the estimates changed)")
+    lazy = d.get("sweep_100_read_frames")
+    if lazy:
+        fields = sorted({f for diff in lazy["differences"].values() for f in diff})
+        line += (f", {lazy['wall_s_after'] / 60:.1f} min rendering only the frames the strategy reads (none from the "
+                 f"grip on; {lazy['wall_s_before'] / lazy['wall_s_after']:.2f}x the run before it; "
+                 f"{lazy['successes_after']}/{lazy['trials']} lifted, the records the same but for "
+                 f"{', '.join(f'`{f}`' for f in fields) or 'nothing'})")
     if frames:
         line += (f"; the camera's frames of seeds {', '.join(map(str, frames['seeds']))}: "
                  f"{frames['frames_identical']}/{frames['frames_compared']} identical")
