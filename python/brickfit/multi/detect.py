@@ -61,6 +61,9 @@ class MultiConfig:
     min_samples: int = 30         # grid samples: smaller components are not bricks
     min_points: int = 25          # interior points with depth a hypothesis needs
     max_fit_points: int = 400     # points a hypothesis is refined with (evenly sub-sampled)
+    # samples a component keeps for the split and the fits (every k-th in raster order beyond
+    # this; 0: all): a near brick's thousands of samples tell its footprint no better
+    max_component_points: int = 800
     min_depth: float = 0.3        # m
     max_depth: float = 6.0        # m
     # m: a sample across which the depth's second difference exceeds depth_jump +
@@ -91,6 +94,9 @@ class MultiConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 1 <= value <= 10**6:
                 raise ValueError(f"MultiConfig.{name}: expected an integer in [1, 1e6], got {value!r}")
+        value = self.max_component_points
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not (value == 0 or 50 <= value <= 10**7):
+            raise ValueError(f"MultiConfig.max_component_points: expected 0 (all) or an integer in [50, 1e7], got {value!r}")
         if self.step > 64:
             raise ValueError(f"MultiConfig.step: expected a grid pitch in [1, 64] pixels, got {self.step}")
         if not isinstance(self.refine, _core.RefineConfig):
@@ -457,20 +463,27 @@ class Detector:
         # pass 1: every colour's points (all its components together: a highlight or an
         # occluder cuts a brick's pixels apart, not its points) split into parts (layers,
         # gaps on the ground, rectangles, tilings)
-        per_colour: dict[int, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
+        per_colour: dict[int, list[tuple[np.ndarray, ...]]] = {}
+        self._weights: dict[int, npt.NDArray[np.float64]] = {}
         for k, comp in enumerate(self.components):
             pts, interior, pixels, normals = self.labeller.points(k, depth, self.camera, cfg.min_depth,
                                                                  cfg.max_depth, cfg.depth_jump, cfg.depth_jump_per_m2)
             u, v = pixels % self.camera.width, pixels // self.camera.width
+            stride = 1  # a big component keeps every stride-th sample (raster order)
+            if cfg.max_component_points and len(pts) > cfg.max_component_points:
+                stride = -(-len(pts) // cfg.max_component_points)
+                pts, interior, pixels, normals, u, v = (a[::stride] for a in (pts, interior, pixels, normals, u, v))
             edge = BORDER_SAMPLES * cfg.step
             at_border = (u < edge) | (v < edge) | (u >= self.camera.width - edge) | (v >= self.camera.height - edge)
-            per_colour.setdefault(comp.colour, []).append((pts, interior, normals, at_border))
+            per_colour.setdefault(comp.colour, []).append((pts, interior, normals, at_border, stride))
         found = []
         for colour, pieces in per_colour.items():
             pts = np.concatenate([p[0] for p in pieces])
             interior = np.concatenate([p[1] for p in pieces])
             normals = np.concatenate([p[2] for p in pieces])
             at_border = np.concatenate([p[3] for p in pieces])
+            # the grid samples each kept one stands for (the visible fraction counts them)
+            self._weights[colour] = np.concatenate([np.full(len(p[0]), float(p[4])) for p in pieces])
             inner = np.flatnonzero(interior)
             if len(inner) < cfg.min_points:
                 continue
@@ -657,7 +670,8 @@ class Detector:
         # the tile's samples (border ones in proportion) over the whole brick's silhouette
         area, in_image = silhouette(self.camera, brick, T_camera_brick)
         expected = area / (cfg.step * cfg.step)
-        seen = len(members) * (len(pts) / max(1, len(inner)))
+        w = self._weights[colour]
+        seen = float(w[members].sum()) * (float(w.sum()) / max(1.0, float(w[inner].sum())))
         fraction = float(min(1.0, seen / expected)) if expected > 0 else 0.0
         sig = np.sqrt(np.maximum(np.diag(cov), 0.0))
         constrained = bool(np.all(np.isfinite(sig)) and sig[:3].max() <= cfg.max_position_sigma
