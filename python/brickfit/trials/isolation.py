@@ -73,7 +73,35 @@ class _Running:
     started: float
 
 
-class TrialPool:
+class Pool:
+    """What every pool of trials does: at most ``workers`` trials at once, their records
+    yielded as they end. A subclass starts a trial (``_start``), collects the ended ones
+    (``_collect``, a generator) and stops those running (``stop``)."""
+
+    workers: int
+    _running: list
+
+    def run(self, jobs: Iterable[tuple[TrialFunction, TrialConfig]]) -> Iterator[dict[str, Any]]:
+        pending = list(jobs)
+        try:
+            while pending or self._running:
+                while pending and len(self._running) < self.workers:
+                    self._start(*pending.pop(0))
+                yield from self._collect()
+        finally:
+            self.stop()
+
+    def _start(self, trial: TrialFunction, cfg: TrialConfig) -> None:
+        raise NotImplementedError
+
+    def _collect(self) -> Iterator[dict[str, Any]]:
+        raise NotImplementedError
+
+    def stop(self) -> None:
+        raise NotImplementedError
+
+
+class TrialPool(Pool):
     """Runs trials, at most ``workers`` at once, each in its own process, and yields their
     records as they end (completion order). A job is a ``(function, config)`` pair: the
     function runs the trial and returns its record. A trial still running ``time_limit_s``
@@ -88,16 +116,6 @@ class TrialPool:
         self._context = multiprocessing.get_context("forkserver")
         self._context.set_forkserver_preload(_PRELOAD)
         self._running: list[_Running] = []
-
-    def run(self, jobs: Iterable[tuple[TrialFunction, TrialConfig]]) -> Iterator[dict[str, Any]]:
-        pending = list(jobs)
-        try:
-            while pending or self._running:
-                while pending and len(self._running) < self.workers:
-                    self._start(*pending.pop(0))
-                yield from self._collect()
-        finally:
-            self.stop()
 
     def stop(self) -> None:
         """Kills every trial still running (Ctrl-C, or the caller stopped iterating)."""

@@ -18,9 +18,9 @@ from __future__ import annotations
 import time
 import traceback
 from dataclasses import dataclass
-from typing import Any, Iterable, Iterator, Optional
+from typing import Any, Iterator, Optional
 
-from brickfit.trials.isolation import TrialFunction, failure_record
+from brickfit.trials.isolation import Pool, TrialFunction, failure_record
 from brickfit.trials.scenario import TrialConfig
 
 RAY_MISSING = "--backend ray needs ray, an optional extra: pip install 'brickfit[cluster]'"
@@ -49,7 +49,7 @@ class _Running:
     started: float
 
 
-class RayPool:
+class RayPool(Pool):
     """Runs trials as Ray tasks, at most ``workers`` at once; the interface of TrialPool
     (``run(jobs)`` yields records as trials end, ``stop()`` cancels those running)."""
 
@@ -70,16 +70,8 @@ class RayPool:
         self._task = ray.remote(num_cpus=1, max_calls=1, max_retries=0)(_run)
         self._running: list[_Running] = []
 
-    def run(self, jobs: Iterable[tuple[TrialFunction, TrialConfig]]) -> Iterator[dict[str, Any]]:
-        pending = list(jobs)
-        try:
-            while pending or self._running:
-                while pending and len(self._running) < self.workers:
-                    trial, cfg = pending.pop(0)
-                    self._running.append(_Running(cfg, self._task.remote(trial, cfg), time.monotonic()))
-                yield from self._collect()
-        finally:
-            self.stop()
+    def _start(self, trial: TrialFunction, cfg: TrialConfig) -> None:
+        self._running.append(_Running(cfg, self._task.remote(trial, cfg), time.monotonic()))
 
     def stop(self) -> None:
         """Cancels every trial still running (killing its worker)."""
