@@ -5,6 +5,7 @@ record of the shape a real trial's has, at once."""
 from __future__ import annotations
 
 import ctypes
+import os
 import time
 import uuid
 from typing import Any
@@ -31,5 +32,8 @@ def faulty_trial(cfg: TrialConfig) -> dict[str, Any]:
 
 def hangs_from_seed_2(cfg: TrialConfig) -> dict[str, Any]:
     if cfg.seed >= 2:
+        marker = os.environ.get("BRICKFIT_TEST_HANG_MARKER")
+        if marker:  # tells the test the hanging trial's process is running
+            open(marker, "w").close()
         time.sleep(3600)
     return quick_record(cfg)

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import sys
-
 import pytest
 
-from brickfit.trials.plots import PLOTS_MISSING, draw_figures
+from brickfit.trials.plots import draw_figures
 
 pytest.importorskip("matplotlib")
 
@@ -27,10 +25,3 @@ def test_figures_are_written_with_axes(tmp_path):
         img = matplotlib.image.imread(p)
         assert img.shape[0] > 300 and img.shape[1] > 400
         assert img[..., :3].min() < 0.2  # something dark drawn: axes, text, lines
-
-
-def test_without_matplotlib_a_message_says_what_to_install(tmp_path, monkeypatch, capsys):
-    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib raises ImportError
-    assert draw_figures([_record(0, True, [0.0, 0.0, 0.0])], tmp_path) == []
-    assert PLOTS_MISSING in capsys.readouterr().err and "brickfit[plots]" in PLOTS_MISSING
-    assert not (tmp_path / "distance.png").exists()

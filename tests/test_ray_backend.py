@@ -55,17 +55,3 @@ def test_a_failing_or_hung_trial_is_a_failed_record_on_ray(local_ray):
     assert hung["final_stage"] == "timeout" and "cancelled after 1 s" in hung["reason"]
     pool.close()
     assert ray.is_initialized()  # the module's Ray, not the pool's: left running
-
-
-def test_without_ray_the_message_says_what_to_install(monkeypatch, capsys):
-    import sys
-
-    from brickfit.cli import main
-
-    monkeypatch.setitem(sys.modules, "ray", None)
-    with pytest.raises(SystemExit) as e:
-        main(["trials", "--n", "1", "--backend", "ray"])
-    assert e.value.code == 2 and "brickfit[cluster]" in capsys.readouterr().err
-    with pytest.raises(SystemExit):
-        main(["trials", "--n", "1", "--ray-address", "auto"])
-    assert "only with --backend ray" in capsys.readouterr().err

@@ -207,6 +207,8 @@ def test_recorded_poses_equal_the_in_memory_trackers(rendered, tmp_path, mode):
         for key, t in memory.items():
             assert recorded[key]["valid"] == t.valid and recorded[key]["status"] == t.status
             assert np.linalg.norm(np.array(recorded[key]["translation"]) - t.pose[:3, 3]) < 1e-6
+            q = np.array(recorded[key]["quaternion_xyzw"])
+            assert abs(abs(float(q @ np.array(quaternion_xyzw(t.pose[:3, :3])))) - 1.0) < 1e-9  # the same rotation
             compared += 1
     assert compared >= FRAMES - 2  # the red brick at least, from its birth (the multi tracker confirms in 3 frames)
 

@@ -4,6 +4,7 @@ failed record with its reason and the others are kept; trials.jsonl is appended 
 reproduces its record from a sweep."""
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -61,16 +62,22 @@ def test_ctrl_c_writes_the_summary_of_what_finished_and_resume_completes_it(tmp_
               f"from brickfit.trials import run_trials; "
               f"s = run_trials(5, 'nonstop', seed=0, out={str(tmp_path)!r}, progress=False, "
               f"trial=failing_trials.hangs_from_seed_2); sys.exit(130 if s['interrupted'] else 0)")
-    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        jsonl = tmp_path / "trials.jsonl"
-        if jsonl.exists() and len(jsonl.read_text().splitlines()) == 2:
-            break
+    marker = tmp_path / "seed_2_running"
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env={**os.environ, "BRICKFIT_TEST_HANG_MARKER": str(marker)})
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not marker.exists():  # seed 2's process runs (hangs) now
         time.sleep(0.1)
-    time.sleep(0.5)  # seed 2 is running (hanging) now
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
+    try:
+        assert marker.exists(), "seed 2 never started"
+        assert len((tmp_path / "trials.jsonl").read_text().splitlines()) == 2
+        time.sleep(0.2)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
     assert proc.returncode == 130, err.decode()
     assert b"continue with: brickfit trials --resume" in err
     summary = json.loads((tmp_path / "summary.json").read_text())

@@ -4,6 +4,7 @@ purity, the strategy's blindness to the world, odometry drift, seeds, the runner
 import gc
 import json
 import types
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -234,6 +235,23 @@ def test_runner_writes_lines_summary_pictures_and_video(tmp_path):
     assert ((third[..., 0] > 20) & (third[..., 0] < 35) & (third[..., 1] > 120)).sum() > 200
     with pytest.raises(ValueError, match="n: expected at least 1"):
         run_trials(0, "paper")
+
+
+def test_filming_a_trial_leaves_the_trial_as_it_is(tmp_path):
+    """The film renders the steps the strategy does not read with a camera of its own, so a
+    filmed trial's record is the unfilmed one's (but for the wall-clock fields and the count)."""
+    from brickfit.trials.runner import WALL_CLOCK_FIELDS
+
+    cfg = TrialConfig(seed=5, strategy="nonstop", **SMALL)
+    plain = run_trial(cfg)
+    filmed = run_trial(cfg, video=str(tmp_path / "t.avi"))
+    assert plain["video_frames"] is None and filmed["video_frames"] == filmed["control_steps"] > 30
+    assert filmed["frames_rendered"] < filmed["control_steps"]  # the grip and the lift read no frame
+    skip = set(WALL_CLOCK_FIELDS) | {"video_frames"}
+    assert {k: v for k, v in plain.items() if k not in skip} == {k: v for k, v in filmed.items() if k not in skip}
+    # a video that cannot be written is a warning, not a failed trial
+    broken = run_trial(replace(cfg, timeout=2.0), video=str(tmp_path / "no" / "such" / "dir" / "t.avi"))
+    assert "could not open" in broken["video_error"] and broken["video_frames"] is None
 
 
 def test_a_trial_with_the_painted_appearance_lifts_the_brick():

@@ -15,7 +15,6 @@ from rerun.chunk import RrdReader  # noqa: E402
 
 from brickfit.trials import TrialConfig  # noqa: E402
 from brickfit.trials.loop import run_trial  # noqa: E402
-from brickfit.viewer import RERUN_MISSING, RerunView  # noqa: E402
 
 
 def rows(path) -> Counter:
@@ -38,17 +37,22 @@ def test_the_demo_logs_images_points_boxes_and_errors(tmp_path):
     assert n["/world/bricks/estimate"] >= 6 and n["/world/truth/brick"] >= 6
 
 
-def test_a_recording_tracked_into_rerun(tmp_path):
+@pytest.mark.parametrize("mode", ["kf", "multi"])
+def test_a_recording_tracked_into_rerun(tmp_path, mode):
     pytest.importorskip("rosbags")
     from brickfit.recordings.track import run_track
     from brickfit.recordings.writer import write_sample
 
     bag = write_sample(tmp_path / "sample", seconds=0.5, fps=10)
-    run_track(str(bag), str(tmp_path / "out"), colours=["red", "blue"], progress=False, mode="kf",
+    run_track(str(bag), str(tmp_path / "out"), colours=["red", "blue"], progress=False, mode=mode,
               rerun_save=str(tmp_path / "track.rrd"))
     n = rows(tmp_path / "track.rrd")
-    assert n["/world/camera/rgb"] == 5 and n["/plots/bricks/valid"] == 5
-    assert n["/world/bricks/0_red"] >= 5  # the red brick's box, every frame
+    for entity in ("/world/camera/rgb", "/world/camera/depth", "/world/camera/mask", "/world/points",
+                   "/plots/bricks/valid"):
+        assert n[entity] == 5, (entity, n)
+    # the red brick's box: every frame with the single tracker; from its birth (3 frames) with the multi
+    boxes = [k for k in n if k.startswith("/world/bricks/") and k.endswith("_red")]
+    assert len(boxes) == 1 and n[boxes[0]] >= (5 if mode == "kf" else 3)
 
 
 def test_a_trial_logs_the_robot_and_the_nets_stages(tmp_path):
@@ -59,12 +63,3 @@ def test_a_trial_logs_the_robot_and_the_nets_stages(tmp_path):
     assert frames >= round(0.95 * record["sim_time_s"] * 30)
     assert n["/world/robot/arm"] == frames and n["/plots/error/centre_mm"] > frames // 2
     assert n["/net/stage"] >= 4  # search/track ... lift: a line each time the stage changes
-
-
-def test_without_rerun_the_message_says_what_to_install(tmp_path, monkeypatch):
-    with pytest.raises(ValueError, match="spawn=True or a save path"):
-        RerunView()
-    monkeypatch.setitem(sys.modules, "rerun", None)
-    with pytest.raises(ImportError, match=r"brickfit\[rerun\]"):
-        RerunView(save=tmp_path / "x.rrd")
-    assert "pip install" in RERUN_MISSING

@@ -87,6 +87,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
         if args.ray_address is not None and args.backend != "ray":
             parser.error("--ray-address: only with --backend ray")
+        if args.ray_address is not None and args.rerun:
+            parser.error("--rerun with --ray-address: the viewer would open on the node that runs the trial; "
+                         "use --rerun-save FILE.rrd on a file system the nodes share")
         if args.backend == "ray":
             try:
                 from brickfit.trials.ray_backend import _ray
@@ -94,10 +97,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 _ray()
             except ImportError as e:
                 parser.error(str(e))
+        from brickfit.trials.ray_backend import RayConnectionError
+
         if args.resume is not None:
             try:
                 summary = resume_trials(args.resume, args.workers, backend=args.backend, ray_address=args.ray_address)
-            except ValueError as e:
+            except (ValueError, RayConnectionError) as e:
                 parser.error(str(e))
             return _trials_exit_code(summary)
 
@@ -117,9 +122,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 _rerun()
             except ImportError as e:
                 parser.error(str(e))
-        summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers, base, video=args.video,
-                             time_limit_s=args.time_limit, rerun=args.rerun, rerun_save=args.rerun_save,
-                             backend=args.backend, ray_address=args.ray_address)
+        try:
+            summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers, base, video=args.video,
+                                 time_limit_s=args.time_limit, rerun=args.rerun, rerun_save=args.rerun_save,
+                                 backend=args.backend, ray_address=args.ray_address)
+        except RayConnectionError as e:
+            parser.error(str(e))
         return _trials_exit_code(summary)
     if args.command == "track":
         from brickfit.recordings.readers import RecordingError

@@ -40,6 +40,15 @@ def run_demo(out: str = "out/demo", mode: str = "kf", frames: Optional[int] = No
     if frames is not None and frames < 1:
         raise ValueError(f"frames: expected at least 1, got {frames}")
     view = open_view("brickfit demo", rerun, rerun_save)
+    try:
+        return _run(out, mode, frames, seed, colour, speed, view, rerun_save)
+    finally:
+        if view is not None:
+            view.close()
+
+
+def _run(out: str, mode: str, frames: Optional[int], seed: int, colour: str, speed: float,
+         view: Optional[RerunView], rerun_save: Optional[str]) -> int:
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     brick = brickfit.Brick.mbzirc(colour)
@@ -88,8 +97,6 @@ def run_demo(out: str = "out/demo", mode: str = "kf", frames: Optional[int] = No
                  f"axis {np.degrees(rec.get('long_axis_error_rad', float('nan'))):.2f} deg",
                  "cyan: mask  yellow: model  green: estimate  blue: truth"])
     seq.close()
-    if view is not None:
-        view.close()
 
     valid = [r for r in records if r["valid"]]
     times = np.array([r["update_s"] for r in records])

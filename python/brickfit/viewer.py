@@ -84,8 +84,12 @@ class RerunView:
         if depth is not None:  # millimetres in 16 bits: half the float's bytes, finer than the sensor
             mm = np.round(np.nan_to_num(depth, nan=0.0, posinf=0.0, neginf=0.0) * 1000.0).clip(0, 65535)
             self.rec.log(f"{path}/depth", rr.DepthImage(mm.astype(np.uint16), meter=1000.0))
-        if mask is not None:
+        if mask is not None:  # bool (one class) or uint8 class ids (0 none)
             self.rec.log(f"{path}/mask", rr.SegmentationImage(np.asarray(mask, dtype=np.uint8)))
+
+    def clear(self, path: str) -> None:
+        """Nothing at ``path`` from this frame on (until logged again)."""
+        self.rec.log(path, self.rr.Clear(recursive=False))
 
     def points(self, points_world: npt.ArrayLike, path: str = "world/points", colour=(255, 230, 0)) -> None:
         p = np.asarray(points_world, dtype=np.float32).reshape(-1, 3)
@@ -96,7 +100,7 @@ class RerunView:
         """A brick as a box at ``T_world_brick`` (None: cleared this frame)."""
         entity = f"{path}/{name}"
         if T_world_brick is None:
-            self.rec.log(entity, self.rr.Clear(recursive=True))
+            self.rec.log(entity, self.rr.Clear(recursive=False))
             return
         self._transform(entity, T_world_brick)
         rgb = tuple(colour) if colour is not None else BOX_RGB.get(brick.name, (255, 255, 255))

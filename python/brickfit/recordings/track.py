@@ -69,12 +69,19 @@ def _log_frame(view: RerunView, k: int, frame: RgbdFrame, tracker: Any, tracks: 
                bricks: dict[str, brickfit.Brick], T_world_camera: npt.NDArray[np.float64],
                camera: brickfit.CameraIntrinsics, update_s: float) -> None:
     view.set_time(frame.stamp, k)
-    mask = None
-    if isinstance(tracker, SingleTrackers):
-        masks = [t.mask() for t in tracker.trackers]
-        mask = np.logical_or.reduce(masks)
+    if isinstance(tracker, SingleTrackers):  # each colour's segmented pixels and fitted points
+        mask = np.zeros((camera.height, camera.width), np.uint8)
+        for c, t in enumerate(tracker.trackers, 1):
+            mask[t.mask()] = c
         pts = np.concatenate([t.scene_points() for t in tracker.trackers]).reshape(-1, 3)
-        view.points(pts @ T_world_camera[:3, :3].T + T_world_camera[:3, 3])
+    else:  # the labeller's grid of colours (1 + the colour's index), and every component's samples
+        det, cfg = tracker.detector, tracker.config
+        step = cfg.step
+        mask = np.repeat(np.repeat(det.labeller.codes(), step, axis=0), step, axis=1)[:camera.height, :camera.width]
+        pts = np.concatenate([det.labeller.points(j, frame.depth, camera, cfg.min_depth, cfg.max_depth,
+                                                  cfg.depth_jump, cfg.depth_jump_per_m2)[0]
+                              for j in range(len(det.components))] or [np.zeros((0, 3), np.float32)])
+    view.points(pts @ T_world_camera[:3, :3].T + T_world_camera[:3, 3])
     view.camera(camera, T_world_camera, frame.rgb, frame.depth, mask)
     view.tracks(tracks, bricks, T_world_camera)
     for t in tracks:  # each brick's position over time, in the camera's optical frame (as the TUM files)
@@ -117,14 +124,19 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
         raise ValueError(f"every: expected an integer >= 1, got {every!r}")
     if mode not in TRACK_MODES:
         raise ValueError(f"mode: expected one of {TRACK_MODES}, got {mode!r}")
-    rec = open_recording(path, rgb_topic, depth_topic, info_topic, intrinsics)
+    view = open_view("brickfit track", rerun, rerun_save)  # first: a missing rerun-sdk opens nothing
+    try:
+        rec = open_recording(path, rgb_topic, depth_topic, info_topic, intrinsics)
+    except BaseException:
+        if view is not None:
+            view.close()
+        raise
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     bricks = [brickfit.Brick.mbzirc(c) for c in colours]
     T_world_camera = camera_mount(camera_height, np.radians(camera_pitch_deg))
     tracker: Any = (brickfit.MultiTracker(rec.camera, bricks, T_world_camera=T_world_camera) if mode == "multi"
                     else SingleTrackers(rec.camera, bricks, mode, T_world_camera))
-    view = open_view("brickfit track", rerun, rerun_save)
     by_name = {b.name: b for b in bricks}
     trajectories: dict[str, list[str]] = {}
     writer, frames, times, error = None, 0, [], None

@@ -88,6 +88,9 @@ class TrialView:
         if mask is not None:
             pts = est.tracker.scene_points()
             v.points(pts @ T_wc[:3, :3].T + T_wc[:3, 3])
+        else:  # the strategy read no frame: no mask or points of an earlier one over this image
+            v.clear("world/camera/mask")
+            v.clear("world/points")
         T_true = self.scene.T_world_brick(self.body)
         T_est = None if est.T_odom_brick is None else T_wc @ np.linalg.inv(T_odom_camera) @ est.T_odom_brick
         v.brick("estimate", self.brick, T_est, "estimate", colour=(0, 220, 0))

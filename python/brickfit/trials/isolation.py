@@ -121,7 +121,7 @@ class TrialPool(Pool):
         """Kills every trial still running (Ctrl-C, or the caller stopped iterating)."""
         for r in self._running:
             r.process.kill()
-            r.process.join()
+            r.process.join(timeout=10)  # bounded: a process caught starting must not hang the stop
             r.conn.close()
         self._running.clear()
 

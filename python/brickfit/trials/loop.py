@@ -10,6 +10,7 @@ scored.
 
 from __future__ import annotations
 
+import sys
 import time as wallclock
 from dataclasses import replace
 from typing import Any, Callable, Optional
@@ -66,6 +67,8 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
     scene = BrickScene(renderer=cfg.renderer)  # type: ignore[arg-type]
     kinematics = ArmKinematics()  # the strategy's own model of the arm, apart from the simulated robot
     robot: Optional[Robot] = None
+    film: Any = None
+    view: Any = None
     try:
         pybullet.setTimeStep(1.0 / PHYSICS_HZ, physicsClientId=scene.client)
         body = scene.add_brick(brick, brick_on_ground(brick, scenario.distance, scenario.lateral, scenario.yaw),
@@ -81,13 +84,16 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
         score = Score(brick)
         control_dt = 1.0 / cfg.fps
         steps_per_tick = int(round(PHYSICS_HZ / cfg.fps))
-        film = None
+        video_error = None
         if video is not None:
             from brickfit.trials.film import TrialFilm, third_person_pose
 
-            film = TrialFilm(video, scene, intr, brick, third_person_pose(robot.T_world_base(), scene.T_world_brick(body)),
-                             cfg.fps, cfg.renderer)
-        view = None
+            try:
+                film = TrialFilm(video, scene, intr, brick,
+                                 third_person_pose(robot.T_world_base(), scene.T_world_brick(body)), cfg.fps, cfg.renderer)
+            except OSError as e:  # no video is not a failed trial
+                video_error = str(e)
+                sys.stderr.write(f"warning: seed {cfg.seed}: {e}; the trial runs without its video\n")
         if rerun or rerun_save:
             from brickfit.trials.film import TrialView
             from brickfit.viewer import RerunView
@@ -100,8 +106,10 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
             now = steps / PHYSICS_HZ
             T_world_base = robot.T_world_base()
             T_odom_base = odometry.update(T_world_base)
-            # The camera renders only for a step that reads its frame (GraspPolicy.wants_frame):
-            # the images and their noise are those of every frame before, step for step.
+            # The camera renders only for a step that reads its frame (GraspPolicy.wants_frame).
+            # Up to the first step it skips, the images and their noise are those the camera
+            # gave when it rendered every step; after a skip (a retry searching again) the noise
+            # differs, as its generator did not advance over the skipped steps.
             T_world_camera = robot.T_world_camera()
             f = camera.render(scene, T_world_camera, stamp=now) if strategy.wants_frame() else None
             T_odom_camera = T_odom_base @ np.linalg.inv(T_world_base) @ T_world_camera
@@ -174,13 +182,15 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
         if not success and not record["reason"]:
             record["reason"] = "the strategy said done but the brick was not held up" if stage == "done" else \
                 f"trial time out in {stage}"
-        if film is not None:
-            film.close()
-            record["video_frames"] = film.frames
-        if view is not None:
-            view.view.close()
+        record["video_frames"] = None if film is None else film.frames
+        if video_error is not None:
+            record["video_error"] = video_error
         return record
     finally:
+        if film is not None:  # a trial that raised is the one to watch: its video is finished too
+            film.close()
+        if view is not None:
+            view.view.close()
         if robot is not None:
             robot.close()
         kinematics.close()

@@ -8,8 +8,10 @@ The same contract as the local process pool (brickfit.trials.isolation.TrialPool
 ``max_calls=1``, so no trial inherits another's simulator or GL state), records yielded as
 trials end; a trial that raises is a "raised" record with its traceback, one whose worker dies
 is "died", one still running ``time_limit_s`` seconds after it started is cancelled (its worker
-killed) and is "timeout". A trial depends only on its seed and config, so a record is the same
-wherever it ran, but for its wall-clock fields (``wall_s``, ``tracker_estimates_per_s``).
+killed) and is "timeout" (counted from its submission, so no more trials are in flight than
+the cluster has CPUs). A trial depends only on its seed and config, so a record is the same
+wherever it ran, but for its wall-clock fields (``wall_s``, ``tracker_estimates_per_s``);
+except with ``delay_by_compute``, where the measured compute time decides when commands act.
 The cluster's nodes need brickfit installed (the same version) and its Python packages.
 """
 
@@ -24,6 +26,10 @@ from brickfit.trials.isolation import Pool, TrialFunction, failure_record
 from brickfit.trials.scenario import TrialConfig
 
 RAY_MISSING = "--backend ray needs ray, an optional extra: pip install 'brickfit[cluster]'"
+
+
+class RayConnectionError(RuntimeError):
+    """Ray could not be started, or the cluster at the address not reached."""
 
 
 def _ray() -> Any:
@@ -66,7 +72,16 @@ class RayPool(Pool):
                                        "configure_logging": False}
             if address is None:
                 options["num_cpus"] = workers  # a local Ray for this run
-            ray.init(address=address, **options)
+            try:
+                ray.init(address=address, **options)
+            except Exception as e:  # noqa: BLE001 - Ray raises ConnectionError, RuntimeError, ValueError...
+                raise RayConnectionError(f"--ray-address {address!r}: could not start or reach Ray "
+                                         f"({type(e).__name__}: {e})") from e
+        # A trial's time limit runs from its submission: no more in flight than the CPUs that
+        # can start them at once.
+        cpus = int(ray.cluster_resources().get("CPU", workers))
+        if 0 < cpus < workers:
+            self.workers = cpus
         self._task = ray.remote(num_cpus=1, max_calls=1, max_retries=0)(_run)
         self._running: list[_Running] = []
 

@@ -135,8 +135,10 @@ def run_trials(n: int, strategy: str, seed: int = 0, out: Optional[str] = None, 
     jobs: list[tuple[TrialFunction, TrialConfig]] = [(trial, c) for c in configs]
     filmed = (video and out_dir) or rerun or rerun_save
     if filmed and jobs and jobs[0][1].seed == seed and trial is run_trial:
-        jobs[0] = (partial(filmed_trial, video_path=str(out_dir / f"trial_{seed}.avi") if video and out_dir else None,
-                           rerun=rerun, rerun_save=rerun_save), jobs[0][1])
+        # absolute paths: the trial may run in another working directory (a Ray worker)
+        jobs[0] = (partial(filmed_trial,
+                           video_path=str((out_dir / f"trial_{seed}.avi").resolve()) if video and out_dir else None,
+                           rerun=rerun, rerun_save=str(Path(rerun_save).resolve()) if rerun_save else None), jobs[0][1])
     t0 = time.perf_counter()
     interrupted = False
     if backend == "ray":
