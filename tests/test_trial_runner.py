@@ -63,8 +63,16 @@ def test_ctrl_c_writes_the_summary_of_what_finished_and_resume_completes_it(tmp_
               f"s = run_trials(5, 'nonstop', seed=0, out={str(tmp_path)!r}, progress=False, "
               f"trial=failing_trials.hangs_from_seed_2); sys.exit(130 if s['interrupted'] else 0)")
     marker = tmp_path / "seed_2_running"
-    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            env={**os.environ, "BRICKFIT_TEST_HANG_MARKER": str(marker)})
+
+    def default_signals() -> None:  # the child as a shell starts it, whatever this process did to its own
+        signal.pthread_sigmask(signal.SIG_SETMASK, [])
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+    # its output to files, not pipes: the fork server it starts may outlive it, holding them open
+    with open(tmp_path / "stdout", "wb") as out_f, open(tmp_path / "stderr", "wb") as err_f:
+        proc = subprocess.Popen([sys.executable, "-c", script], stdout=out_f, stderr=err_f,
+                                env={**os.environ, "BRICKFIT_TEST_HANG_MARKER": str(marker)},
+                                preexec_fn=default_signals)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not marker.exists():  # seed 2's process runs (hangs) now
         time.sleep(0.1)
@@ -73,11 +81,12 @@ def test_ctrl_c_writes_the_summary_of_what_finished_and_resume_completes_it(tmp_
         assert len((tmp_path / "trials.jsonl").read_text().splitlines()) == 2
         time.sleep(0.2)
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=60)
+        proc.wait(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
-            proc.communicate()
+            proc.wait()
+    err = (tmp_path / "stderr").read_bytes()
     assert proc.returncode == 130, err.decode()
     assert b"continue with: brickfit trials --resume" in err
     summary = json.loads((tmp_path / "summary.json").read_text())
