@@ -20,8 +20,7 @@ def _log_frame(view: RerunView, k: int, frame, tracker: brickfit.Tracker, est, T
     T_wc = frame.T_world_camera
     view.set_time(frame.stamp, k)
     view.camera(tracker.camera, T_wc, frame.rgb, frame.depth, tracker.mask())
-    pts = tracker.scene_points()
-    view.points(pts @ T_wc[:3, :3].T + T_wc[:3, 3])
+    view.points(tracker.scene_points(), T_wc)
     view.brick("estimate", tracker.brick, T_wc @ est.pose if est.valid else None, est.status, colour=(0, 220, 0))
     view.brick("brick", tracker.brick, T_wc @ T_true, "truth", path="world/truth", colour=(60, 90, 255))
     view.scalar("error/centre_mm", 1e3 * rec["centre_error_m"] if est.valid else None)

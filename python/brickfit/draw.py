@@ -9,6 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from brickfit import _core
+from brickfit.geometry import transform_points
 
 _EDGES = [(0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7)]
 
@@ -26,14 +27,9 @@ def box_corners(brick: _core.Brick) -> npt.NDArray[np.float64]:
     return s * [brick.length / 2, brick.width / 2, brick.height / 2]
 
 
-def _transform(T: npt.ArrayLike, points: npt.ArrayLike) -> npt.NDArray[np.float64]:
-    T = np.asarray(T, dtype=np.float64)
-    return np.asarray(points, dtype=np.float64) @ T[:3, :3].T + T[:3, 3]
-
-
 def draw_box(image: npt.NDArray[np.uint8], T_camera_brick: npt.ArrayLike, brick: _core.Brick,
              camera: _core.CameraIntrinsics, colour: tuple[int, int, int], thickness: int = 2) -> None:
-    uv = project(_transform(T_camera_brick, box_corners(brick)), camera)
+    uv = project(transform_points(T_camera_brick, box_corners(brick)), camera)
     if not np.all(np.isfinite(uv)):
         return
     for a, b in _EDGES:
@@ -61,7 +57,7 @@ def draw_estimate(
         draw_box(out, T_camera_brick_true, brick, camera, (60, 90, 255), 1)
     if T_camera_brick is not None:
         if model_brick is not None and len(model_brick):
-            uv = project(_transform(T_camera_brick, model_brick), camera)
+            uv = project(transform_points(T_camera_brick, model_brick), camera)
             uv = np.rint(uv[np.all(np.isfinite(uv), axis=1)]).astype(int)
             inside = (uv[:, 0] >= 0) & (uv[:, 0] < out.shape[1]) & (uv[:, 1] >= 0) & (uv[:, 1] < out.shape[0])
             out[uv[inside, 1], uv[inside, 0]] = (255, 230, 0)

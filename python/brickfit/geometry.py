@@ -79,6 +79,12 @@ def wrap_angle(angle: float) -> float:
     return float((angle + np.pi) % (2 * np.pi) - np.pi)
 
 
+def transform_points(T: npt.ArrayLike, points: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """Points (N, 3) in a frame b, given T_a_b, in frame a: p_a = R p_b + t."""
+    T = np.asarray(T, dtype=np.float64)
+    return np.asarray(points, dtype=np.float64).reshape(-1, 3) @ T[:3, :3].T + T[:3, 3]
+
+
 def pose_to_transform(pose: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """[x, y, z, alpha, beta, theta] (the filter's pose, eq. 4) to T_camera_brick (4, 4)."""
     return _core.pose_to_transform(as_float_array(pose, "pose", (6,)))

@@ -25,6 +25,7 @@ import numpy as np
 import numpy.typing as npt
 
 from brickfit import _core
+from brickfit.geometry import transform_points
 
 RERUN_MISSING = "the rerun view needs rerun-sdk, an optional extra: pip install 'brickfit[rerun]'"
 BOX_RGB = {"red": (230, 60, 60), "green": (60, 200, 60), "blue": (70, 110, 240), "orange": (250, 160, 40)}
@@ -91,8 +92,11 @@ class RerunView:
         """Nothing at ``path`` from this frame on (until logged again)."""
         self.rec.log(path, self.rr.Clear(recursive=False))
 
-    def points(self, points_world: npt.ArrayLike, path: str = "world/points", colour=(255, 230, 0)) -> None:
-        p = np.asarray(points_world, dtype=np.float32).reshape(-1, 3)
+    def points(self, points: npt.ArrayLike, T_world_frame: npt.ArrayLike, path: str = "world/points",
+               colour=(255, 230, 0)) -> None:
+        """Points (N, 3) given in a frame whose pose in the world is ``T_world_frame`` (e.g. the
+        camera's), shown in the world."""
+        p = transform_points(T_world_frame, points).astype(np.float32)
         self.rec.log(path, self.rr.Points3D(p, colors=[colour], radii=0.004))
 
     def brick(self, name: str, brick: _core.Brick, T_world_brick: Optional[npt.ArrayLike], label: str = "",

@@ -31,7 +31,7 @@ import numpy as np
 import numpy.typing as npt
 
 from brickfit import _core
-from brickfit.geometry import planar_transform, planar_yaw
+from brickfit.geometry import planar_transform, planar_yaw, transform_points
 
 FOOTPRINT_CELL = 0.01   # m: the ground raster that splits a layer into its parts
 LAYER_MARGIN = 0.02     # m: points of a top face this far below a layer's top still belong to it (noise)
@@ -148,7 +148,7 @@ def silhouette(camera: _core.CameraIntrinsics, brick: _core.Brick,
                T_camera_brick: npt.NDArray[np.float64]) -> tuple[float, float]:
     """The brick's projected area in pixels, and the share of it inside the image (0 when it
     is not wholly in front of the camera)."""
-    corners = (_CORNERS * (brick.length, brick.width, brick.height)) @ T_camera_brick[:3, :3].T + T_camera_brick[:3, 3]
+    corners = transform_points(T_camera_brick, _CORNERS * (brick.length, brick.width, brick.height))
     if np.any(corners[:, 2] <= 0.05):
         return 0.0, 0.0
     uv = np.stack([camera.fx * corners[:, 0] / corners[:, 2] + camera.cx,

@@ -11,12 +11,11 @@
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator, Optional
-
-import time
 
 import cv2
 import numpy as np

@@ -81,7 +81,7 @@ def _log_frame(view: RerunView, k: int, frame: RgbdFrame, tracker: Any, tracks: 
         pts = np.concatenate([det.labeller.points(j, frame.depth, camera, cfg.min_depth, cfg.max_depth,
                                                   cfg.depth_jump, cfg.depth_jump_per_m2)[0]
                               for j in range(len(det.components))] or [np.zeros((0, 3), np.float32)])
-    view.points(pts @ T_world_camera[:3, :3].T + T_world_camera[:3, 3])
+    view.points(pts, T_world_camera)
     view.camera(camera, T_world_camera, frame.rgb, frame.depth, mask)
     view.tracks(tracks, bricks, T_world_camera)
     for t in tracks:  # each brick's position over time, in the camera's optical frame (as the TUM files)

@@ -11,7 +11,7 @@ import numpy.typing as npt
 import pybullet
 
 from brickfit import _core
-from brickfit.geometry import as_transform, require_number
+from brickfit.geometry import as_transform, require_number, transform_points
 from brickfit.sim import egl
 from brickfit.sim.noise import KinectNoise
 from brickfit.sim.scene import BrickScene, quiet_native_output, require_renderer
@@ -31,10 +31,9 @@ Appearance = Callable[[npt.NDArray[np.uint8], npt.NDArray[np.float32], npt.NDArr
 def brick_mask(camera: _core.CameraIntrinsics, brick: _core.Brick, T_camera_brick: npt.ArrayLike) -> npt.NDArray[np.bool_]:
     """The brick's silhouette in the image (the convex hull of its projected corners; empty
     when a corner is behind the camera)."""
-    T = np.asarray(T_camera_brick, dtype=np.float64)
     half = np.array([brick.length, brick.width, brick.height]) / 2
     corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
-    p = corners @ T[:3, :3].T + T[:3, 3]
+    p = transform_points(T_camera_brick, corners)
     mask = np.zeros((camera.height, camera.width), np.uint8)
     if (p[:, 2] <= 0.05).any():
         return mask.astype(bool)

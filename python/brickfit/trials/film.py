@@ -86,8 +86,7 @@ class TrialView:
         v.set_time(now, k)
         v.camera(self.intr, T_wc, frame.rgb, frame.depth, mask)
         if mask is not None:
-            pts = est.tracker.scene_points()
-            v.points(pts @ T_wc[:3, :3].T + T_wc[:3, 3])
+            v.points(est.tracker.scene_points(), T_wc)
         else:  # the strategy read no frame: no mask or points of an earlier one over this image
             v.clear("world/camera/mask")
             v.clear("world/points")
