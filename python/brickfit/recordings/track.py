@@ -21,6 +21,7 @@ import numpy.typing as npt
 
 import brickfit
 from brickfit.geometry import camera_mount
+from brickfit.progress import progress_line
 from brickfit.draw import draw_tracks
 from brickfit.recordings.readers import RecordingError, RgbdFrame, open_recording
 from brickfit.viewer import RerunView, open_view
@@ -94,11 +95,8 @@ def _log_frame(view: RerunView, k: int, frame: RgbdFrame, tracker: Any, tracks: 
 
 
 def _progress(done: int, total: int, elapsed: float, tracks: Sequence[brickfit.Track]) -> None:
-    share = min(1.0, done / max(total, 1))
-    eta = elapsed / share * (1.0 - share) if share > 0 else 0.0
-    sys.stderr.write(f"\r[{'#' * int(30 * share):<30}] {done}/{total} frames, {done / max(elapsed, 1e-9):.0f} frames/s, "
-                     f"{len(tracks)} bricks ({sum(t.valid for t in tracks)} valid), eta {eta:3.0f} s")
-    sys.stderr.flush()
+    progress_line(done, total, elapsed, "frames", f"{done / max(elapsed, 1e-9):.0f} frames/s, {len(tracks)} bricks "
+                  f"({sum(t.valid for t in tracks)} valid)")
 
 
 def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOURS), every: int = 1,

@@ -16,6 +16,7 @@ from typing import Any, Optional
 
 import numpy as np
 
+from brickfit.progress import progress_line
 from brickfit.trials.isolation import TrialFunction, TrialPool
 from brickfit.trials.loop import run_trial
 from brickfit.trials.plots import draw_figures
@@ -197,12 +198,7 @@ def resume_trials(out: str, workers: int = 1, progress: bool = True, trial: Tria
 
 
 def _progress(records: list[dict[str, Any]], n: int, elapsed: float) -> None:
-    done = len(records)
-    bar = "#" * int(30 * done / n)
-    ok = sum(r["success"] for r in records)
-    eta = elapsed / done * (n - done)
-    sys.stderr.write(f"\r[{bar:<30}] {done}/{n} trials, {ok} lifted, eta {eta:4.0f} s")
-    sys.stderr.flush()
+    progress_line(len(records), n, elapsed, "trials", f"{sum(r['success'] for r in records)} lifted")
 
 
 def _fmt(v: Optional[float], width: int, scale: float = 1.0, digits: int = 2) -> str:
