@@ -447,6 +447,8 @@ class Detector:
         self.config = config
         self.labeller = _core.ColourLabeller([b.hsv for b in bricks])
         self.components: list[_core.ColourComponent] = []
+        # the last frame's back-projected samples of each component (camera frame), all of them
+        self.points_camera: list[npt.NDArray[np.float32]] = []
         self.times: dict[str, float] = {}
 
     def detect(self, rgb: npt.NDArray[np.uint8], depth: npt.NDArray[np.float32],
@@ -465,9 +467,11 @@ class Detector:
         # gaps on the ground, rectangles, tilings)
         per_colour: dict[int, list[tuple[np.ndarray, ...]]] = {}
         self._weights: dict[int, npt.NDArray[np.float64]] = {}
+        self.points_camera = []
         for k, comp in enumerate(self.components):
             pts, interior, pixels, normals = self.labeller.points(k, depth, self.camera, cfg.min_depth,
                                                                  cfg.max_depth, cfg.depth_jump, cfg.depth_jump_per_m2)
+            self.points_camera.append(pts)
             u, v = pixels % self.camera.width, pixels // self.camera.width
             stride = 1  # a big component keeps every stride-th sample (raster order)
             if cfg.max_component_points and len(pts) > cfg.max_component_points:

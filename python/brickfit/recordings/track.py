@@ -76,12 +76,9 @@ def _log_frame(view: RerunView, k: int, frame: RgbdFrame, tracker: Any, tracks: 
             mask[t.mask()] = c
         pts = np.concatenate([t.scene_points() for t in tracker.trackers]).reshape(-1, 3)
     else:  # the labeller's grid of colours (1 + the colour's index), and every component's samples
-        det, cfg = tracker.detector, tracker.config
-        step = cfg.step
+        det, step = tracker.detector, tracker.config.step
         mask = np.repeat(np.repeat(det.labeller.codes(), step, axis=0), step, axis=1)[:camera.height, :camera.width]
-        pts = np.concatenate([det.labeller.points(j, frame.depth, camera, cfg.min_depth, cfg.max_depth,
-                                                  cfg.depth_jump, cfg.depth_jump_per_m2)[0]
-                              for j in range(len(det.components))] or [np.zeros((0, 3), np.float32)])
+        pts = np.concatenate(det.points_camera or [np.zeros((0, 3), np.float32)])
     view.points(pts, T_world_camera)
     view.camera(camera, T_world_camera, frame.rgb, frame.depth, mask)
     view.tracks(tracks, bricks, T_world_camera)
