@@ -33,8 +33,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import brickfit  # noqa: E402
 import common  # noqa: E402
-from brickfit.recordings.track import SingleTrackers, run_track  # noqa: E402
-from brickfit.recordings.writer import frame_messages, sample_frames, write_bag  # noqa: E402
+from brickfit.recordings.track import make_tracker, run_track  # noqa: E402
+from brickfit.recordings.writer import depth_millimetres, frame_messages, sample_frames, write_bag  # noqa: E402
 from brickfit.geometry import camera_mount  # noqa: E402
 
 COLOURS = ("red", "blue")
@@ -44,12 +44,11 @@ def in_memory_poses(camera, frames, mode: str) -> list[dict[tuple[int, str], np.
     """Per frame, {(id, colour): T_camera_brick} of the valid tracks, tracked from memory."""
     bricks = [brickfit.Brick.mbzirc(c) for c in COLOURS]
     T_wc = camera_mount(0.7, np.radians(45.0))
-    tracker = (brickfit.MultiTracker(camera, bricks, T_world_camera=T_wc) if mode == "multi"
-               else SingleTrackers(camera, bricks, mode, T_wc))
+    tracker = make_tracker(camera, bricks, mode, T_wc)
     out = []
     for f in frames:
-        depth = np.multiply(np.round(np.nan_to_num(f.depth) * 1000.0).clip(0, 65535).astype(np.uint16),
-                            np.float32(0.001), dtype=np.float32)
+        # the recording's depth, decoded as brickfit.recordings.readers.depth_image decodes 16UC1
+        depth = np.multiply(depth_millimetres(f.depth), np.float32(0.001), dtype=np.float32)
         tracks = tracker.update(f.rgb, depth, stamp=f.stamp)
         out.append({(t.id, t.colour): np.asarray(t.pose) for t in tracks if t.valid})
     return out

@@ -186,7 +186,7 @@ def test_the_sample_recording_shows_its_two_bricks(tmp_path):
 def test_recorded_poses_equal_the_in_memory_trackers(rendered, tmp_path, mode):
     """32FC1 depth and rgb8 carry the rendered arrays bit for bit, so the recorded-then-tracked
     poses are the in-memory tracker's (stamps round-trip through nanoseconds: within 1e-6 m)."""
-    from brickfit.recordings.track import SingleTrackers
+    from brickfit.recordings.track import make_tracker
 
     cam, frames, _ = rendered
     write_ros2(tmp_path / "rec", _messages(cam, frames, "rgb8", "32FC1"), "mcap")
@@ -195,8 +195,7 @@ def test_recorded_poses_equal_the_in_memory_trackers(rendered, tmp_path, mode):
     assert summary["mode"] == mode and set(summary["stages_s"]) == {"read", "decode", "track", "write"}
     bricks = [brickfit.Brick.mbzirc(c) for c in ("red", "blue")]
     T_wc = camera_mount(0.7, np.radians(45.0))
-    tracker = (brickfit.MultiTracker(cam, bricks, T_world_camera=T_wc) if mode == "multi"
-               else SingleTrackers(cam, bricks, mode, T_wc))
+    tracker = make_tracker(cam, bricks, mode, T_wc)
     lines = (tmp_path / "out" / "tracks.jsonl").read_text().splitlines()
     assert len(lines) == FRAMES
     compared = 0

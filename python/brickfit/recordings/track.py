@@ -66,6 +66,16 @@ class SingleTrackers:
         return out
 
 
+def make_tracker(camera: brickfit.CameraIntrinsics, bricks: Sequence[brickfit.Brick], mode: str,
+                 T_world_camera: npt.NDArray[np.float64]) -> Any:
+    """What ``run_track`` tracks with in ``mode`` (TRACK_MODES): a MultiTracker for "multi",
+    else SingleTrackers (brickfit.Tracker names a bad mode); either has ``update(rgb, depth,
+    stamp=...)`` giving brickfit.Tracks."""
+    if mode == "multi":
+        return brickfit.MultiTracker(camera, list(bricks), T_world_camera=T_world_camera)
+    return SingleTrackers(camera, bricks, mode, T_world_camera)
+
+
 def _log_frame(view: RerunView, k: int, frame: RgbdFrame, tracker: Any, tracks: Sequence[brickfit.Track],
                bricks: dict[str, brickfit.Brick], T_world_camera: npt.NDArray[np.float64],
                camera: brickfit.CameraIntrinsics, update_s: float) -> None:
@@ -130,8 +140,7 @@ def run_track(path: str, out: str, colours: Sequence[str] = tuple(brickfit.COLOU
     out_dir.mkdir(parents=True, exist_ok=True)
     bricks = [brickfit.Brick.mbzirc(c) for c in colours]
     T_world_camera = camera_mount(camera_height, np.radians(camera_pitch_deg))
-    tracker: Any = (brickfit.MultiTracker(rec.camera, bricks, T_world_camera=T_world_camera) if mode == "multi"
-                    else SingleTrackers(rec.camera, bricks, mode, T_world_camera))
+    tracker = make_tracker(rec.camera, bricks, mode, T_world_camera)
     by_name = {b.name: b for b in bricks}
     trajectories: dict[str, list[str]] = {}
     writer, frames, times, error = None, 0, [], None

@@ -45,6 +45,11 @@ def info_message(ts, stamp: float, camera: _core.CameraIntrinsics):
         p=np.concatenate([k.reshape(3, 3), np.zeros((3, 1))], axis=1).reshape(-1), binning_x=0, binning_y=0, roi=roi)
 
 
+def depth_millimetres(depth: np.ndarray) -> np.ndarray:
+    """Depth in metres (0 or NaN: none) as a driver's 16UC1 image: uint16 millimetres."""
+    return np.round(np.nan_to_num(depth) * 1000.0).clip(0, 65535).astype(np.uint16)
+
+
 def frame_messages(frames: Iterable[Any], camera: _core.CameraIntrinsics, colour_encoding: str = "rgb8",
                    depth_encoding: str = "16UC1", depth_delay: float = 0.004) -> list[tuple[str, str, float, Any]]:
     """(topic, msgtype, stamp, message) for each rendered frame (``.rgb``, ``.depth``, ``.stamp``):
@@ -58,7 +63,7 @@ def frame_messages(frames: Iterable[Any], camera: _core.CameraIntrinsics, colour
         if colour_encoding in ("rgba8", "bgra8"):
             rgb = np.concatenate([rgb, np.full(rgb.shape[:2] + (1,), 255, np.uint8)], axis=2)
         if depth_encoding == "16UC1":
-            depth = np.round(np.nan_to_num(f.depth) * 1000.0).clip(0, 65535).astype(np.uint16)
+            depth = depth_millimetres(f.depth)
         elif depth_encoding == "32FC1":
             depth = f.depth.astype(np.float32)
         else:
