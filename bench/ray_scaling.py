@@ -14,7 +14,6 @@ Saves bench/results/ray_scaling.json.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import tempfile
 import time
@@ -23,15 +22,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import common  # noqa: E402
 from brickfit.trials import TrialConfig, run_trials  # noqa: E402
-from brickfit.trials.runner import WALL_CLOCK_FIELDS  # noqa: E402
-
-
-def records(path: Path) -> dict[int, dict]:
-    out = {}
-    for line in path.read_text().splitlines():
-        r = json.loads(line)
-        out[r["seed"]] = {k: v for k, v in r.items() if k not in WALL_CLOCK_FIELDS}
-    return out
+from sweep_speed import differing_fields, read_records  # noqa: E402
 
 
 def main() -> None:
@@ -51,13 +42,13 @@ def main() -> None:
             summary = run_trials(args.n, "nonstop", args.seed, str(Path(tmp) / name), workers,
                                  TrialConfig(odometry_drift=0.02), progress=True, backend=backend)
             wall = time.perf_counter() - t0
-            seen[name] = records(Path(tmp) / name / "trials.jsonl")
+            seen[name] = read_records(Path(tmp) / name)
             result["runs"][name] = {"backend": backend, "workers": workers, "wall_s": wall,
                                     "successes": summary["successes"]}
             print(f"{name}: {wall:.0f} s, {summary['successes']}/{args.n} lifted", flush=True)
         first = seen["ray_1"]
-        result["records_identical"] = {name: sum(first.get(s) == r for s, r in recs.items())
-                                       for name, recs in seen.items()}
+        result["records_identical"] = {name: sum(s in first and not differing_fields(first[s], r)
+                                                 for s, r in recs.items()) for name, recs in seen.items()}
     r = result["runs"]
     result["speedup_ray_1_to_2"] = r["ray_1"]["wall_s"] / r["ray_2"]["wall_s"]
     result["ray_2_vs_local_2"] = r["ray_2"]["wall_s"] / r["local_2"]["wall_s"]

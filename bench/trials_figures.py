@@ -7,19 +7,20 @@ drawing (brickfit.trials.plots; needs the `.[plots]` extra).
 
 from __future__ import annotations
 
-import gzip
 import json
+import sys
 from pathlib import Path
 
-from brickfit.trials.plots import draw_figures
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from brickfit.trials.plots import draw_figures  # noqa: E402
+from sweep_speed import read_records  # noqa: E402
 
 TRIALS = Path(__file__).resolve().parent / "results" / "trials"
 
 
 def main() -> None:
     for folder in sorted(p for p in TRIALS.iterdir() if (p / "trials.jsonl.gz").exists()):
-        with gzip.open(folder / "trials.jsonl.gz", "rt") as f:
-            records = [json.loads(line) for line in f if line.strip()]
+        records = list(read_records(folder).values())
         colour = json.loads((folder / "summary.json").read_text())["config"].get("colour", "red")
         written = draw_figures(records, folder, colour)
         print(f"{folder.name}: {len(records)} trials, wrote {', '.join(p.name for p in written) or 'nothing'}")
