@@ -77,3 +77,23 @@ def test_thesis_rms_runs_from_the_model_to_the_points():
     assert rms != est.rms
     with pytest.raises(ValueError, match="depth"):
         tracker.thesis_rms(np.zeros((10, 10), np.float32))
+
+
+def test_a_long_brick_seen_from_afar_is_kept_upright():
+    # The 1.8 m orange brick broadside at 3.2 m: with 320 points ICP rolled the upright guess
+    # by a quarter turn onto a side face (the same box, its plate's face no longer +z). The
+    # tracker keeps the equivalent pose whose z is the world's up, within the angle's noise.
+    brick = brickfit.Brick.mbzirc("orange")
+    seq = sway_sequence(np.radians(90.0), brick=brick, start=3.2, end=3.0, seed=123)
+    frames = list(seq)
+    truths = [seq.truth(f) for f in frames]
+    seq.close()
+    config = brickfit.TrackerConfig()
+    config.max_points = 320
+    tracker = brickfit.Tracker(brickfit.CameraIntrinsics(), brick, config=config)
+    for f, T in zip(frames, truths):
+        est = tracker.update(f.rgb, f.depth, f.T_world_camera, f.stamp)
+        assert est.valid
+        z_world = f.T_world_camera[:3, :3] @ est.pose[:3, :3] @ [0.0, 0.0, 1.0]
+        assert z_world[2] > np.cos(np.radians(3.0)), z_world
+        assert brickfit.centre_error(est.pose, T) < 0.01

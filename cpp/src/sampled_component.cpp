@@ -7,13 +7,14 @@
 
 namespace brickfit {
 
-int SampledComponent::step_for(long long area, int budget) {
-  if (budget <= 0 || area <= budget) return 1;
-  return static_cast<int>(std::ceil(std::sqrt(static_cast<double>(area) / budget)));
+double SampledComponent::step_for(long long area, int budget) {
+  if (budget <= 0 || area <= budget) return 1.0;
+  // The smallest step of whole eighths whose grid over the area stays within the budget.
+  return std::ceil(8.0 * std::sqrt(static_cast<double>(area) / budget)) / 8.0;
 }
 
-bool SampledComponent::find(const cv::Mat& rgb, const ColourTable& table, cv::Rect roi, int step) {
-  step_ = std::max(1, step);
+bool SampledComponent::find(const cv::Mat& rgb, const ColourTable& table, cv::Rect roi, double step) {
+  eighths_ = std::max(8, static_cast<int>(std::lround(8.0 * step)));
   region_ = roi & cv::Rect(0, 0, rgb.cols, rgb.rows);
   cells_ = 0;
   classified_ = 0;
@@ -21,13 +22,17 @@ bool SampledComponent::find(const cv::Mat& rgb, const ColourTable& table, cv::Re
   bbox_ = cv::Rect();
   row_runs_.clear();
   column_runs_.clear();
+  us_.clear();
+  vs_.clear();
   cols_ = rows_ = 0;
   if (region_.empty()) return false;
-  // The first multiples of the step inside the region.
-  u0_ = ((region_.x + step_ - 1) / step_) * step_;
-  v0_ = ((region_.y + step_ - 1) / step_) * step_;
-  cols_ = u0_ < region_.br().x ? (region_.br().x - 1 - u0_) / step_ + 1 : 0;
-  rows_ = v0_ < region_.br().y ? (region_.br().y - 1 - v0_) / step_ + 1 : 0;
+  // The image's grid lines inside the region (keep their capacity: no allocation once grown).
+  i0_ = first_line_from(region_.x, eighths_);
+  j0_ = first_line_from(region_.y, eighths_);
+  for (long long k = i0_; line_of(k, eighths_) < region_.br().x; ++k) us_.push_back(line_of(k, eighths_));
+  for (long long k = j0_; line_of(k, eighths_) < region_.br().y; ++k) vs_.push_back(line_of(k, eighths_));
+  cols_ = static_cast<int>(us_.size());
+  rows_ = static_cast<int>(vs_.size());
   if (cols_ == 0 || rows_ == 0) return false;
   classified_ = static_cast<long long>(cols_) * rows_;
   const size_t n = static_cast<size_t>(cols_) * rows_;
@@ -36,18 +41,22 @@ bool SampledComponent::find(const cv::Mat& rgb, const ColourTable& table, cv::Re
   column_run_of_.resize(n);
   // A frame fresh from the camera is out of the cache and each sampled row is a stream of its
   // own: all the rows' lines are asked for first, and arrive while the first rows are classified.
-  const int row_bytes = 3 * ((cols_ - 1) * step_ + 1);
+  const int row_bytes = 3 * (us_.back() - us_.front() + 1);
   for (int j = 0; j < rows_; ++j) {
-    const char* p = reinterpret_cast<const char*>(rgb.ptr<uchar>(v(j)) + 3 * u0_);
+    const char* p = reinterpret_cast<const char*>(rgb.ptr<uchar>(v(j)) + 3 * us_.front());
     for (int b = 0; b < row_bytes; b += 64) __builtin_prefetch(p + b);
     __builtin_prefetch(p + row_bytes - 1);
   }
   const ColourTable::View t = table.view();
-  const int cols = cols_, advance = 3 * step_;
+  const int cols = cols_;
+  const int* const us = us_.data();
   std::uint8_t* c = cell_.data();
   for (int j = 0; j < rows_; ++j, c += cols) {
-    const uchar* p = rgb.ptr<uchar>(v(j)) + 3 * u0_;
-    for (int i = 0; i < cols; ++i, p += advance) c[i] = t.contains(p[0], p[1], p[2]) ? 1 : 0;
+    const uchar* row = rgb.ptr<uchar>(v(j));
+    for (int i = 0; i < cols; ++i) {
+      const uchar* p = row + 3 * us[i];
+      c[i] = t.contains(p[0], p[1], p[2]) ? 1 : 0;
+    }
   }
   if (!keep_largest()) return false;
   fill_holes();
@@ -178,7 +187,9 @@ void SampledComponent::find_runs(const cv::Mat& rgb, const ColourTable& table) {
     }
   }
   classified_ += walked;
-  area_ = 0.5 * static_cast<double>(step_) * static_cast<double>(run_pixels[0] + run_pixels[1]);
+  // Each sampled line stands for a step's width of the image (on average: the lines' spacing
+  // is the step's floor or ceiling).
+  area_ = 0.5 * step() * static_cast<double>(run_pixels[0] + run_pixels[1]);
   if (hi[0] >= lo[0] && hi[1] >= lo[1]) bbox_ = cv::Rect(lo[0], lo[1], hi[0] - lo[0] + 1, hi[1] - lo[1] + 1);
 }
 
@@ -236,21 +247,21 @@ double SampledComponent::iou(const std::vector<cv::Point>& polygon, cv::Size ima
   double inter = 0.0, uni = 0.0;
   // Rows (axis 0) then columns (axis 1), on the grid's lines through the union of the boxes.
   for (int axis = 0; axis < 2; ++axis) {
-    const int origin = axis == 0 ? v0_ : u0_;
+    const long long first = axis == 0 ? j0_ : i0_;
     const int count = axis == 0 ? rows_ : cols_;
     const int from = axis == 0 ? area.y : area.x;
     const int to = axis == 0 ? area.br().y : area.br().x;
     const std::vector<PixelRun>& runs = axis == 0 ? row_runs_ : column_runs_;
-    // The first grid line at or after `from` (lines run at origin + k * step, k any integer).
-    int line = origin + static_cast<int>(std::ceil(static_cast<double>(from - origin) / step_)) * step_;
+    // The image's grid lines through the union of the boxes (beyond the region too: the
+    // polygon's part there counts).
     auto run = runs.begin();
-    for (; line < to; line += step_) {
+    for (long long k = first_line_from(from, eighths_); line_of(k, eighths_) < to; ++k) {
+      const int line = line_of(k, eighths_);
       int lo = 0, hi = -1;
       polygon_span(polygon, axis, line, lo, hi);
       const double poly = std::max(0, hi - lo + 1);
       double comp = 0.0, both = 0.0;
-      const int k = (line - origin) / step_;
-      if (line >= origin && k < count) {
+      if (k >= first && k - first < count) {
         while (run != runs.end() && run->line < line) ++run;
         for (auto r = run; r != runs.end() && r->line == line; ++r) {
           comp += r->length();
@@ -276,23 +287,26 @@ void SampledComponent::paint(cv::Mat& out) const {
   };
   // Runs by line, so that each pixel looks at its neighbouring lines' runs only.
   std::vector<std::vector<PixelRun>> by_row(rows_), by_column(cols_);
-  for (const PixelRun& r : row_runs_) by_row[(r.line - v0_) / step_].push_back(r);
-  for (const PixelRun& r : column_runs_) by_column[(r.line - u0_) / step_].push_back(r);
-  auto bracket = [this](int at, int origin, int count, int& lo, int& hi, int& nearest) {
-    lo = std::clamp(static_cast<int>(std::floor(static_cast<double>(at - origin) / step_)), 0, count - 1);
+  for (const PixelRun& r : row_runs_) by_row[first_line_from(r.line, eighths_) - j0_].push_back(r);
+  for (const PixelRun& r : column_runs_) by_column[first_line_from(r.line, eighths_) - i0_].push_back(r);
+  auto bracket = [this](int at, long long first, int count, int& lo, int& hi, int& nearest) {
+    // The last grid line at or before `at`: the largest k with floor(k * step) <= at.
+    const long long k = at < 0 ? -1 : (8LL * (at + 1) - 1) / eighths_;
+    lo = static_cast<int>(std::clamp<long long>(k - first, 0, count - 1));
     hi = std::min(lo + 1, count - 1);
-    nearest = (at - (origin + lo * step_)) * 2 <= step_ ? lo : hi;
-    if (at < origin) nearest = hi = lo = 0;
+    const int line_lo = line_of(first + lo, eighths_), line_hi = line_of(first + hi, eighths_);
+    nearest = at - line_lo <= line_hi - at ? lo : hi;
+    if (k < first) nearest = hi = lo = 0;
   };
   for (int y = 0; y < out.rows; ++y) {
     const int vy = bbox_.y + y;
     int j_lo, j_hi, j_near;
-    bracket(vy, v0_, rows_, j_lo, j_hi, j_near);
+    bracket(vy, j0_, rows_, j_lo, j_hi, j_near);
     uchar* row = out.ptr<uchar>(y);
     for (int x = 0; x < out.cols; ++x) {
       const int ux = bbox_.x + x;
       int i_lo, i_hi, i_near;
-      bracket(ux, u0_, cols_, i_lo, i_hi, i_near);
+      bracket(ux, i0_, cols_, i_lo, i_hi, i_near);
       const bool in_row = holds(by_row[j_near], v(j_near), ux);
       const bool in_column = holds(by_column[i_near], u(i_near), vy);
       const bool near_row = holds(by_row[j_lo], v(j_lo), ux) || holds(by_row[j_hi], v(j_hi), ux);

@@ -131,10 +131,11 @@ SegmentationResult Segmenter::segment_sampled(const cv::Mat& rgb, const ColourTa
   const bool found = coarse.find(rgb, table, roi_, SampledComponent::step_for(roi_.area(), budget));
   last_.classified = coarse.classified();
   if (!found) return last_;
-  if (coarse.step() > 1 && coarse.cells() < budget_ / 8) {
+  if (coarse.step_eighths() > 8 && coarse.cells() < budget_ / 8) {
     // Few samples on the component: search again around it, on a grid for the budget there.
     const cv::Rect b = coarse.bbox();
-    const int mx = 2 * coarse.step() + b.width / 4, my = 2 * coarse.step() + b.height / 4;
+    const int margin = static_cast<int>(std::ceil(2 * coarse.step()));
+    const int mx = margin + b.width / 4, my = margin + b.height / 4;
     const cv::Rect around = cv::Rect(b.x - mx, b.y - my, b.width + 2 * mx, b.height + 2 * my) & roi_;
     SampledComponent& fine = sampled_[1];
     const bool fine_found = fine.find(rgb, table, around, SampledComponent::step_for(around.area(), budget_));
@@ -145,7 +146,7 @@ SegmentationResult Segmenter::segment_sampled(const cv::Mat& rgb, const ColourTa
       const bool cut = (f.x <= around.x && around.x > roi_.x) || (f.y <= around.y && around.y > roi_.y) ||
                        (f.br().x >= around.br().x && around.br().x < roi_.br().x) ||
                        (f.br().y >= around.br().y && around.br().y < roi_.br().y);
-      if (!cut && fine.step() < coarse.step()) active_ = 1;
+      if (!cut && fine.step_eighths() < coarse.step_eighths()) active_ = 1;
     }
   }
   const SampledComponent& c = sampled_[active_];
@@ -269,29 +270,42 @@ int Segmenter::back_project_sampled(const cv::Mat& depth, const CameraIntrinsics
     }
     return static_cast<int>(out.size());
   }
-  const int s = c.step();
-  // Every kx-th sample along the rows and every ky-th row, on multiples of kx * s and ky * s
-  // (a grid fixed to the image); ky = kx or kx - 1, whichever keeps the most points within
-  // max_points.
-  int kx = 1, ky = 1;
-  if (max_points > 0 && c.cells() > max_points) {
-    const double share = static_cast<double>(c.cells()) / max_points;
-    kx = ky = static_cast<int>(std::ceil(std::sqrt(share)));
-    if (kx > 1 && kx * (kx - 1) >= share) ky = kx - 1;
-  }
-  // The pixels first, their depths asked for as they are found (each is a cache line of its
-  // own in a frame fresh from the camera), then read.
+  // The component's samples that the erosion keeps (their grid columns and rows), then, where
+  // more than max_points, an even share of them: a sample is kept when its grid column and its
+  // grid row are, the columns (rows) kept where floor(k / r) steps, r = sqrt(samples /
+  // max_points), so about one in r of each; k counts the image's grid lines, so the same
+  // pixels are kept from frame to frame while the grid and r hold. The points stay close to
+  // max_points at every size (a whole-number thinning jumps by up to (k + 1)^2 / k^2).
   kept_.clear();
   for (int j = 0; j < c.grid_rows(); ++j) {
-    const int v = c.v(j);
-    if ((v / s) % ky) continue;
-    const float* depth_row = depth.ptr<float>(v);
     for (int i = 0; i < c.grid_cols(); ++i) {
-      const int u = c.u(i);
-      if ((u / s) % kx || !c.inside(i, j, erosion_)) continue;
-      __builtin_prefetch(depth_row + u);
-      kept_.emplace_back(u, v);
+      if (c.inside(i, j, erosion_)) kept_.emplace_back(i, j);
     }
+  }
+  if (max_points > 0 && static_cast<int>(kept_.size()) > max_points) {
+    double r = std::sqrt(static_cast<double>(kept_.size()) / max_points);
+    // The share kept is about 1 / r^2, not exactly: r grows by 2 % until max_points hold.
+    for (;;) {
+      auto flag_lines = [r](std::vector<std::uint8_t>& flags, long long first, int count) {
+        flags.resize(static_cast<size_t>(count));
+        for (int k = 0; k < count; ++k) flags[k] = std::floor((first + k + 1) / r) > std::floor((first + k) / r);
+      };
+      flag_lines(keep_column_, c.first_column(), c.grid_cols());
+      flag_lines(keep_row_, c.first_row(), c.grid_rows());
+      int n = 0;
+      for (const cv::Point& g : kept_) n += keep_column_[g.x] & keep_row_[g.y];
+      if (n <= max_points) break;
+      r *= 1.02;
+    }
+    kept_.erase(std::remove_if(kept_.begin(), kept_.end(),
+                               [&](const cv::Point& g) { return !(keep_column_[g.x] & keep_row_[g.y]); }),
+                kept_.end());
+  }
+  // The depths asked for first (each is a cache line of its own in a frame fresh from the
+  // camera), then read.
+  for (cv::Point& g : kept_) {
+    g = cv::Point(c.u(g.x), c.v(g.y));
+    __builtin_prefetch(depth.ptr<float>(g.y) + g.x);
   }
   for (const cv::Point& px : kept_) {
     const float z = depth.ptr<float>(px.y)[px.x];

@@ -27,6 +27,32 @@ class StageTimer {
   double& out_;
   Clock::time_point t0_;
 };
+
+// A brick whose section is square (width == height, as all of MBZIRC's) is the same box after
+// a quarter turn about its long axis: a fit can come back turned so (seen from afar, ICP may
+// roll it from the initialisation's upright guess onto a side). Of the four equivalent poses,
+// the fit takes the one whose z is nearest the world's up, as the initialisation's (eq. 8-11:
+// the brick lies flat), so the plate's face is +z as docs/frames.md says. The covariance (brick
+// frame) turns with it. A brick of another section is left as it is.
+void make_upright(Eigen::Isometry3d& T_camera_brick, RefineResult* refine, const Eigen::Matrix3d& R_world_camera,
+                  const Brick& brick) {
+  if (std::abs(brick.width - brick.height) > 1e-9 * std::max(brick.width, brick.height)) return;
+  const Eigen::Vector3d up = (R_world_camera * T_camera_brick.linear()).transpose() * Eigen::Vector3d::UnitZ();
+  // The quarter turns about x, k = 0..3, put the brick's z along (0, -sin, cos)(k pi / 2).
+  const double score[4] = {up.z(), -up.y(), -up.z(), up.y()};
+  const int k = static_cast<int>(std::max_element(score, score + 4) - score);
+  if (k == 0) return;
+  const Eigen::Matrix3d Rx = Eigen::AngleAxisd(k * M_PI_2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T_camera_brick.linear() = T_camera_brick.linear() * Rx;
+  if (refine == nullptr) return;
+  refine->T_camera_brick = T_camera_brick;
+  // T Exp(d) = (T Rx) Exp(Rx^T d): the perturbation in the new frame is Rx^T d (both halves).
+  Eigen::Matrix<double, 6, 6> B = Eigen::Matrix<double, 6, 6>::Zero();
+  B.topLeftCorner<3, 3>() = Rx.transpose();
+  B.bottomRightCorner<3, 3>() = Rx.transpose();
+  refine->covariance = B * refine->covariance * B.transpose();
+  refine->depth_only_sigma = B.cwiseAbs() * refine->depth_only_sigma;  // a signed permutation
+}
 }  // namespace
 
 const char* const kModeNames[3] = {"single", "init", "kf"};
@@ -333,7 +359,8 @@ Status Tracker::initialise_and_fit(const Eigen::Matrix3d& R_world_camera, Estima
       info = generate_model(brick_, guess, config_.model, *model_);
       icp_.set_model(model_, &info);
     }
-    const Fit fit = register_points(guess, est);
+    Fit fit = register_points(guess, est);
+    make_upright(fit.T_camera_brick, fit.refined ? &fit.refine : nullptr, R_world_camera, brick_);
     Silhouette sil;
     const Status s = check_fit(fit, sil);
     if (s == Status::not_converged && status == Status::fit_rejected) status = s;

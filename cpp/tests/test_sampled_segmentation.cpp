@@ -155,7 +155,8 @@ TEST(SampledSegmentation, APlateInsideTheBrickIsFilledAndItsEdgesAreNotTheOutlin
   s.set_budget(1000);
   const auto r = s.segment(rgb, kRed, cv::Rect(20, 30, 160, 130), 10);
   ASSERT_TRUE(r.found);
-  EXPECT_EQ(r.pixel_count, 120 * 90);
+  // The area from the sampled lines: within a step of each side (a step of 4.625 px here).
+  EXPECT_NEAR(r.pixel_count, 120 * 90, 0.02 * 120 * 90);
   std::vector<Eigen::Vector2f> outline;
   s.outline(outline);
   for (const auto& q : outline) {

@@ -434,7 +434,7 @@ class Segmenter:
         """
         budget: pixels classified per searched region (TrackerConfig.segmentation_budget); 0 (default): every pixel
         """
-    def back_project(self, depth: typing.Any, camera: CameraIntrinsics, max_points: typing.SupportsInt | typing.SupportsIndex = 500, min_depth: typing.SupportsFloat | typing.SupportsIndex = 0.20000000298023224, max_depth: typing.SupportsFloat | typing.SupportsIndex = 10.0) -> numpy.typing.NDArray[numpy.float32]:
+    def back_project(self, depth: typing.Any, camera: CameraIntrinsics, max_points: typing.SupportsInt | typing.SupportsIndex = 320, min_depth: typing.SupportsFloat | typing.SupportsIndex = 0.20000000298023224, max_depth: typing.SupportsFloat | typing.SupportsIndex = 10.0) -> numpy.typing.NDArray[numpy.float32]:
         """
         The last component's pixels with depth, as (N, 3) float32 points in the camera frame (metres).
         """

@@ -1,6 +1,9 @@
 // Segmentation on a fixed budget (beyond the thesis, whose segmentation classifies every pixel
 // of the frame, sec. 3.1): the searched region is classified on a grid of sampled pixels whose
-// step grows with the region, so that a brick filling the view costs what a distant one does;
+// step grows with the region, so that a brick filling the view costs what a distant one does
+// (the step is a multiple of an eighth of a pixel, not a whole number of pixels: the samples
+// stay close to the budget at every size instead of jumping by (s + 1)^2 / s^2 with each
+// whole step);
 // the largest 8-connected component of the samples is the brick, its holes are filled, and its
 // edges are found at full resolution along every sampled row and column (a walk of less than
 // one step from the last sample inside). What the tracker needs from it: a few hundred points
@@ -27,17 +30,25 @@ struct PixelRun {
 
 class SampledComponent {
  public:
-  // The grid step (pixels) that keeps a region of `area` pixels to at most about `budget` samples.
-  static int step_for(long long area, int budget);
+  // The grid step (pixels, a multiple of 1/8) that keeps a region of `area` pixels to at most
+  // `budget` samples: the smallest such multiple of an eighth, at least 1.
+  static double step_for(long long area, int budget);
+  // The pixel coordinate of grid line k (k >= 0) at a step of `eighths` / 8 pixels:
+  // floor(k * step): lines a step apart on average (whole pixels, the spacing's floor or ceiling).
+  static int line_of(long long k, int eighths) { return static_cast<int>(k * eighths / 8); }
+  // The first grid line at or after pixel x (x >= 0): the smallest k with line_of(k) >= x.
+  static long long first_line_from(int x, int eighths) { return (8LL * x + eighths - 1) / eighths; }
 
   // Samples `roi` (clipped to the image; rgb: CV_8UC3, RGB) on the pixels whose coordinates
-  // are multiples of `step` (a grid fixed to the image: the same pixels from frame to frame),
+  // are grid lines, floor(k * step) for whole k, in both axes (a grid fixed to the image: the
+  // same pixels from frame to frame while the step holds; `step` is rounded to an eighth),
   // keeps the largest 8-connected component of the pixels `table` contains, fills its holes
   // (sampled background that no 4-connected path joins to the grid's border) and finds its
   // edges along the sampled rows and columns. False when no sample is of the colour.
-  bool find(const cv::Mat& rgb, const ColourTable& table, cv::Rect roi, int step);
+  bool find(const cv::Mat& rgb, const ColourTable& table, cv::Rect roi, double step);
 
-  int step() const { return step_; }
+  double step() const { return eighths_ / 8.0; }  // pixels
+  int step_eighths() const { return eighths_; }
   const cv::Rect& region() const { return region_; }  // the region sampled (clipped)
   int cells() const { return cells_; }                // samples in the component, holes filled
   // Estimated pixels in the component (holes filled): the runs' lengths times the step, the
@@ -48,11 +59,14 @@ class SampledComponent {
   const std::vector<PixelRun>& row_runs() const { return row_runs_; }
   const std::vector<PixelRun>& column_runs() const { return column_runs_; }
 
-  // The grid: columns i at u = u0 + i * step, rows j at v = v0 + j * step.
+  // The grid: columns i at u = line_of(i0 + i), rows j at v = line_of(j0 + j), where i0 and j0
+  // (first_column(), first_row()) are the image's grid lines at the region's top-left corner.
   int grid_cols() const { return cols_; }
   int grid_rows() const { return rows_; }
-  int u(int i) const { return u0_ + i * step_; }
-  int v(int j) const { return v0_ + j * step_; }
+  int u(int i) const { return us_[static_cast<size_t>(i)]; }
+  int v(int j) const { return vs_[static_cast<size_t>(j)]; }
+  long long first_column() const { return i0_; }
+  long long first_row() const { return j0_; }
   bool in(int i, int j) const { return cell_[static_cast<size_t>(j) * cols_ + i] != 0; }
   // A sample of the component that a `margin`-pixel erosion (a square kernel) would keep,
   // judged from the edges of its row's and its column's runs.
@@ -78,7 +92,9 @@ class SampledComponent {
   void fill_holes();
   void find_runs(const cv::Mat& rgb, const ColourTable& table);
 
-  int step_ = 1, u0_ = 0, v0_ = 0, cols_ = 0, rows_ = 0, cells_ = 0;
+  int eighths_ = 8, cols_ = 0, rows_ = 0, cells_ = 0;
+  long long i0_ = 0, j0_ = 0;
+  std::vector<int> us_, vs_;          // the grid's columns' and rows' pixel coordinates
   cv::Rect region_, bbox_;
   double area_ = 0.0;
   long long classified_ = 0;

@@ -42,8 +42,8 @@ class Segmenter {
   // Back-projects the last component's pixels (after erosion) with valid depth (finite, within
   // [min_depth, max_depth]) into out (camera frame, metres), on a regular pixel grid whose
   // stride keeps at most about max_points points (all pixels when max_points <= 0). Sampled
-  // (set_budget): the component's samples, every kx-th of every ky-th row to keep within
-  // max_points, a sample kept if the erosion would keep it; max_points 0: every pixel of the
+  // (set_budget): the component's samples that the erosion would keep, thinned evenly (about one
+  // in r of the grid's columns and of its rows) to about max_points; max_points 0: every pixel of the
   // component painted from its runs (SampledComponent::paint), eroded.
   // depth: CV_32FC1 in metres, aligned with the colour image (so of its size; the camera's
   // size too, else std::invalid_argument). Returns the number of points.
@@ -98,7 +98,8 @@ class Segmenter {
   SampledComponent sampled_[2];  // the region's grid, and the finer one around its component
   int active_ = 0;               // which of the two the result is
   int erosion_ = 0;
-  mutable std::vector<cv::Point> kept_;  // back_project_sampled's pixels (keeps its capacity)
+  mutable std::vector<cv::Point> kept_;  // back_project_sampled's samples, then pixels (keeps its capacity)
+  mutable std::vector<std::uint8_t> keep_column_, keep_row_;  // its thinning: the grid lines kept
   SegmentationResult segment_sampled(const cv::Mat& rgb, const ColourTable& table, int min_pixels, bool search_all);
   int back_project_sampled(const cv::Mat& depth, const CameraIntrinsics& camera, int max_points, float min_depth,
                            float max_depth, Cloud& out) const;

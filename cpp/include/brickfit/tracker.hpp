@@ -85,7 +85,10 @@ struct TrackerConfig {
   int min_pixels = 50;       // smallest component that counts as a brick
   int mask_erosion = 2;      // pixels taken off the component's border before back-projection
   int min_points = 30;       // fewest 3D points to attempt a fit
-  int max_points = 500;      // the segmented points are sub-sampled on a pixel grid to this
+  // The segmented points are sub-sampled on a pixel grid to at most this many. Sampled
+  // segmentation (segmentation_budget > 0) holds them close to it at every distance, so the
+  // fit's cost does not change with the brick's apparent size either.
+  int max_points = 320;
   float min_depth = 0.2f;    // metres; depth outside [min_depth, max_depth] is no data
   float max_depth = 10.0f;
   // A fit whose RMS exceeds max_rms (metres) times max(1, distance to the brick in metres)
