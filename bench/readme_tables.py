@@ -117,6 +117,10 @@ def stages() -> list[str]:
                  ", ".join(f"{b['from_m']:.1f}-{b['to_m']:.1f} m **{b['default']['estimates_per_s']:.0f}** "
                            f"({b['dense']['estimates_per_s']:.0f})" for b in bins) +
                  f"; slowest {d['slowest_approach_bin_estimates_per_s']:.0f}.")
+    if "cost_0.6m_over_2.0m" in d:
+        lines.append("")
+        lines.append(f"The update's median cost at 0.6 m is **{d['cost_0.6m_over_2.0m']:.2f}x** that at 2.0 m; the "
+                     f"dearest distance costs {d['dearest_over_cheapest']:.2f}x the cheapest.")
     return lines
 
 

@@ -36,33 +36,44 @@ def variants() -> dict[str, brickfit.TrackerConfig]:
     return {"default": brickfit.TrackerConfig(), "dense": dense}
 
 
-def track(rendered: common.Rendered, repeat: int) -> dict[str, list[dict]]:
-    """Per variant, one row per frame after the settling frames: wall time, stages, errors."""
-    configs = variants()
-    trackers = {name: brickfit.Tracker(brickfit.CameraIntrinsics(), brickfit.Brick.mbzirc("red"), config=c)
-                for name, c in configs.items()}
+def make_trackers() -> dict[str, brickfit.Tracker]:
+    return {name: brickfit.Tracker(brickfit.CameraIntrinsics(), brickfit.Brick.mbzirc("red"), config=c)
+            for name, c in variants().items()}
+
+
+def one_pass(trackers: dict[str, brickfit.Tracker], rendered: common.Rendered, rep: int,
+             rows: dict[str, list[dict]]) -> None:
+    """One pass over a sequence, every variant on every frame (the first turn in rotation),
+    appending a row per frame after the settling frames: wall time, stages, errors."""
     names = list(trackers)
-    rows: dict[str, list[dict]] = {name: [] for name in names}
-    turn = 0
+    for t in trackers.values():
+        t.reset()
+    for k, (f, T) in enumerate(zip(rendered.frames, rendered.truths)):
+        for name in (names[(i + k + rep) % len(names)] for i in range(len(names))):
+            t0 = time.perf_counter()
+            est = trackers[name].update(f.rgb, f.depth, f.T_world_camera, rep * 1000.0 + f.stamp)
+            wall = time.perf_counter() - t0
+            if k < SETTLE:
+                continue
+            T_world_brick = f.T_world_camera @ T
+            rows[name].append({
+                "wall_s": wall, "valid": est.valid, "reinitialized": est.reinitialized,
+                "distance_m": float(np.linalg.norm(T_world_brick[:2, 3] - f.T_world_camera[:2, 3])),
+                "pixels": est.pixel_count, "points": est.point_count, "classified": est.classified_pixels,
+                "times": {s: est.times[s] for s in STAGES},
+                "centre_error_m": brickfit.centre_error(est.pose, T) if est.valid else None,
+                "long_axis_error_rad": brickfit.long_axis_error(est.pose, T) if est.valid else None})
+
+
+def track(rendered: list[common.Rendered], repeat: int) -> list[dict[str, list[dict]]]:
+    """Per sequence, per variant, the rows of ``repeat`` passes. The passes are interleaved
+    (pass 1 of every sequence, then pass 2, ...), so that a slow spell of this shared machine
+    falls on every distance alike, not on one."""
+    trackers = [make_trackers() for _ in rendered]
+    rows: list[dict[str, list[dict]]] = [{name: [] for name in t} for t in trackers]
     for rep in range(repeat):
-        for t in trackers.values():
-            t.reset()
-        for k, (f, T) in enumerate(zip(rendered.frames, rendered.truths)):
-            turn += 1
-            for name in (names[(i + turn) % len(names)] for i in range(len(names))):
-                t0 = time.perf_counter()
-                est = trackers[name].update(f.rgb, f.depth, f.T_world_camera, rep * 1000.0 + f.stamp)
-                wall = time.perf_counter() - t0
-                if k < SETTLE:
-                    continue
-                T_world_brick = f.T_world_camera @ T
-                rows[name].append({
-                    "wall_s": wall, "valid": est.valid, "reinitialized": est.reinitialized,
-                    "distance_m": float(np.linalg.norm(T_world_brick[:2, 3] - f.T_world_camera[:2, 3])),
-                    "pixels": est.pixel_count, "points": est.point_count, "classified": est.classified_pixels,
-                    "times": {s: est.times[s] for s in STAGES},
-                    "centre_error_m": brickfit.centre_error(est.pose, T) if est.valid else None,
-                    "long_axis_error_rad": brickfit.long_axis_error(est.pose, T) if est.valid else None})
+        for t, r, out in zip(trackers, rendered, rows):
+            one_pass(t, r, rep, out)
     return rows
 
 
@@ -92,9 +103,10 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5, help="passes over each sequence")
     args = ap.parse_args()
     static = []
-    for i, d in enumerate(DISTANCES_M):
-        r = common.render(detection_sequence(np.radians(30.0), frames=args.frames + SETTLE, distance=d, seed=300 + i))
-        per = {name: summary(rows) for name, rows in track(r, args.repeat).items()}
+    rendered = [common.render(detection_sequence(np.radians(30.0), frames=args.frames + SETTLE, distance=d,
+                                                 seed=300 + i)) for i, d in enumerate(DISTANCES_M)]
+    for d, rows in zip(DISTANCES_M, track(rendered, args.repeat)):
+        per = {name: summary(rs) for name, rs in rows.items()}
         static.append({"distance_m": d, **per})
         st = per["default"]["stage_median_s"]
         print(f"{d:4.1f} m: default {per['default']['estimates_per_s']:6.0f} est/s (seg {st['segmentation'] * 1e6:5.0f} "
@@ -106,7 +118,7 @@ def main() -> None:
               f"{per['dense']['stage_median_s']['segmentation'] * 1e6:5.0f} us)", flush=True)
     print("approach 2.4 m -> 0.6 m ...", flush=True)
     r = common.render(approach_sequence(start=2.4, end=0.6, seed=31), "approach")
-    rows = track(r, args.repeat)
+    rows = track([r], args.repeat)[0]
     edges = np.arange(0.6, 2.41, 0.2)
     bins = []
     for lo, hi in zip(edges[:-1], edges[1:]):
@@ -122,12 +134,18 @@ def main() -> None:
     slowest = min(b["default"]["estimates_per_s"] for b in bins)
     print(f"approach: default {approach['default']['estimates_per_s']:.0f} est/s overall, slowest bin {slowest:.0f}; "
           f"valid {approach['default']['valid']}/{approach['default']['frames']}")
+    total = {row["distance_m"]: row["default"]["stage_median_s"]["total"] for row in static}
+    near_over_2m = total[0.6] / total[2.0]
+    print(f"the update's median cost at 0.6 m over that at 2.0 m: {near_over_2m:.2f}; the dearest distance "
+          f"{max(total, key=total.get)} m, {max(total.values()) / min(total.values()):.2f}x the cheapest")
     common.write_json("stage_table.json", {
         "protocol": {"image": "640x480", "frames_per_distance": args.frames, "repeat": args.repeat,
                      "settle_frames_left_out": SETTLE, "static_seeds": [300 + i for i in range(len(DISTANCES_M))],
                      "approach_seed": 31, "threads": 1},
         "static": static, "approach": approach, "approach_bins": bins,
-        "slowest_approach_bin_estimates_per_s": slowest})
+        "slowest_approach_bin_estimates_per_s": slowest,
+        "cost_0.6m_over_2.0m": near_over_2m,
+        "dearest_over_cheapest": max(total.values()) / min(total.values())})
 
 
 if __name__ == "__main__":
