@@ -15,7 +15,9 @@ ROWS = [("improved (`nonstop`)", "nonstop_200_drift0"),
         ("improved (`nonstop`)", "nonstop_60_drift0.05"),
         ("thesis (`paper`)", "paper_30_drift0.02"),
         ("improved (`nonstop`), refined tracker", "nonstop_60_drift0.02_refined"),
-        ("improved (`nonstop`), painted-foam camera (`--appearance painted`)", "nonstop_30_drift0.02_painted")]
+        ("improved (`nonstop`), painted-foam camera (`--appearance painted`)", "nonstop_30_drift0.02_painted"),
+        ("improved (`nonstop`), stockpile, target red (`--scene stockpile --target red`)", "stockpile_red_100"),
+        ("improved (`nonstop`), stockpile, target green", "stockpile_green_30")]
 
 
 def fmt(v, scale: float = 1.0, spec: str = "{:.2f}") -> str:
@@ -37,6 +39,18 @@ def table() -> list[str]:
                      f"{fmt(s['median_time_to_lift_s'])} / {fmt(s['p90_time_to_lift_s'])} s | "
                      f"{fmt(s['median_time_to_attach_s'])} s | {fmt(s['median_offset_m'], 100, '{:.1f}')} cm | "
                      f"{s['trials_with_retries']} | {s['wall_s'] / 60:.0f} min |")
+    for name, folder in ROWS:
+        path = TRIALS / folder / "summary.json"
+        s = json.loads(path.read_text()) if path.exists() else {}
+        if "stockpile" not in s:
+            continue
+        p = s["stockpile"]
+        lines += ["", f"Stockpile, target {s['config']['colour']} (bench/results/trials/{folder}): the magnet held a brick "
+                      f"of the target's colour at the end in {p['picked_target_colour']} of {s['n']} trials, one of "
+                      f"another colour in {p['picked_other_colour']}; the brick the rule intends (top layer, nearest; by the truth, "
+                      f"from the start) in {p['picked_intended']}; neighbours moved more than 2 cm in "
+                      f"{p['trials_with_neighbours_moved']} trials (the furthest any moved: "
+                      f"{fmt(p['max_neighbour_moved_m'], 100, '{:.1f}')} cm)."]
     return lines
 
 

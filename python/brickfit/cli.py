@@ -62,7 +62,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                              "cluster at --ray-address or a local Ray with --workers CPUs")
     trials.add_argument("--ray-address", default=None, metavar="ADDR",
                         help="an existing Ray cluster: 'auto' on one of its nodes, or ray://HOST:10001")
-    trials.add_argument("--colour", default="red", choices=COLOURS)
+    trials.add_argument("--colour", default=None, choices=COLOURS,
+                        help="the brick's colour (default red); with --scene stockpile, the same as --target")
+    trials.add_argument("--scene", default="single", choices=("single", "stockpile"),
+                        help="single: one brick (default); stockpile: an MBZIRC-like pile of 14 bricks in four "
+                             "colours, rows touching, a second layer, from which the robot picks the nearest free "
+                             "brick of --target without disturbing the others")
+    trials.add_argument("--target", default=None, choices=COLOURS, metavar="COLOUR",
+                        help="with --scene stockpile: the colour to pick (red, green, blue, orange)")
     trials.add_argument("--resolution", default="640x480", help="camera WIDTHxHEIGHT (default 640x480)")
     trials.add_argument("--video", action="store_true", help="also a video of the first trial: the wrist camera with the fit beside a third-person "
                              "view, every frame")
@@ -111,8 +118,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         except ValueError:
             parser.error(f"--resolution: expected WIDTHxHEIGHT, got {args.resolution!r}")
         try:
-            base = TrialConfig(colour=args.colour, width=width, height=height, delay_by_compute=args.delay_by_compute,
-                               odometry_drift=args.odometry_drift, appearance=args.appearance)
+            if args.target is not None and args.scene != "stockpile":
+                parser.error("--target: only with --scene stockpile (a single brick is --colour)")
+            if args.target is not None and args.colour is not None and args.target != args.colour:
+                parser.error(f"--target {args.target} and --colour {args.colour}: give one of them")
+            base = TrialConfig(colour=args.target or args.colour or "red", width=width, height=height,
+                               delay_by_compute=args.delay_by_compute, odometry_drift=args.odometry_drift,
+                               appearance=args.appearance, scene=args.scene)
         except ValueError as e:
             parser.error(str(e))
         if args.rerun or args.rerun_save:

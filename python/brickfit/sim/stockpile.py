@@ -43,37 +43,49 @@ class Stockpile:
         self.scene.close()
 
 
+def row_offsets(rows: tuple[tuple[str, int, int], ...] = DEFAULT_ROWS) -> list[float]:
+    """Where each row's centre lies from the pile's centre, in metres across the bricks' long
+    axes (the direction the rows follow one another in)."""
+    widths = [n * (_core.Brick.mbzirc(colour).width + TOUCH_GAP) for colour, n, _ in rows]
+    offset = -(sum(widths) + ROW_GAP * (len(rows) - 1)) / 2
+    centres = []
+    for width in widths:
+        centres.append(offset + width / 2)
+        offset += width + ROW_GAP
+    return centres
+
+
 def stockpile_scene(seed: int = 0, rows: tuple[tuple[str, int, int], ...] = DEFAULT_ROWS,
                     origin: tuple[float, float] = (2.5, 0.0), yaw: float = 0.0, jitter: float = 0.004,
-                    renderer: str = "auto") -> Stockpile:
+                    renderer: str = "auto", plate: float = 0.0, scene: Optional[BrickScene] = None) -> Stockpile:
     """Rows of same-colour bricks side by side, long axes along ``yaw`` (world), the rows one
     after another across it, centred on ``origin``; ``jitter`` (m): the seeded offset of each
     brick along its length (and 0.05 degrees of yaw per millimetre of it). The bricks of a
-    second layer lie on the first layer's bricks, from the row's first brick on."""
+    second layer lie on the first layer's bricks, from the row's first brick on. ``plate``:
+    the share of each top face the white steel plate covers (0: none; the grasp trials use
+    brickfit.sim.scene.PLATE_SHARE, so that the magnet can grip). ``scene``: a world to lay the
+    pile in (default: a new one)."""
     for k, row in enumerate(rows):
         if len(row) != 3 or row[0] not in _core.COLOURS or not (0 <= row[2] <= row[1]) or row[1] < 1:
             raise ValueError(f"rows[{k}]: expected (colour, n >= 1, 0 <= on_top <= n), got {row!r}")
     rng = np.random.default_rng(seed)
-    scene = BrickScene(renderer=renderer)  # type: ignore[arg-type]
+    scene = scene if scene is not None else BrickScene(renderer=renderer)  # type: ignore[arg-type]
     pile = Stockpile(scene)
     c, s = np.cos(yaw), np.sin(yaw)
     along, across = np.array([c, s]), np.array([-s, c])
-    widths = [n * (_core.Brick.mbzirc(colour).width + TOUCH_GAP) for colour, n, _ in rows]
-    total = sum(widths) + ROW_GAP * (len(rows) - 1)
-    offset = -total / 2
-    for (colour, n, on_top), width in zip(rows, widths):
+    for (colour, n, on_top), centre in zip(rows, row_offsets(rows)):
         brick = _core.Brick.mbzirc(colour)
+        first = centre - n * (brick.width + TOUCH_GAP) / 2
         for layer, count in ((0, n), (1, on_top)):
             for i in range(count):
-                w = offset + (i + 0.5) * (brick.width + TOUCH_GAP)  # on top: over the first layer's i-th
+                w = first + (i + 0.5) * (brick.width + TOUCH_GAP)  # on top: over the first layer's i-th
                 shift = float(rng.uniform(-jitter, jitter))
                 xy = np.asarray(origin) + w * across + shift * along
                 z = (layer + 0.5) * brick.height
                 T = planar_transform(xy[0], xy[1], z, yaw + np.radians(0.05) * shift * 1000.0)
-                body = scene.add_brick(brick, T)
+                body = scene.add_brick(brick, T, plate=plate)
                 pile.colours[body] = colour
                 pile.layers[body] = layer
-        offset += width + ROW_GAP
     pile.centre = np.array([origin[0], origin[1], 0.1])
     return pile
 

@@ -51,6 +51,10 @@ class StrategyConfig:
     lift_check: float = 0.10          # the magnet at least this much above where it gripped
     lift_hold: float = 1.0            # ... for this long with the contact kept
     lift_timeout: float = 4.0         # not lifted within this long: a failed lift
+    # 0: the arm moves to the lift pose in one joint-space move (its magnet arcs on the way).
+    # > 0 (m/s): the magnet's target rises straight up at this speed, solved each step, so a
+    # brick between touching neighbours leaves without dragging them (stockpile trials).
+    lift_speed: float = 0.0
     contact_debounce: float = 0.1     # contact lost this long: the grip is lost
     # Retries: a failed grip or lift releases, backs off and tries again from a new estimate.
     max_attempts: int = 3

@@ -105,10 +105,12 @@ class MotionController:
     def magnet_height(self, s: Sensors) -> float:
         return float(self.magnet_position(s)[2])
 
-    def lift_solution(self, s: Sensors, yaw: float) -> npt.NDArray[np.float64]:
-        """Straight up by ``lift`` from where the magnet is, keeping the grasp yaw (the wrist
-        must not roll with the brick on it)."""
-        p = self.magnet_position(s) + [0.0, 0.0, self.cfg.lift]
+    def lift_solution(self, s: Sensors, yaw: float, rise: Optional[float] = None,
+                      start: Optional[npt.ArrayLike] = None) -> npt.NDArray[np.float64]:
+        """Straight up by ``rise`` (default ``lift``) from ``start`` (default where the magnet
+        is), keeping the grasp yaw (the wrist must not roll with the brick on it)."""
+        origin = self.magnet_position(s) if start is None else np.asarray(start, dtype=np.float64)
+        p = origin + [0.0, 0.0, self.cfg.lift if rise is None else rise]
         q, _ = self.robot.kinematics.solve_ik(s.T_odom_base, s.arm_q, p, yaw=yaw)
         return q
 

@@ -52,11 +52,12 @@ class GraspPolicy:
 
     def __init__(self, robot: RobotInterface, brick: brickfit.Brick, prior_xy: npt.ArrayLike,
                  camera: brickfit.CameraIntrinsics, config: Optional[StrategyConfig] = None,
-                 check_guards: bool = False) -> None:
+                 check_guards: bool = False, estimator: type[BrickEstimator] = BrickEstimator) -> None:
         self.cfg = config if config is not None else StrategyConfig()
         self.brick = brick
         self.goal_xy = np.array(prior_xy, dtype=np.float64).reshape(2)
-        self.estimator = BrickEstimator(camera, brick, self.cfg)
+        # the brick alone (the thesis's tracker), or one brick of a stockpile (PileEstimator)
+        self.estimator = estimator(camera, brick, self.cfg)
         self.control = MotionController(robot, self.cfg)
         self.sensors: Optional[Sensors] = None
         self.reach_q: Optional[np.ndarray] = None
@@ -65,6 +66,8 @@ class GraspPolicy:
         self.grasp_turn = 0   # of the yaws yaw + k pi/2 that fit the plate, the k chosen
         self.grip_height: Optional[float] = None
         self.lift_q: Optional[np.ndarray] = None
+        self.lift_from: Optional[np.ndarray] = None  # the magnet where it gripped (odometry frame)
+        self.lift_started = 0.0
         self.up_since: Optional[float] = None
         self.contact_lost_since: Optional[float] = None
         self.attempts = 1
@@ -177,6 +180,7 @@ class GraspPolicy:
     def _start_lift(self) -> None:
         s = self.sensors
         self.grip_height = self.control.magnet_height(s)
+        self.lift_from, self.lift_started = self.control.magnet_position(s), s.time
         self.lift_q = self.control.lift_solution(s, self.grasp_yaw)
         self.up_since = self.contact_lost_since = None
 
@@ -212,6 +216,9 @@ class GraspPolicy:
             self.control.set_arm(self.reach_q)
             return self.control.drive_to(s, self.target_xy(), c.standoff)
         if stage == "lift":
+            if c.lift_speed > 0:  # straight up at lift_speed: the target rises step by step
+                rise = min(c.lift, c.lift_speed * (s.time - self.lift_started))
+                self.lift_q = self.control.lift_solution(s, self.grasp_yaw, rise, self.lift_from)
             self.control.set_arm(self.lift_q)
             self._watch_lift(s)
         if stage == "retreat":
@@ -242,7 +249,8 @@ class GraspPolicy:
         h = hashlib.blake2b(digest_size=16)
         e = self.estimator
         values = [tuple(sorted(self.net.marking.items())), self.reach_q, self.reach_err,
-                  self.grasp_yaw, self.grasp_turn, self.grip_height, self.lift_q, self.up_since, self.contact_lost_since,
+                  self.grasp_yaw, self.grasp_turn, self.grip_height, self.lift_q, self.lift_from, self.lift_started,
+                  self.up_since, self.contact_lost_since,
                   self.attempts, self.reason, self.goal_xy, e.T_odom_brick, e.last_valid_t, tuple(e.recent),
                   e.running, len(e.tracker_s), self.control.commands_sent,
                   getattr(self.control.robot, "commands_sent", None), len(self.log.t), len(self.net.log)]

@@ -49,6 +49,14 @@ class BrickEstimator:
         self.last_valid_t = -np.inf
         self.running = True
 
+    def mask(self) -> Optional[npt.NDArray[np.bool_]]:
+        """The last frame's segmentation mask (for the film and the view)."""
+        return self.tracker.mask()
+
+    def scene_points(self) -> npt.NDArray[np.float64]:
+        """The points the last fit used (camera frame; for the view)."""
+        return self.tracker.scene_points()
+
     def yaw(self) -> float:
         """The brick's yaw in the odometry frame: its long axis projected on the ground."""
         return planar_yaw(self.T_odom_brick)

@@ -86,7 +86,7 @@ class TrialView:
         v.set_time(now, k)
         v.camera(self.intr, T_wc, frame.rgb, frame.depth, mask)
         if mask is not None:
-            v.points(est.tracker.scene_points(), T_wc)
+            v.points(est.scene_points(), T_wc)
         else:  # the strategy read no frame: no mask or points of an earlier one over this image
             v.clear("world/camera/mask")
             v.clear("world/points")

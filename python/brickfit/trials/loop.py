@@ -28,6 +28,7 @@ from brickfit.strategy import GraspPolicy, StrategyConfig, make_strategy
 from brickfit.strategy.interface import CameraFrame, Sensors
 from brickfit.trials.interface import ArmTarget, Command, Drive, MagnetSwitch, SimRobotInterface
 from brickfit.trials.odometry import WheelOdometry
+from brickfit.trials.pile import NEIGHBOUR_MOVED, PILE_LIFT_SPEED, PILE_STANDOFF, PileTruth
 from brickfit.trials.scenario import Scenario, TrialConfig, scaled_intrinsics
 from brickfit.trials.scoring import Score
 
@@ -71,16 +72,24 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
     view: Any = None
     try:
         pybullet.setTimeStep(1.0 / PHYSICS_HZ, physicsClientId=scene.client)
-        body = scene.add_brick(brick, brick_on_ground(brick, scenario.distance, scenario.lateral, scenario.yaw),
-                               plate=PLATE_SHARE)
+        pile: Optional[PileTruth] = None
+        if cfg.scene == "stockpile":
+            pile = PileTruth(scene, scenario, cfg)
+            body = pile.intended((0.0, 0.0))  # the one to take, for the film and the score
+        else:
+            body = scene.add_brick(brick, brick_on_ground(brick, scenario.distance, scenario.lateral, scenario.yaw),
+                                   plate=PLATE_SHARE)
         robot = Robot(scene)
         camera = RgbdCamera(intr, seed=scenario.seeds["camera"], renderer=cfg.renderer,
                             appearance=painted_foam() if cfg.appearance == "painted" else None)
         odometry = WheelOdometry(robot.T_world_base(), cfg.odometry_drift,
                                  np.random.default_rng(scenario.seeds["odometry"]))
         iface = SimRobotInterface(kinematics)
-        strategy = make_strategy(cfg.strategy, iface, brick, scenario.prior_xy, intr,
-                                 replace(strategy_config or StrategyConfig(), trial_timeout=cfg.timeout), check_guards)
+        sc = replace(strategy_config or StrategyConfig(), trial_timeout=cfg.timeout)
+        if pile is not None and strategy_config is None:  # the pile's defaults (brickfit.trials.pile)
+            sc = replace(sc, lift_speed=PILE_LIFT_SPEED, standoff=PILE_STANDOFF,
+                         stop_distance=max(sc.stop_distance, PILE_STANDOFF + sc.observe_margin))
+        strategy = make_strategy(cfg.strategy, iface, brick, scenario.prior_xy, intr, sc, check_guards, cfg.scene)
         score = Score(brick)
         control_dt = 1.0 / cfg.fps
         steps_per_tick = int(round(PHYSICS_HZ / cfg.fps))
@@ -126,7 +135,7 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
                 # a step the strategy did not read is filmed by a camera of its own (no noise),
                 # so that filming leaves the trial's camera, and the trial, as they are
                 shown = f if f is not None else film_camera.render(scene, T_world_camera, stamp=now)
-                mask = strategy.estimator.tracker.mask() if f is not None else None
+                mask = strategy.estimator.mask() if f is not None else None
                 T = strategy.estimator.T_odom_brick
                 T_camera_brick = None if T is None else np.linalg.inv(T_odom_camera) @ T
                 if film is not None:
@@ -146,6 +155,8 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
             robot.update_magnet()
             steps += step_count
             now = steps / PHYSICS_HZ
+            if pile is not None and robot.held is not None:
+                body = robot.held  # in a pile, whichever brick the magnet took is scored
             score.update(now, step_count / PHYSICS_HZ, robot.held == body, scene.T_world_brick(body),
                          robot.T_world_link("magnet_face"), robot.base_speed())
             if stage == "failed":
@@ -160,6 +171,7 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
         est = strategy.estimator
         record: dict[str, Any] = {
             "seed": cfg.seed, "seeds": scenario.seeds, "strategy": cfg.strategy, "colour": cfg.colour,
+            "scene": cfg.scene,
             "success": success, **strategy.outcome(), "strategy_says_done": stage == "done",
             "time_to_attach_s": score.time_to_attach, "time_to_first_attach_s": score.first_attach,
             "time_to_lift_s": score.up_since if success else None, "sim_time_s": now,
@@ -179,6 +191,17 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
             "trace": {"t": strategy.log.t, "distance_est_m": strategy.log.distance_est,
                       "speed_cmd_m_s": strategy.log.base_speed_cmd},
         }
+        if pile is not None:
+            record.update(pile.outcome(robot.held, (0.0, 0.0)))
+            record["target_choices"] = est.choices
+            picked = record["picked"]
+            if success and (picked is None or picked["colour"] != cfg.colour):
+                success, record["reason"] = False, "lifted a brick of another colour"
+            elif success and record["neighbours_moved"]:
+                success = False
+                record["reason"] = (f"{record['neighbours_moved']} neighbour(s) moved more than "
+                                    f"{NEIGHBOUR_MOVED * 100:.0f} cm")
+            record["success"] = success
         if not success and not record["reason"]:
             record["reason"] = "the strategy said done but the brick was not held up" if stage == "done" else \
                 f"trial time out in {stage}"

@@ -43,6 +43,16 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     lift = [r["time_to_lift_s"] for r in ok]
     offsets = [r["final_offset_norm_m"] for r in ok if r["final_offset_norm_m"] is not None]
     rates = [r["tracker_estimates_per_s"] for r in records if r["tracker_estimates_per_s"]]
+    pile = [r for r in records if r.get("scene") == "stockpile"]
+    pile_summary = {} if not pile else {"stockpile": {
+        # of the trials whose magnet held some brick of the pile at the end
+        "picked_target_colour": sum((r.get("picked") or {}).get("colour") == r["colour"] for r in pile),
+        "picked_other_colour": sum(r.get("picked") is not None and r["picked"]["colour"] != r["colour"] for r in pile),
+        "picked_intended": sum(bool((r.get("picked") or {}).get("intended")) for r in pile),
+        "trials_with_neighbours_moved": sum(r.get("neighbours_moved", 0) > 0 for r in pile),
+        "max_neighbour_moved_m": max((r["neighbours_max_moved_m"] for r in pile if "neighbours_max_moved_m" in r),
+                                     default=None),
+    }}
     return {
         "n": len(records), "successes": len(ok),
         "success_rate": len(ok) / len(records) if records else 0.0,
@@ -60,6 +70,7 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
         "said_done_not_lifted": [r["seed"] for r in records if r["strategy_says_done"] and not r["success"]],
         "failures": {r["seed"]: {"final_stage": r["final_stage"], "reason": r["reason"], "attempts": r["attempts"]}
                      for r in records if not r["success"]},
+        **pile_summary,
     }
 
 
@@ -219,6 +230,11 @@ def print_table(records: list[dict[str, Any]], summary: dict[str, Any]) -> None:
           f"time to attach median {_fmt(s['median_time_to_attach_s'], 0)} s, time to lift median "
           f"{_fmt(s['median_time_to_lift_s'], 0)} s (p90 {_fmt(s['p90_time_to_lift_s'], 0)} s), "
           f"median offset {_fmt(s['median_offset_m'], 0, 100, 1)} cm, retried {s['trials_with_retries']}")
+    if "stockpile" in s:
+        p = s["stockpile"]
+        print(f"stockpile: the target's colour picked in {p['picked_target_colour']}, another colour in "
+              f"{p['picked_other_colour']}, the intended brick (top layer, nearest) in {p['picked_intended']}; neighbours moved "
+              f"> 2 cm in {p['trials_with_neighbours_moved']} (furthest {_fmt(p['max_neighbour_moved_m'], 0, 100, 1)} cm)")
     failed = [r["seed"] for r in records if not r["success"]]
     if failed:
         print(f"failed seeds {failed}; each reproduces alone, e.g. brickfit trials --n 1 --seed {failed[0]} "

@@ -15,6 +15,7 @@ from brickfit.strategy.nets import STRATEGIES
 
 COLOURS: tuple[str, ...] = tuple(brickfit._core.COLOURS)
 APPEARANCES: tuple[str, ...] = ("rendered", "painted")
+SCENES: tuple[str, ...] = ("single", "stockpile")
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,12 @@ class TrialConfig:
     # The camera's colours: "rendered" (the renderer's flat pure colours) or "painted" (painted
     # foam, less saturated, with sensor noise: brickfit.sim.faults.painted_foam; docs/faults.md).
     appearance: str = "rendered"
+    # "single": one brick of `colour` on the ground (the thesis's trials). "stockpile": an
+    # MBZIRC-like pile (brickfit.sim.stockpile's default rows, plates on every brick, seeded),
+    # whose row of `colour` lies where the single brick would (distance, lateral), turned by
+    # up to +- pile_yaw_deg; the strategy picks the nearest free brick of `colour` out of it.
+    scene: str = "single"
+    pile_yaw_deg: float = 20.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
@@ -68,6 +75,9 @@ class TrialConfig:
             raise ValueError(f"colour: expected one of {COLOURS}, got {self.colour!r}")
         if self.width < 16 or self.height < 16:
             raise ValueError(f"width, height: expected at least 16 px, got {self.width}x{self.height}")
+        if self.scene not in SCENES:
+            raise ValueError(f"scene: expected one of {SCENES}, got {self.scene!r}")
+        require_number(self.pile_yaw_deg, "pile_yaw_deg", 0.0, 45.0)
         require_number(self.odometry_drift, "odometry_drift", 0.0, 1.0)
         if not 0.0 <= self.odometry_drift < 1.0:
             raise ValueError(f"odometry_drift: expected metres per metre in [0, 1), got {self.odometry_drift}")
@@ -75,7 +85,9 @@ class TrialConfig:
 
 @dataclass(frozen=True)
 class Scenario:
-    """What one seed draws. ``seeds`` are the integer seeds of the independent streams."""
+    """What one seed draws. ``seeds`` are the integer seeds of the independent streams.
+    In a stockpile scene ``distance``, ``lateral`` and ``yaw`` place the row of the target's
+    colour (its centre, the bricks' yaw)."""
 
     distance: float
     lateral: float
@@ -93,7 +105,8 @@ class Scenario:
         rng = np.random.default_rng(seeds["scenario"])
         dist = float(rng.uniform(*cfg.distance))
         lateral = float(rng.uniform(-cfg.lateral, cfg.lateral))
-        yaw = float(np.radians(rng.uniform(-cfg.yaw_deg, cfg.yaw_deg)))
+        span = cfg.yaw_deg if cfg.scene == "single" else cfg.pile_yaw_deg
+        yaw = float(np.radians(rng.uniform(-span, span)))
         err_dir = rng.uniform(0, 2 * np.pi)
         err_len = float(cfg.prior_error * np.sqrt(rng.uniform()))
         prior = np.array([dist, lateral]) + err_len * np.array([np.cos(err_dir), np.sin(err_dir)])

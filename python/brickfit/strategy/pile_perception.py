@@ -1,0 +1,152 @@
+"""The strategy's view of one brick picked out of a stockpile: every brick of the target's
+colour tracked with its identity (:class:`brickfit.MultiTracker`), one of them chosen and
+followed by its id.
+
+The thesis's tracker follows the largest component of one colour; in a stockpile the touching
+bricks of a row are one component, and its pose would be no brick's. Here the multi-brick
+tracker splits them, and the estimator chooses **the nearest free brick**: a valid track of the
+colour with no other track on it (a brick whose top is covered cannot be gripped), nearest to
+the camera. It holds to that id; it chooses again when the chosen track is lost, when another
+brick is seen on top of it, or after :meth:`restart`. What it offers the strategy is
+:class:`~brickfit.strategy.perception.BrickEstimator`'s: ``T_odom_brick``, ``converged``,
+``lost``, ``grasp_point``.
+"""
+
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+import numpy.typing as npt
+
+import brickfit
+from brickfit.strategy.config import StrategyConfig
+from brickfit.strategy.interface import CameraFrame
+from brickfit.strategy.perception import BrickEstimator
+
+SWITCH_DISTANCE = 1.2  # m, camera to the chosen brick (ground plane): closer, the choice holds
+SWITCH_MARGIN = 0.1    # m nearer, for a brick of the same layer to take over
+LAYER_STEP = 0.5       # of a brick's height: centres this much higher are a higher layer
+
+
+def lies_on(T_world_above: npt.NDArray[np.float64], T_world_below: npt.NDArray[np.float64],
+            below: brickfit.Brick) -> bool:
+    """Whether a brick at ``T_world_above`` lies on the brick ``below`` at ``T_world_below``:
+    its centre higher by more than half that brick's height and, in the ground plane, within
+    its footprint (half its length and half its width, in its own axes)."""
+    axis = T_world_below[:2, 0] / max(float(np.linalg.norm(T_world_below[:2, 0])), 1e-9)
+    d = T_world_above[:3, 3] - T_world_below[:3, 3]
+    along, across = abs(d[0] * axis[0] + d[1] * axis[1]), abs(-d[0] * axis[1] + d[1] * axis[0])
+    return bool(d[2] > 0.5 * below.height and along < 0.5 * below.length and across < 0.5 * below.width)
+
+
+def preferred(poses: list[npt.NDArray[np.float64]], xy: npt.ArrayLike, brick: brickfit.Brick) -> int:
+    """Of free bricks' poses (T_world_brick), the index of the one to take: the highest layer's
+    (centres within LAYER_STEP of a brick's height of the highest), and of those the nearest to
+    ``xy`` in the ground plane."""
+    top = max(float(T[2, 3]) for T in poses)
+    p = np.asarray(xy, dtype=np.float64)[:2]
+    candidates = [k for k, T in enumerate(poses) if T[2, 3] > top - LAYER_STEP * brick.height]
+    return min(candidates, key=lambda k: float(np.linalg.norm(poses[k][:2, 3] - p)))
+
+
+def covered(track: brickfit.Track, others: list[brickfit.Track], brick: brickfit.Brick) -> bool:
+    """Whether another of the tracks lies on ``track`` (:func:`lies_on`)."""
+    return any(o.id != track.id and lies_on(o.T_world_brick, track.T_world_brick, brick) for o in others)
+
+
+class PileEstimator(BrickEstimator):
+    """Tracks every brick of ``brick``'s colour and follows the chosen one (module docstring).
+    ``target_id``: the chosen track's id (None before a choice); ``choices``: how many times a
+    target was chosen (1 when the first choice held to the end)."""
+
+    def __init__(self, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick, config: StrategyConfig) -> None:
+        super().__init__(camera, brick, config)
+        self.brick = brick
+        self.tracker = brickfit.MultiTracker(camera, bricks=[brick])  # type: ignore[assignment]
+        self.target_id: Optional[int] = None
+        self.choices = 0
+        self.tracks: list[brickfit.Track] = []
+        self._target_last_seen = -np.inf
+        self._mask: Optional[npt.NDArray[np.bool_]] = None
+
+    def update(self, frame: Optional[CameraFrame], time: float) -> None:
+        if frame is None or not self.running:
+            return
+        self.tracks = tracks = self.tracker.update(frame.rgb, frame.depth, frame.T_odom_camera, frame.stamp)
+        self.tracker_s.append(float(sum(self.tracker.times.values())))
+        self._mask = None
+        mine = next((t for t in tracks if t.id == self.target_id), None)
+        if mine is not None and covered(mine, tracks, self.brick):
+            mine = None  # a brick lies on it: not the one to grip
+            self._unchoose()
+        if mine is None and self.target_id is not None and time - self._target_last_seen > self.cfg.lost_timeout:
+            self._unchoose()
+        camera_xy = frame.T_odom_camera[:2, 3]
+        if self.target_id is None:
+            mine = self._choose(tracks, camera_xy)
+        elif mine is not None and np.linalg.norm(mine.T_world_brick[:2, 3] - camera_xy) > SWITCH_DISTANCE:
+            mine = self._better(mine, tracks, camera_xy)
+        valid = mine is not None and mine.valid
+        self.valid.append(valid)
+        if mine is not None:
+            self._target_last_seen = time
+        if valid:
+            self.T_odom_brick = mine.T_world_brick.copy()
+            self.last_valid_t = time
+            self.recent.append((*self.T_odom_brick[:2, 3], self.yaw()))
+
+    def _free(self, tracks: list[brickfit.Track]) -> list[brickfit.Track]:
+        return [t for t in tracks if t.valid and not covered(t, tracks, self.brick)]
+
+    def _choose(self, tracks: list[brickfit.Track], camera_xy: npt.NDArray[np.float64]) -> Optional[brickfit.Track]:
+        free = self._free(tracks)
+        if not free:
+            return None
+        best = free[preferred([t.T_world_brick for t in free], camera_xy, self.brick)]
+        self.target_id = best.id
+        self.choices += 1
+        self.recent.clear()
+        return best
+
+    def _better(self, mine: brickfit.Track, tracks: list[brickfit.Track],
+                camera_xy: npt.NDArray[np.float64]) -> brickfit.Track:
+        """The chosen track, or a better one by the rule: higher by a layer, or of the same
+        layer and nearer by more than SWITCH_MARGIN."""
+        free = self._free(tracks)
+        if not free:
+            return mine
+        best = free[preferred([t.T_world_brick for t in free], camera_xy, self.brick)]
+        higher = best.T_world_brick[2, 3] > mine.T_world_brick[2, 3] + LAYER_STEP * self.brick.height
+        nearer = (np.linalg.norm(mine.T_world_brick[:2, 3] - camera_xy)
+                  - np.linalg.norm(best.T_world_brick[:2, 3] - camera_xy)) > SWITCH_MARGIN
+        if best.id == mine.id or not (higher or nearer):
+            return mine
+        self.target_id = best.id
+        self.choices += 1
+        self.recent.clear()
+        return best
+
+    def _unchoose(self) -> None:
+        self.target_id = None
+        self.recent.clear()
+        self._target_last_seen = -np.inf
+
+    def restart(self) -> None:
+        """Forgets every track and the choice (the pile may have moved): the next frames choose
+        again. The last pose stays as the place to look."""
+        self.tracker.reset()
+        self._unchoose()
+        self.reinitialisations += 1
+        self.last_valid_t = -np.inf
+        self.running = True
+
+    def mask(self) -> Optional[npt.NDArray[np.bool_]]:
+        """No single mask: the multi-brick tracker's detections are drawn by their boxes."""
+        return None
+
+    def scene_points(self) -> npt.NDArray[np.float64]:
+        """The points the detector back-projected this frame, every component of the colour
+        (camera frame): for the view."""
+        pts = self.tracker.detector.points_camera
+        return np.concatenate(pts).astype(np.float64) if pts else np.zeros((0, 3))

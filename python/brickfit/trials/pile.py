@@ -1,0 +1,77 @@
+"""A grasp trial's stockpile and its truth: where the pile lies, which brick the robot should
+take (the nearest free one of the target's colour), which it took, and whether it disturbed
+the others (the strategy never sees any of it)."""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+import brickfit
+from brickfit.sim.scene import PLATE_SHARE, BrickScene
+from brickfit.sim.stockpile import DEFAULT_ROWS, row_offsets, stockpile_scene
+from brickfit.strategy.pile_perception import lies_on, preferred
+from brickfit.trials.scenario import Scenario, TrialConfig
+
+NEIGHBOUR_MOVED = 0.02  # m: a brick not taken that moved further has been disturbed (a failure)
+# m/s: the lift out of a pile goes straight up at this speed (StrategyConfig.lift_speed) unless
+# the trial's strategy config sets one: the joint-space lift arcs the magnet back by ~5 cm and
+# drags the brick, tilted, against its neighbours (measured: 4 of 14 bricks moved 3-4 cm).
+PILE_LIFT_SPEED = 0.1
+# m: the base stops this far from the target's centre (StrategyConfig.standoff; 0.72 for a
+# lone brick): with 0.72 the front wheels, 0.42 m ahead of the base's centre and 0.33 m aside,
+# ran into the target's neighbours when the robot came at the row obliquely.
+PILE_STANDOFF = 0.9
+
+
+class PileTruth:
+    """The default stockpile (brickfit.sim.stockpile.DEFAULT_ROWS, plates on every brick) laid
+    so that the row of ``cfg.colour`` has its centre at the scenario's (distance, lateral) and
+    the bricks the scenario's yaw; the jitter of the bricks is seeded by the scenario's stream."""
+
+    def __init__(self, scene: BrickScene, scenario: Scenario, cfg: TrialConfig) -> None:
+        rows = DEFAULT_ROWS
+        names = [r[0] for r in rows]
+        if cfg.colour not in names:
+            raise ValueError(f"colour: expected a colour of the stockpile's rows {names}, got {cfg.colour!r}")
+        offset = row_offsets(rows)[names.index(cfg.colour)]
+        across = np.array([-np.sin(scenario.yaw), np.cos(scenario.yaw)])
+        origin = np.array([scenario.distance, scenario.lateral]) - offset * across
+        self.colour = cfg.colour
+        self.brick = brickfit.Brick.mbzirc(cfg.colour)
+        self.scene = scene
+        self.pile = stockpile_scene(scenario.seeds["scenario"], rows, (float(origin[0]), float(origin[1])),
+                                    scenario.yaw, plate=PLATE_SHARE, scene=scene)
+        self.start = {b: scene.T_world_brick(b) for b in self.pile.colours}
+
+    def free(self) -> list[int]:
+        """The bricks of the target's colour that no brick lies on (at the start)."""
+        return [b for b, c in self.pile.colours.items() if c == self.colour and not any(
+            o != b and lies_on(self.start[o], self.start[b], self.brick) for o in self.pile.colours)]
+
+    def intended(self, xy: npt.ArrayLike) -> int:
+        """The brick the strategy's rule takes, by the truth, from ``xy`` (world, m): of the
+        free bricks of the target's colour, the top layer's nearest
+        (brickfit.strategy.pile_perception.preferred)."""
+        free = self.free()
+        return free[preferred([self.start[b] for b in free], xy, self.brick)]
+
+    def outcome(self, held: Optional[int], robot_start_xy: npt.ArrayLike) -> dict[str, Any]:
+        """What was taken and what moved: ``picked`` (the held brick's colour and layer, whether
+        it was free and whether it was the one the rule intends from where the robot started,
+        or None),
+        ``neighbours_max_moved_m`` (the furthest any other brick moved), ``neighbours_moved``
+        (how many moved more than NEIGHBOUR_MOVED), ``disturbed`` (those, by colour, layer and
+        distance moved)."""
+        moved = {b: float(np.linalg.norm(self.scene.T_world_brick(b)[:3, 3] - T[:3, 3]))
+                 for b, T in self.start.items() if b != held}
+        picked = None
+        if held is not None and held in self.pile.colours:
+            picked = {"colour": self.pile.colours[held], "layer": self.pile.layers[held],
+                      "free": held in self.free(), "intended": held == self.intended(robot_start_xy)}
+        disturbed = [{"colour": self.pile.colours[b], "layer": self.pile.layers[b], "moved_m": m}
+                     for b, m in moved.items() if m > NEIGHBOUR_MOVED]
+        return {"picked": picked, "neighbours_max_moved_m": max(moved.values(), default=0.0),
+                "neighbours_moved": len(disturbed), "disturbed": disturbed}

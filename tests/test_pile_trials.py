@@ -1,0 +1,78 @@
+"""Grasp trials in a stockpile: the strategy picks the nearest free brick of the target's
+colour, top layer first, out of an MBZIRC-like pile with the multi-brick tracker, and the
+truth checks that it took that colour and disturbed no neighbour (brickfit.trials.pile)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import brickfit
+from brickfit.cli import main
+from brickfit.geometry import planar_transform
+from brickfit.sim.scene import BrickScene
+from brickfit.strategy.pile_perception import lies_on, preferred
+from brickfit.trials import TrialConfig, run_trial
+from brickfit.trials.pile import PileTruth
+from brickfit.trials.scenario import Scenario
+
+RED = brickfit.Brick.mbzirc("red")
+
+
+def test_a_brick_lies_on_another_only_above_its_footprint():
+    below = planar_transform(2.0, 0.0, 0.1, 0.3)
+    assert lies_on(planar_transform(2.0, 0.0, 0.3, 0.3), below, RED)
+    assert not lies_on(planar_transform(2.0, 0.21, 0.3, 0.3), below, RED)  # beside it, one layer up
+    assert not lies_on(planar_transform(2.0, 0.0, 0.1, 0.3), below, RED)   # the same height
+    # along its length (0.3 m, turned by 0.3 rad) it still lies on it 0.1 m off centre
+    assert lies_on(planar_transform(2.0 + 0.1 * np.cos(0.3), 0.1 * np.sin(0.3), 0.3, 0.3), below, RED)
+
+
+def test_the_top_layer_comes_first_then_the_nearest():
+    ground_near, ground_far = planar_transform(1.0, 0.0, 0.1, 0.0), planar_transform(2.0, 0.0, 0.1, 0.0)
+    top_far, top_farther = planar_transform(2.0, 0.5, 0.3, 0.0), planar_transform(2.5, 0.5, 0.3, 0.0)
+    assert preferred([ground_near, ground_far], (0.0, 0.0), RED) == 0
+    assert preferred([ground_near, top_farther, ground_far, top_far], (0.0, 0.0), RED) == 3
+
+
+def test_the_pile_puts_the_target_row_where_the_scenario_says_and_knows_the_free_bricks():
+    cfg = TrialConfig(seed=7, scene="stockpile", colour="red")
+    scenario = Scenario.sample(cfg)
+    scene = BrickScene(renderer="tiny")
+    try:
+        pile = PileTruth(scene, scenario, cfg)
+        reds = [b for b, c in pile.pile.colours.items() if c == "red"]
+        assert len(reds) == 6 and len(pile.pile.colours) == 14
+        first_layer = [b for b in reds if pile.pile.layers[b] == 0]
+        centre = np.mean([pile.start[b][:2, 3] for b in first_layer], axis=0)
+        assert centre == pytest.approx([scenario.distance, scenario.lateral], abs=0.01)
+        # two of the four on the ground carry a brick each: four are free (two on top, two below)
+        free = pile.free()
+        assert len(free) == 4 and sum(pile.pile.layers[b] for b in free) == 2
+        intended = pile.intended((0.0, 0.0))
+        assert intended in free and pile.pile.layers[intended] == 1  # the top layer first
+        out = pile.outcome(None, (0.0, 0.0))
+        assert out["picked"] is None and out["neighbours_moved"] == 0 and out["neighbours_max_moved_m"] < 1e-3
+    finally:
+        scene.close()
+
+
+def test_a_stockpile_trial_picks_a_free_red_brick_and_leaves_its_neighbours():
+    r = run_trial(TrialConfig(seed=1, strategy="nonstop", scene="stockpile", colour="red",
+                              width=320, height=240, timeout=20.0))
+    assert r["scene"] == "stockpile"
+    assert r["success"], r["reason"]
+    assert r["picked"]["colour"] == "red" and r["picked"]["free"]
+    assert r["neighbours_moved"] == 0 and r["neighbours_max_moved_m"] < 0.02
+    assert r["target_choices"] >= 1
+
+
+def test_the_target_is_only_for_a_stockpile(capsys):
+    with pytest.raises(SystemExit):
+        main(["trials", "--target", "red", "--n", "1"])
+    assert "--target: only with --scene stockpile" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["trials", "--scene", "stockpile", "--target", "red", "--colour", "blue", "--n", "1"])
+    assert "give one of them" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="scene: expected"):
+        TrialConfig(scene="wall")
