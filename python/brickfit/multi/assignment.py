@@ -1,4 +1,5 @@
-"""Global data association: the Hungarian method (Kuhn-Munkres, with potentials, O(n^2 m))."""
+"""Global data association: the Hungarian method (Kuhn-Munkres, with potentials, O(n^2 m)),
+solved apart on each connected group of feasible pairs."""
 
 from __future__ import annotations
 
@@ -18,6 +19,40 @@ def linear_sum_assignment(cost: npt.ArrayLike) -> list[tuple[int, int]]:
         return []
     if not np.all(np.isfinite(c) | (c >= INFEASIBLE)):
         raise ValueError("cost: expected finite costs (or >= INFEASIBLE for forbidden pairs)")
+    # The rows and columns that feasible pairs join fall into groups with no feasible pair
+    # between them (a stockpile's colours, its far-apart bricks): the most pairs at the least
+    # cost is each group's own, so each is solved alone (most are one track and one detection).
+    feasible = c < INFEASIBLE
+    n_rows = c.shape[0]
+    parent = list(range(n_rows + c.shape[1]))  # rows, then columns
+
+    def root(k: int) -> int:
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    for i, j in zip(*np.nonzero(feasible)):
+        a, b = root(int(i)), root(n_rows + int(j))
+        if a != b:
+            parent[a] = b
+    groups: dict[int, tuple[list[int], list[int]]] = {}
+    for i in np.flatnonzero(feasible.any(axis=1)):
+        groups.setdefault(root(int(i)), ([], []))[0].append(int(i))
+    for j in np.flatnonzero(feasible.any(axis=0)):
+        groups.setdefault(root(n_rows + int(j)), ([], []))[1].append(int(j))
+    pairs = []
+    for rows, cols in groups.values():
+        if len(rows) == 1 and len(cols) == 1:
+            pairs.append((rows[0], cols[0]))
+            continue
+        block = c[np.ix_(rows, cols)]
+        pairs += [(rows[r], cols[k]) for r, k in _hungarian(block)]
+    return sorted(pairs)
+
+
+def _hungarian(c: npt.NDArray[np.float64]) -> list[tuple[int, int]]:
+    """linear_sum_assignment's pairs for one group (c: finite or >= INFEASIBLE)."""
     transposed = c.shape[0] > c.shape[1]
     a = np.minimum(c.T if transposed else c, INFEASIBLE)
     n, m = a.shape  # n <= m

@@ -221,20 +221,34 @@ class MultiTracker:
         states = self._states
         cost = np.full((len(states), len(detections)), INFEASIBLE)
         floor = np.eye(3) * cfg.gate_floor**2
-        for i, s in enumerate(states):
-            for j, d in enumerate(detections):
-                if d.colour != s.colour:
-                    continue
-                z, R = measured[j] if d.constrained else _measurement(d, float(s.filter.x[3]))
-                r = s.filter.residual(z)
-                if abs(r[3]) > cfg.yaw_gate:
-                    continue
-                S = s.filter.P[:3, :3] + R[:3, :3] + floor
-                d2 = float(r[:3] @ np.linalg.solve(S, r[:3]))
-                if d2 > cfg.gate**2:
-                    continue
-                # a detection goes to a born track before a tentative one
-                cost[i, j] = d2 + (0.0 if s.id >= 0 else cfg.gate**2)
+        # A pair whose position residual r passes the gate has r' S^-1 r <= gate^2, so |r|^2 <=
+        # gate^2 trace(S) (S's largest eigenvalue is at most its trace; trace(R) does not depend
+        # on the yaw R is turned by): the pairs beyond that are left out before any solve, the
+        # gate's own verdict on them.
+        if states and detections:
+            x_s = np.array([s.filter.x[:3] for s in states])
+            tr_s = np.array([np.trace(s.filter.P[:3, :3]) for s in states])
+            z_d = np.array([m[0][:3] for m in measured])
+            tr_d = np.array([np.trace(m[1][:3, :3]) for m in measured])
+            colour_s = np.array([s.colour for s in states])
+            colour_d = np.array([d.colour for d in detections])
+            r2 = ((x_s[:, None, :] - z_d[None, :, :]) ** 2).sum(axis=2)
+            bound = cfg.gate**2 * (tr_s[:, None] + tr_d[None, :] + 3 * cfg.gate_floor**2)
+            pairs = np.argwhere((colour_s[:, None] == colour_d[None, :]) & (r2 <= bound))
+        else:
+            pairs = np.zeros((0, 2), dtype=np.intp)
+        for i, j in pairs:
+            s, d = states[i], detections[j]
+            z, R = measured[j] if d.constrained else _measurement(d, float(s.filter.x[3]))
+            r = s.filter.residual(z)
+            if abs(r[3]) > cfg.yaw_gate:
+                continue
+            S = s.filter.P[:3, :3] + R[:3, :3] + floor
+            d2 = float(r[:3] @ np.linalg.solve(S, r[:3]))
+            if d2 > cfg.gate**2:
+                continue
+            # a detection goes to a born track before a tentative one
+            cost[i, j] = d2 + (0.0 if s.id >= 0 else cfg.gate**2)
         matched_d = set()
         for i, j in linear_sum_assignment(cost):
             s, d = states[i], detections[j]
