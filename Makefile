@@ -37,11 +37,14 @@ $(VENV)/.installed: $(VENV)/.deps $(CORE_SRC) $(PY_BIND) pyproject.toml
 install: venv $(VENV)/.installed
 
 # The main job: one grasp trial of the improved (nonstop) strategy with its pictures and a
-# video from the robot's camera (out/demo/trial), then the tracking demo (out/demo/tracking).
+# video from the robot's camera (out/demo/trial), the tracking demo (out/demo/tracking), a
+# stockpile tracked as the camera drives past (out/demo/stockpile), and one pick of a red
+# brick out of a stockpile, on video (out/demo/stockpile_trial).
 demo: install
 	$(VENV)/bin/brickfit trials --n 1 --strategy nonstop --seed 2 --video --out $(OUT)/trial
 	$(VENV)/bin/brickfit demo --out $(OUT)/tracking
 	$(VENV)/bin/brickfit stockpile --duration 3 --out $(OUT)/stockpile
+	$(VENV)/bin/brickfit trials --n 1 --scene stockpile --target red --seed 3 --video --out $(OUT)/stockpile_trial
 
 # The package's sample recording (a ROS 2 MCAP bag rendered from the simulator, about 2 s) and
 # `brickfit track` over it: the README's recordings example.
