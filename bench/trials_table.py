@@ -45,9 +45,9 @@ def table() -> list[str]:
         if "stockpile" not in s:
             continue
         p = s["stockpile"]
-        lines += ["", f"Stockpile, target {s['config']['colour']} (bench/results/trials/{folder}): the magnet held a brick "
-                      f"of the target's colour at the end in {p['picked_target_colour']} of {s['n']} trials, one of "
-                      f"another colour in {p['picked_other_colour']}; the brick the rule intends (top layer, nearest; by the truth, "
+        lines += ["", f"Stockpile, target {s['config']['colour']} (bench/results/trials/{folder}): the magnet took a brick "
+                      f"of the target's colour in {p['picked_target_colour']} of {s['n']} trials, one of "
+                      f"another colour in {p['picked_other_colour']}, dropped one in {p.get('dropped', 0)}; the brick the rule intends (top layer, nearest; by the truth, "
                       f"from the start) in {p['picked_intended']}; neighbours moved more than 2 cm in "
                       f"{p['trials_with_neighbours_moved']} trials (the furthest any moved: "
                       f"{fmt(p['max_neighbour_moved_m'], 100, '{:.1f}')} cm)."]

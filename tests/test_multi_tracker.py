@@ -284,3 +284,20 @@ def test_the_labeller_finds_every_colour_from_python():
         lab.points(5, depth, cam)
     with pytest.raises(ValueError, match="windows"):
         brickfit.ColourLabeller([])
+
+
+def test_the_association_pre_gate_leaves_out_only_pairs_the_gate_rejects():
+    # |r|^2 > gate^2 trace(S) implies r' S^-1 r > gate^2 for any positive definite S (the
+    # bound MultiTracker._associate uses before solving): on random covariances and residuals
+    # every pair the bound leaves out is one the gate rejects.
+    rng = np.random.default_rng(11)
+    gate = 3.0
+    left_out = 0
+    for _ in range(2000):
+        A = rng.normal(size=(3, 3)) * rng.uniform(0.001, 0.2)
+        S = A @ A.T + np.eye(3) * 1e-6
+        r = rng.normal(size=3) * rng.uniform(0.01, 2.0)
+        if r @ r > gate**2 * np.trace(S):
+            left_out += 1
+            assert float(r @ np.linalg.solve(S, r)) > gate**2
+    assert left_out > 100  # the bound does leave pairs out

@@ -5,16 +5,18 @@ truth checks that it took that colour and disturbed no neighbour (brickfit.trial
 from __future__ import annotations
 
 import numpy as np
+import pybullet
 import pytest
 
 import brickfit
 from brickfit.cli import main
 from brickfit.geometry import planar_transform
-from brickfit.sim.scene import BrickScene
+from brickfit.sim.scene import BrickScene, pybullet_from_transform
 from brickfit.strategy.pile_perception import lies_on, preferred
 from brickfit.trials import TrialConfig, run_trial
 from brickfit.trials.pile import PileTruth
 from brickfit.trials.scenario import Scenario
+from brickfit.trials.scoring import LIFT_HEIGHT, Score
 
 RED = brickfit.Brick.mbzirc("red")
 
@@ -51,10 +53,36 @@ def test_the_pile_puts_the_target_row_where_the_scenario_says_and_knows_the_free
         assert len(free) == 4 and sum(pile.pile.layers[b] for b in free) == 2
         intended = pile.intended((0.0, 0.0))
         assert intended in free and pile.pile.layers[intended] == 1  # the top layer first
-        out = pile.outcome(None, (0.0, 0.0))
-        assert out["picked"] is None and out["neighbours_moved"] == 0 and out["neighbours_max_moved_m"] < 1e-3
+        # the pile stands: a second of physics moves no brick
+        for _ in range(240):
+            pybullet.stepSimulation(physicsClientId=scene.client)
+        out = pile.outcome(None, None, (0.0, 0.0))
+        assert out["picked"] is None and out["neighbours_moved"] == 0 and out["neighbours_max_moved_m"] < 2e-3
+        # a brick taken and dropped 10 cm away is the taken one, dropped, not a disturbed neighbour
+        T = pile.start[intended].copy()
+        T[0, 3] += 0.10
+        pybullet.resetBasePositionAndOrientation(intended, *pybullet_from_transform(T), physicsClientId=scene.client)
+        out = pile.outcome(None, intended, (0.0, 0.0))
+        assert out["picked"] == {"colour": "red", "layer": 1, "free": True, "intended": True, "dropped": True}
+        assert out["neighbours_moved"] == 0
+        # the same brick moved but not taken: a neighbour disturbed
+        out = pile.outcome(None, None, (0.0, 0.0))
+        assert out["neighbours_moved"] == 1 and out["disturbed"][0]["moved_m"] == pytest.approx(0.10, abs=2e-3)
     finally:
         scene.close()
+
+
+def test_a_second_layer_brick_is_up_only_when_lifted_above_where_it_rested():
+    score = Score(RED)
+    magnet = np.eye(4)
+    resting = planar_transform(2.0, 0.0, 0.3, 0.0)  # on a brick of the first layer
+    for k in range(40):  # held, not lifted, for well over LIFT_HOLD
+        score.update(k / 30, 1 / 30, True, resting, magnet, 0.0, rest_z=0.3)
+    assert not score.success(40 / 30)
+    lifted = planar_transform(2.0, 0.0, 0.3 + LIFT_HEIGHT + 0.01, 0.0)
+    for k in range(40, 80):
+        score.update(k / 30, 1 / 30, True, lifted, magnet, 0.0, rest_z=0.3)
+    assert score.success(80 / 30)
 
 
 def test_a_stockpile_trial_picks_a_free_red_brick_and_leaves_its_neighbours():

@@ -57,6 +57,9 @@ def test_a_pattern_file_round_trips_and_a_missing_one_is_named(tmp_path):
         load_pattern(tmp_path / "none.json")
     with pytest.raises(ValueError, match=r"pattern\.layers\[0\]\[0\]"):
         WallPattern((("purple",),), (0,))
+    with pytest.raises(ValueError, match="pattern: expected layers as sequences"):
+        WallPattern((5,), (0,))  # type: ignore[arg-type]
+    assert WallPattern((("red",),), (np.int64(1),)).bricks_requested == 2
 
 
 def test_every_slot_lies_on_its_segment_and_no_two_of_a_layer_overlap():

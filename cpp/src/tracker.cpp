@@ -46,7 +46,7 @@ void make_upright(Eigen::Isometry3d& T_camera_brick, RefineResult* refine, const
   T_camera_brick.linear() = T_camera_brick.linear() * Rx;
   if (refine == nullptr) return;
   refine->T_camera_brick = T_camera_brick;
-  // T Exp(d) = (T Rx) Exp(Rx^T d): the perturbation in the new frame is Rx^T d (both halves).
+  // T Exp(d) Rx = (T Rx) Exp(Rx^T d): the perturbation in the new frame is Rx^T d (both halves).
   Eigen::Matrix<double, 6, 6> B = Eigen::Matrix<double, 6, 6>::Zero();
   B.topLeftCorner<3, 3>() = Rx.transpose();
   B.bottomRightCorner<3, 3>() = Rx.transpose();

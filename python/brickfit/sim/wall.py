@@ -49,7 +49,12 @@ class WallPattern:
     orange: tuple[int, ...]
 
     def __post_init__(self) -> None:
-        validate_pattern({"layers": [list(layer) for layer in self.layers], "orange": list(self.orange)}, "pattern")
+        try:
+            data = {"layers": [list(layer) for layer in self.layers], "orange": list(self.orange)}
+        except TypeError:
+            raise ValueError(f"pattern: expected layers as sequences of colours and orange as a sequence of counts, "
+                             f"got {self.layers!r}, {self.orange!r}") from None
+        validate_pattern(data, "pattern")
 
     @property
     def bricks_requested(self) -> int:
@@ -87,7 +92,7 @@ def validate_pattern(data: Any, source: str) -> None:
                              f"end to end, got {length:.2f} m")
     fit = int(SEGMENT_LENGTH // _core.Brick.mbzirc("orange").length)
     for k, n in enumerate(orange):
-        if not isinstance(n, int) or isinstance(n, bool) or not 0 <= n <= fit:
+        if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or not 0 <= n <= fit:
             raise ValueError(f"{source}.orange[{k}]: expected a whole number of orange bricks from 0 to {fit}, "
                              f"got {n!r}")
 

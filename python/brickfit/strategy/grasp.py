@@ -252,7 +252,9 @@ class GraspPolicy:
                   self.grasp_yaw, self.grasp_turn, self.grip_height, self.lift_q, self.lift_from, self.lift_started,
                   self.up_since, self.contact_lost_since,
                   self.attempts, self.reason, self.goal_xy, e.T_odom_brick, e.last_valid_t, tuple(e.recent),
-                  e.running, len(e.tracker_s), self.control.commands_sent,
+                  e.running, len(e.tracker_s), len(e.valid), e.reinitialisations,
+                  getattr(e, "target_id", None), getattr(e, "choices", None), getattr(e, "_target_last_seen", None),
+                  getattr(e, "_taken_id", None), self.control.commands_sent,
                   getattr(self.control.robot, "commands_sent", None), len(self.log.t), len(self.net.log)]
         for v in values:
             h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())

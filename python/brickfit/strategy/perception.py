@@ -4,7 +4,7 @@ odometry frame, and whether it has converged."""
 from __future__ import annotations
 
 from collections import deque
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
 import numpy.typing as npt
@@ -20,7 +20,7 @@ class BrickEstimator:
 
     def __init__(self, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick, config: StrategyConfig) -> None:
         self.cfg = config
-        self.tracker = brickfit.Tracker(camera, brick, mode="kf")
+        self.tracker = self.make_tracker(camera, brick)
         self.T_odom_brick: Optional[npt.NDArray[np.float64]] = None
         self.last_valid_t = -np.inf
         self.recent: deque[tuple[float, float, float]] = deque(maxlen=config.converged_window)
@@ -28,6 +28,10 @@ class BrickEstimator:
         self.tracker_s: list[float] = []
         self.valid: list[bool] = []
         self.reinitialisations = 0
+
+    def make_tracker(self, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick) -> Any:
+        """The tracker the estimator runs: the thesis's, in ``kf`` mode."""
+        return brickfit.Tracker(camera, brick, mode="kf")
 
     def update(self, frame: Optional[CameraFrame], time: float) -> None:
         if frame is None or not self.running:

@@ -27,6 +27,17 @@ from brickfit.strategy.perception import BrickEstimator
 SWITCH_DISTANCE = 1.2  # m, camera to the chosen brick (ground plane): closer, the choice holds
 SWITCH_MARGIN = 0.1    # m nearer, for a brick of the same layer to take over
 LAYER_STEP = 0.5       # of a brick's height: centres this much higher are a higher layer
+# m, camera to the chosen brick's centre: nearer, the depth sensor (no data within 0.5 m) sees
+# only the far part of it and its neighbours, and a track's pose there can jump by a brick
+# (measured: 20 cm, red seed 89); the reach goes on from the last pose taken farther out, as
+# the thesis's tracker gives none that near either.
+FREEZE_RANGE = 0.65
+# m: nearer than NEAR_RANGE the camera sees the chosen brick in part (its neighbours fill the
+# view); a pose there that lies more than MAX_JUMP (ground plane) from the last one taken of
+# the same track is not taken (a brick of the pile does not move while the robot comes; seed
+# 89's track jumped 18 cm at 0.65 m on an occluded view). Farther out every valid pose is taken.
+NEAR_RANGE = 1.0
+MAX_JUMP = 0.05
 
 
 def lies_on(T_world_above: npt.NDArray[np.float64], T_world_below: npt.NDArray[np.float64],
@@ -63,12 +74,15 @@ class PileEstimator(BrickEstimator):
     def __init__(self, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick, config: StrategyConfig) -> None:
         super().__init__(camera, brick, config)
         self.brick = brick
-        self.tracker = brickfit.MultiTracker(camera, bricks=[brick])  # type: ignore[assignment]
         self.target_id: Optional[int] = None
         self.choices = 0
         self.tracks: list[brickfit.Track] = []
         self._target_last_seen = -np.inf
+        self._taken_id: Optional[int] = None  # the track the last pose taken came from
         self._mask: Optional[npt.NDArray[np.bool_]] = None
+
+    def make_tracker(self, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick) -> brickfit.MultiTracker:
+        return brickfit.MultiTracker(camera, bricks=[brick])
 
     def update(self, frame: Optional[CameraFrame], time: float) -> None:
         if frame is None or not self.running:
@@ -88,10 +102,16 @@ class PileEstimator(BrickEstimator):
         elif mine is not None and np.linalg.norm(mine.T_world_brick[:2, 3] - camera_xy) > SWITCH_DISTANCE:
             mine = self._better(mine, tracks, camera_xy)
         valid = mine is not None and mine.valid
+        if valid and self.T_odom_brick is not None:
+            near = float(np.linalg.norm(mine.T_world_brick[:3, 3] - frame.T_odom_camera[:3, 3]))
+            jump = float(np.linalg.norm(mine.T_world_brick[:2, 3] - self.T_odom_brick[:2, 3]))
+            if near < FREEZE_RANGE or (near < NEAR_RANGE and mine.id == self._taken_id and jump > MAX_JUMP):
+                valid = False  # too near to trust: the last pose stands
         self.valid.append(valid)
-        if mine is not None:
+        if mine is not None and mine.valid:
             self._target_last_seen = time
         if valid:
+            self._taken_id = mine.id
             self.T_odom_brick = mine.T_world_brick.copy()
             self.last_valid_t = time
             self.recent.append((*self.T_odom_brick[:2, 3], self.yaw()))
@@ -117,9 +137,12 @@ class PileEstimator(BrickEstimator):
         if not free:
             return mine
         best = free[preferred([t.T_world_brick for t in free], camera_xy, self.brick)]
-        higher = best.T_world_brick[2, 3] > mine.T_world_brick[2, 3] + LAYER_STEP * self.brick.height
-        nearer = (np.linalg.norm(mine.T_world_brick[:2, 3] - camera_xy)
-                  - np.linalg.norm(best.T_world_brick[:2, 3] - camera_xy)) > SWITCH_MARGIN
+        step = LAYER_STEP * self.brick.height
+        higher = best.T_world_brick[2, 3] > mine.T_world_brick[2, 3] + step
+        # (not to a lower brick: the chosen one, invalid this frame, is not among the free)
+        nearer = (best.T_world_brick[2, 3] >= mine.T_world_brick[2, 3] - step
+                  and np.linalg.norm(mine.T_world_brick[:2, 3] - camera_xy)
+                  - np.linalg.norm(best.T_world_brick[:2, 3] - camera_xy) > SWITCH_MARGIN)
         if best.id == mine.id or not (higher or nearer):
             return mine
         self.target_id = best.id
@@ -137,6 +160,7 @@ class PileEstimator(BrickEstimator):
         again. The last pose stays as the place to look."""
         self.tracker.reset()
         self._unchoose()
+        self._taken_id = None  # the ids start again: none is the last pose's
         self.reinitialisations += 1
         self.last_valid_t = -np.inf
         self.running = True

@@ -28,7 +28,7 @@ from brickfit.strategy import GraspPolicy, StrategyConfig, make_strategy
 from brickfit.strategy.interface import CameraFrame, Sensors
 from brickfit.trials.interface import ArmTarget, Command, Drive, MagnetSwitch, SimRobotInterface
 from brickfit.trials.odometry import WheelOdometry
-from brickfit.trials.pile import NEIGHBOUR_MOVED, PILE_LIFT_SPEED, PILE_STANDOFF, PileTruth
+from brickfit.trials.pile import NEIGHBOUR_MOVED, PILE_LIFT_SPEED, PileTruth, pile_standoff
 from brickfit.trials.scenario import Scenario, TrialConfig, scaled_intrinsics
 from brickfit.trials.scoring import Score
 
@@ -73,6 +73,7 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
     try:
         pybullet.setTimeStep(1.0 / PHYSICS_HZ, physicsClientId=scene.client)
         pile: Optional[PileTruth] = None
+        taken: Optional[int] = None  # in a pile, the last brick the magnet held
         if cfg.scene == "stockpile":
             pile = PileTruth(scene, scenario, cfg)
             body = pile.intended((0.0, 0.0))  # the one to take, for the film and the score
@@ -87,8 +88,9 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
         iface = SimRobotInterface(kinematics)
         sc = replace(strategy_config or StrategyConfig(), trial_timeout=cfg.timeout)
         if pile is not None and strategy_config is None:  # the pile's defaults (brickfit.trials.pile)
-            sc = replace(sc, lift_speed=PILE_LIFT_SPEED, standoff=PILE_STANDOFF,
-                         stop_distance=max(sc.stop_distance, PILE_STANDOFF + sc.observe_margin))
+            standoff = pile_standoff(brick)
+            sc = replace(sc, lift_speed=PILE_LIFT_SPEED, standoff=standoff,
+                         stop_distance=max(sc.stop_distance, standoff + sc.observe_margin))
         strategy = make_strategy(cfg.strategy, iface, brick, scenario.prior_xy, intr, sc, check_guards, cfg.scene)
         score = Score(brick)
         control_dt = 1.0 / cfg.fps
@@ -156,9 +158,10 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
             steps += step_count
             now = steps / PHYSICS_HZ
             if pile is not None and robot.held is not None:
-                body = robot.held  # in a pile, whichever brick the magnet took is scored
+                body = taken = robot.held  # in a pile, whichever brick the magnet took is scored
             score.update(now, step_count / PHYSICS_HZ, robot.held == body, scene.T_world_brick(body),
-                         robot.T_world_link("magnet_face"), robot.base_speed())
+                         robot.T_world_link("magnet_face"), robot.base_speed(),
+                         None if pile is None else float(pile.start[body][2, 3]))
             if stage == "failed":
                 break
             if stage == "done":
@@ -192,7 +195,7 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
                       "speed_cmd_m_s": strategy.log.base_speed_cmd},
         }
         if pile is not None:
-            record.update(pile.outcome(robot.held, (0.0, 0.0)))
+            record.update(pile.outcome(robot.held, taken, (0.0, 0.0)))
             record["target_choices"] = est.choices
             picked = record["picked"]
             if success and (picked is None or picked["colour"] != cfg.colour):

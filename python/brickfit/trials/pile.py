@@ -16,14 +16,19 @@ from brickfit.strategy.pile_perception import lies_on, preferred
 from brickfit.trials.scenario import Scenario, TrialConfig
 
 NEIGHBOUR_MOVED = 0.02  # m: a brick not taken that moved further has been disturbed (a failure)
-# m/s: the lift out of a pile goes straight up at this speed (StrategyConfig.lift_speed) unless
-# the trial's strategy config sets one: the joint-space lift arcs the magnet back by ~5 cm and
+# m/s: the lift out of a pile goes straight up at this speed (StrategyConfig.lift_speed), as
+# with the stand-off below, when the trial is given no StrategyConfig of its own (one given is
+# used as it is): the joint-space lift arcs the magnet back by ~5 cm and
 # drags the brick, tilted, against its neighbours (measured: 4 of 14 bricks moved 3-4 cm).
 PILE_LIFT_SPEED = 0.1
 # m: the base stops this far from the target's centre (StrategyConfig.standoff; 0.72 for a
 # lone brick): with 0.72 the front wheels, 0.42 m ahead of the base's centre and 0.33 m aside,
 # ran into the target's neighbours when the robot came at the row obliquely.
 PILE_STANDOFF = 0.9
+# ... and for a longer brick its half length more than a red one's: the target's near end, and
+# its neighbours' beside it, come that much closer to the base (green: 1.05 m).
+def pile_standoff(brick: brickfit.Brick) -> float:
+    return max(PILE_STANDOFF, PILE_STANDOFF + (brick.length - 0.3) / 2)
 
 
 class PileTruth:
@@ -58,19 +63,21 @@ class PileTruth:
         free = self.free()
         return free[preferred([self.start[b] for b in free], xy, self.brick)]
 
-    def outcome(self, held: Optional[int], robot_start_xy: npt.ArrayLike) -> dict[str, Any]:
-        """What was taken and what moved: ``picked`` (the held brick's colour and layer, whether
-        it was free and whether it was the one the rule intends from where the robot started,
-        or None),
-        ``neighbours_max_moved_m`` (the furthest any other brick moved), ``neighbours_moved``
-        (how many moved more than NEIGHBOUR_MOVED), ``disturbed`` (those, by colour, layer and
-        distance moved)."""
+    def outcome(self, held: Optional[int], taken: Optional[int], robot_start_xy: npt.ArrayLike) -> dict[str, Any]:
+        """What was taken and what moved. ``held``: the brick the magnet holds at the end;
+        ``taken``: the last one it held at all (a dropped brick is taken, not held). ``picked``:
+        the taken brick's colour and layer, whether it was free and whether it was the one the
+        rule intends from where the robot started, and whether it was dropped (None when the
+        magnet never held one); ``neighbours_max_moved_m``: the furthest any other brick moved;
+        ``neighbours_moved``: how many moved more than NEIGHBOUR_MOVED; ``disturbed``: those, by
+        colour, layer and distance moved. The taken brick is no neighbour."""
         moved = {b: float(np.linalg.norm(self.scene.T_world_brick(b)[:3, 3] - T[:3, 3]))
-                 for b, T in self.start.items() if b != held}
+                 for b, T in self.start.items() if b != taken}
         picked = None
-        if held is not None and held in self.pile.colours:
-            picked = {"colour": self.pile.colours[held], "layer": self.pile.layers[held],
-                      "free": held in self.free(), "intended": held == self.intended(robot_start_xy)}
+        if taken is not None and taken in self.pile.colours:
+            picked = {"colour": self.pile.colours[taken], "layer": self.pile.layers[taken],
+                      "free": taken in self.free(), "intended": taken == self.intended(robot_start_xy),
+                      "dropped": held != taken}
         disturbed = [{"colour": self.pile.colours[b], "layer": self.pile.layers[b], "moved_m": m}
                      for b, m in moved.items() if m > NEIGHBOUR_MOVED]
         return {"picked": picked, "neighbours_max_moved_m": max(moved.values(), default=0.0),

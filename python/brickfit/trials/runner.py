@@ -45,7 +45,8 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     rates = [r["tracker_estimates_per_s"] for r in records if r["tracker_estimates_per_s"]]
     pile = [r for r in records if r.get("scene") == "stockpile"]
     pile_summary = {} if not pile else {"stockpile": {
-        # of the trials whose magnet held some brick of the pile at the end
+        # of the trials whose magnet took some brick of the pile (the last it held)
+        "dropped": sum(bool((r.get("picked") or {}).get("dropped")) for r in pile),
         "picked_target_colour": sum((r.get("picked") or {}).get("colour") == r["colour"] for r in pile),
         "picked_other_colour": sum(r.get("picked") is not None and r["picked"]["colour"] != r["colour"] for r in pile),
         "picked_intended": sum(bool((r.get("picked") or {}).get("intended")) for r in pile),
@@ -233,7 +234,7 @@ def print_table(records: list[dict[str, Any]], summary: dict[str, Any]) -> None:
     if "stockpile" in s:
         p = s["stockpile"]
         print(f"stockpile: the target's colour picked in {p['picked_target_colour']}, another colour in "
-              f"{p['picked_other_colour']}, the intended brick (top layer, nearest) in {p['picked_intended']}; neighbours moved "
+              f"{p['picked_other_colour']}, dropped in {p['dropped']}, the intended brick (top layer, nearest) in {p['picked_intended']}; neighbours moved "
               f"> 2 cm in {p['trials_with_neighbours_moved']} (furthest {_fmt(p['max_neighbour_moved_m'], 0, 100, 1)} cm)")
     failed = [r["seed"] for r in records if not r["success"]]
     if failed:

@@ -27,7 +27,10 @@ class Score:
         self._was_held = False
 
     def update(self, now: float, dt: float, held: bool, T_world_brick: np.ndarray, T_world_magnet: np.ndarray,
-               base_speed: float) -> None:
+               base_speed: float, rest_z: Optional[float] = None) -> None:
+        """One step of the truth. ``rest_z``: the height (m, world) the scored brick's centre
+        rested at (default: on the ground, half its height; a brick of a pile's second layer
+        rests higher, and is up only LIFT_HEIGHT above that)."""
         if self.up_since is None and base_speed < STOPPED_SPEED:
             self.stopped_s += dt
         if held and not self._was_held:
@@ -36,7 +39,8 @@ class Score:
             p = np.linalg.inv(T_world_brick) @ np.append(T_world_magnet[:3, 3], 1.0)
             self.offset = p[:3] - [0.0, 0.0, self.brick.height / 2]
         self._was_held = held
-        up = held and T_world_brick[2, 3] >= self.brick.height / 2 + LIFT_HEIGHT
+        rest = self.brick.height / 2 if rest_z is None else rest_z
+        up = held and T_world_brick[2, 3] >= rest + LIFT_HEIGHT
         if not up:
             self.up_since = None
         elif self.up_since is None:
