@@ -11,11 +11,13 @@ from pathlib import Path
 TRIALS = Path(__file__).resolve().parent / "results" / "trials"
 ROWS = [("improved (`nonstop`)", "nonstop_200_drift0"),
         ("improved (`nonstop`)", "nonstop_200_drift0.02"),
-        ("improved (`nonstop`), final code", "nonstop_50_drift0.02_final"),
+        ("improved (`nonstop`), the code of 2026-12-14", "nonstop_50_drift0.02_final"),
         ("improved (`nonstop`)", "nonstop_60_drift0.05"),
         ("thesis (`paper`)", "paper_30_drift0.02"),
         ("improved (`nonstop`), refined tracker", "nonstop_60_drift0.02_refined"),
         ("improved (`nonstop`), painted-foam camera (`--appearance painted`)", "nonstop_30_drift0.02_painted"),
+        ("improved (`nonstop`), the tracker of 2026-12-16 (the same cost at every distance, 320 points)",
+         "nonstop_100_drift0.02_session8"),
         ("improved (`nonstop`), stockpile, target red (`--scene stockpile --target red`)", "stockpile_red_100"),
         ("improved (`nonstop`), stockpile, target green", "stockpile_green_30")]
 
