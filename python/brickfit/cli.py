@@ -9,7 +9,7 @@ from typing import Optional, Sequence
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     from brickfit._core import COLOURS, MODES
-    from brickfit.strategy.nets import STRATEGIES
+    from brickfit.strategy import SCENES, STRATEGIES
 
     parser = argparse.ArgumentParser(
         prog="brickfit", description="brickfit: brick tracking in RGB-D frames and grasp trials")
@@ -64,7 +64,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help="an existing Ray cluster: 'auto' on one of its nodes, or ray://HOST:10001")
     trials.add_argument("--colour", default=None, choices=COLOURS,
                         help="the brick's colour (default red); with --scene stockpile, the same as --target")
-    trials.add_argument("--scene", default="single", choices=("single", "stockpile"),
+    trials.add_argument("--scene", default="single", choices=SCENES,
                         help="single: one brick (default); stockpile: an MBZIRC-like pile of 14 bricks in four "
                              "colours, rows touching, a second layer, from which the robot picks the nearest free "
                              "brick of --target without disturbing the others")

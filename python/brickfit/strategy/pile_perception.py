@@ -79,7 +79,6 @@ class PileEstimator(BrickEstimator):
         self.tracks: list[brickfit.Track] = []
         self._target_last_seen = -np.inf
         self._taken_id: Optional[int] = None  # the track the last pose taken came from
-        self._mask: Optional[npt.NDArray[np.bool_]] = None
 
     def make_tracker(self, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick) -> brickfit.MultiTracker:
         return brickfit.MultiTracker(camera, bricks=[brick])
@@ -89,7 +88,6 @@ class PileEstimator(BrickEstimator):
             return
         self.tracks = tracks = self.tracker.update(frame.rgb, frame.depth, frame.T_odom_camera, frame.stamp)
         self.tracker_s.append(float(sum(self.tracker.times.values())))
-        self._mask = None
         mine = next((t for t in tracks if t.id == self.target_id), None)
         if mine is not None and covered(mine, tracks, self.brick):
             mine = None  # a brick lies on it: not the one to grip
@@ -116,39 +114,35 @@ class PileEstimator(BrickEstimator):
             self.last_valid_t = time
             self.recent.append((*self.T_odom_brick[:2, 3], self.yaw()))
 
-    def _free(self, tracks: list[brickfit.Track]) -> list[brickfit.Track]:
-        return [t for t in tracks if t.valid and not covered(t, tracks, self.brick)]
+    def _best_free(self, tracks: list[brickfit.Track], camera_xy: npt.NDArray[np.float64]) -> Optional[brickfit.Track]:
+        """Of the valid tracks no other lies on, the one the rule takes (:func:`preferred`)."""
+        free = [t for t in tracks if t.valid and not covered(t, tracks, self.brick)]
+        return free[preferred([t.T_world_brick for t in free], camera_xy, self.brick)] if free else None
 
-    def _choose(self, tracks: list[brickfit.Track], camera_xy: npt.NDArray[np.float64]) -> Optional[brickfit.Track]:
-        free = self._free(tracks)
-        if not free:
-            return None
-        best = free[preferred([t.T_world_brick for t in free], camera_xy, self.brick)]
-        self.target_id = best.id
+    def _adopt(self, track: brickfit.Track) -> brickfit.Track:
+        self.target_id = track.id
         self.choices += 1
         self.recent.clear()
-        return best
+        return track
+
+    def _choose(self, tracks: list[brickfit.Track], camera_xy: npt.NDArray[np.float64]) -> Optional[brickfit.Track]:
+        best = self._best_free(tracks, camera_xy)
+        return None if best is None else self._adopt(best)
 
     def _better(self, mine: brickfit.Track, tracks: list[brickfit.Track],
                 camera_xy: npt.NDArray[np.float64]) -> brickfit.Track:
         """The chosen track, or a better one by the rule: higher by a layer, or of the same
         layer and nearer by more than SWITCH_MARGIN."""
-        free = self._free(tracks)
-        if not free:
+        best = self._best_free(tracks, camera_xy)
+        if best is None or best.id == mine.id:
             return mine
-        best = free[preferred([t.T_world_brick for t in free], camera_xy, self.brick)]
         step = LAYER_STEP * self.brick.height
         higher = best.T_world_brick[2, 3] > mine.T_world_brick[2, 3] + step
         # (not to a lower brick: the chosen one, invalid this frame, is not among the free)
         nearer = (best.T_world_brick[2, 3] >= mine.T_world_brick[2, 3] - step
                   and np.linalg.norm(mine.T_world_brick[:2, 3] - camera_xy)
                   - np.linalg.norm(best.T_world_brick[:2, 3] - camera_xy) > SWITCH_MARGIN)
-        if best.id == mine.id or not (higher or nearer):
-            return mine
-        self.target_id = best.id
-        self.choices += 1
-        self.recent.clear()
-        return best
+        return self._adopt(best) if higher or nearer else mine
 
     def _unchoose(self) -> None:
         self.target_id = None
@@ -158,12 +152,10 @@ class PileEstimator(BrickEstimator):
     def restart(self) -> None:
         """Forgets every track and the choice (the pile may have moved): the next frames choose
         again. The last pose stays as the place to look."""
-        self.tracker.reset()
+        super().restart()
         self._unchoose()
         self._taken_id = None  # the ids start again: none is the last pose's
         self.reinitialisations += 1
-        self.last_valid_t = -np.inf
-        self.running = True
 
     def mask(self) -> Optional[npt.NDArray[np.bool_]]:
         """No single mask: the multi-brick tracker's detections are drawn by their boxes."""

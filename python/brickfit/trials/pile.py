@@ -25,9 +25,12 @@ PILE_LIFT_SPEED = 0.1
 # lone brick): with 0.72 the front wheels, 0.42 m ahead of the base's centre and 0.33 m aside,
 # ran into the target's neighbours when the robot came at the row obliquely.
 PILE_STANDOFF = 0.9
-# ... and for a longer brick its half length more than a red one's: the target's near end, and
-# its neighbours' beside it, come that much closer to the base (green: 1.05 m).
+
+
 def pile_standoff(brick: brickfit.Brick) -> float:
+    """PILE_STANDOFF, and for a brick longer than a red one its extra half length more: the
+    target's near end, and its neighbours' beside it, come that much closer to the base
+    (green: 1.05 m)."""
     return max(PILE_STANDOFF, PILE_STANDOFF + (brick.length - 0.3) / 2)
 
 

@@ -19,6 +19,7 @@ import numpy as np
 from brickfit.progress import progress_line
 from brickfit.trials.isolation import TrialFunction, TrialPool
 from brickfit.trials.loop import run_trial
+from brickfit.trials.pile import NEIGHBOUR_MOVED
 from brickfit.trials.plots import draw_figures
 from brickfit.trials.scenario import TrialConfig
 
@@ -234,8 +235,8 @@ def print_table(records: list[dict[str, Any]], summary: dict[str, Any]) -> None:
     if "stockpile" in s:
         p = s["stockpile"]
         print(f"stockpile: the target's colour picked in {p['picked_target_colour']}, another colour in "
-              f"{p['picked_other_colour']}, dropped in {p['dropped']}, the intended brick (top layer, nearest) in {p['picked_intended']}; neighbours moved "
-              f"> 2 cm in {p['trials_with_neighbours_moved']} (furthest {_fmt(p['max_neighbour_moved_m'], 0, 100, 1)} cm)")
+              f"{p['picked_other_colour']}, dropped in {p['dropped']}, the intended brick (top layer, nearest) in "
+              f"{p['picked_intended']}; neighbours moved > {NEIGHBOUR_MOVED * 100:.0f} cm in {p['trials_with_neighbours_moved']} (furthest {_fmt(p['max_neighbour_moved_m'], 0, 100, 1)} cm)")
     failed = [r["seed"] for r in records if not r["success"]]
     if failed:
         print(f"failed seeds {failed}; each reproduces alone, e.g. brickfit trials --n 1 --seed {failed[0]} "

@@ -11,11 +11,11 @@ import numpy.typing as npt
 import brickfit
 from brickfit.geometry import require_number
 from brickfit.sim.scene import require_renderer
+from brickfit.strategy import SCENES
 from brickfit.strategy.nets import STRATEGIES
 
 COLOURS: tuple[str, ...] = tuple(brickfit._core.COLOURS)
 APPEARANCES: tuple[str, ...] = ("rendered", "painted")
-SCENES: tuple[str, ...] = ("single", "stockpile")
 
 
 @dataclass(frozen=True)
