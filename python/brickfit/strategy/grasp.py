@@ -49,6 +49,7 @@ class GraspPolicy:
     what differs between the strategies: where to look, where to grasp, when to reach."""
 
     strategy = ""
+    stages: tuple[str, ...] = STAGES  # the net's stage places, one of which holds the token
 
     def __init__(self, robot: RobotInterface, brick: brickfit.Brick, prior_xy: npt.ArrayLike,
                  camera: brickfit.CameraIntrinsics, config: Optional[StrategyConfig] = None,
@@ -73,7 +74,7 @@ class GraspPolicy:
         self.attempts = 1
         self.reason = ""
         self.log = Log()
-        self.net: PetriNet = net_for(self.strategy, self._guards(), self._actions(), self.cfg.max_attempts)
+        self.net: PetriNet = self.make_net()
         if check_guards:
             self.net.guard_state = self.state_digest
 
@@ -100,8 +101,12 @@ class GraspPolicy:
         this is False."""
         return self.estimator.running and self.stage() not in NO_FRAME_STAGES
 
+    def make_net(self) -> PetriNet:
+        """The strategy's net, its guards and actions bound by name."""
+        return net_for(self.strategy, self._guards(), self._actions(), self.cfg.max_attempts)
+
     def stage(self) -> str:
-        for name in STAGES:
+        for name in self.stages:
             if self.net.marking.get(name, 0):
                 return name
         raise RuntimeError(f"net {self.net.name!r}: no stage place holds a token: {self.net.marked()}")
@@ -138,24 +143,24 @@ class GraspPolicy:
         return lost or (self.up_since is None and self.in_stage_for() > self.cfg.lift_timeout)
 
     def _guards(self) -> dict[str, Callable[["GraspPolicy"], bool]]:
-        c = self.cfg
+        # the guards read p.cfg when they run (a wall build changes it per brick)
         guards: dict[str, Callable[[GraspPolicy], bool]] = {
-            "found": lambda p: p.estimator.seen_within(p.now, c.fresh_estimate),
+            "found": lambda p: p.estimator.seen_within(p.now, p.cfg.fresh_estimate),
             "lost_tracking": lambda p: p.estimator.lost(p.now),
-            "above_plate": lambda p: p.reach_err < c.ik_tolerance and p.control.settled(p.sensors, p.reach_q,
-                                                                                         c.hover_tolerance),
-            "at_grasp_pose": lambda p: (p.reach_err < c.ik_tolerance and p.base_at_goal()
-                                        and p.control.settled(p.sensors, p.reach_q, c.grasp_tolerance)),
+            "above_plate": lambda p: p.reach_err < p.cfg.ik_tolerance and p.control.settled(p.sensors, p.reach_q,
+                                                                                         p.cfg.hover_tolerance),
+            "at_grasp_pose": lambda p: (p.reach_err < p.cfg.ik_tolerance and p.base_at_goal()
+                                        and p.control.settled(p.sensors, p.reach_q, p.cfg.grasp_tolerance)),
             "attached": lambda p: p.contact(),
             "grip_missed": lambda p: p.grip_missed(),
             "give_up_grip": lambda p: p.grip_missed(),
-            "lifted": lambda p: p.up_since is not None and p.now - p.up_since >= c.lift_hold,
+            "lifted": lambda p: p.up_since is not None and p.now - p.up_since >= p.cfg.lift_hold,
             "lift_failed": lambda p: p.lift_failed(),
             "give_up_lift": lambda p: p.lift_failed(),
-            "retreated": lambda p: p.in_stage_for() >= c.retreat_time,
+            "retreated": lambda p: p.in_stage_for() >= p.cfg.retreat_time,
         }
-        for stage in STAGES:
-            guards[f"timeout_{stage}"] = lambda p: p.now >= c.trial_timeout
+        for stage in self.stages:
+            guards[f"timeout_{stage}"] = lambda p: p.now >= p.cfg.trial_timeout
         return guards
 
     # --- actions -----------------------------------------------------------------------------
@@ -170,7 +175,7 @@ class GraspPolicy:
             "give_up_grip": lambda p: p._give_up(f"no magnet contact, attempt {p.attempts} of {p.cfg.max_attempts}"),
             "give_up_lift": lambda p: p._give_up(f"lift failed, attempt {p.attempts} of {p.cfg.max_attempts}"),
         }
-        for stage in STAGES:
+        for stage in self.stages:
             actions[f"timeout_{stage}"] = (lambda st: lambda p: p._give_up(f"trial time out in {st}"))(stage)
         return actions
 

@@ -15,14 +15,13 @@ class NonstopPolicy(GraspPolicy):
     strategy = "nonstop"
 
     def _guards(self):
-        c = self.cfg
         guards = super()._guards()
         guards.update({
-            "in_reach": lambda p: (p.distance() < c.standoff + c.in_reach_margin
+            "in_reach": lambda p: (p.distance() < p.cfg.standoff + p.cfg.in_reach_margin
                                    and p.estimator.converged(p.now, loose=True)),
             # Near the plate the wrist camera is closer than the sensor's range: the reach goes
             # on from the last estimate, and only a brick lost for long is searched for again.
-            "lost_reaching": lambda p: p.estimator.lost(p.now) and p.in_stage_for() > c.lost_reaching,
+            "lost_reaching": lambda p: p.estimator.lost(p.now) and p.in_stage_for() > p.cfg.lost_reaching,
         })
         return guards
 

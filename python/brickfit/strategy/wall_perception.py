@@ -1,0 +1,219 @@
+"""The wall's base as the strategy sees it: the purple plate, found by its colour, gives the
+wall frame ``T_odom_wall`` (docs/wall.md, docs/frames.md).
+
+The base lies flat on the ground, so each of its pixels is back-projected by intersecting the
+pixel's ray with the plate's plane (z = its thickness in the odometry frame, where z is
+sensed, not dead-reckoned): no depth noise enters, only the pixel's quantisation and the
+camera's pose. Of the rgb segment only its **near edge** (the long side towards the robot, the
+wall frame's y = 0) and its **ends**, from the plate's outline pixels that border bare ground
+(:func:`ground_nearby`: an outline against the held brick or the robot is not the plate's), (x = 0 at the corner, x = 4 m) are used: the laid bricks
+cover its middle (they are 0.2 m wide on a 0.4 m plate) and may hide its far edge, never its
+near one.
+
+The fit, in the frame of the current estimate (x along the segment, y across): the near edge
+is, in each 5 cm bin along x, the smallest y of the plate's points; a straight line through
+those minima (least squares, then again without the bins more than 1.5 cm off) gives the
+direction and the offset across; the end nearest the slot, seen when the near-edge strip
+stops short of the image's border, gives the position along. Frames given while the base
+stands still are pooled (:meth:`WallEstimator.start_survey`), so that the arm may turn the camera
+from the end to the slot.
+"""
+
+from __future__ import annotations
+
+from typing import Optional
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+import brickfit
+from brickfit.geometry import planar_transform, planar_yaw
+from brickfit.strategy.interface import CameraFrame
+
+BASE_HSV = brickfit.HsvRange(125, 155, 100, 255, 40, 255)  # the base's purple (brickfit.sim.wall.BASE_RGBA)
+BASE_THICKNESS = 0.003   # m (brickfit.sim.wall)
+SEGMENT_LENGTH = 4.0     # m
+BIN = 0.05               # m along the segment, for the near edge
+EDGE_INLIER = 0.015      # m: bins this far from the first line are left out of the second
+MIN_EDGE_BINS = 6        # bins with points: fewer and the frame's line is not used
+BORDER = 6               # px: a strip reaching this close to the image's border may go on beyond it
+STRIP = 0.08             # m: the near-edge strip, for the ends
+PIXEL_STEP = 2           # every second pixel of the mask, in each direction
+GROUND_REACH = 3         # px: a plate pixel this near bare ground is on the plate's outline
+GROUND_SAT = 40          # bare ground's saturation is below this (0-255)
+EDGE_BAND = 0.03         # m: in a bin, the outline points within this of the nearest are the near edge's
+
+
+def ground_points(mask: npt.NDArray[np.bool_], camera: brickfit.CameraIntrinsics,
+                  T_odom_camera: npt.NDArray[np.float64], z: float = BASE_THICKNESS,
+                  step: int = PIXEL_STEP) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+    """The mask's pixels (every ``step``-th) on the plane at height ``z`` (odometry frame), as
+    (N, 2) x, y; and for each whether it lies within BORDER px of the image's border."""
+    v, u = np.nonzero(mask[::step, ::step])
+    u, v = u * step, v * step
+    rays = np.stack([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, np.ones(u.size)])
+    d = T_odom_camera[:3, :3] @ rays
+    o = T_odom_camera[:3, 3]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (z - o[2]) / d[2]
+    ok = np.isfinite(t) & (t > 0) & (t < 8.0)
+    p = o[:2, None] + d[:2] * t
+    border = (u < BORDER) | (v < BORDER) | (u >= camera.width - BORDER) | (v >= camera.height - BORDER)
+    return p.T[ok], border[ok]
+
+
+def ground_nearby(rgb: npt.NDArray[np.uint8], reach: int = GROUND_REACH) -> npt.NDArray[np.bool_]:
+    """Pixels within ``reach`` px of a pixel of bare ground (grey: low saturation, neither
+    dark nor bright). A plate pixel next to the ground lies on the plate's outline; one next to
+    the held brick, the robot's body or the image's border does not (what hides the plate
+    there is not its edge)."""
+    hsv = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV)
+    ground = ((hsv[..., 1] < GROUND_SAT) & (hsv[..., 2] > 50) & (hsv[..., 2] < 220)).astype(np.uint8)
+    kernel = np.ones((2 * reach + 1, 2 * reach + 1), np.uint8)
+    return cv2.dilate(ground, kernel).astype(bool)
+
+
+def robust_line(points: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+    """y = a x + b through (N, 2) points: of the lines through every pair, the one most points
+    lie within EDGE_INLIER of, then least squares on those. Returns ((a, b), inliers)."""
+    n = len(points)
+    best = np.zeros(n, dtype=bool)
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx = points[j, 0] - points[i, 0]
+            if abs(dx) < 2 * BIN:
+                continue
+            a = (points[j, 1] - points[i, 1]) / dx
+            b = points[i, 1] - a * points[i, 0]
+            inl = np.abs(a * points[:, 0] + b - points[:, 1]) < EDGE_INLIER
+            if inl.sum() > best.sum():
+                best = inl
+    if best.sum() < 2:
+        return np.zeros(2), best
+    line = np.polyfit(points[best, 0], points[best, 1], 1)
+    return line, np.abs(np.polyval(line, points[:, 0]) - points[:, 1]) < EDGE_INLIER
+
+
+def end_position(r: npt.NDArray[np.float64], end: float) -> Optional[float]:
+    """Where the rgb segment ends (x, in a frame whose x axis is its near edge), from outline
+    points ``r``: at the corner (``end`` 0) the orange segment's outer edge, the line x = 0
+    from y = 0.4 on (per 5 cm of y the smallest x, their median); at the free end (4 m) the
+    short edge, per 5 cm of y across the segment the largest x. None when too little is seen."""
+    if end == 0.0:
+        sel = r[(r[:, 1] > 0.5) & (r[:, 1] < 2.0) & (np.abs(r[:, 0]) < 0.5)]
+        pick = np.min
+    else:
+        sel = r[(r[:, 1] > 0.05) & (r[:, 1] < 0.35) & (np.abs(r[:, 0] - SEGMENT_LENGTH) < 0.5)]
+        pick = np.max
+    if len(sel) < 20:
+        return None
+    bins = np.floor(sel[:, 1] / BIN).astype(np.int64)
+    values = [float(pick(sel[bins == k, 0])) for k in np.unique(bins)]
+    if len(values) < 3:
+        return None
+    return float(np.median(values))
+
+
+class WallEstimator:
+    """The wall frame in the odometry frame, from the base's purple pixels (module docstring).
+    ``T_odom_wall``: the current estimate (the prior until a survey succeeds)."""
+
+    def __init__(self, camera: brickfit.CameraIntrinsics, T_odom_wall_prior: npt.ArrayLike) -> None:
+        self.camera = camera
+        self.T_odom_wall = np.array(T_odom_wall_prior, dtype=np.float64)
+        self.segmenter = brickfit.Segmenter()
+        self.surveys = 0
+        self.last_fit: dict[str, object] = {}
+        self._points: list[npt.NDArray[np.float64]] = []
+        self._border: list[npt.NDArray[np.bool_]] = []
+        self.mask_: Optional[npt.NDArray[np.bool_]] = None
+
+    def start_survey(self) -> None:
+        """Forgets the pooled points: the frames from now on are of one standstill."""
+        self._points, self._border = [], []
+
+    def observe(self, frame: Optional[CameraFrame]) -> int:
+        """Pools the plate's pixels of ``frame``; returns how many."""
+        if frame is None:
+            return 0
+        seg = self.segmenter.segment(frame.rgb, BASE_HSV, min_pixels=200, erosion=0)
+        if not seg.found:
+            self.mask_ = None
+            return 0
+        self.mask_ = self.segmenter.mask(self.camera.height, self.camera.width)
+        edge = self.mask_ & ground_nearby(frame.rgb)
+        p, border = ground_points(edge, self.camera, frame.T_odom_camera, step=1)
+        self._points.append(p)
+        self._border.append(border)
+        return int(len(p))
+
+    def pooled(self) -> int:
+        return int(sum(len(p) for p in self._points))
+
+    def fit(self, end: Optional[float] = None) -> bool:
+        """Fits the pooled points (module docstring) and, when it holds, updates
+        ``T_odom_wall``. ``end``: the wall frame's x of the end to fix the position along the
+        segment with (0 or SEGMENT_LENGTH); None keeps the position along. Returns whether
+        the near edge was found (``last_fit`` says what was seen)."""
+        if not self._points:
+            self.last_fit = {"edge_bins": 0}
+            return False
+        p_odom = np.concatenate(self._points)
+        border = np.concatenate(self._border)
+        T_wall_odom = np.linalg.inv(self.T_odom_wall)
+        q = (T_wall_odom[:2, :2] @ p_odom.T).T + T_wall_odom[:2, 3]
+        # the rgb segment near the current estimate (the orange one lies beyond y = 0.4)
+        q_all = q
+        keep = (q[:, 1] > -0.5) & (q[:, 1] < 0.35) & (q[:, 0] > -0.5) & (q[:, 0] < SEGMENT_LENGTH + 0.5)
+        q, border = q[keep], border[keep]
+        if len(q) < 50:
+            self.last_fit = {"edge_bins": 0}
+            return False
+        bins = np.floor(q[:, 0] / BIN).astype(np.int64)
+        order = np.lexsort((q[:, 1], bins))
+        first = np.ones(len(order), dtype=bool)
+        first[1:] = bins[order][1:] != bins[order][:-1]
+        # per bin, the near edge: the median of the outline points within EDGE_BAND of the
+        # nearest one (the rendered outline is a few pixels wide); a bin whose nearest point is
+        # at the image's border is left out (the edge may be beyond)
+        sq, sb, sbins = q[order], border[order], bins[order]
+        starts = np.flatnonzero(first)
+        ends = np.append(starts[1:], len(order))
+        rows = []
+        for a, b in zip(starts, ends):
+            if sb[a]:
+                continue
+            ys = sq[a:b, 1]
+            band = ys < ys[0] + EDGE_BAND
+            rows.append((float(np.median(sq[a:b, 0][band])), float(np.median(ys[band]))))
+        edge = np.array(rows).reshape(-1, 2)
+        if len(edge) < MIN_EDGE_BINS:
+            self.last_fit = {"edge_bins": int(len(edge))}
+            return False
+        line, inlier = robust_line(edge)
+        if inlier.sum() < MIN_EDGE_BINS:
+            self.last_fit = {"edge_bins": int(len(edge)), "edge_inliers": int(inlier.sum())}
+            return False
+        slope, offset = float(line[0]), float(line[1])
+        angle = float(np.arctan(slope))
+        # the wall frame turned by angle and shifted across by the line's offset at x = 0
+        correction = planar_transform(0.0, offset, 0.0, angle)
+        shift_along = 0.0
+        end_seen = None
+        if end is not None:
+            Ci = np.linalg.inv(correction)
+            r = (Ci[:2, :2] @ q_all.T).T + Ci[:2, 3]
+            end_seen = end_position(r, end)
+            if end_seen is not None:
+                shift_along = end_seen - end
+        correction = correction @ planar_transform(shift_along, 0.0, 0.0, 0.0)
+        self.T_odom_wall = self.T_odom_wall @ correction
+        self.surveys += 1
+        self.last_fit = {"edge_bins": int(len(edge)), "edge_inliers": int(inlier.sum()), "angle_rad": angle,
+                         "offset_m": offset, "end_seen": end_seen, "shift_along_m": shift_along,
+                         "yaw_rad": planar_yaw(self.T_odom_wall)}
+        return True
+
+    def slot_in_odom(self, T_wall_slot: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        return self.T_odom_wall @ np.asarray(T_wall_slot, dtype=np.float64)

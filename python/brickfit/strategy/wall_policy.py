@@ -1,0 +1,485 @@
+"""The wall-building strategy (docs/wall.md): the nonstop grasp of one brick of the pattern's
+next colour out of its stockpile, then carry, survey the wall's base, place, inspect, and the
+next brick; the net is :func:`~brickfit.strategy.wall_net.wall_net`.
+
+What the strategy knows: a **map** (the wall's base frame ``T_map_wall`` and where each
+colour's stockpile lies, ``pile_xy_map``; the odometry frame is the map at the start, up to
+the map's own error) and its sensors. Every survey of the base re-localises the map in the
+odometry frame (``T_odom_map``), so the drift of the wheel odometry is reset at the wall on
+every trip; the piles' priors follow.
+
+The brick is placed relative to the base as seen at the stand-off, with the base stopped: the
+survey and the placing share one standstill, so no odometry drift enters between them. The
+grip's offset (where on the brick the magnet took it, and at which yaw) is taken from the
+brick's last estimate before the grip; the magnet's pose at the slot is the slot's pose with
+that offset undone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any, Callable, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+import brickfit
+from brickfit.geometry import planar_transform, planar_yaw, wrap_angle
+from brickfit.strategy.config import StrategyConfig
+from brickfit.strategy.interface import RobotInterface, Sensors
+from brickfit.strategy.nonstop import NonstopPolicy
+from brickfit.strategy.petri import PetriNet
+from brickfit.strategy.pile_perception import PileEstimator
+from brickfit.strategy.wall_net import CARRYING_STAGES, WALL_STAGES, wall_net
+from brickfit.strategy.wall_perception import SEGMENT_LENGTH, WallEstimator
+
+WALL_FRAME_STAGES = ("search", "track", "reach", "descend", "survey", "inspect")
+
+
+@dataclass(frozen=True)
+class WallConfig:
+    """The placing's settings (SI units); the grasp's are :class:`StrategyConfig`'s."""
+
+    # m: the base stops this far from the brick to take out of a pile; the arena's piles lie
+    # broadside to the robot (a brick's near face 0.1 m from its centre, whatever its length)
+    pick_standoff: float = 0.9
+    approach_out: float = 1.4       # m: the approach point, this far out from the slot across the wall
+    near_wall: float = 0.15         # m: at the approach point within this
+    place_standoff: float = 0.75    # m: base centre to slot centre when placing
+    standoff_tolerance: float = 0.05  # m: the base this near its stand-off pose, or it realigns
+    aim_tolerance: float = float(np.radians(8.0))  # the base's heading off the slot by at most this
+    carry: tuple[float, float, float] = (0.30, 0.0, 1.0)  # the magnet in the base frame while carrying
+    stow_speed: float = 0.3         # m/s, the magnet from the lift to the carry posture
+    carry_speed: float = 0.6        # m/s with a brick (0.4 for bricks longer than 1 m)
+    look_settle: float = 0.6        # s the arm takes to aim the camera before frames are pooled
+    look_frames: int = 6            # frames pooled per look
+    end_view: float = 2.2           # m: the slot this near an end of the segment: look at that end
+    hover: float = 0.05             # m: the brick's bottom above its slot before it is lowered
+    lower_speed: float = 0.05       # m/s
+    press: float = 0.003            # m: lowered this far below the slot's surface
+    lower_timeout: float = 3.0      # s
+    release_time: float = 0.4       # s with the magnet off before the arm withdraws
+    withdraw_rise: float = 0.12     # m straight up after the release
+    inspect_time: float = 0.7       # s of frames for the placement's check
+    retries: int = 4                # in all, for the whole build
+
+
+@dataclass(frozen=True)
+class BrickJob:
+    """One brick of the plan: its colour and its slot in the wall frame."""
+
+    colour: str
+    T_wall_slot: npt.NDArray[np.float64]
+    label: str = ""
+
+
+@dataclass
+class Placement:
+    """What the strategy measured of one placed brick (its own view, not the truth)."""
+
+    job: int
+    colour: str
+    survey: dict[str, Any]
+    measured_error_m: Optional[float] = None
+    measured_yaw_error_rad: Optional[float] = None
+
+
+class WallPolicy(NonstopPolicy):
+    """Builds a wall of ``jobs`` (in laying order) with the nonstop grasp."""
+
+    strategy = "nonstop"
+    stages = WALL_STAGES
+
+    def __init__(self, robot: RobotInterface, camera: brickfit.CameraIntrinsics, jobs: list[BrickJob],
+                 T_map_wall: npt.ArrayLike, pile_xy_map: dict[str, tuple[float, float]],
+                 config: Optional[StrategyConfig] = None, wall: Optional[WallConfig] = None,
+                 check_guards: bool = False, T_odom_map: Optional[npt.ArrayLike] = None) -> None:
+        if not jobs:
+            raise ValueError("jobs: expected at least one brick to lay, got none")
+        missing = sorted({j.colour for j in jobs} - set(pile_xy_map))
+        if missing:
+            raise ValueError(f"pile_xy_map: expected a stockpile for every colour of the jobs, missing {missing}")
+        self.jobs = list(jobs)
+        self.wall = wall if wall is not None else WallConfig()
+        self.camera = camera
+        self.T_map_wall = np.array(T_map_wall, dtype=np.float64)
+        self.T_odom_map = np.eye(4) if T_odom_map is None else np.array(T_odom_map, dtype=np.float64)
+        self.pile_xy_map = {c: np.asarray(xy, dtype=np.float64) for c, xy in pile_xy_map.items()}
+        self.base_cfg = config if config is not None else StrategyConfig()
+        self.job = -1
+        self.wall_view = WallEstimator(camera, self.T_odom_map @ self.T_map_wall)
+        self.grip: Optional[tuple[npt.NDArray[np.float64], float]] = None  # (offset in the magnet's yaw frame, yaw)
+        self.place_yaw = 0.0
+        self.place_point: Optional[npt.NDArray[np.float64]] = None
+        self.lower_started = 0.0
+        self.look_phase = 0
+        self.look_since = 0.0
+        self.look_pooled = 0
+        self.look_q: Optional[npt.NDArray[np.float64]] = None
+        self.T_magnet_brick = np.eye(4)
+        self.survey_ok = False
+        self.survey_tries = 0
+        self.placements: list[Placement] = []
+        self.inspector: Any = None
+        self.inspected_pose: Optional[npt.NDArray[np.float64]] = None
+        self.carry_q: Optional[np.ndarray] = None
+        self.stow_from: Optional[npt.NDArray[np.float64]] = None
+        self.stow_started = 0.0
+        self.released_at: Optional[float] = None
+        first = jobs[0].colour
+        super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
+                         self._config_for(brickfit.Brick.mbzirc(first)), check_guards, PileEstimator)
+
+    # --- the net -----------------------------------------------------------------------------
+    def make_net(self) -> PetriNet:
+        return wall_net(len(self.jobs), self._guards(), self._actions(), self.wall.retries)
+
+    def _config_for(self, brick: brickfit.Brick) -> StrategyConfig:
+        standoff = self.wall.pick_standoff
+        c = self.base_cfg
+        return replace(c, standoff=standoff, lift_speed=c.lift_speed or 0.1,
+                       stop_distance=max(c.stop_distance, standoff + c.observe_margin))
+
+    # --- where things are, in the odometry frame ---------------------------------------------
+    def T_odom_slot(self) -> npt.NDArray[np.float64]:
+        return self.wall_view.T_odom_wall @ self.jobs[self.job].T_wall_slot
+
+    def approach_xy(self) -> npt.NDArray[np.float64]:
+        """Out from the slot across the wall (the wall frame's -y), approach_out from its near edge."""
+        T = self.T_odom_slot()
+        out = -self.wall_view.T_odom_wall[:2, 1]
+        return T[:2, 3] + out * (self.wall.approach_out + float(self.jobs[self.job].T_wall_slot[1, 3]))
+
+    def slot_distance(self) -> float:
+        return float(np.linalg.norm(self.T_odom_slot()[:2, 3] - self.sensors.T_odom_base[:2, 3]))
+
+    def slot_bearing(self) -> float:
+        d = self.T_odom_slot()[:2, 3] - self.sensors.T_odom_base[:2, 3]
+        return wrap_angle(float(np.arctan2(d[1], d[0])) - planar_yaw(self.sensors.T_odom_base))
+
+    def at_standoff(self) -> bool:
+        return (abs(self.slot_distance() - self.wall.place_standoff) < self.wall.standoff_tolerance
+                and abs(self.slot_bearing()) < self.wall.aim_tolerance)
+
+    def holding(self) -> bool:
+        return self.contact()
+
+    def lost_brick(self) -> bool:
+        lost = self.contact_lost_since is not None and self.now - self.contact_lost_since >= self.cfg.contact_debounce
+        return lost
+
+    # --- guards --------------------------------------------------------------------------------
+    def _guards(self) -> dict[str, Callable[["WallPolicy"], bool]]:
+        guards = super()._guards()
+        w = self.wall
+        guards.update({
+            "next_brick": lambda p: True,
+            "complete": lambda p: True,
+            "lifted": guards["lifted"],
+            "stowed_arm": lambda p: p.stow_share(p.sensors) >= 1.0 and p.control.settled(p.sensors, p.carry_q, 0.08),
+            "near_wall": lambda p: float(np.linalg.norm(p.approach_xy() - p.sensors.T_odom_base[:2, 3])) < w.near_wall,
+            "arrived": lambda p: p.at_standoff() and p.sensors is not None,
+            "surveyed": lambda p: p.survey_ok and p.at_standoff(),
+            "realign": lambda p: p.survey_ok and not p.at_standoff(),
+            "over_slot": lambda p: (p.reach_err < p.cfg.ik_tolerance
+                                    and p.control.settled(p.sensors, p.reach_q, p.cfg.grasp_tolerance)),
+            "set_down": lambda p: p.now - p.lower_started > (w.hover + w.press) / w.lower_speed + 0.3 and (
+                p.control.settled(p.sensors, p.reach_q, p.cfg.grasp_tolerance)
+                or p.now - p.lower_started > w.lower_timeout),
+            "let_go": lambda p: p.in_stage_for() >= w.release_time,
+            "withdrawn": lambda p: p.in_stage_for() >= 0.8 and p.control.settled(p.sensors, p.reach_q, 0.1),
+            "inspected": lambda p: p.in_stage_for() >= w.look_settle + w.inspect_time,
+            "recovered": lambda p: p.in_stage_for() >= p.cfg.retreat_time,
+            "recovered_away": lambda p: p.in_stage_for() >= p.cfg.retreat_time,
+        })
+        for s in CARRYING_STAGES:
+            guards[f"dropped_{s}"] = lambda p: p.lost_brick()
+            guards[f"give_up_{s}"] = lambda p: p.lost_brick()
+        return guards
+
+    # --- actions -------------------------------------------------------------------------------
+    def _actions(self) -> dict[str, Callable[["WallPolicy"], None]]:
+        actions = super()._actions()
+        attached = actions["attached"]
+
+        def on_attached(p: "WallPolicy") -> None:
+            attached(p)
+            p._remember_grip()
+
+        actions.update({
+            "next_brick": lambda p: p._next_brick(),
+            "complete": lambda p: setattr(p, "reason", ""),
+            "attached": on_attached,
+            "lifted": lambda p: p._start_stow(),
+            "arrived": lambda p: p._start_survey(),
+            "surveyed": lambda p: p._start_place(),
+            "over_slot": lambda p: setattr(p, "lower_started", p.now),
+            "set_down": lambda p: p._release(),
+            "let_go": lambda p: p._start_withdraw(),
+            "withdrawn": lambda p: p._start_inspect(),
+            "inspected": lambda p: p._finish_inspect(),
+            "recovered": lambda p: p.estimator.restart(),
+            "recovered_away": lambda p: p.estimator.restart(),
+        })
+        for s in CARRYING_STAGES:
+            actions[f"dropped_{s}"] = (lambda st: lambda p: p._retry(f"brick lost in {st}"))(s)
+            actions[f"give_up_{s}"] = (lambda st: lambda p: p._give_up(f"brick lost in {st}, no retry left"))(s)
+        return actions
+
+    def _next_brick(self) -> None:
+        self.job += 1
+        job = self.jobs[self.job]
+        self.brick = brickfit.Brick.mbzirc(job.colour)
+        self.cfg = self._config_for(self.brick)
+        self.control.cfg = self.cfg
+        self.estimator = PileEstimator(self.camera, self.brick, self.cfg)
+        xy = self.pile_xy_map[job.colour]
+        self.goal_xy = (self.T_odom_map @ np.array([xy[0], xy[1], 0.0, 1.0]))[:2]
+        self._start_reach()
+        self.grip = None
+
+    def _remember_grip(self) -> None:
+        """The brick in the magnet's frame, from the last estimate before the grip."""
+        s = self.sensors
+        T_odom_magnet = s.T_odom_base @ self.robot_kinematics().T_base_magnet(s.arm_q)
+        self.T_magnet_brick = np.linalg.inv(T_odom_magnet) @ self.estimator.T_odom_brick
+        self.grip = (self.T_magnet_brick[:3, 3].copy(), wrap_angle(planar_yaw(self.estimator.T_odom_brick)
+                                                                  - self.grasp_yaw))
+
+    def stow_share(self, s: Sensors) -> float:
+        """How far along its straight line the stow's target is (1: at the carry posture)."""
+        if self.stow_from is None:
+            return 1.0
+        goal = (s.T_odom_base @ np.array([*self.wall.carry, 1.0]))[:3]
+        span = float(np.linalg.norm(goal - self.stow_from))
+        return 1.0 if span < 1e-6 else min(1.0, self.wall.stow_speed * (s.time - self.stow_started) / span)
+
+    def _carry_solution(self, s: Sensors) -> npt.NDArray[np.float64]:
+        """The carry posture, the brick's long axis across the base: reached along a straight
+        line from where the lift ended (at ``stow_speed``, solved each step), so the brick
+        leaves the pile without swinging through its neighbours or the robot."""
+        Tb = s.T_odom_base
+        goal = (Tb @ np.array([*self.wall.carry, 1.0]))[:3]
+        start = self.stow_from if self.stow_from is not None else goal
+        share = self.stow_share(s)
+        yaw = planar_yaw(Tb) + np.pi / 2 - (self.grip[1] if self.grip is not None else 0.0)
+        q, _ = self.robot_kinematics().solve_ik(Tb, s.arm_q, start + share * (goal - start), yaw=yaw)
+        return q
+
+    def robot_kinematics(self) -> Any:
+        return self.control.robot.kinematics
+
+    def _start_stow(self) -> None:
+        self.stow_from = self.control.magnet_position(self.sensors)
+        self.stow_started = self.now
+        self.carry_q = self._carry_solution(self.sensors)
+
+    def _start_survey(self) -> None:
+        self.wall_view.start_survey()
+        self.look_phase, self.look_since, self.look_pooled, self.look_q = 0, self.now, 0, None
+        self.survey_ok = False
+
+    def _look_targets(self) -> list[npt.NDArray[np.float64]]:
+        """Where the survey aims the camera (odometry frame): the nearer end of the segment
+        when the slot is near enough to it, then the slot's stretch of the near edge."""
+        x = float(self.jobs[self.job].T_wall_slot[0, 3])
+        end = 0.0 if x < SEGMENT_LENGTH / 2 else SEGMENT_LENGTH
+        targets = []
+        if abs(x - end) <= self.wall.end_view:
+            targets.append(self.wall_view.T_odom_wall @ np.array([end, 0.0, 0.0, 1.0]))
+        targets.append(self.wall_view.T_odom_wall @ np.array([x, 0.0, 0.0, 1.0]))
+        return [t[:3] for t in targets]
+
+    def _survey_q(self, s: Sensors, target: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """A look posture for ``target`` with the brick on the magnet out of its way: the
+        camera looks along the tool axis, so the held brick is always in the lower part of its
+        view. Of the postures aiming the camera at, or up to 20 degrees below, the target and
+        rolled about the tool axis in eighths of a turn, the one whose image shows the target
+        clear of the brick (the brick's corners projected by the kinematic model) with the
+        least of the image covered."""
+        kin, Tb = self.robot_kinematics(), s.T_odom_base
+        shoulder = Tb[:3, :3] @ np.asarray(self.cfg.shoulder) + Tb[:3, 3]
+        d = target - shoulder
+        d_h = d[:2] / max(np.linalg.norm(d[:2]), 1e-6)
+        eye = shoulder + np.array([self.cfg.eye_out * d_h[0], self.cfg.eye_out * d_h[1], self.cfg.eye_up])
+        ray = target - eye
+        dist_h, elev = float(np.linalg.norm(ray[:2])), float(np.arctan2(ray[2], np.linalg.norm(ray[:2])))
+        half = np.array([self.brick.length, self.brick.width, self.brick.height]) / 2
+        corners = np.array([[sx * half[0], sy * half[1], sz * half[2], 1.0]
+                            for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]).T
+        cam = self.camera
+        best = None
+        for below in np.radians([0.0, 8.0, 14.0, 20.0]):
+            e = elev - below
+            axis = np.array([d_h[0] * np.cos(e), d_h[1] * np.cos(e), np.sin(e)])
+            for yaw in np.arange(8) * np.pi / 4:
+                q, _ = kin.solve_ik(Tb, s.arm_q, eye, tool_axis=axis, yaw=float(yaw))
+                T_cam_odom = np.linalg.inv(Tb @ kin.T_base_camera(q))
+                brick = T_cam_odom @ Tb @ kin.T_base_magnet(q) @ self.T_magnet_brick @ corners
+                t = T_cam_odom @ np.append(target, 1.0)
+                if t[2] < 0.1 or np.any(brick[2] < 0.02):
+                    continue
+                u, v = cam.fx * t[0] / t[2] + cam.cx, cam.fy * t[1] / t[2] + cam.cy
+                bu, bv = cam.fx * brick[0] / brick[2] + cam.cx, cam.fy * brick[1] / brick[2] + cam.cy
+                lo_u, hi_u = np.clip([bu.min(), bu.max()], 0, cam.width)
+                lo_v, hi_v = np.clip([bv.min(), bv.max()], 0, cam.height)
+                covered = (hi_u - lo_u) * (hi_v - lo_v) / (cam.width * cam.height)
+                margin = 40
+                inside = margin <= u < cam.width - margin and margin <= v < cam.height - margin
+                clear = not (lo_u - margin <= u <= hi_u + margin and lo_v - margin <= v <= hi_v + margin)
+                score = covered + (0.0 if inside and clear else 10.0)
+                if best is None or score < best[0]:
+                    best = (score, q)
+        return best[1] if best is not None else kin.solve_ik(Tb, s.arm_q, eye, tool_axis=ray)[0]
+
+    def _survey_step(self, s: Sensors) -> None:
+        targets = self._look_targets()
+        if self.look_phase >= len(targets):
+            return
+        if self.look_q is None:
+            self.look_q = self._survey_q(s, targets[self.look_phase])
+        self.control.set_arm(self.look_q)
+        if s.time - self.look_since < self.wall.look_settle:
+            return
+        if s.frame is not None:
+            self.wall_view.observe(s.frame)
+            self.look_pooled += 1
+        if self.look_pooled >= self.wall.look_frames:
+            self.look_phase += 1
+            self.look_since, self.look_pooled, self.look_q = s.time, 0, None
+            if self.look_phase == len(targets):
+                x = float(self.jobs[self.job].T_wall_slot[0, 3])
+                end = 0.0 if x < SEGMENT_LENGTH / 2 else SEGMENT_LENGTH
+                fitted = self.wall_view.fit(end if len(targets) > 1 else None)
+                self.survey_tries += 1
+                if fitted:
+                    self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
+                    self.survey_ok = True
+                else:  # look again
+                    self._start_survey()
+
+    def _place_pose(self, s: Sensors, height: float) -> tuple[npt.NDArray[np.float64], float, float]:
+        """Joint angles with the brick ``height`` m above its slot's surface: the magnet where
+        the slot's pose with the grip undone puts it (the brick as the magnet holds it,
+        ``T_magnet_brick``), pointing down; of the two yaws that lay the brick along the slot
+        (it is the same turned by pi), the one the arm reaches best. Returns (q, error, yaw)."""
+        T = self.T_odom_slot().copy()
+        T[2, 3] += height
+        best = None
+        for k in (0, 1):
+            T_odom_magnet = T @ planar_transform(0.0, 0.0, 0.0, k * np.pi) @ np.linalg.inv(self.T_magnet_brick)
+            z = T_odom_magnet[:3, 2]
+            yaw = float(np.arctan2(-z[1], -z[0]))  # kinematics.tool_rotation: the face's z is -(cos, sin) of the yaw
+            q, err = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, T_odom_magnet[:3, 3], yaw=yaw)
+            if best is None or err < best[1]:
+                best = (q, err, yaw)
+        return best  # type: ignore[return-value]
+
+    def _start_place(self) -> None:
+        self.placements.append(Placement(self.job, self.jobs[self.job].colour, dict(self.wall_view.last_fit)))
+        self.reach_q, self.reach_err, self.place_yaw = self._place_pose(self.sensors, self.wall.hover)
+
+    def _release(self) -> None:
+        self.control.set_magnet(False)
+        self.released_at = self.now
+
+    def _start_withdraw(self) -> None:
+        s = self.sensors
+        p = self.control.magnet_position(s) + [0.0, 0.0, self.wall.withdraw_rise]
+        self.reach_q, _ = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, p, yaw=self.place_yaw)
+
+    def _start_inspect(self) -> None:
+        self.inspector = brickfit.MultiTracker(self.camera, bricks=[self.brick])
+        self.inspected_pose = None
+
+    def _finish_inspect(self) -> None:
+        placement = self.placements[-1]
+        if self.inspected_pose is not None:
+            T_slot = self.T_odom_slot()
+            placement.measured_error_m = float(np.linalg.norm(self.inspected_pose[:2, 3] - T_slot[:2, 3]))
+            d = wrap_angle(planar_yaw(self.inspected_pose) - planar_yaw(T_slot))
+            placement.measured_yaw_error_rad = float(abs(wrap_angle(2 * d) / 2))
+        self.inspector = None
+
+    # --- the control step ----------------------------------------------------------------------
+    def tick(self) -> str:
+        s = self.sensors = self.control.robot.read()
+        stage = self.stage()
+        if stage in ("search", "track", "reach", "descend"):
+            self.estimator.update(s.frame, s.time)
+        self.net.step(self, time=s.time)
+        stage = self.stage()
+        speed = self._activity(stage, s)
+        self.log.t.append(s.time)
+        self.log.distance_est.append(self.distance())
+        self.log.base_speed_cmd.append(speed)
+        self.log.stage.append(stage)
+        return stage
+
+    def wants_frame(self) -> bool:
+        stage = self.stage()
+        if stage in ("survey", "inspect"):
+            return True
+        return stage in WALL_FRAME_STAGES and self.estimator.running
+
+    def _activity(self, stage: str, s: Sensors) -> float:
+        w = self.wall
+        if stage in ("select", "built", "failed"):
+            return self.control.stop()
+        if stage in ("stow", "transport", "align"):
+            if stage == "stow" or self.carry_q is None:
+                self.carry_q = self._carry_solution(s)
+            self.control.set_arm(self.carry_q)
+            self._watch_lift(s)
+            if stage == "stow":
+                return self.control.stop()
+            speed = w.carry_speed if self.brick.length <= 1.0 else 0.4
+            if stage == "transport":
+                v = self.control.drive_to(s, self.approach_xy(), 0.0)
+            else:
+                v = self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff)
+            return float(np.clip(v, -speed, speed))
+        if stage == "survey":
+            self._watch_lift(s)
+            self._survey_step(s)
+            return self.control.stop()
+        if stage in ("place_hover", "lower"):
+            self._watch_lift(s)
+            height = w.hover if stage == "place_hover" else max(-w.press, w.hover - w.lower_speed
+                                                                 * (s.time - self.lower_started))
+            self.reach_q, self.reach_err, self.place_yaw = self._place_pose(s, height)
+            self.control.set_arm(self.reach_q)
+            return self.control.stop()
+        if stage in ("release", "withdraw"):
+            if stage == "withdraw" and self.reach_q is not None:
+                self.control.set_arm(self.reach_q)
+            return self.control.stop()
+        if stage == "inspect":
+            self.control.look_at(s, self.T_odom_slot()[:3, 3])
+            if s.frame is not None and self.inspector is not None and self.in_stage_for() >= w.look_settle:
+                tracks = self.inspector.update(s.frame.rgb, s.frame.depth, s.frame.T_odom_camera, s.frame.stamp)
+                target = self.T_odom_slot()[:3, 3]
+                near = [t for t in tracks if t.valid and np.linalg.norm(t.T_world_brick[:2, 3] - target[:2]) < 0.15]
+                if near:
+                    self.inspected_pose = min(near, key=lambda t: np.linalg.norm(t.T_world_brick[:2, 3]
+                                                                                  - target[:2])).T_world_brick.copy()
+            return self.control.stop()
+        if stage == "recover":
+            self.control.look_at(s, np.append(self.goal_xy, self.cfg.look_height))
+            return self.control.stop()
+        return super()._activity(stage, s)
+
+    # --- state, for the purity check -----------------------------------------------------------
+    def state_digest(self) -> bytes:
+        import hashlib
+
+        h = hashlib.blake2b(super().state_digest(), digest_size=16)
+        for v in (self.job, self.grip, self.place_yaw, self.lower_started, self.look_phase, self.look_since,
+                  self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
+                  self.released_at, self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose):
+            h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
+        return h.digest()
+
+    def outcome(self) -> dict[str, object]:
+        return {"final_stage": self.stage(), "attempts": self.attempts, "reason": self.reason,
+                "jobs_started": self.job + 1}
