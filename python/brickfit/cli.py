@@ -88,7 +88,34 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     trials.add_argument("--odometry-drift", type=float, default=0.02, metavar="D",
                         help="wheel odometry error, metres per metre driven, heading drift in proportion "
                              "(default 0.02; 0 = exact)")
+    wall = sub.add_parser("wall", help="seeded wall builds in the simulator (MBZIRC's wall; docs/wall.md)")
+    wall.add_argument("--seed", type=int, default=0, help="first build's seed (then +1 each)")
+    wall.add_argument("--builds", type=int, default=1, help="number of builds")
+    wall.add_argument("--out", default="out/wall", help="folder for builds.jsonl, summary.json, top_view.png")
+    wall.add_argument("--layers", type=int, default=1, help="layers of the MBZIRC pattern (seeded; default 1)")
+    wall.add_argument("--pattern", default=None, metavar="FILE",
+                      help="a pattern file (JSON: {\"layers\": [[colour, ...], ...], \"orange\": [0, ...]}) "
+                           "instead of MBZIRC's rule")
+    wall.add_argument("--workers", type=int, default=1, help="builds run in parallel")
+    wall.add_argument("--odometry-drift", type=float, default=0.01, metavar="D",
+                      help="wheel odometry error, metres per metre driven (default 0.01)")
     args = parser.parse_args(argv)
+    if args.command == "wall":
+        from brickfit.sim.wall import load_pattern
+        from brickfit.wallbuild.loop import BuildConfig
+        from brickfit.wallbuild.runner import run_builds
+
+        try:
+            pattern = load_pattern(args.pattern) if args.pattern is not None else None
+            base = BuildConfig(layers=args.layers if pattern is None else len(pattern.layers), pattern=pattern,
+                               odometry_drift=args.odometry_drift)
+            summary = run_builds(args.builds, args.seed, args.out, args.workers, base)
+        except ValueError as e:
+            parser.error(str(e))
+        print(f"{summary['builds_complete']}/{summary['builds']} builds complete; "
+              f"{summary['bricks_placed']}/{summary['bricks_requested']} bricks placed, "
+              f"{summary['bricks_within_tolerance']} within 3 cm and 2 deg; files in {args.out}")
+        return 0 if summary["builds_complete"] == summary["builds"] else 1
     if args.command == "trials":
         from brickfit.trials import TrialConfig, resume_trials, run_trials
 

@@ -54,6 +54,9 @@ class BuildConfig:
         require_number(self.odometry_drift, "odometry_drift", 0.0, 0.5)
         if not isinstance(self.layers, int) or isinstance(self.layers, bool) or not 1 <= self.layers <= 5:
             raise ValueError(f"layers: expected a whole number from 1 to 5, got {self.layers!r}")
+        if self.pattern is not None and any(self.pattern.orange):
+            raise ValueError(f"pattern.orange: expected 0 orange bricks in every layer (the orange segment is not "
+                             f"built, docs/wall.md), got {list(self.pattern.orange)}")
 
     def wall_pattern(self) -> WallPattern:
         if self.pattern is not None:
@@ -101,6 +104,7 @@ def score_bricks(arena: Arena, truth: Truth, start: float = 0.0) -> list[dict[st
         if r is not None:
             T = arena.scene.T_world_brick(r.body)
             T_slot = slot_in_world(arena, slot)
+            W = np.linalg.inv(arena.T_world_wall) @ T  # the brick in the wall frame, for the top view
             e = T[:3, 3] - T_slot[:3, 3]
             d = wrap_angle(planar_yaw(T) - planar_yaw(T_slot))
             yaw_err = abs(wrap_angle(2 * d) / 2)
@@ -111,7 +115,8 @@ def score_bricks(arena: Arena, truth: Truth, start: float = 0.0) -> list[dict[st
                           "yaw_error_rad": float(yaw_err), "time_s": r.time - previous, "released_at_s": r.time,
                           "brick_colour": arena.colours.get(r.body),
                           "within_tolerance": bool(placed and pos <= POSITION_TOLERANCE and yaw_err <= YAW_TOLERANCE),
-                          "rest_xy": [float(T[0, 3]), float(T[1, 3])], "rest_yaw": float(planar_yaw(T))})
+                          "rest_xy": [float(T[0, 3]), float(T[1, 3])], "rest_yaw": float(planar_yaw(T)),
+                          "rest_wall_xy": [float(W[0, 3]), float(W[1, 3])], "rest_wall_yaw": float(planar_yaw(W))})
             previous = r.time
         out.append(entry)
     return out

@@ -1,0 +1,125 @@
+"""The wall build (docs/wall.md): the net's structure, the base's perception against the
+truth of rendered views, the build's settings. (A whole build is measured by `brickfit wall`,
+not here: one takes minutes.)"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from brickfit.geometry import planar_transform, planar_yaw
+from brickfit.sim.camera import RgbdCamera, look_at
+from brickfit.sim.scene import BrickScene
+from brickfit.sim.wall import WallPattern, add_wall_base
+from brickfit.strategy.interface import CameraFrame
+from brickfit.strategy.nets import _t
+from brickfit.strategy.petri import PetriNet
+from brickfit.strategy.wall_net import CARRYING_STAGES, DRIVING_STAGES, wall_net
+from brickfit.strategy.wall_perception import WallEstimator
+from brickfit.trials.scenario import scaled_intrinsics
+from brickfit.wallbuild.loop import BuildConfig
+
+
+def test_the_wall_net_reaches_no_forbidden_marking():
+    net = wall_net(3, retries=2)
+    assert net.violations() == []
+    forbidden = [dict(f) for f in net.forbidden]
+    for s in DRIVING_STAGES:  # never drives with the arm out
+        assert {s: 1, "arm_out": 1} in forbidden
+    for s in ("lower", "release"):  # never lowers or lets go away from the wall
+        assert {s: 1, "away_from_wall": 1} in forbidden
+    for s in CARRYING_STAGES:
+        assert {s: 1, "magnet_off": 1} in forbidden
+
+
+def test_the_structural_check_catches_a_net_that_releases_away_from_the_wall():
+    net = wall_net(2, retries=1)
+    # the same net with the wall's places cut out of the placing: the release becomes reachable away from it
+    cut = {"arrived": ({"align": 1}, {"survey": 1}), "set_down": ({"lower": 1, "magnet_on": 1},
+                                                                 {"release": 1, "magnet_off": 1}),
+           "inspected": ({"inspect": 1, "laying": 1}, {"select": 1, "placed": 1})}
+    broken = [_t(t.name, *cut[t.name], {}, {}) if t.name in cut else t for t in net.transitions]
+    bad = PetriNet("broken", net.initial, broken, forbidden=list(net.forbidden))
+    assert any(m.get("release") and m.get("away_from_wall") for m in bad.violations())
+
+
+def test_the_net_builds_every_brick_in_order_and_only_then_completes():
+    net = wall_net(2, retries=1)
+    cycle = ["next_brick", "found", "in_reach", "above_plate", "at_grasp_pose", "attached", "lifted", "stowed_arm",
+             "near_wall", "arrived", "surveyed", "over_slot", "set_down", "let_go", "withdrawn", "inspected"]
+    for name in cycle:
+        net.fire(name)
+    with pytest.raises(RuntimeError):
+        net.fire("complete")  # one of two laid
+    for name in cycle:
+        net.fire(name)
+    net.fire("complete")
+    assert net.marked().get("built") == 1 and net.marked().get("placed") == 2
+
+
+def test_a_dropped_brick_leads_to_a_new_pick_not_a_stuck_robot():
+    net = wall_net(1, retries=1)
+    for name in ["next_brick", "found", "in_reach", "above_plate", "at_grasp_pose", "attached", "lifted",
+                 "stowed_arm"]:
+        net.fire(name)
+    net.fire("dropped_transport")
+    net.fire("recovered_away")
+    assert net.marked().get("search") == 1 and net.marked().get("magnet_off") == 1
+    assert net.marked().get("retries_used") == 1 and not net.marked().get("retries_left")
+    # no retry left: the next drop can only give up
+    for name in ["found", "in_reach", "above_plate", "at_grasp_pose", "attached", "lifted", "stowed_arm"]:
+        net.fire(name)
+    with pytest.raises(RuntimeError):
+        net.fire("dropped_transport")
+    net.fire("give_up_transport")
+    assert net.marked().get("failed") == 1
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_base_is_seen_within_a_centimetre(seed):
+    """A camera 0.9 m up, 0.55 m out from the near edge, looks at the segment's corner end
+    and then at a slot; the prior is off by up to 10 cm and 3 degrees; the estimate of the wall
+    frame is within 1.5 cm along, 1.5 cm across and 0.5 degrees of the truth (measured: 1.5-2.9
+    mm, 4.2-7.4 mm, 0.15-0.20 degrees)."""
+    rng = np.random.default_rng(seed)
+    intr = scaled_intrinsics(640, 480)
+    with BrickScene() as scene:
+        T_world_wall = planar_transform(-2.2, -2.0, 0.0, np.pi / 2 + rng.uniform(-0.05, 0.05))
+        add_wall_base(scene, T_world_wall)
+        camera = RgbdCamera(intr, seed=seed)
+        x_slot = rng.uniform(0.3, 1.8)
+        prior = T_world_wall @ planar_transform(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0.0,
+                                                rng.uniform(-0.05, 0.05))
+        est = WallEstimator(intr, prior)
+        est.start_survey()
+        for target_x in (0.0, x_slot):
+            target = (T_world_wall @ [target_x, 0.0, 0.0, 1.0])[:3]
+            T_world_camera = look_at((T_world_wall @ [x_slot, -0.55, 0.9, 1.0])[:3], target - [0.0, 0.0, 0.25])
+            for _ in range(2):
+                f = camera.render(scene, T_world_camera)
+                assert est.observe(CameraFrame(f.rgb, f.depth, T_world_camera, 0.0)) > 0
+        assert est.fit(end=0.0)
+        E = np.linalg.inv(T_world_wall) @ est.T_odom_wall
+        assert abs(E[0, 3]) < 0.015 and abs(E[1, 3]) < 0.015
+        assert abs(np.degrees(planar_yaw(E))) < 0.5
+        assert est.last_fit["end_seen"] is not None
+
+
+def test_an_empty_view_fits_nothing_and_keeps_the_prior():
+    intr = scaled_intrinsics(640, 480)
+    prior = planar_transform(1.0, 2.0, 0.0, 0.3)
+    est = WallEstimator(intr, prior)
+    est.start_survey()
+    rgb = np.full((480, 640, 3), 110, np.uint8)
+    assert est.observe(CameraFrame(rgb, np.zeros((480, 640), np.float32), np.eye(4), 0.0)) == 0
+    assert not est.fit(end=0.0)
+    np.testing.assert_array_equal(est.T_odom_wall, prior)
+
+
+def test_build_settings_name_what_is_wrong():
+    with pytest.raises(ValueError, match="layers"):
+        BuildConfig(layers=0)
+    with pytest.raises(ValueError, match="pattern.orange"):
+        BuildConfig(pattern=WallPattern((("red",),), (1,)))
+    with pytest.raises(ValueError, match="n_bricks"):
+        wall_net(0)
