@@ -132,18 +132,24 @@ class Slot:
     T_base_brick: npt.NDArray[np.float64]
 
 
-def slots(pattern: WallPattern) -> list[Slot]:
+def slots(pattern: WallPattern, gap: float = 0.0) -> list[Slot]:
     """Every brick's slot, layer by layer (the rgb segment's then the orange one's): the bricks
-    of a layer end to end along the middle of their segment, the sequence centred on it, each
-    layer on the one below."""
+    of a layer end to end along the middle of their segment, ``gap`` metres apart (0: touching),
+    the sequence centred on it, each layer on the one below."""
+    if not 0.0 <= gap <= 0.05:
+        raise ValueError(f"gap: expected 0 to 0.05 m between the bricks of a layer, got {gap!r}")
     out = []
     for k, layer in enumerate(pattern.layers):
         lengths = [_core.Brick.mbzirc(c).length for c in layer]
-        x = (SEGMENT_LENGTH - sum(lengths)) / 2
+        span = sum(lengths) + gap * (len(lengths) - 1)
+        if span > SEGMENT_LENGTH + 1e-9:
+            raise ValueError(f"gap: layer {k}'s bricks {gap} m apart need {span:.2f} m, more than the segment's "
+                             f"{SEGMENT_LENGTH} m")
+        x = (SEGMENT_LENGTH - span) / 2
         for i, (colour, length) in enumerate(zip(layer, lengths)):
             z = BASE_THICKNESS + (k + 0.5) * _core.Brick.mbzirc(colour).height
             out.append(Slot(k, i, colour, "rgb", planar_transform(x + length / 2, SEGMENT_WIDTH / 2, z, 0.0)))
-            x += length
+            x += length + gap
     orange = _core.Brick.mbzirc("orange")
     for k, n in enumerate(pattern.orange):
         y = SEGMENT_WIDTH + (SEGMENT_LENGTH - n * orange.length) / 2

@@ -79,6 +79,9 @@ class PileEstimator(BrickEstimator):
         self.tracks: list[brickfit.Track] = []
         self._target_last_seen = -np.inf
         self._taken_id: Optional[int] = None  # the track the last pose taken came from
+        # (centre xy, radius) in the odometry frame: only bricks within it are chosen (None: any);
+        # a wall build sets it to the pile's prior, so that a brick already laid is not taken
+        self.region: Optional[tuple[npt.NDArray[np.float64], float]] = None
 
     def make_tracker(self, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick) -> brickfit.MultiTracker:
         return brickfit.MultiTracker(camera, bricks=[brick])
@@ -116,8 +119,14 @@ class PileEstimator(BrickEstimator):
 
     def _best_free(self, tracks: list[brickfit.Track], camera_xy: npt.NDArray[np.float64]) -> Optional[brickfit.Track]:
         """Of the valid tracks no other lies on, the one the rule takes (:func:`preferred`)."""
-        free = [t for t in tracks if t.valid and not covered(t, tracks, self.brick)]
+        free = [t for t in tracks if t.valid and not covered(t, tracks, self.brick) and self.in_region(t)]
         return free[preferred([t.T_world_brick for t in free], camera_xy, self.brick)] if free else None
+
+    def in_region(self, track: brickfit.Track) -> bool:
+        if self.region is None:
+            return True
+        centre, radius = self.region
+        return bool(np.linalg.norm(track.T_world_brick[:2, 3] - centre) <= radius)
 
     def _adopt(self, track: brickfit.Track) -> brickfit.Track:
         self.target_id = track.id

@@ -37,9 +37,13 @@ SEGMENT_LENGTH = 4.0     # m
 BIN = 0.05               # m along the segment, for the near edge
 EDGE_INLIER = 0.015      # m: bins this far from the first line are left out of the second
 MIN_EDGE_BINS = 6        # bins with points: fewer and the frame's line is not used
+MIN_INLIERS = 12         # bins on the near edge's line: fewer and the fit is refused
+MIN_EXTENT = 0.6         # m along the segment the line's bins must span
 BORDER = 6               # px: a strip reaching this close to the image's border may go on beyond it
-STRIP = 0.08             # m: the near-edge strip, for the ends
+END_WINDOW = 0.8         # m: an end is looked for this far either side of where the estimate has it
+
 PIXEL_STEP = 2           # every second pixel of the mask, in each direction
+MIN_BLOB = 30            # px: smaller purple blobs are left out
 GROUND_REACH = 3         # px: a plate pixel this near bare ground is on the plate's outline
 GROUND_SAT = 40          # bare ground's saturation is below this (0-255)
 EDGE_BAND = 0.03         # m: in a bin, the outline points within this of the nearest are the near edge's
@@ -63,12 +67,24 @@ def ground_points(mask: npt.NDArray[np.bool_], camera: brickfit.CameraIntrinsics
     return p.T[ok], border[ok]
 
 
-def ground_nearby(rgb: npt.NDArray[np.uint8], reach: int = GROUND_REACH) -> npt.NDArray[np.bool_]:
+def plate_mask(hsv: npt.NDArray[np.uint8], min_pixels: int = MIN_BLOB) -> npt.NDArray[np.bool_]:
+    """Every pixel of the base's purple (OpenCV HSV), in blobs of at least ``min_pixels``: not
+    only the largest component, as the brick segmentation takes (the held brick, the laid bricks
+    and the robot cut the plate's image into pieces)."""
+    lo = (BASE_HSV.hue_min, BASE_HSV.sat_min, BASE_HSV.val_min)
+    hi = (BASE_HSV.hue_max, BASE_HSV.sat_max, BASE_HSV.val_max)
+    raw = cv2.inRange(hsv, lo, hi)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(raw, connectivity=8)
+    keep = np.zeros(n, dtype=bool)
+    keep[1:] = stats[1:, cv2.CC_STAT_AREA] >= min_pixels
+    return keep[labels]
+
+
+def ground_nearby(hsv: npt.NDArray[np.uint8], reach: int = GROUND_REACH) -> npt.NDArray[np.bool_]:
     """Pixels within ``reach`` px of a pixel of bare ground (grey: low saturation, neither
     dark nor bright). A plate pixel next to the ground lies on the plate's outline; one next to
     the held brick, the robot's body or the image's border does not (what hides the plate
     there is not its edge)."""
-    hsv = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV)
     ground = ((hsv[..., 1] < GROUND_SAT) & (hsv[..., 2] > 50) & (hsv[..., 2] < 220)).astype(np.uint8)
     kernel = np.ones((2 * reach + 1, 2 * reach + 1), np.uint8)
     return cv2.dilate(ground, kernel).astype(bool)
@@ -101,10 +117,10 @@ def end_position(r: npt.NDArray[np.float64], end: float) -> Optional[float]:
     from y = 0.4 on (per 5 cm of y the smallest x, their median); at the free end (4 m) the
     short edge, per 5 cm of y across the segment the largest x. None when too little is seen."""
     if end == 0.0:
-        sel = r[(r[:, 1] > 0.5) & (r[:, 1] < 2.0) & (np.abs(r[:, 0]) < 0.5)]
+        sel = r[(r[:, 1] > 0.5) & (r[:, 1] < 2.0) & (np.abs(r[:, 0]) < END_WINDOW)]
         pick = np.min
     else:
-        sel = r[(r[:, 1] > 0.05) & (r[:, 1] < 0.35) & (np.abs(r[:, 0] - SEGMENT_LENGTH) < 0.5)]
+        sel = r[(r[:, 1] > 0.05) & (r[:, 1] < 0.35) & (np.abs(r[:, 0] - SEGMENT_LENGTH) < END_WINDOW)]
         pick = np.max
     if len(sel) < 20:
         return None
@@ -122,7 +138,6 @@ class WallEstimator:
     def __init__(self, camera: brickfit.CameraIntrinsics, T_odom_wall_prior: npt.ArrayLike) -> None:
         self.camera = camera
         self.T_odom_wall = np.array(T_odom_wall_prior, dtype=np.float64)
-        self.segmenter = brickfit.Segmenter()
         self.surveys = 0
         self.last_fit: dict[str, object] = {}
         self._points: list[npt.NDArray[np.float64]] = []
@@ -137,12 +152,11 @@ class WallEstimator:
         """Pools the plate's pixels of ``frame``; returns how many."""
         if frame is None:
             return 0
-        seg = self.segmenter.segment(frame.rgb, BASE_HSV, min_pixels=200, erosion=0)
-        if not seg.found:
-            self.mask_ = None
+        hsv = cv2.cvtColor(np.ascontiguousarray(frame.rgb), cv2.COLOR_RGB2HSV)
+        self.mask_ = plate_mask(hsv)
+        if not self.mask_.any():
             return 0
-        self.mask_ = self.segmenter.mask(self.camera.height, self.camera.width)
-        edge = self.mask_ & ground_nearby(frame.rgb)
+        edge = self.mask_ & ground_nearby(hsv)
         p, border = ground_points(edge, self.camera, frame.T_odom_camera, step=1)
         self._points.append(p)
         self._border.append(border)
@@ -192,8 +206,9 @@ class WallEstimator:
             self.last_fit = {"edge_bins": int(len(edge))}
             return False
         line, inlier = robust_line(edge)
-        if inlier.sum() < MIN_EDGE_BINS:
-            self.last_fit = {"edge_bins": int(len(edge)), "edge_inliers": int(inlier.sum())}
+        extent = float(np.ptp(edge[inlier, 0])) if inlier.any() else 0.0
+        if inlier.sum() < MIN_INLIERS or extent < MIN_EXTENT:
+            self.last_fit = {"edge_bins": int(len(edge)), "edge_inliers": int(inlier.sum()), "extent_m": extent}
             return False
         slope, offset = float(line[0]), float(line[1])
         angle = float(np.arctan(slope))

@@ -34,6 +34,10 @@ from brickfit.strategy.wall_net import CARRYING_STAGES, WALL_STAGES, wall_net
 from brickfit.strategy.wall_perception import SEGMENT_LENGTH, WallEstimator
 
 WALL_FRAME_STAGES = ("search", "track", "reach", "descend", "survey", "inspect")
+# The arm's rest posture (brickfit.sim.robot's start): after a placement the look posture faces
+# the wall behind the robot, and solved from there as the base turns the IK runs into the first
+# joint's limit (the camera then looks at the robot itself): the arm goes here first.
+HOME_Q = (0.0, 1.2, -2.2, 0.0, 0.6, 0.0)
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,7 @@ class WallConfig:
     # m: the base stops this far from the brick to take out of a pile; the arena's piles lie
     # broadside to the robot (a brick's near face 0.1 m from its centre, whatever its length)
     pick_standoff: float = 0.9
+    pile_radius: float = 1.5        # m: a brick to pick lies this near its pile's prior (not one laid)
     approach_out: float = 1.4       # m: the approach point, this far out from the slot across the wall
     near_wall: float = 0.15         # m: at the approach point within this
     place_standoff: float = 0.75    # m: base centre to slot centre when placing
@@ -53,11 +58,17 @@ class WallConfig:
     carry_speed: float = 0.6        # m/s with a brick (0.4 for bricks longer than 1 m)
     look_settle: float = 0.6        # s the arm takes to aim the camera before frames are pooled
     look_frames: int = 6            # frames pooled per look
+    end_scan: float = 0.6           # m: the end is also looked for this far either side
     end_view: float = 2.2           # m: the slot this near an end of the segment: look at that end
-    hover: float = 0.05             # m: the brick's bottom above its slot before it is lowered
-    lower_speed: float = 0.05       # m/s
+    # m: the brick's bottom above its slot before it is lowered (high enough that the move there
+    # from the survey's posture does not sweep the brick through the laid ones: at 5 cm it did)
+    hover: float = 0.15
+    lower_speed: float = 0.06       # m/s
     press: float = 0.003            # m: lowered this far below the slot's surface
-    lower_timeout: float = 3.0      # s
+    lower_timeout: float = 5.0      # s
+    hover_timeout: float = 3.0      # s above the slot: then within 2 cm of it will do
+    set_down_tolerance: float = 0.004  # m: the magnet (encoders and the arm's model) this near its target to let go
+    home_time: float = 1.5          # s with the arm going to HOME_Q before a search
     release_time: float = 0.4       # s with the magnet off before the arm withdraws
     withdraw_rise: float = 0.12     # m straight up after the release
     inspect_time: float = 0.7       # s of frames for the placement's check
@@ -125,6 +136,7 @@ class WallPolicy(NonstopPolicy):
         self.carry_q: Optional[np.ndarray] = None
         self.stow_from: Optional[npt.NDArray[np.float64]] = None
         self.stow_started = 0.0
+        self.home_until = 0.0
         self.released_at: Optional[float] = None
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
@@ -161,6 +173,15 @@ class WallPolicy(NonstopPolicy):
         return (abs(self.slot_distance() - self.wall.place_standoff) < self.wall.standoff_tolerance
                 and abs(self.slot_bearing()) < self.wall.aim_tolerance)
 
+    def magnet_error(self) -> float:
+        """How far, in the ground plane, the magnet (encoders and the arm's model) is from where
+        the last command puts it (the brick on its slot stops it short in height)."""
+        if self.reach_q is None or self.sensors is None:
+            return np.inf
+        kin = self.robot_kinematics()
+        target = kin.T_base_magnet(self.reach_q)[:3, 3]
+        return float(np.linalg.norm(kin.T_base_magnet(self.sensors.arm_q)[:2, 3] - target[:2]))
+
     def holding(self) -> bool:
         return self.contact()
 
@@ -181,11 +202,12 @@ class WallPolicy(NonstopPolicy):
             "arrived": lambda p: p.at_standoff() and p.sensors is not None,
             "surveyed": lambda p: p.survey_ok and p.at_standoff(),
             "realign": lambda p: p.survey_ok and not p.at_standoff(),
-            "over_slot": lambda p: (p.reach_err < p.cfg.ik_tolerance
-                                    and p.control.settled(p.sensors, p.reach_q, p.cfg.grasp_tolerance)),
-            "set_down": lambda p: p.now - p.lower_started > (w.hover + w.press) / w.lower_speed + 0.3 and (
-                p.control.settled(p.sensors, p.reach_q, p.cfg.grasp_tolerance)
-                or p.now - p.lower_started > w.lower_timeout),
+            "over_slot": lambda p: (p.reach_err < p.cfg.ik_tolerance and p.control.settled(p.sensors, p.reach_q,
+                                                                                          p.cfg.grasp_tolerance)
+                                    and (p.magnet_error() < 2 * w.set_down_tolerance
+                                         or (p.in_stage_for() > w.hover_timeout and p.magnet_error() < 0.02))),
+            "set_down": lambda p: p.now - p.lower_started > (w.hover + w.press) / w.lower_speed and (
+                p.magnet_error() < w.set_down_tolerance or p.now - p.lower_started > w.lower_timeout),
             "let_go": lambda p: p.in_stage_for() >= w.release_time,
             "withdrawn": lambda p: p.in_stage_for() >= 0.8 and p.control.settled(p.sensors, p.reach_q, 0.1),
             "inspected": lambda p: p.in_stage_for() >= w.look_settle + w.inspect_time,
@@ -218,8 +240,8 @@ class WallPolicy(NonstopPolicy):
             "let_go": lambda p: p._start_withdraw(),
             "withdrawn": lambda p: p._start_inspect(),
             "inspected": lambda p: p._finish_inspect(),
-            "recovered": lambda p: p.estimator.restart(),
-            "recovered_away": lambda p: p.estimator.restart(),
+            "recovered": lambda p: p._recovered(),
+            "recovered_away": lambda p: p._recovered(),
         })
         for s in CARRYING_STAGES:
             actions[f"dropped_{s}"] = (lambda st: lambda p: p._retry(f"brick lost in {st}"))(s)
@@ -235,8 +257,14 @@ class WallPolicy(NonstopPolicy):
         self.estimator = PileEstimator(self.camera, self.brick, self.cfg)
         xy = self.pile_xy_map[job.colour]
         self.goal_xy = (self.T_odom_map @ np.array([xy[0], xy[1], 0.0, 1.0]))[:2]
+        self.estimator.region = (self.goal_xy.copy(), self.wall.pile_radius)
         self._start_reach()
         self.grip = None
+        self.home_until = self.now + self.wall.home_time
+
+    def _recovered(self) -> None:
+        self.estimator.restart()
+        self.home_until = self.now + self.wall.home_time
 
     def _remember_grip(self) -> None:
         """The brick in the magnet's frame, from the last estimate before the grip."""
@@ -281,12 +309,16 @@ class WallPolicy(NonstopPolicy):
 
     def _look_targets(self) -> list[npt.NDArray[np.float64]]:
         """Where the survey aims the camera (odometry frame): the nearer end of the segment
-        when the slot is near enough to it, then the slot's stretch of the near edge."""
+        when the slot is near enough to it, where the estimate has it and ``end_scan`` either
+        side (the odometry's drift over a trip can put it half a metre off), then the slot's
+        stretch of the near edge."""
         x = float(self.jobs[self.job].T_wall_slot[0, 3])
         end = 0.0 if x < SEGMENT_LENGTH / 2 else SEGMENT_LENGTH
         targets = []
         if abs(x - end) <= self.wall.end_view:
-            targets.append(self.wall_view.T_odom_wall @ np.array([end, 0.0, 0.0, 1.0]))
+            for d in (0.0, self.wall.end_scan, -self.wall.end_scan):
+                if -0.4 <= end + d <= SEGMENT_LENGTH + 0.4:
+                    targets.append(self.wall_view.T_odom_wall @ np.array([end + d, 0.0, 0.0, 1.0]))
         targets.append(self.wall_view.T_odom_wall @ np.array([x, 0.0, 0.0, 1.0]))
         return [t[:3] for t in targets]
 
@@ -350,7 +382,7 @@ class WallPolicy(NonstopPolicy):
             if self.look_phase == len(targets):
                 x = float(self.jobs[self.job].T_wall_slot[0, 3])
                 end = 0.0 if x < SEGMENT_LENGTH / 2 else SEGMENT_LENGTH
-                fitted = self.wall_view.fit(end if len(targets) > 1 else None)
+                fitted = self.wall_view.fit(end if abs(x - end) <= self.wall.end_view else None)
                 self.survey_tries += 1
                 if fitted:
                     self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
@@ -464,6 +496,9 @@ class WallPolicy(NonstopPolicy):
                     self.inspected_pose = min(near, key=lambda t: np.linalg.norm(t.T_world_brick[:2, 3]
                                                                                   - target[:2])).T_world_brick.copy()
             return self.control.stop()
+        if stage == "search" and s.time < self.home_until:
+            self.control.set_arm(HOME_Q)
+            return self.control.drive_to(s, self.target_xy(), self.cfg.standoff + self.cfg.observe_margin)
         if stage == "recover":
             self.control.look_at(s, np.append(self.goal_xy, self.cfg.look_height))
             return self.control.stop()

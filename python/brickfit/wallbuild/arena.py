@@ -25,6 +25,9 @@ from brickfit.sim.stockpile import Stockpile, stockpile_scene
 from brickfit.sim.wall import SEGMENT_LENGTH, Slot, WallPattern, add_wall_base, slots
 from brickfit.strategy.wall_policy import BrickJob
 
+# m between the bricks of a layer: a brick placed within 1.5 cm of its slot does not land on
+# its neighbour's end (touching slots did: a brick 2 cm off tipped the one before it)
+SLOT_GAP = 0.03
 PILE_X = 2.8          # m: the near face of the piles' nearest bricks, ahead of the robot's start
 PILE_Y = {"red": -1.3, "green": 0.0, "blue": 1.6, "orange": 3.4}  # m: each pile's centre across
 
@@ -96,7 +99,7 @@ def build_arena(scene: BrickScene, pattern: WallPattern, seed: int, distance: fl
     T_map_world = planar_transform(float(dx), float(dy), 0.0, float(rng.uniform(-map_error[1], map_error[1])))
     T_map_wall = T_map_world @ T_world_wall
     pile_map = {c: tuple((T_map_world @ np.array([x, y, 0.0, 1.0]))[:2].tolist()) for c, (x, y) in pile_xy.items()}
-    return Arena(scene, pattern, slots(pattern), T_world_wall, T_map_wall, pile_map, piles, bodies)  # type: ignore[arg-type]
+    return Arena(scene, pattern, slots(pattern, SLOT_GAP), T_world_wall, T_map_wall, pile_map, piles, bodies)  # type: ignore[arg-type]
 
 
 def slot_in_world(arena: Arena, slot: Slot) -> npt.NDArray[np.float64]:

@@ -62,6 +62,7 @@ def top_view(records: list[dict[str, Any]], path: Path) -> Optional[Path]:
         return None
     from brickfit import _core
     from brickfit.sim.wall import SEGMENT_LENGTH, SEGMENT_WIDTH, WallPattern, slots
+    from brickfit.wallbuild.arena import SLOT_GAP
 
     fig, ax = plt.subplots(figsize=(10, 2.6))
     ax.add_patch(Polygon([[0, 0], [SEGMENT_LENGTH, 0], [SEGMENT_LENGTH, SEGMENT_WIDTH], [0, SEGMENT_WIDTH]],
@@ -71,7 +72,7 @@ def top_view(records: list[dict[str, Any]], path: Path) -> Optional[Path]:
         if "pattern" not in r:
             continue
         pattern = WallPattern(tuple(tuple(x) for x in r["pattern"]["layers"]), tuple(r["pattern"]["orange"]))
-        for slot, b in zip(slots(pattern), r["bricks"]):
+        for slot, b in zip(slots(pattern, SLOT_GAP), r["bricks"]):
             brick = _core.Brick.mbzirc(slot.colour)
             x, y = slot.T_base_brick[0, 3], slot.T_base_brick[1, 3]
             ax.add_patch(Polygon(_box(x, y, 0.0, brick.length, brick.width), closed=True, fill=False, ls="--",
