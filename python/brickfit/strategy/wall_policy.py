@@ -53,7 +53,10 @@ class WallConfig:
     place_standoff: float = 0.75    # m: base centre to slot centre when placing
     standoff_tolerance: float = 0.05  # m: the base this near its stand-off pose, or it realigns
     aim_tolerance: float = float(np.radians(8.0))  # the base's heading off the slot by at most this
-    carry: tuple[float, float, float] = (0.30, 0.0, 1.0)  # the magnet in the base frame while carrying
+    # the magnet in the base frame while carrying: ahead of the base, the arm stretched, the brick
+    # clear of its links (over the base, at (0.3, 0, 1.0), the arm folds where the brick hangs; a
+    # green brick was lost in transport there, build seed 1)
+    carry: tuple[float, float, float] = (0.70, 0.0, 0.80)
     stow_speed: float = 0.3         # m/s, the magnet from the lift to the carry posture
     carry_speed: float = 0.6        # m/s with a brick (0.4 for bricks longer than 1 m)
     look_settle: float = 0.6        # s the arm takes to aim the camera before frames are pooled
@@ -121,6 +124,7 @@ class WallPolicy(NonstopPolicy):
         self.wall_view = WallEstimator(camera, self.T_odom_map @ self.T_map_wall)
         self.grip: Optional[tuple[npt.NDArray[np.float64], float]] = None  # (offset in the magnet's yaw frame, yaw)
         self.place_yaw = 0.0
+        self.place_turn = 0
         self.place_point: Optional[npt.NDArray[np.float64]] = None
         self.lower_started = 0.0
         self.look_phase = 0
@@ -390,26 +394,30 @@ class WallPolicy(NonstopPolicy):
                 else:  # look again
                     self._start_survey()
 
-    def _place_pose(self, s: Sensors, height: float) -> tuple[npt.NDArray[np.float64], float, float]:
+    def _place_pose(self, s: Sensors, height: float, turns: tuple[int, ...] = (0, 1)
+                    ) -> tuple[npt.NDArray[np.float64], float, float, int]:
         """Joint angles with the brick ``height`` m above its slot's surface: the magnet where
         the slot's pose with the grip undone puts it (the brick as the magnet holds it,
         ``T_magnet_brick``), pointing down; of the two yaws that lay the brick along the slot
-        (it is the same turned by pi), the one the arm reaches best. Returns (q, error, yaw)."""
+        (it is the same turned by pi, k in ``turns``), the one the arm reaches best. Returns (q,
+        error, yaw, k)."""
         T = self.T_odom_slot().copy()
         T[2, 3] += height
         best = None
-        for k in (0, 1):
+        for k in turns:
             T_odom_magnet = T @ planar_transform(0.0, 0.0, 0.0, k * np.pi) @ np.linalg.inv(self.T_magnet_brick)
             z = T_odom_magnet[:3, 2]
             yaw = float(np.arctan2(-z[1], -z[0]))  # kinematics.tool_rotation: the face's z is -(cos, sin) of the yaw
             q, err = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, T_odom_magnet[:3, 3], yaw=yaw)
             if best is None or err < best[1]:
-                best = (q, err, yaw)
+                best = (q, err, yaw, k)
         return best  # type: ignore[return-value]
 
     def _start_place(self) -> None:
         self.placements.append(Placement(self.job, self.jobs[self.job].colour, dict(self.wall_view.last_fit)))
-        self.reach_q, self.reach_err, self.place_yaw = self._place_pose(self.sensors, self.wall.hover)
+        # the half turn is chosen once (re-chosen each step, two near-equal ones made the arm swing
+        # between them and never settle over the slot)
+        self.reach_q, self.reach_err, self.place_yaw, self.place_turn = self._place_pose(self.sensors, self.wall.hover)
 
     def _release(self) -> None:
         self.control.set_magnet(False)
@@ -479,7 +487,7 @@ class WallPolicy(NonstopPolicy):
             self._watch_lift(s)
             height = w.hover if stage == "place_hover" else max(-w.press, w.hover - w.lower_speed
                                                                  * (s.time - self.lower_started))
-            self.reach_q, self.reach_err, self.place_yaw = self._place_pose(s, height)
+            self.reach_q, self.reach_err, self.place_yaw, _ = self._place_pose(s, height, (self.place_turn,))
             self.control.set_arm(self.reach_q)
             return self.control.stop()
         if stage in ("release", "withdraw"):
@@ -509,7 +517,7 @@ class WallPolicy(NonstopPolicy):
         import hashlib
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
-        for v in (self.job, self.grip, self.place_yaw, self.lower_started, self.look_phase, self.look_since,
+        for v in (self.job, self.grip, self.place_yaw, self.place_turn, self.lower_started, self.look_phase, self.look_since,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.released_at, self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose):
             h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
