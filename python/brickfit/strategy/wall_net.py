@@ -21,9 +21,12 @@ Stage places (one token moves through them, as in :mod:`~brickfit.strategy.nets`
 Resource places, checked by :meth:`PetriNet.violations` (tests/test_wall_build.py):
 ``stowed`` / ``arm_out`` (the magnet down at a brick or a slot: the robot never drives in
 search, track, transport or align with the arm out), ``away_from_wall`` / ``at_wall`` (only
-``arrived`` puts the robot at the wall and only ``inspected`` takes it away: the magnet is
-never switched off with a brick away from the wall), ``magnet_off`` / ``magnet_on`` (no
-transport without a brick on the magnet). Retries are one pool for the whole build
+``arrived`` puts the robot at the wall; ``inspected``, ``realign`` and ``recovered`` take it
+away: survey, place_hover, lower, release, withdraw and inspect happen only at the wall, so
+``set_down``, the one transition that lets a brick go on purpose, fires only there),
+``magnet_off`` / ``magnet_on`` (no carrying stage without a brick on the magnet). What the
+places do not cover: a time out (``timeout_*``) or a give-up switches the magnet off where the
+robot is, brick or not; a missed grip or a failed lift lets go at the pile. Retries are one pool for the whole build
 (``retries_left``): a missed grip, a failed lift or a dropped brick each use one.
 """
 

@@ -58,9 +58,11 @@ class WallConfig:
     # green brick was lost in transport there, build seed 1)
     carry: tuple[float, float, float] = (0.70, 0.0, 0.80)
     stow_speed: float = 0.3         # m/s, the magnet from the lift to the carry posture
-    carry_speed: float = 0.6        # m/s with a brick (0.4 for bricks longer than 1 m)
+    carry_speed: float = 0.6        # m/s with a brick
+    carry_speed_long: float = 0.4   # m/s with a brick longer than 1 m (blue)
     look_settle: float = 0.6        # s the arm takes to aim the camera before frames are pooled
     look_frames: int = 6            # frames pooled per look
+    end_tries: int = 3              # surveys that must see the end before one without it is taken
     end_scan: float = 0.6           # m: the end is also looked for this far either side
     end_view: float = 2.2           # m: the slot this near an end of the segment: look at that end
     # m: the brick's bottom above its slot before it is lowered (high enough that the move there
@@ -134,12 +136,14 @@ class WallPolicy(NonstopPolicy):
         self.T_magnet_brick = np.eye(4)
         self.survey_ok = False
         self.survey_tries = 0
+        self.looks_here = 0
         self.placements: list[Placement] = []
         self.inspector: Any = None
         self.inspected_pose: Optional[npt.NDArray[np.float64]] = None
         self.carry_q: Optional[np.ndarray] = None
         self.stow_from: Optional[npt.NDArray[np.float64]] = None
         self.stow_started = 0.0
+        self.carry_turn = 0
         self.home_until = 0.0
         self.released_at: Optional[float] = None
         first = jobs[0].colour
@@ -186,9 +190,6 @@ class WallPolicy(NonstopPolicy):
         target = kin.T_base_magnet(self.reach_q)[:3, 3]
         return float(np.linalg.norm(kin.T_base_magnet(self.sensors.arm_q)[:2, 3] - target[:2]))
 
-    def holding(self) -> bool:
-        return self.contact()
-
     def lost_brick(self) -> bool:
         lost = self.contact_lost_since is not None and self.now - self.contact_lost_since >= self.cfg.contact_debounce
         return lost
@@ -203,7 +204,7 @@ class WallPolicy(NonstopPolicy):
             "lifted": guards["lifted"],
             "stowed_arm": lambda p: p.stow_share(p.sensors) >= 1.0 and p.control.settled(p.sensors, p.carry_q, 0.08),
             "near_wall": lambda p: float(np.linalg.norm(p.approach_xy() - p.sensors.T_odom_base[:2, 3])) < w.near_wall,
-            "arrived": lambda p: p.at_standoff() and p.sensors is not None,
+            "arrived": lambda p: p.at_standoff(),
             "surveyed": lambda p: p.survey_ok and p.at_standoff(),
             "realign": lambda p: p.survey_ok and not p.at_standoff(),
             "over_slot": lambda p: (p.reach_err < p.cfg.ik_tolerance and p.control.settled(p.sensors, p.reach_q,
@@ -294,7 +295,7 @@ class WallPolicy(NonstopPolicy):
         goal = (Tb @ np.array([*self.wall.carry, 1.0]))[:3]
         start = self.stow_from if self.stow_from is not None else goal
         share = self.stow_share(s)
-        yaw = planar_yaw(Tb) + np.pi / 2 - (self.grip[1] if self.grip is not None else 0.0)
+        yaw = planar_yaw(Tb) + np.pi / 2 - (self.grip[1] if self.grip is not None else 0.0) + self.carry_turn * np.pi
         q, _ = self.robot_kinematics().solve_ik(Tb, s.arm_q, start + share * (goal - start), yaw=yaw)
         return q
 
@@ -302,11 +303,17 @@ class WallPolicy(NonstopPolicy):
         return self.control.robot.kinematics
 
     def _start_stow(self) -> None:
+        # of the two carry yaws (the brick the same turned by pi), the one nearer the grip's: the
+        # wrist does not spin the brick half a turn just above its neighbours
+        base = planar_yaw(self.sensors.T_odom_base) + np.pi / 2 - (self.grip[1] if self.grip is not None else 0.0)
+        self.carry_turn = int(abs(wrap_angle(base - self.grasp_yaw)) > np.pi / 2)
         self.stow_from = self.control.magnet_position(self.sensors)
         self.stow_started = self.now
         self.carry_q = self._carry_solution(self.sensors)
 
-    def _start_survey(self) -> None:
+    def _start_survey(self, first: bool = True) -> None:
+        if first:
+            self.looks_here = 0
         self.wall_view.start_survey()
         self.look_phase, self.look_since, self.look_pooled, self.look_q = 0, self.now, 0, None
         self.survey_ok = False
@@ -386,13 +393,18 @@ class WallPolicy(NonstopPolicy):
             if self.look_phase == len(targets):
                 x = float(self.jobs[self.job].T_wall_slot[0, 3])
                 end = 0.0 if x < SEGMENT_LENGTH / 2 else SEGMENT_LENGTH
-                fitted = self.wall_view.fit(end if abs(x - end) <= self.wall.end_view else None)
+                wanted = end if abs(x - end) <= self.wall.end_view else None
+                fitted = self.wall_view.fit(wanted)
                 self.survey_tries += 1
+                self.looks_here += 1
+                end_missing = wanted is not None and self.wall_view.last_fit.get("end_seen") is None
+                if fitted and end_missing and self.looks_here < self.wall.end_tries:
+                    fitted = False  # the position along would be the prior's: look again
                 if fitted:
                     self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
                     self.survey_ok = True
                 else:  # look again
-                    self._start_survey()
+                    self._start_survey(first=False)
 
     def _place_pose(self, s: Sensors, height: float, turns: tuple[int, ...] = (0, 1)
                     ) -> tuple[npt.NDArray[np.float64], float, float, int]:
@@ -473,12 +485,10 @@ class WallPolicy(NonstopPolicy):
             self._watch_lift(s)
             if stage == "stow":
                 return self.control.stop()
-            speed = w.carry_speed if self.brick.length <= 1.0 else 0.4
+            speed = w.carry_speed if self.brick.length <= 1.0 else w.carry_speed_long
             if stage == "transport":
-                v = self.control.drive_to(s, self.approach_xy(), 0.0)
-            else:
-                v = self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff)
-            return float(np.clip(v, -speed, speed))
+                return self.control.drive_to(s, self.approach_xy(), 0.0, speed)
+            return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed)
         if stage == "survey":
             self._watch_lift(s)
             self._survey_step(s)
@@ -517,7 +527,8 @@ class WallPolicy(NonstopPolicy):
         import hashlib
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
-        for v in (self.job, self.grip, self.place_yaw, self.place_turn, self.lower_started, self.look_phase, self.look_since,
+        for v in (self.job, self.grip, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
+                  self.home_until, self.stow_from, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.released_at, self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose):
             h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())

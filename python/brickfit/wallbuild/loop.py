@@ -32,6 +32,7 @@ POSITION_TOLERANCE = 0.03   # m, in the ground plane: a brick within this of its
 YAW_TOLERANCE = float(np.radians(2.0))
 ON_SLOT = 0.10              # m: a released brick resting further from its slot (or off its layer) is not placed
 LAYER_TOLERANCE = 0.02      # m in height
+UPRIGHT_TOLERANCE = float(np.radians(10.0))  # its z axis this near the vertical (either way up)
 
 
 @dataclass(frozen=True)
@@ -93,7 +94,7 @@ class Truth:
 def score_bricks(arena: Arena, truth: Truth, start: float = 0.0) -> list[dict[str, Any]]:
     """Per job of the plan: the brick released for it (the last one), its resting pose against the
     slot: ``position_error_m`` (ground plane), ``height_error_m``, ``yaw_error_rad`` (modulo pi),
-    ``placed`` (resting on its slot: within ON_SLOT and LAYER_TOLERANCE), ``within_tolerance``
+    ``placed`` (resting on its slot, upright: within ON_SLOT, LAYER_TOLERANCE, UPRIGHT_TOLERANCE), ``within_tolerance``
     (POSITION_TOLERANCE and YAW_TOLERANCE), ``time_s`` since the previous release."""
     last = {r.job: r for r in truth.releases}
     out, previous = [], start
@@ -110,9 +111,11 @@ def score_bricks(arena: Arena, truth: Truth, start: float = 0.0) -> list[dict[st
             yaw_err = abs(wrap_angle(2 * d) / 2)
             pos = float(np.hypot(e[0], e[1]))
             colour_ok = arena.colours.get(r.body) == slot.colour
-            placed = bool(colour_ok and pos <= ON_SLOT and abs(e[2]) <= LAYER_TOLERANCE)
+            # upright: the section is square, so a brick rolled a quarter turn would pass the height
+            upright = bool(abs(T[2, 2]) > np.cos(UPRIGHT_TOLERANCE))
+            placed = bool(colour_ok and upright and pos <= ON_SLOT and abs(e[2]) <= LAYER_TOLERANCE)
             entry.update({"placed": placed, "position_error_m": pos, "height_error_m": float(e[2]),
-                          "yaw_error_rad": float(yaw_err), "time_s": r.time - previous, "released_at_s": r.time,
+                          "yaw_error_rad": float(yaw_err), "upright": upright, "time_s": r.time - previous, "released_at_s": r.time,
                           "brick_colour": arena.colours.get(r.body),
                           "within_tolerance": bool(placed and pos <= POSITION_TOLERANCE and yaw_err <= YAW_TOLERANCE),
                           "rest_xy": [float(T[0, 3]), float(T[1, 3])], "rest_yaw": float(planar_yaw(T)),

@@ -29,8 +29,10 @@ def _one(cfg: BuildConfig) -> dict[str, Any]:
 
 def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     """The sweep's figures (simulation time): the share of complete builds, the placement
-    errors of the placed bricks (ground plane, yaw), the time per brick."""
+    errors of the placed bricks (ground plane, yaw) and of every released one, the time per
+    placed brick (since the release before it)."""
     placed = [b for r in records for b in r.get("bricks", []) if b.get("placed")]
+    released = [b for r in records for b in r.get("bricks", []) if "position_error_m" in b]
     pos = [b["position_error_m"] for b in placed]
     yaw = [b["yaw_error_rad"] for b in placed]
     times = [b["time_s"] for b in placed]
@@ -45,6 +47,10 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
         "median_placement_error_m": med(pos), "max_placement_error_m": max(pos) if pos else None,
         "median_yaw_error_rad": med(yaw), "max_yaw_error_rad": max(yaw) if yaw else None,
         "median_time_per_brick_s": med(times),
+        # every brick let go at its slot, placed or not (off it by more than ON_SLOT, tipped, ...)
+        "bricks_released": len(released),
+        "median_released_error_m": med([b["position_error_m"] for b in released]),
+        "max_released_error_m": max((b["position_error_m"] for b in released), default=None),
         "failures": [{"seed": r["seed"], **f} for r in records for f in r.get("failures", [])],
     }
 
