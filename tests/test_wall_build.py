@@ -123,3 +123,28 @@ def test_build_settings_name_what_is_wrong():
         BuildConfig(pattern=WallPattern((("red",),), (1,)))
     with pytest.raises(ValueError, match="n_bricks"):
         wall_net(0)
+
+
+def test_the_summary_counts_complete_builds_and_every_released_brick():
+    from brickfit.wallbuild.runner import summarise
+
+    placed = {"placed": True, "within_tolerance": True, "position_error_m": 0.01, "yaw_error_rad": 0.01, "time_s": 30.0}
+    off = {"placed": False, "within_tolerance": False, "position_error_m": 0.4, "yaw_error_rad": 0.2, "time_s": 20.0}
+    records = [{"seed": 0, "complete": True, "bricks_requested": 1, "bricks": [placed]},
+               {"seed": 1, "complete": False, "bricks_requested": 2, "bricks": [off, {"placed": False}],
+                "failures": [{"stage": "failed", "reason": "trial time out in search"}]}]
+    s = summarise(records)
+    assert s["builds"] == 2 and s["builds_complete"] == 1 and s["success_rate"] == 0.5
+    assert s["bricks_requested"] == 3 and s["bricks_placed"] == 1 and s["bricks_released"] == 2
+    assert s["max_placement_error_m"] == 0.01 and s["max_released_error_m"] == 0.4
+    assert s["failures"] == [{"seed": 1, "stage": "failed", "reason": "trial time out in search"}]
+
+
+def test_the_cli_names_a_bad_pattern_file(tmp_path, capsys):
+    from brickfit.cli import main
+
+    bad = tmp_path / "p.json"
+    bad.write_text('{"layers": [["red", "purple"]], "orange": [0]}')
+    with pytest.raises(SystemExit):
+        main(["wall", "--pattern", str(bad), "--out", str(tmp_path / "out")])
+    assert "layers[0][1]" in capsys.readouterr().err

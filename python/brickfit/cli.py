@@ -97,6 +97,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                       help="a pattern file (JSON: {\"layers\": [[colour, ...], ...], \"orange\": [0, ...]}) "
                            "instead of MBZIRC's rule")
     wall.add_argument("--workers", type=int, default=1, help="builds run in parallel")
+    wall.add_argument("--video", action="store_true",
+                      help="also a video of the first build: the wrist camera beside a view of the arena")
     wall.add_argument("--time-per-brick", type=float, default=90.0, metavar="S",
                       help="simulation seconds a build may take, per brick of its pattern (default 90)")
     wall.add_argument("--odometry-drift", type=float, default=0.01, metavar="D",
@@ -111,7 +113,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             pattern = load_pattern(args.pattern) if args.pattern is not None else None
             base = BuildConfig(layers=args.layers if pattern is None else len(pattern.layers), pattern=pattern,
                                odometry_drift=args.odometry_drift, time_per_brick=args.time_per_brick)
-            summary = run_builds(args.builds, args.seed, args.out, args.workers, base)
+            summary = run_builds(args.builds, args.seed, args.out, args.workers, base, video=args.video)
         except ValueError as e:
             parser.error(str(e))
         print(f"{summary['builds_complete']}/{summary['builds']} builds complete; "

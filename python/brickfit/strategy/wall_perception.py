@@ -46,7 +46,7 @@ PIXEL_STEP = 2           # every second pixel of the mask, in each direction
 MIN_BLOB = 30            # px: smaller purple blobs are left out
 GROUND_REACH = 3         # px: a plate pixel this near bare ground is on the plate's outline
 GROUND_SAT = 40          # bare ground's saturation is below this (0-255)
-EDGE_BAND = 0.03         # m: in a bin, the outline points within this of the nearest are the near edge's
+EDGE_BAND = 0.015        # m: in a bin, the outline points within this of the nearest are the near edge's
 
 
 def ground_points(mask: npt.NDArray[np.bool_], camera: brickfit.CameraIntrinsics,
@@ -113,15 +113,13 @@ def robust_line(points: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64
 
 def end_position(r: npt.NDArray[np.float64], end: float) -> Optional[float]:
     """Where the rgb segment ends (x, in a frame whose x axis is its near edge), from outline
-    points ``r``: at the corner (``end`` 0) the orange segment's outer edge, the line x = 0
-    from y = 0.4 on (per 5 cm of y the smallest x, their median); at the free end (4 m) the
-    short edge, per 5 cm of y across the segment the largest x. None when too little is seen."""
-    if end == 0.0:
-        sel = r[(r[:, 1] > 0.5) & (r[:, 1] < 2.0) & (np.abs(r[:, 0]) < END_WINDOW)]
-        pick = np.min
-    else:
-        sel = r[(r[:, 1] > 0.05) & (r[:, 1] < 0.35) & (np.abs(r[:, 0] - SEGMENT_LENGTH) < END_WINDOW)]
-        pick = np.max
+    points ``r``: its short edge there (per 5 cm across the segment, y 0.05-0.35 m, the
+    smallest x at the corner, ``end`` 0, the largest at the free end, 4 m; their median). At
+    the corner that edge goes on as the orange segment's outer edge, but the orange segment's
+    *inner* edge lies 0.4 m further in (x = 0.4 from y = 0.4 on) and is the one seen when the
+    outer is hidden: only the rgb segment's own width is used. None when too little is seen."""
+    sel = r[(r[:, 1] > 0.05) & (r[:, 1] < 0.35) & (np.abs(r[:, 0] - end) < END_WINDOW)]
+    pick = np.min if end == 0.0 else np.max
     if len(sel) < 20:
         return None
     bins = np.floor(sel[:, 1] / BIN).astype(np.int64)

@@ -65,14 +65,16 @@ class WallConfig:
     end_tries: int = 3              # surveys that must see the end before one without it is taken
     end_scan: float = 0.6           # m: the end is also looked for this far either side
     end_view: float = 2.2           # m: the slot this near an end of the segment: look at that end
-    # m: the brick's bottom above its slot before it is lowered (high enough that the move there
-    # from the survey's posture does not sweep the brick through the laid ones: at 5 cm it did)
-    hover: float = 0.15
-    lower_speed: float = 0.06       # m/s
+    # m: the brick's bottom above its slot's surface before it is lowered: above the tops of the
+    # laid bricks beside it (0.2 m), so that the move there from the survey's posture does not
+    # sweep the held brick through them (at 5 and 15 cm it knocked the previous brick away)
+    hover: float = 0.26
+    lower_speed: float = 0.08       # m/s
     press: float = 0.003            # m: lowered this far below the slot's surface
     lower_timeout: float = 5.0      # s
     hover_timeout: float = 3.0      # s above the slot: then within 2 cm of it will do
     set_down_tolerance: float = 0.004  # m: the magnet (encoders and the arm's model) this near its target to let go
+    leave_distance: float = 1.4    # m from the slot the base backs out to before it turns for the pile
     home_time: float = 1.5          # s with the arm going to HOME_Q before a search
     release_time: float = 0.4       # s with the magnet off before the arm withdraws
     withdraw_rise: float = 0.12     # m straight up after the release
@@ -145,6 +147,7 @@ class WallPolicy(NonstopPolicy):
         self.stow_started = 0.0
         self.carry_turn = 0
         self.home_until = 0.0
+        self.leave_xy: Optional[npt.NDArray[np.float64]] = None
         self.released_at: Optional[float] = None
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
@@ -445,6 +448,7 @@ class WallPolicy(NonstopPolicy):
         self.inspected_pose = None
 
     def _finish_inspect(self) -> None:
+        self.leave_xy = self.T_odom_slot()[:2, 3].copy()
         placement = self.placements[-1]
         if self.inspected_pose is not None:
             T_slot = self.T_odom_slot()
@@ -514,6 +518,14 @@ class WallPolicy(NonstopPolicy):
                     self.inspected_pose = min(near, key=lambda t: np.linalg.norm(t.T_world_brick[:2, 3]
                                                                                   - target[:2])).T_world_brick.copy()
             return self.control.stop()
+        if stage == "search" and self.leave_xy is not None:
+            # first back straight out from the wall (turning on the spot beside the laid bricks,
+            # the base knocked the one just laid 0.5 m away), the arm going home meanwhile
+            if float(np.linalg.norm(self.leave_xy - s.T_odom_base[:2, 3])) < w.leave_distance - 0.05:
+                self.control.set_arm(HOME_Q)
+                return self.control.drive_to(s, self.leave_xy, w.leave_distance)
+            self.leave_xy = None
+            self.home_until = s.time + w.home_time
         if stage == "search" and s.time < self.home_until:
             self.control.set_arm(HOME_Q)
             return self.control.drive_to(s, self.target_xy(), self.cfg.standoff + self.cfg.observe_margin)
@@ -528,7 +540,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.stow_from, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
+                  self.home_until, self.leave_xy, self.stow_from, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.released_at, self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose):
             h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
