@@ -67,12 +67,14 @@ class WallConfig:
     end_view: float = 2.2           # m: the slot this near an end of the segment: look at that end
     # m: the brick's bottom above its slot's surface before it is lowered: above the tops of the
     # laid bricks beside it (0.2 m), so that the move there from the survey's posture does not
-    # sweep the held brick through them (at 5 and 15 cm it knocked the previous brick away)
-    hover: float = 0.26
+    # sweep the held brick through them (at 5 and 15 cm it knocked the previous brick away); at
+    # 0.26 m some slots were out of the arm's reach (3.3 cm off, build seed 2)
+    hover: float = 0.22
     lower_speed: float = 0.08       # m/s
     press: float = 0.003            # m: lowered this far below the slot's surface
     lower_timeout: float = 5.0      # s
-    hover_timeout: float = 3.0      # s above the slot: then within 2 cm of it will do
+    hover_timeout: float = 3.0      # s above the slot: then within hover_reach of it will do
+    hover_reach: float = 0.05       # m
     set_down_tolerance: float = 0.004  # m: the magnet (encoders and the arm's model) this near its target to let go
     leave_distance: float = 1.4    # m from the slot the base backs out to before it turns for the pile
     home_time: float = 1.5          # s with the arm going to HOME_Q before a search
@@ -210,10 +212,11 @@ class WallPolicy(NonstopPolicy):
             "arrived": lambda p: p.at_standoff(),
             "surveyed": lambda p: p.survey_ok and p.at_standoff(),
             "realign": lambda p: p.survey_ok and not p.at_standoff(),
-            "over_slot": lambda p: (p.reach_err < p.cfg.ik_tolerance and p.control.settled(p.sensors, p.reach_q,
-                                                                                          p.cfg.grasp_tolerance)
-                                    and (p.magnet_error() < 2 * w.set_down_tolerance
-                                         or (p.in_stage_for() > w.hover_timeout and p.magnet_error() < 0.02))),
+            # above the slot; after hover_timeout, near it will do (the lowering solves its
+            # targets again on the way down, where the arm reaches better)
+            "over_slot": lambda p: p.control.settled(p.sensors, p.reach_q, p.cfg.grasp_tolerance) and (
+                (p.reach_err < p.cfg.ik_tolerance and p.magnet_error() < 2 * w.set_down_tolerance)
+                or (p.in_stage_for() > w.hover_timeout and p.reach_err < w.hover_reach and p.magnet_error() < 0.02)),
             "set_down": lambda p: p.now - p.lower_started > (w.hover + w.press) / w.lower_speed and (
                 p.magnet_error() < w.set_down_tolerance or p.now - p.lower_started > w.lower_timeout),
             "let_go": lambda p: p.in_stage_for() >= w.release_time,
