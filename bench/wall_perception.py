@@ -20,45 +20,14 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import common  # noqa: E402
-from brickfit.geometry import planar_transform, planar_yaw  # noqa: E402
-from brickfit.sim.camera import RgbdCamera, look_at  # noqa: E402
-from brickfit.sim.scene import BrickScene  # noqa: E402
-from brickfit.sim.wall import add_wall_base  # noqa: E402
-from brickfit.strategy.interface import CameraFrame  # noqa: E402
-from brickfit.strategy.wall_perception import WallEstimator  # noqa: E402
-from brickfit.trials.scenario import scaled_intrinsics  # noqa: E402
-
-
-def one(seed: int) -> dict:
-    rng = np.random.default_rng(seed)
-    intr = scaled_intrinsics(640, 480)
-    with BrickScene() as scene:
-        T_world_wall = planar_transform(-2.2, -2.0, 0.0, np.pi / 2 + rng.uniform(-0.05, 0.05))
-        add_wall_base(scene, T_world_wall)
-        camera = RgbdCamera(intr, seed=seed)
-        x_slot = float(rng.uniform(0.3, 1.8))
-        prior = T_world_wall @ planar_transform(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0.0,
-                                                rng.uniform(-0.05, 0.05))
-        est = WallEstimator(intr, prior)
-        est.start_survey()
-        for target_x in (0.0, x_slot):
-            target = (T_world_wall @ [target_x, 0.0, 0.0, 1.0])[:3]
-            T = look_at((T_world_wall @ [x_slot, -0.55, 0.9, 1.0])[:3], target - [0.0, 0.0, 0.25])
-            for _ in range(2):
-                f = camera.render(scene, T)
-                est.observe(CameraFrame(f.rgb, f.depth, T, 0.0))
-        ok = est.fit(end=0.0)
-        E = np.linalg.inv(T_world_wall) @ est.T_odom_wall
-        return {"seed": seed, "fitted": bool(ok), "end_seen": est.last_fit.get("end_seen") is not None,
-                "along_m": float(E[0, 3]), "across_m": float(E[1, 3]), "yaw_rad": float(planar_yaw(E)),
-                "slot_x_m": x_slot}
+from brickfit.wallbuild.survey_check import survey_from_standoff  # noqa: E402
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=20)
     args = ap.parse_args()
-    rows = [one(s) for s in range(args.seeds)]
+    rows = [survey_from_standoff(s) for s in range(args.seeds)]
     ok = [r for r in rows if r["fitted"]]
     absmax = (lambda k: float(max(abs(r[k]) for r in ok)) if ok else None)
     absmed = (lambda k: float(np.median([abs(r[k]) for r in ok])) if ok else None)

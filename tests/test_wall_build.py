@@ -7,10 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from brickfit.geometry import planar_transform, planar_yaw
-from brickfit.sim.camera import RgbdCamera, look_at
-from brickfit.sim.scene import BrickScene
-from brickfit.sim.wall import WallPattern, add_wall_base
+from brickfit.geometry import planar_transform
+from brickfit.sim.wall import WallPattern
 from brickfit.strategy.interface import CameraFrame
 from brickfit.strategy.nets import _t
 from brickfit.strategy.petri import PetriNet
@@ -18,6 +16,7 @@ from brickfit.strategy.wall_net import CARRYING_STAGES, DRIVING_STAGES, wall_net
 from brickfit.strategy.wall_perception import WallEstimator
 from brickfit.trials.scenario import scaled_intrinsics
 from brickfit.wallbuild.loop import BuildConfig
+from brickfit.wallbuild.survey_check import survey_from_standoff
 
 
 def test_the_wall_net_reaches_no_forbidden_marking():
@@ -77,32 +76,15 @@ def test_a_dropped_brick_leads_to_a_new_pick_not_a_stuck_robot():
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_the_base_is_seen_within_a_centimetre(seed):
-    """A camera 0.9 m up, 0.55 m out from the near edge, looks at the segment's corner end
-    and then at a slot; the prior is off by up to 10 cm and 3 degrees; the estimate of the wall
-    frame is within 1.5 cm along, 1.5 cm across and 0.5 degrees of the truth (measured: 1.5-2.9
-    mm, 4.2-7.4 mm, 0.15-0.20 degrees)."""
-    rng = np.random.default_rng(seed)
-    intr = scaled_intrinsics(640, 480)
-    with BrickScene() as scene:
-        T_world_wall = planar_transform(-2.2, -2.0, 0.0, np.pi / 2 + rng.uniform(-0.05, 0.05))
-        add_wall_base(scene, T_world_wall)
-        camera = RgbdCamera(intr, seed=seed)
-        x_slot = rng.uniform(0.3, 1.8)
-        prior = T_world_wall @ planar_transform(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0.0,
-                                                rng.uniform(-0.05, 0.05))
-        est = WallEstimator(intr, prior)
-        est.start_survey()
-        for target_x in (0.0, x_slot):
-            target = (T_world_wall @ [target_x, 0.0, 0.0, 1.0])[:3]
-            T_world_camera = look_at((T_world_wall @ [x_slot, -0.55, 0.9, 1.0])[:3], target - [0.0, 0.0, 0.25])
-            for _ in range(2):
-                f = camera.render(scene, T_world_camera)
-                assert est.observe(CameraFrame(f.rgb, f.depth, T_world_camera, 0.0)) > 0
-        assert est.fit(end=0.0)
-        E = np.linalg.inv(T_world_wall) @ est.T_odom_wall
-        assert abs(E[0, 3]) < 0.015 and abs(E[1, 3]) < 0.015
-        assert abs(np.degrees(planar_yaw(E))) < 0.5
-        assert est.last_fit["end_seen"] is not None
+    """From the placing stand-off, the corner end and then a slot in view, the prior off by up
+    to 10 cm and 3 degrees (brickfit.wallbuild.survey_check): the wall frame within 1.5 cm
+    along and across and 0.5 degrees of the truth (bench/results/wall_perception.json: max
+    5.9 mm, 7.4 mm, 0.20 degrees over 10 seeds)."""
+    r = survey_from_standoff(seed)
+    assert all(n > 0 for n in r["pixels"])
+    assert r["fitted"] and r["end_seen"]
+    assert abs(r["along_m"]) < 0.015 and abs(r["across_m"]) < 0.015
+    assert abs(np.degrees(r["yaw_rad"])) < 0.5
 
 
 def test_an_empty_view_fits_nothing_and_keeps_the_prior():

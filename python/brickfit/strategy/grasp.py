@@ -82,7 +82,7 @@ class GraspPolicy:
     def tick(self) -> str:
         """One control step: read the sensors, track, fire the net, act. Returns the stage."""
         s = self.sensors = self.control.robot.read()
-        self.estimator.update(s.frame, s.time)
+        self.perceive(s)
         self.net.step(self, time=s.time)
         stage = self.stage()
         speed = self._activity(stage, s)
@@ -91,6 +91,10 @@ class GraspPolicy:
         self.log.base_speed_cmd.append(speed)
         self.log.stage.append(stage)
         return stage
+
+    def perceive(self, s: Sensors) -> None:
+        """The step's perception, before the net fires: the brick's estimator takes the frame."""
+        self.estimator.update(s.frame, s.time)
 
     def wants_frame(self) -> bool:
         """Whether the next control step reads a camera frame: while estimating, in every stage

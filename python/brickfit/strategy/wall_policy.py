@@ -461,19 +461,11 @@ class WallPolicy(NonstopPolicy):
         self.inspector = None
 
     # --- the control step ----------------------------------------------------------------------
-    def tick(self) -> str:
-        s = self.sensors = self.control.robot.read()
-        stage = self.stage()
-        if stage in ("search", "track", "reach", "descend"):
+    def perceive(self, s: Sensors) -> None:
+        """The pile's estimator takes the frame only while picking (the survey and the
+        inspection read theirs in their stages' activities)."""
+        if self.stage() in ("search", "track", "reach", "descend"):
             self.estimator.update(s.frame, s.time)
-        self.net.step(self, time=s.time)
-        stage = self.stage()
-        speed = self._activity(stage, s)
-        self.log.t.append(s.time)
-        self.log.distance_est.append(self.distance())
-        self.log.base_speed_cmd.append(speed)
-        self.log.stage.append(stage)
-        return stage
 
     def wants_frame(self) -> bool:
         stage = self.stage()
