@@ -142,9 +142,12 @@ class GraspPolicy:
     def grip_missed(self) -> bool:
         return not self.contact() and self.in_stage_for() > self.cfg.grip_timeout
 
+    def contact_lost(self) -> bool:
+        """The magnet's contact gone for at least ``contact_debounce`` (watched by _watch_lift)."""
+        return self.contact_lost_since is not None and self.now - self.contact_lost_since >= self.cfg.contact_debounce
+
     def lift_failed(self) -> bool:
-        lost = self.contact_lost_since is not None and self.now - self.contact_lost_since >= self.cfg.contact_debounce
-        return lost or (self.up_since is None and self.in_stage_for() > self.cfg.lift_timeout)
+        return self.contact_lost() or (self.up_since is None and self.in_stage_for() > self.cfg.lift_timeout)
 
     def _guards(self) -> dict[str, Callable[["GraspPolicy"], bool]]:
         # the guards read p.cfg when they run (a wall build changes it per brick)

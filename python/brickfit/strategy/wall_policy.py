@@ -128,10 +128,9 @@ class WallPolicy(NonstopPolicy):
         self.base_cfg = config if config is not None else StrategyConfig()
         self.job = -1
         self.wall_view = WallEstimator(camera, self.T_odom_map @ self.T_map_wall)
-        self.grip: Optional[tuple[npt.NDArray[np.float64], float]] = None  # (offset in the magnet's yaw frame, yaw)
+        self.grip_yaw = 0.0  # the brick's yaw less the magnet's at the grip (rad)
         self.place_yaw = 0.0
         self.place_turn = 0
-        self.place_point: Optional[npt.NDArray[np.float64]] = None
         self.lower_started = 0.0
         self.look_phase = 0
         self.look_since = 0.0
@@ -150,7 +149,6 @@ class WallPolicy(NonstopPolicy):
         self.carry_turn = 0
         self.home_until = 0.0
         self.leave_xy: Optional[npt.NDArray[np.float64]] = None
-        self.released_at: Optional[float] = None
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
                          self._config_for(brickfit.Brick.mbzirc(first)), check_guards, PileEstimator)
@@ -195,10 +193,6 @@ class WallPolicy(NonstopPolicy):
         target = kin.T_base_magnet(self.reach_q)[:3, 3]
         return float(np.linalg.norm(kin.T_base_magnet(self.sensors.arm_q)[:2, 3] - target[:2]))
 
-    def lost_brick(self) -> bool:
-        lost = self.contact_lost_since is not None and self.now - self.contact_lost_since >= self.cfg.contact_debounce
-        return lost
-
     # --- guards --------------------------------------------------------------------------------
     def _guards(self) -> dict[str, Callable[["WallPolicy"], bool]]:
         guards = super()._guards()
@@ -226,8 +220,8 @@ class WallPolicy(NonstopPolicy):
             "recovered_away": lambda p: p.in_stage_for() >= p.cfg.retreat_time,
         })
         for s in CARRYING_STAGES:
-            guards[f"dropped_{s}"] = lambda p: p.lost_brick()
-            guards[f"give_up_{s}"] = lambda p: p.lost_brick()
+            guards[f"dropped_{s}"] = lambda p: p.contact_lost()
+            guards[f"give_up_{s}"] = lambda p: p.contact_lost()
         return guards
 
     # --- actions -------------------------------------------------------------------------------
@@ -247,7 +241,7 @@ class WallPolicy(NonstopPolicy):
             "arrived": lambda p: p._start_survey(),
             "surveyed": lambda p: p._start_place(),
             "over_slot": lambda p: setattr(p, "lower_started", p.now),
-            "set_down": lambda p: p._release(),
+            "set_down": lambda p: p.control.set_magnet(False),
             "let_go": lambda p: p._start_withdraw(),
             "withdrawn": lambda p: p._start_inspect(),
             "inspected": lambda p: p._finish_inspect(),
@@ -270,7 +264,7 @@ class WallPolicy(NonstopPolicy):
         self.goal_xy = (self.T_odom_map @ np.array([xy[0], xy[1], 0.0, 1.0]))[:2]
         self.estimator.region = (self.goal_xy.copy(), self.wall.pile_radius)
         self._start_reach()
-        self.grip = None
+        self.grip_yaw = 0.0
         self.home_until = self.now + self.wall.home_time
 
     def _recovered(self) -> None:
@@ -282,8 +276,7 @@ class WallPolicy(NonstopPolicy):
         s = self.sensors
         T_odom_magnet = s.T_odom_base @ self.robot_kinematics().T_base_magnet(s.arm_q)
         self.T_magnet_brick = np.linalg.inv(T_odom_magnet) @ self.estimator.T_odom_brick
-        self.grip = (self.T_magnet_brick[:3, 3].copy(), wrap_angle(planar_yaw(self.estimator.T_odom_brick)
-                                                                  - self.grasp_yaw))
+        self.grip_yaw = wrap_angle(planar_yaw(self.estimator.T_odom_brick) - self.grasp_yaw)
 
     def stow_share(self, s: Sensors) -> float:
         """How far along its straight line the stow's target is (1: at the carry posture)."""
@@ -293,6 +286,10 @@ class WallPolicy(NonstopPolicy):
         span = float(np.linalg.norm(goal - self.stow_from))
         return 1.0 if span < 1e-6 else min(1.0, self.wall.stow_speed * (s.time - self.stow_started) / span)
 
+    def _carry_yaw(self, s: Sensors) -> float:
+        """The magnet's yaw that puts the held brick's long axis across the base."""
+        return planar_yaw(s.T_odom_base) + np.pi / 2 - self.grip_yaw
+
     def _carry_solution(self, s: Sensors) -> npt.NDArray[np.float64]:
         """The carry posture, the brick's long axis across the base: reached along a straight
         line from where the lift ended (at ``stow_speed``, solved each step), so the brick
@@ -301,7 +298,7 @@ class WallPolicy(NonstopPolicy):
         goal = (Tb @ np.array([*self.wall.carry, 1.0]))[:3]
         start = self.stow_from if self.stow_from is not None else goal
         share = self.stow_share(s)
-        yaw = planar_yaw(Tb) + np.pi / 2 - (self.grip[1] if self.grip is not None else 0.0) + self.carry_turn * np.pi
+        yaw = self._carry_yaw(s) + self.carry_turn * np.pi
         q, _ = self.robot_kinematics().solve_ik(Tb, s.arm_q, start + share * (goal - start), yaw=yaw)
         return q
 
@@ -311,8 +308,7 @@ class WallPolicy(NonstopPolicy):
     def _start_stow(self) -> None:
         # of the two carry yaws (the brick the same turned by pi), the one nearer the grip's: the
         # wrist does not spin the brick half a turn just above its neighbours
-        base = planar_yaw(self.sensors.T_odom_base) + np.pi / 2 - (self.grip[1] if self.grip is not None else 0.0)
-        self.carry_turn = int(abs(wrap_angle(base - self.grasp_yaw)) > np.pi / 2)
+        self.carry_turn = int(abs(wrap_angle(self._carry_yaw(self.sensors) - self.grasp_yaw)) > np.pi / 2)
         self.stow_from = self.control.magnet_position(self.sensors)
         self.stow_started = self.now
         self.carry_q = self._carry_solution(self.sensors)
@@ -324,13 +320,17 @@ class WallPolicy(NonstopPolicy):
         self.look_phase, self.look_since, self.look_pooled, self.look_q = 0, self.now, 0, None
         self.survey_ok = False
 
+    def _slot_and_end(self) -> tuple[float, float]:
+        """The slot's x along the segment (wall frame) and the segment's end nearer it."""
+        x = float(self.jobs[self.job].T_wall_slot[0, 3])
+        return x, (0.0 if x < SEGMENT_LENGTH / 2 else SEGMENT_LENGTH)
+
     def _look_targets(self) -> list[npt.NDArray[np.float64]]:
         """Where the survey aims the camera (odometry frame): the nearer end of the segment
         when the slot is near enough to it, where the estimate has it and ``end_scan`` either
         side (the odometry's drift over a trip can put it half a metre off), then the slot's
         stretch of the near edge."""
-        x = float(self.jobs[self.job].T_wall_slot[0, 3])
-        end = 0.0 if x < SEGMENT_LENGTH / 2 else SEGMENT_LENGTH
+        x, end = self._slot_and_end()
         targets = []
         if abs(x - end) <= self.wall.end_view:
             for d in (0.0, self.wall.end_scan, -self.wall.end_scan):
@@ -397,8 +397,7 @@ class WallPolicy(NonstopPolicy):
             self.look_phase += 1
             self.look_since, self.look_pooled, self.look_q = s.time, 0, None
             if self.look_phase == len(targets):
-                x = float(self.jobs[self.job].T_wall_slot[0, 3])
-                end = 0.0 if x < SEGMENT_LENGTH / 2 else SEGMENT_LENGTH
+                x, end = self._slot_and_end()
                 wanted = end if abs(x - end) <= self.wall.end_view else None
                 fitted = self.wall_view.fit(wanted)
                 self.survey_tries += 1
@@ -436,10 +435,6 @@ class WallPolicy(NonstopPolicy):
         # the half turn is chosen once (re-chosen each step, two near-equal ones made the arm swing
         # between them and never settle over the slot)
         self.reach_q, self.reach_err, self.place_yaw, self.place_turn = self._place_pose(self.sensors, self.wall.hover)
-
-    def _release(self) -> None:
-        self.control.set_magnet(False)
-        self.released_at = self.now
 
     def _start_withdraw(self) -> None:
         s = self.sensors
@@ -534,10 +529,10 @@ class WallPolicy(NonstopPolicy):
         import hashlib
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
-        for v in (self.job, self.grip, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
+        for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
                   self.home_until, self.leave_xy, self.stow_from, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
-                  self.released_at, self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose):
+                  self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose):
             h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
         return h.digest()
 

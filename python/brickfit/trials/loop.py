@@ -53,6 +53,22 @@ def _apply(robot: Robot, commands: list[Command], dt: float) -> None:
             robot.set_magnet(c.on)
 
 
+def sense(robot: Robot, odometry: WheelOdometry, camera: RgbdCamera, scene: BrickScene, iface: SimRobotInterface,
+          now: float, wants_frame: bool) -> tuple[Any, np.ndarray, np.ndarray]:
+    """One step's sensing: the odometry advanced, the camera rendered when the strategy reads
+    a frame (else None), the snapshot published to the strategy's interface. Returns (frame,
+    T_world_camera, T_odom_camera). Shared by the grasp trials and the wall builds."""
+    T_world_base = robot.T_world_base()
+    T_odom_base = odometry.update(T_world_base)
+    T_world_camera = robot.T_world_camera()
+    f = camera.render(scene, T_world_camera, stamp=now) if wants_frame else None
+    T_odom_camera = T_odom_base @ np.linalg.inv(T_world_base) @ T_world_camera
+    iface.publish(Sensors(now, _frozen(T_odom_base), _frozen(robot.arm_angles()), robot.magnet_switched_on,
+                          robot.magnet_contact(), None if f is None else
+                          CameraFrame(_frozen(f.rgb), _frozen(f.depth), _frozen(T_odom_camera), now)))
+    return f, T_world_camera, T_odom_camera
+
+
 def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None, video: Optional[str] = None,
               check_guards: bool = False, observer: Optional[Callable[[GraspPolicy], None]] = None,
               rerun: bool = False, rerun_save: Optional[str] = None) -> dict[str, Any]:
@@ -115,18 +131,12 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
         wall0 = wallclock.perf_counter()
         while steps <= cfg.timeout * PHYSICS_HZ:
             now = steps / PHYSICS_HZ
-            T_world_base = robot.T_world_base()
-            T_odom_base = odometry.update(T_world_base)
             # The camera renders only for a step that reads its frame (GraspPolicy.wants_frame).
             # Up to the first step it skips, the images and their noise are those the camera
             # gave when it rendered every step; after a skip (a retry searching again) the noise
             # differs, as its generator did not advance over the skipped steps.
-            T_world_camera = robot.T_world_camera()
-            f = camera.render(scene, T_world_camera, stamp=now) if strategy.wants_frame() else None
-            T_odom_camera = T_odom_base @ np.linalg.inv(T_world_base) @ T_world_camera
-            iface.publish(Sensors(now, _frozen(T_odom_base), _frozen(robot.arm_angles()), robot.magnet_switched_on,
-                                  robot.magnet_contact(), None if f is None else
-                                  CameraFrame(_frozen(f.rgb), _frozen(f.depth), _frozen(T_odom_camera), now)))
+            f, T_world_camera, T_odom_camera = sense(robot, odometry, camera, scene, iface, now,
+                                                     strategy.wants_frame())
             frames_rendered += f is not None
             t0 = wallclock.perf_counter()
             stage = strategy.tick()

@@ -20,10 +20,9 @@ from brickfit.sim.robot import Robot
 from brickfit.sim.scene import BrickScene
 from brickfit.sim.wall import WallPattern, mbzirc_pattern
 from brickfit.strategy import StrategyConfig
-from brickfit.strategy.interface import CameraFrame, Sensors
 from brickfit.strategy.wall_policy import WallConfig, WallPolicy
 from brickfit.trials.interface import SimRobotInterface
-from brickfit.trials.loop import PHYSICS_HZ, _apply, _frozen
+from brickfit.trials.loop import PHYSICS_HZ, _apply, sense
 from brickfit.trials.odometry import WheelOdometry
 from brickfit.trials.scenario import scaled_intrinsics
 from brickfit.wallbuild.arena import Arena, build_arena, slot_in_world
@@ -161,14 +160,7 @@ def run_build(cfg: BuildConfig, wall: Optional[WallConfig] = None, strategy_conf
         wall0 = wallclock.perf_counter()
         while steps <= timeout * PHYSICS_HZ:
             now = steps / PHYSICS_HZ
-            T_world_base = robot.T_world_base()
-            T_odom_base = odometry.update(T_world_base)
-            T_world_camera = robot.T_world_camera()
-            f = camera.render(scene, T_world_camera, stamp=now) if policy.wants_frame() else None
-            T_odom_camera = T_odom_base @ np.linalg.inv(T_world_base) @ T_world_camera
-            iface.publish(Sensors(now, _frozen(T_odom_base), _frozen(robot.arm_angles()), robot.magnet_switched_on,
-                                  robot.magnet_contact(), None if f is None else
-                                  CameraFrame(_frozen(f.rgb), _frozen(f.depth), _frozen(T_odom_camera), now)))
+            f, _, _ = sense(robot, odometry, camera, scene, iface, now, policy.wants_frame())
             stage = policy.tick()
             if observer is not None:
                 observer(policy)
