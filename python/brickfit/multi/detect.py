@@ -46,6 +46,14 @@ PART_SLACK = 0.03       # m, plus 3 % of the size: a tile this much shorter than
 POSITION_FLOOR = 0.003  # m: the least position sigma a detection claims (depth noise is correlated)
 DEPTH_FLOOR_SHARE = 0.5  # ... and at least this share of the depth noise at the brick's range
 YAW_FLOOR = np.radians(0.5)
+# A vertical face of the box fixes the fit along its normal only when its points were seen:
+# at least FACE_POINTS within FACE_BAND of its plane, below the top face and off the other
+# axis's faces. Without them the interior points stop a grid step short of the box's edges and
+# the box slides between them at no cost: the depth fit's covariance, from a piecewise cost,
+# does not know it (a brick between touching neighbours, a row's far side).
+FACE_POINTS = 8
+FACE_BAND = 0.03        # m
+FREE_VARIANCE = 1e6     # m^2: a direction nothing fixed (capped by Detector._detection)
 
 
 def _slack(size: float) -> float:
@@ -416,6 +424,37 @@ def _on_layer(T_world_fit: npt.NDArray[np.float64], layer: int, brick: _core.Bri
     return planar_transform(T_world_fit[0, 3], T_world_fit[1, 3], z, planar_yaw(T_world_fit))
 
 
+def face_support(T_world_box: npt.NDArray[np.float64], size: tuple[float, float, float],
+                 points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
+                 eye_world: npt.NDArray[np.float64]) -> tuple[bool, bool]:
+    """Whether the box's vertical face that looks at the eye, along its x (length) and along
+    its y, was seen (FACE_POINTS): only then does the depth fix the box along that axis."""
+    R, c = T_world_box[:3, :3], T_world_box[:3, 3]
+    P = (points_world - c) @ R       # box frame
+    N = normals_world @ R            # zero where none was taken
+    to_eye = R.T @ (eye_world - c)
+    half = np.asarray(size) / 2.0
+    below_top = P[:, 2] < half[2] - 0.02
+    out = []
+    for j, o in ((0, 1), (1, 0)):
+        s = 1.0 if to_eye[j] >= 0 else -1.0
+        on = (below_top & (np.abs(P[:, j] - s * half[j]) < FACE_BAND) & (np.abs(P[:, o]) < half[o] - 0.02)
+              & (np.abs(N[:, o]) < 0.8))
+        out.append(int(on.sum()) >= FACE_POINTS)
+    return out[0], out[1]
+
+
+def _free_where_unseen(cov: npt.NDArray[np.float64], support: tuple[bool, bool]) -> npt.NDArray[np.float64]:
+    """The fit's covariance with the directions no seen face fixes made free (FREE_VARIANCE)."""
+    cov = cov.copy()
+    for j in (0, 1):
+        if not support[j]:
+            cov[j, :] = 0.0
+            cov[:, j] = 0.0
+            cov[j, j] = FREE_VARIANCE
+    return cov
+
+
 def _fuse_with_tiling(T_world_fit: npt.NDArray[np.float64], cov: npt.NDArray[np.float64],
                       T_world_tile: npt.NDArray[np.float64], tile_sigma: tuple[float, float]
                       ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
@@ -436,6 +475,51 @@ def _fuse_with_tiling(T_world_fit: npt.NDArray[np.float64], cov: npt.NDArray[np.
     T = T_world_fit.copy()
     T[:3, 3] += T[:3, :3] @ delta
     return T, cov
+
+
+@dataclass
+class _TileFit:
+    """One tile's fit and its tiling (Detector.detect's per-tile path)."""
+
+    T_world_fit: npt.NDArray[np.float64]
+    covariance: npt.NDArray[np.float64]
+    support: tuple[bool, bool]
+    inlier_ratio: float
+    points: int
+    T_world_guess: npt.NDArray[np.float64]
+    sel: npt.NDArray[np.intp]
+    tile_sigma: tuple[float, float]
+    slack: tuple[float, float]
+
+
+def _share_row_offsets(fits: list[_TileFit]) -> list[_TileFit]:
+    """The tiles of one part lie whole bricks apart: where the depth fixed some of them along
+    an axis (their outer face seen) and not others (between touching neighbours), the others'
+    tiles take the seen ones' offset from their tiles, the weighted mean of the others' (each
+    tile leaves itself out: its own fit is fused with its tile after). A tile's extent-based
+    place is a few centimetres off where the part's outer face is a noisy grazing one."""
+    if len(fits) < 2:
+        return fits
+    out = []
+    for k, f in enumerate(fits):
+        guess, sigma = f.T_world_guess.copy(), list(f.tile_sigma)
+        for j in (0, 1):
+            if not np.isfinite(f.tile_sigma[j]):
+                continue  # a part of a brick along j: its tile is not a whole brick's place
+            u = f.T_world_guess[:3, j]
+            num = den = 0.0
+            for i, g in enumerate(fits):
+                if i == k or not g.support[j] or not np.isfinite(g.tile_sigma[j]):
+                    continue
+                var = max(float(g.covariance[j, j]), TILE_SIGMA**2)
+                num += float((g.T_world_fit[:3, 3] - g.T_world_guess[:3, 3]) @ u) / var
+                den += 1.0 / var
+            if den > 0.0:
+                guess[:3, 3] += (num / den) * u
+                sigma[j] = float(np.sqrt(1.0 / den + TILE_SIGMA**2))  # and the spacing's own error
+        out.append(_TileFit(f.T_world_fit, f.covariance, f.support, f.inlier_ratio, f.points, guess, f.sel,
+                            (sigma[0], sigma[1]), f.slack))
+    return out
 
 
 class Detector:
@@ -499,14 +583,15 @@ class Detector:
             # (h: the eye's height over it): parts closer than 2.5 of that join
             h = max(0.3, t[2] - brick.height)
             gap = float(np.clip(2.5 * cfg.step * z * z / (self.camera.fy * h), 0.03, 0.15))
-            found.append((colour, brick, pts, inner, world,
-                          parts(world, normals[inner].astype(np.float64) @ R.T, brick, eroded, gap, at_border[inner])))
+            normals_w = normals[inner].astype(np.float64) @ R.T
+            found.append((colour, brick, pts, inner, world, normals_w,
+                          parts(world, normals_w, brick, eroded, gap, at_border[inner])))
         # the long axes that no ambiguity clouds: stockpile rows (and walls) lie parallel
         frame_yaws = [p.yaw90 + (0.0 if p.long_u1 else np.pi / 2) for *_, ps in found for p in ps
                       if not p.ambiguous and p.m * p.n >= 1 and len(p.idx) >= cfg.min_points]
         t2 = time.perf_counter()
         detections: list[Detection] = []
-        for colour, brick, pts, inner, world, ps in found:
+        for colour, brick, pts, inner, world, normals_w, ps in found:
             for part in ps:
                 # The length's direction: the tracked bricks' of this colour say it first, else
                 # the parts of this frame that are not ambiguous (rows lie parallel), unless the
@@ -526,7 +611,7 @@ class Detector:
                 sure_yaw = long_u1 is not None or not part.ambiguous
                 covered = any(q.layer == part.layer + 1 and len(q.idx) >= cfg.min_points for q in ps)
                 tiles = tile_hypotheses(part, world, brick, t, long_u1, covered)
-                row = self._fit_row(part, tiles, brick, colour, pts, inner, world, long_u1, T_world_camera,
+                row = self._fit_row(part, tiles, brick, colour, pts, inner, world, normals_w, long_u1, T_world_camera,
                                     T_camera_world)
                 if row is not None:
                     for d in row:
@@ -534,15 +619,21 @@ class Detector:
                         d.ambiguous = not sure_yaw
                     detections.extend(row)
                     continue
+                fits = []
                 for T_world_guess, sel, tile_sigma, slack in tiles:
                     if len(sel) < cfg.min_points:
                         continue
-                    d = self._fit(brick, colour, pts, inner, sel, T_world_guess, tile_sigma, slack, T_world_camera,
-                                  T_camera_world, part.layer)
-                    if d is not None:
-                        d.constrained = d.constrained and sure_yaw
-                        d.ambiguous = not sure_yaw
-                        detections.append(d)
+                    f = self._refine_tile(brick, pts, inner[sel], world[sel], normals_w[sel], T_world_guess,
+                                          T_world_camera, T_camera_world, part.layer)
+                    if f is not None:
+                        fits.append(_TileFit(*f, T_world_guess, sel, tile_sigma, slack))
+                for f in _share_row_offsets(fits):
+                    T_world_brick, cov = _fuse_with_tiling(f.T_world_fit, f.covariance, f.T_world_guess, f.tile_sigma)
+                    d = self._detection(brick, colour, pts, inner, inner[f.sel], T_camera_world @ T_world_brick,
+                                        T_world_camera, cov, f.points, f.inlier_ratio, part.layer, f.slack)
+                    d.constrained = d.constrained and sure_yaw
+                    d.ambiguous = not sure_yaw
+                    detections.append(d)
         detections = self._merge(detections)
         t3 = time.perf_counter()
         self.times = {"label": t1 - t0, "split": t2 - t1, "fit": t3 - t2}
@@ -560,7 +651,8 @@ class Detector:
         return kept
 
     def _fit_row(self, part: Part, tiles: list, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32],
-                 inner: npt.NDArray[np.intp], world: npt.NDArray[np.float64], long_u1: Optional[bool],
+                 inner: npt.NDArray[np.intp], world: npt.NDArray[np.float64], normals_w: npt.NDArray[np.float64],
+                 long_u1: Optional[bool],
                  T_world_camera: npt.NDArray[np.float64],
                  T_camera_world: npt.NDArray[np.float64]) -> Optional[list[Detection]]:
         """A part that is whole bricks side by side (or end to end), every side a whole number
@@ -600,7 +692,10 @@ class Detector:
             return None
         miss_long, miss_across = abs(e_long - m * brick.length), abs(e_across - n * brick.width)
         row_sigma = (max(TILE_SIGMA, miss_long), max(TILE_SIGMA, miss_across))
-        T_world_row, cov_row = _fuse_with_tiling(T_world_row, np.array(res.covariance), T_world_row_guess, row_sigma)
+        support = face_support(T_world_row, (row.length, row.width, row.height), world[part.idx], normals_w[part.idx],
+                               T_world_camera[:3, 3])
+        T_world_row, cov_row = _fuse_with_tiling(T_world_row, _free_where_unseen(np.array(res.covariance), support),
+                                                 T_world_row_guess, row_sigma)
         sig_yaw = float(np.sqrt(max(cov_row[5, 5], 0.0)))
         # the points of each brick: those over its place in the row
         rel = (world[part.idx, :2] - T_world_row[:2, 3]) @ T_world_row[:2, :2]  # row frame (x along the length)
@@ -624,25 +719,28 @@ class Detector:
                                            len(fit), float(res.inlier_ratio), part.layer, (0.0, 0.0)))
         return out
 
-    def _fit(self, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32], inner: npt.NDArray[np.intp],
-             sel: npt.NDArray[np.intp], T_world_guess: npt.NDArray[np.float64], tile_sigma: tuple[float, float],
-             slack: tuple[float, float], T_world_camera: npt.NDArray[np.float64],
-             T_camera_world: npt.NDArray[np.float64], layer: int) -> Optional[Detection]:
+    def _refine_tile(self, brick: _core.Brick, pts: npt.NDArray[np.float32], members: npt.NDArray[np.intp],
+                     members_world: npt.NDArray[np.float64], members_normals: npt.NDArray[np.float64],
+                     T_world_guess: npt.NDArray[np.float64], T_world_camera: npt.NDArray[np.float64],
+                     T_camera_world: npt.NDArray[np.float64], layer: int
+                     ) -> Optional[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], tuple[bool, bool], float, int]]:
+        """One tile's points refined against one brick: (T_world_fit on its layer, the fit's
+        covariance with the directions no seen face fixes made free, that support, the inlier
+        ratio, the points used), or None when the fit fails or explains no brick."""
         cfg = self.config
-        members = inner[sel]
         fit = members[:: max(1, len(members) // cfg.max_fit_points)]
         guess = T_camera_world @ T_world_guess
         res = _core.refine_pose(pts[fit], np.zeros((0, 2), np.float32), brick, self.camera, guess, cfg.refine)
         if not res.ok or res.inlier_ratio < cfg.min_inlier_ratio:
             return None
         T_fit = T_world_camera @ np.asarray(res.T_camera_brick)
-        T_world_brick = _on_layer(T_fit, layer, brick)
-        if T_world_brick is None:
+        T_world_fit = _on_layer(T_fit, layer, brick)
+        if T_world_fit is None:
             return None
-        T_world_brick, cov = _fuse_with_tiling(T_world_brick, np.array(res.covariance), T_world_guess, tile_sigma)
-        T_camera_brick = T_camera_world @ T_world_brick
-        return self._detection(brick, colour, pts, inner, members, T_camera_brick, T_world_camera, cov, len(fit),
-                               float(res.inlier_ratio), layer, slack)
+        support = face_support(T_world_fit, (brick.length, brick.width, brick.height), members_world,
+                               members_normals, T_world_camera[:3, 3])
+        return (T_world_fit, _free_where_unseen(np.array(res.covariance), support), support,
+                float(res.inlier_ratio), len(fit))
 
     def _detection(self, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32], inner: npt.NDArray[np.intp],
                    members: npt.NDArray[np.intp], T_camera_brick: npt.NDArray[np.float64],
