@@ -46,6 +46,7 @@ PART_SLACK = 0.03       # m, plus 3 % of the size: a tile this much shorter than
 POSITION_FLOOR = 0.003  # m: the least position sigma a detection claims (depth noise is correlated)
 DEPTH_FLOOR_SHARE = 0.5  # ... and at least this share of the depth noise at the brick's range
 YAW_FLOOR = np.radians(0.5)
+CUT_SLIVER = 0.15       # of a brick: less of one than this at the image's border is not counted
 # A vertical face of the box fixes the fit along its normal only when its points were seen:
 # at least FACE_POINTS within FACE_BAND of its plane, below the top face and off the other
 # axis's faces. Without them the interior points stop a grid step short of the box's edges and
@@ -171,19 +172,31 @@ def silhouette(camera: _core.CameraIntrinsics, brick: _core.Brick,
     return area, float(min(1.0, inside / area))
 
 
-def _tiles(extent_a: float, extent_b: float, brick: _core.Brick) -> tuple[bool, int, int, bool, float]:
+def _count(extent: float, size: float, cut: bool = False) -> int:
+    """Bricks of ``size`` along a side ``extent`` long: the nearest whole number; along a side
+    cut by the image's border (it goes on beyond), every brick it shows a good part of."""
+    if cut:
+        return max(1, int(np.ceil(extent / size - CUT_SLIVER)))
+    return max(1, int(round(extent / size)))
+
+
+def _tiles(extent_a: float, extent_b: float, brick: _core.Brick,
+           cut_a: bool = False, cut_b: bool = False) -> tuple[bool, int, int, bool, float]:
     """Which side of the rectangle the brick's length lies along (True: a), how many bricks
     along its length (m) and across (n) explain the rectangle best, whether the other
     choice explains it as well (a square of three green bricks: ambiguous), and the misfit of
-    the length along a less that along b."""
+    the length along a less that along b. ``cut_a``, ``cut_b``: the side is cut by the
+    image's border (shorter than its bricks is no misfit there)."""
     fits = []
     for long_a in (True, False):
         e_long, e_across = (extent_a, extent_b) if long_a else (extent_b, extent_a)
-        m = max(1, int(round(e_long / brick.length)))
-        n = max(1, int(round(e_across / brick.width)))
+        c_long, c_across = (cut_a, cut_b) if long_a else (cut_b, cut_a)
+        m = _count(e_long, brick.length, c_long)
+        n = _count(e_across, brick.width, c_across)
         # a side longer than the tiles is a misfit; a shorter one may be a part hidden
         cost = (max(0.0, e_long - m * brick.length) / brick.length + max(0.0, e_across - n * brick.width) / brick.width
-                + 0.5 * abs(e_long - m * brick.length) / brick.length + 0.5 * abs(e_across - n * brick.width) / brick.width)
+                + (0.0 if c_long else 0.5 * abs(e_long - m * brick.length) / brick.length)
+                + (0.0 if c_across else 0.5 * abs(e_across - n * brick.width) / brick.width))
         fits.append((cost, long_a, m, n))
     costs = {f[1]: f[0] for f in fits}
     fits.sort(key=lambda f: f[0])
@@ -290,13 +303,13 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
             # the interior samples stop a grid step short of the silhouette's edge on each side
             lo1, hi1, lo2, hi2 = lo1 - eroded / 2, hi1 + eroded / 2, lo2 - eroded / 2, hi2 + eroded / 2
             e1, e2 = float(hi1 - lo1), float(hi2 - lo2)
-            long_u1, m, n, ambiguous, cost_u1_less_u2 = _tiles(e1, e2, brick)
             cut = (False, False, False, False)
             if at_border is not None and at_border[idx].any():
                 b = at_border[idx]
                 tol1, tol2 = 0.05 * e1 + 0.01, 0.05 * e2 + 0.01  # the outermost 5 % of each side
                 cut = tuple(bool(np.mean(b[sel]) > 0.2) if sel.any() else False
                             for sel in (s1 < lo1 + tol1, s1 > hi1 - tol1, s2 < lo2 + tol2, s2 > hi2 - tol2))
+            long_u1, m, n, ambiguous, cost_u1_less_u2 = _tiles(e1, e2, brick, cut[0] or cut[1], cut[2] or cut[3])
             out.append(Part(idx, int(layer), yaw90, lo1 * u1 + lo2 * u2, (e1, e2), long_u1, m, n, ambiguous,
                             cost_u1_less_u2, cut))
     return out
@@ -333,8 +346,9 @@ def tile_hypotheses(part: Part, points_world: npt.NDArray[np.float64], brick: _c
     if long_u1 is None:
         long_u1 = part.long_u1
     elif long_u1 != part.long_u1:
-        m = max(1, int(round((e1 if long_u1 else e2) / brick.length)))
-        n = max(1, int(round((e2 if long_u1 else e1) / brick.width)))
+        cut1, cut2 = part.cut[0] or part.cut[1], part.cut[2] or part.cut[3]
+        m = _count(e1 if long_u1 else e2, brick.length, cut1 if long_u1 else cut2)
+        n = _count(e2 if long_u1 else e1, brick.width, cut2 if long_u1 else cut1)
     u_long, u_across = (u1, u2) if long_u1 else (u2, u1)
     e_long, e_across = (e1, e2) if long_u1 else (e2, e1)
     idx = part.idx
