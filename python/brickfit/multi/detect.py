@@ -180,23 +180,34 @@ def _count(extent: float, size: float, cut: bool = False) -> int:
     return max(1, int(round(extent / size)))
 
 
-def _tiles(extent_a: float, extent_b: float, brick: _core.Brick,
-           cut_a: bool = False, cut_b: bool = False) -> tuple[bool, int, int, bool, float]:
+def _miss(excess: float, size: float, tol: float, longer_only: bool = False) -> float:
+    """A side's misfit in brick sizes: ``excess`` (its extent less its tiles') beyond the
+    measurement's ``tol``; ``longer_only``: a side shorter than its tiles is none."""
+    if longer_only:
+        excess = max(0.0, excess)
+    return max(0.0, abs(excess) - tol) / size
+
+
+def _tiles(extent_a: float, extent_b: float, brick: _core.Brick, cut_a: bool = False, cut_b: bool = False,
+           tol: tuple[float, float] = (0.0, 0.0)) -> tuple[bool, int, int, bool, float]:
     """Which side of the rectangle the brick's length lies along (True: a), how many bricks
     along its length (m) and across (n) explain the rectangle best, whether the other
     choice explains it as well (a square of three green bricks: ambiguous), and the misfit of
     the length along a less that along b. ``cut_a``, ``cut_b``: the side is cut by the
-    image's border (shorter than its bricks is no misfit there)."""
+    image's border (shorter than its bricks is no misfit there). ``tol``: metres of each
+    side's misfit that its measurement leaves open (no misfit within them)."""
     fits = []
     for long_a in (True, False):
         e_long, e_across = (extent_a, extent_b) if long_a else (extent_b, extent_a)
         c_long, c_across = (cut_a, cut_b) if long_a else (cut_b, cut_a)
+        t_long, t_across = tol if long_a else tol[::-1]
         m = _count(e_long, brick.length, c_long)
         n = _count(e_across, brick.width, c_across)
         # a side longer than the tiles is a misfit; a shorter one may be a part hidden
-        cost = (max(0.0, e_long - m * brick.length) / brick.length + max(0.0, e_across - n * brick.width) / brick.width
-                + (0.0 if c_long else 0.5 * abs(e_long - m * brick.length) / brick.length)
-                + (0.0 if c_across else 0.5 * abs(e_across - n * brick.width) / brick.width))
+        cost = (_miss(e_long - m * brick.length, brick.length, t_long, True)
+                + _miss(e_across - n * brick.width, brick.width, t_across, True)
+                + (0.0 if c_long else 0.5 * _miss(e_long - m * brick.length, brick.length, t_long))
+                + (0.0 if c_across else 0.5 * _miss(e_across - n * brick.width, brick.width, t_across)))
         fits.append((cost, long_a, m, n))
     costs = {f[1]: f[0] for f in fits}
     fits.sort(key=lambda f: f[0])
@@ -263,12 +274,17 @@ def _yaw90(xy: npt.NDArray[np.float64], side_normals: npt.NDArray[np.float64]) -
 
 def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
           brick: _core.Brick, eroded: float = 0.0, gap: float = 2 * FOOTPRINT_CELL,
-          at_border: Optional[npt.NDArray[np.bool_]] = None) -> list[Part]:
+          at_border: Optional[npt.NDArray[np.bool_]] = None, eye_world: Optional[npt.NDArray[np.float64]] = None,
+          row_step: float = 0.0) -> list[Part]:
     """One colour component's points (world frame) split by layer and by gaps, each part's
     rectangle and tiling. ``eroded``: metres the interior samples leave out of the footprint's
     width (two grid steps at the part's range). ``gap``: the spacing of the samples on the
     ground beyond which parts split (it grows with range: a top face seen at a grazing angle).
-    ``at_border``: per point, whether its pixel is at the image's border."""
+    ``at_border``: per point, whether its pixel is at the image's border. ``eye_world`` and
+    ``row_step`` (the grid's pitch over the focal length, radians): consecutive sampled rows
+    lie ``row_step r^2 / h`` apart on a top face (r: the range, h: the eye's height over the
+    face), a tenth of a metre at 5 m, so a top face's far edge is known to about that: half of
+    it along the line of sight is no misfit in the tiling (``_tiles``' tolerance)."""
     out: list[Part] = []
     nz = np.abs(normals_world[:, 2])
     top = nz > 0.8
@@ -303,13 +319,21 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
             # the interior samples stop a grid step short of the silhouette's edge on each side
             lo1, hi1, lo2, hi2 = lo1 - eroded / 2, hi1 + eroded / 2, lo2 - eroded / 2, hi2 + eroded / 2
             e1, e2 = float(hi1 - lo1), float(hi2 - lo2)
+            tol = (0.0, 0.0)
+            if eye_world is not None and row_step > 0.0:
+                view = xy.mean(axis=0) - eye_world[:2]
+                h = max(0.1, float(eye_world[2]) - (layer + 1) * brick.height)
+                spacing = row_step * (float(view @ view) + h * h) / h
+                view = view / max(1e-9, float(np.linalg.norm(view)))
+                tol = (0.5 * spacing * abs(float(view @ u1)), 0.5 * spacing * abs(float(view @ u2)))
             cut = (False, False, False, False)
             if at_border is not None and at_border[idx].any():
                 b = at_border[idx]
                 tol1, tol2 = 0.05 * e1 + 0.01, 0.05 * e2 + 0.01  # the outermost 5 % of each side
                 cut = tuple(bool(np.mean(b[sel]) > 0.2) if sel.any() else False
                             for sel in (s1 < lo1 + tol1, s1 > hi1 - tol1, s2 < lo2 + tol2, s2 > hi2 - tol2))
-            long_u1, m, n, ambiguous, cost_u1_less_u2 = _tiles(e1, e2, brick, cut[0] or cut[1], cut[2] or cut[3])
+            long_u1, m, n, ambiguous, cost_u1_less_u2 = _tiles(e1, e2, brick, cut[0] or cut[1], cut[2] or cut[3],
+                                                               tol)
             out.append(Part(idx, int(layer), yaw90, lo1 * u1 + lo2 * u2, (e1, e2), long_u1, m, n, ambiguous,
                             cost_u1_less_u2, cut))
     return out
@@ -599,7 +623,8 @@ class Detector:
             gap = float(np.clip(2.5 * cfg.step * z * z / (self.camera.fy * h), 0.03, 0.15))
             normals_w = normals[inner].astype(np.float64) @ R.T
             found.append((colour, brick, pts, inner, world, normals_w,
-                          parts(world, normals_w, brick, eroded, gap, at_border[inner])))
+                          parts(world, normals_w, brick, eroded, gap, at_border[inner], t,
+                                cfg.step / self.camera.fy)))
         # the long axes that no ambiguity clouds: stockpile rows (and walls) lie parallel
         frame_yaws = [p.yaw90 + (0.0 if p.long_u1 else np.pi / 2) for *_, ps in found for p in ps
                       if not p.ambiguous and p.m * p.n >= 1 and len(p.idx) >= cfg.min_points]

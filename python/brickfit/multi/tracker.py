@@ -195,7 +195,9 @@ class MultiTracker:
             s.fused = False
         priors: dict[int, list[float]] = {}
         for s in self._states:
-            if s.id >= 0:
+            # a track's yaw settles a part's tiling only once a detection that fixed its
+            # direction went in (one born of ambiguous parts would keep its own guess alive)
+            if s.id >= 0 and s.constrained_seen:
                 priors.setdefault(s.colour, []).append(float(s.filter.x[3]))
         self.detections = detections = self.detector.detect(rgb, depth, T_wc, priors)
         t0 = time.perf_counter()
