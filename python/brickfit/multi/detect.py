@@ -482,6 +482,23 @@ def face_support(T_world_box: npt.NDArray[np.float64], size: tuple[float, float,
     return out[0], out[1]
 
 
+def _extent_guess(T_world_fit: npt.NDArray[np.float64], T_world_guess: npt.NDArray[np.float64],
+                  support: tuple[bool, bool], points_world: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """The tiling's guess with its place along each axis that no seen face fixes replaced by
+    the middle of the points' extent along the fit's axes (less the outermost 0.5 %; the
+    interior samples stop a grid step short of either edge alike)."""
+    T = T_world_guess.copy()
+    R, c = T_world_fit[:3, :3], T_world_fit[:3, 3]
+    P = (points_world - c) @ R
+    for j in (0, 1):
+        u = R[:, j]
+        if support[j] or len(P) < 3:
+            continue
+        lo, hi = _trimmed_range(P[:, j])
+        T[:3, 3] += (c + 0.5 * (lo + hi) * u - T[:3, 3]) @ u * u
+    return T
+
+
 def _free_where_unseen(cov: npt.NDArray[np.float64], support: tuple[bool, bool]) -> npt.NDArray[np.float64]:
     """The fit's covariance with the directions no seen face fixes made free (FREE_VARIANCE)."""
     cov = cov.copy()
@@ -733,6 +750,10 @@ class Detector:
         row_sigma = (max(TILE_SIGMA, miss_long), max(TILE_SIGMA, miss_across))
         support = face_support(T_world_row, (row.length, row.width, row.height), world[part.idx], normals_w[part.idx],
                                T_world_camera[:3, 3])
+        # where no face fixed the fit, the row lies over its points' extent, measured along the
+        # fit's own axes (the part's rectangle is turned by its vertical faces' few-degree
+        # error, which moves the centre of a part with a hidden corner by centimetres)
+        T_world_row_guess = _extent_guess(T_world_row, T_world_row_guess, support, world[part.idx])
         T_world_row, cov_row = _fuse_with_tiling(T_world_row, _free_where_unseen(np.array(res.covariance), support),
                                                  T_world_row_guess, row_sigma)
         sig_yaw = float(np.sqrt(max(cov_row[5, 5], 0.0)))
