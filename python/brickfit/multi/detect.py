@@ -290,10 +290,13 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
     top = nz > 0.8
     # a top face lies at a multiple of the height (less the noise margin); a side face's point
     # belongs to the brick whose height span holds it
-    layers = np.where(top, np.floor((points_world[:, 2] - LAYER_MARGIN) / brick.height),
+    has_normal = np.einsum('ij,ij->i', normals_world, normals_world) > 0.25  # zero: no normal there
+    # (a point without a normal, near a component's edge, is most often a top face's edge:
+    # it takes the top faces' noise margin, or a layer's top edge would leak into the next)
+    layers = np.where(top | ~has_normal, np.floor((points_world[:, 2] - LAYER_MARGIN) / brick.height),
                       np.floor((points_world[:, 2] - EDGE_MARGIN) / brick.height))
     layers = np.clip(layers, 0, 50).astype(np.int64)
-    side = (nz < 0.3) & (np.einsum('ij,ij->i', normals_world, normals_world) > 0.25)  # zero: no normal there
+    side = (nz < 0.3) & has_normal
     for layer in np.unique(layers):
         in_layer = np.flatnonzero(layers == layer)
         if len(in_layer) < 3:

@@ -294,7 +294,10 @@ class MultiTracker:
                 # while this detection persists over it, reinit_after frames in a row, is where
                 # the brick was: it restarts from the detection (a pushed brick keeps its id)
                 s = over[0]
-                if s.id >= 0 and s.detection is None:
+                # (only a detection of a whole brick in view: a part cut by the border or
+                # hidden by a neighbour is too easily tiled wrongly to move a track by itself)
+                whole = (d.constrained and d.in_image_fraction >= 0.95 and d.visible_fraction >= cfg.occluded_below)
+                if s.id >= 0 and s.detection is None and whole:
                     s.displaced += 1
                     if s.displaced >= cfg.reinit_after:
                         z, R = measured[j]
