@@ -657,6 +657,7 @@ class Detector:
                 # part's own extents contradict them clearly; with none, the part's tiling,
                 # unsure when the other way fits it as well.
                 long_u1: Optional[bool] = long_axis_from_prior(part, (prior_yaws or {}).get(colour, []))
+                from_track = long_u1 is not None
                 if long_u1 is None:
                     long_u1 = long_axis_from_prior(part, frame_yaws)
                 if long_u1 is not None:
@@ -665,7 +666,9 @@ class Detector:
                     against = part.cost_u1_less_u2 if long_u1 else -part.cost_u1_less_u2
                     e_long = part.extents[0] if long_u1 else part.extents[1]
                     cut = any(part.cut[0:2] if long_u1 else part.cut[2:4])
-                    if against > PRIOR_MARGIN or (e_long < PRIOR_SEEN * brick.length and not cut):
+                    # (a part cut by the image's border has extents that cannot overrule a track)
+                    overruled = against > PRIOR_MARGIN and not (from_track and any(part.cut))
+                    if overruled or (e_long < PRIOR_SEEN * brick.length and not cut):
                         long_u1 = None
                 sure_yaw = long_u1 is not None or not part.ambiguous
                 covered = any(q.layer == part.layer + 1 and len(q.idx) >= cfg.min_points for q in ps)
