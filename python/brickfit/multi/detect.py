@@ -166,6 +166,9 @@ def silhouette(camera: _core.CameraIntrinsics, brick: _core.Brick,
     area = float(cv2.contourArea(hull))
     if area <= 0.0:
         return 0.0, 0.0
+    if (uv.min() >= -0.5 and float(uv[:, 0].max()) <= camera.width - 0.5
+            and float(uv[:, 1].max()) <= camera.height - 0.5):
+        return area, 1.0  # every corner in the image: the hull too
     box = np.array([[-0.5, -0.5], [camera.width - 0.5, -0.5], [camera.width - 0.5, camera.height - 0.5],
                     [-0.5, camera.height - 0.5]], np.float32)
     inside, _ = cv2.intersectConvexConvex(hull, box)
@@ -310,7 +313,8 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
                 # vertical face most of that height: not the noise on the layer's own top
                 z = points_world[idx, 2]
                 tops = top[idx] & (np.abs(z - (layer + 1) * brick.height) < LAYER_MARGIN)
-                span = float(np.percentile(z, 95) - np.percentile(z, 5))
+                lo_z, hi_z = _trimmed_range(z, 0.05)
+                span = hi_z - lo_z
                 if tops.sum() < max(3, len(idx) // 4) and span < brick.height / 3:
                     continue
             xy = points_world[idx, :2]
@@ -609,6 +613,7 @@ class Detector:
         # gaps on the ground, rectangles, tilings)
         per_colour: dict[int, list[tuple[np.ndarray, ...]]] = {}
         self._weights: dict[int, npt.NDArray[np.float64]] = {}
+        self._scale: dict[int, float] = {}
         self.points_camera = []
         for k, comp in enumerate(self.components):
             pts, interior, pixels, normals = self.labeller.points(k, depth, self.camera, cfg.min_depth,
@@ -633,9 +638,12 @@ class Detector:
             inner = np.flatnonzero(interior)
             if len(inner) < cfg.min_points:
                 continue
+            # every sample over the interior ones (the border ones counted in proportion)
+            w = self._weights[colour]
+            self._scale[colour] = float(w.sum()) / max(1.0, float(w[inner].sum()))
             brick = self.bricks[colour]
             world = pts[inner].astype(np.float64) @ R.T + t
-            z = float(np.median(pts[inner, 2]))
+            z = float(np.partition(pts[inner, 2], len(inner) // 2)[len(inner) // 2])  # the median
             eroded = 2.0 * cfg.step * z / self.camera.fx
             # consecutive sampled rows of a top face lie step z^2 / (f h) apart on the ground
             # (h: the eye's height over it): parts closer than 2.5 of that join
@@ -839,7 +847,7 @@ class Detector:
         area, in_image = silhouette(self.camera, brick, T_camera_brick)
         expected = area / (cfg.step * cfg.step)
         w = self._weights[colour]
-        seen = float(w[members].sum()) * (float(w.sum()) / max(1.0, float(w[inner].sum())))
+        seen = float(w[members].sum()) * self._scale[colour]
         fraction = float(min(1.0, seen / expected)) if expected > 0 else 0.0
         sig = np.sqrt(np.maximum(np.diag(cov), 0.0))
         constrained = bool(np.all(np.isfinite(sig)) and sig[:3].max() <= cfg.max_position_sigma

@@ -51,6 +51,24 @@ class Track:
         return np.sqrt(np.maximum(np.diag(self.covariance), 0.0))
 
 
+_DIAG4 = (np.arange(4), np.arange(4))
+_EYE3 = np.eye(3)
+
+
+def _mahalanobis3(S: npt.NDArray[np.float64], r: npt.NDArray[np.float64]) -> float:
+    """r' S^-1 r for a symmetric positive definite 3x3 S (its Cholesky factor, by hand: the
+    association evaluates it for every gated pair, where numpy's solve costs more than it)."""
+    l00 = S[0, 0] ** 0.5
+    l10, l20 = S[1, 0] / l00, S[2, 0] / l00
+    l11 = (S[1, 1] - l10 * l10) ** 0.5
+    l21 = (S[2, 1] - l20 * l10) / l11
+    l22 = (S[2, 2] - l20 * l20 - l21 * l21) ** 0.5
+    y0 = r[0] / l00
+    y1 = (r[1] - l10 * y0) / l11
+    y2 = (r[2] - l20 * y0 - l21 * y1) / l22
+    return float(y0 * y0 + y1 * y1 + y2 * y2)
+
+
 class _Filter:
     """[x, y, z, yaw] (world frame) and their rates, yaw modulo pi (a box's symmetry): a random
     walk ("static": the rates stay 0) or constant velocity."""
@@ -68,7 +86,7 @@ class _Filter:
         if dt <= 0.0:
             return
         if self.static:
-            self.P[:4, :4] += self.q**2 * dt * np.eye(4)
+            self.P[_DIAG4] += self.q**2 * dt
             return
         F = np.eye(8)
         F[:4, 4:] = dt * np.eye(4)
@@ -117,9 +135,13 @@ def _measurement(d: Detection, yaw: Optional[float] = None) -> tuple[npt.NDArray
     of its angles, and a free direction turned by a few degrees would pull the track across)."""
     cov = d.covariance  # finite and bounded (Detector._detection)
     z = np.array([*d.T_world_brick[:3, 3], planar_yaw(d.T_world_brick)])
-    R_wb = d.T_world_brick[:3, :3] if yaw is None or d.constrained else planar_transform(0, 0, 0, yaw)[:3, :3]
+    if yaw is None or d.constrained:
+        R_wb = d.T_world_brick[:3, :3]
+    else:
+        c, s = np.cos(yaw), np.sin(yaw)
+        R_wb = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     R = np.zeros((4, 4))
-    R[:3, :3] = R_wb @ cov[:3, :3] @ R_wb.T + np.eye(3) * 1e-6
+    R[:3, :3] = R_wb @ cov[:3, :3] @ R_wb.T + _EYE3 * 1e-6
     R[3, 3] = cov[5, 5] + np.radians(0.2) ** 2
     if yaw is not None and not d.constrained:
         R[3, 3] = max(R[3, 3], np.radians(10.0) ** 2)
@@ -245,8 +267,7 @@ class MultiTracker:
             r = s.filter.residual(z)
             if abs(r[3]) > cfg.yaw_gate:
                 continue
-            S = s.filter.P[:3, :3] + R[:3, :3] + floor
-            d2 = float(r[:3] @ np.linalg.solve(S, r[:3]))
+            d2 = _mahalanobis3(s.filter.P[:3, :3] + R[:3, :3] + floor, r)
             if d2 > cfg.gate**2:
                 continue
             # a detection goes to a born track before a tentative one
