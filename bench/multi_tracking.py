@@ -12,7 +12,10 @@ half visible tracked valid within 10 mm and 3 deg; no valid pose more than 3 cm 
 switches; back within 3 frames of being half visible again, with the old identity; >= 150 frames/s
 for MultiTracker.update with 12 bricks in view.
 
-    python bench/multi_tracking.py [--seeds 0 1 2] [--occlusion-seeds 0 1]
+    python bench/multi_tracking.py [--seeds 0 1 2 3 4 5] [--occlusion-seeds 0 1]
+
+Frames are rendered first and then tracked back to back (only update() is timed). Seeds 0-2
+are those whose failures the detector was debugged on; 3-5 were held out (figures per seed).
 
 Saves bench/results/multi_tracking.json.
 """
@@ -41,7 +44,14 @@ def run_sequence(seq, label: str) -> tuple[dict[str, Any], list]:
     times, stages, frames, in_view = [], [], [], []
     body = next(iter(seq.colours))
     hidden_seen, back_at, half_again, ids_before = False, None, None, set()
+    # rendered first, then tracked back to back (as bench/tracking_rate.py): the renderer
+    # between two updates would time its own cache traffic into the tracker's
+    rendered = []
     for k, frame in enumerate(seq):
+        rendered.append(frame)
+        print(f"\r  {label}: rendered {k + 1}/{len(seq)}", end="", file=sys.stderr)
+    seq.close()
+    for k, frame in enumerate(rendered):
         t0 = time.perf_counter()
         tracks = mt.update(frame.rgb, frame.depth, T_world_camera=frame.T_world_camera, stamp=frame.stamp)
         times.append(time.perf_counter() - t0)
@@ -62,7 +72,6 @@ def run_sequence(seq, label: str) -> tuple[dict[str, Any], list]:
             back_at = k
         print(f"\r  {label}: frame {k + 1}/{len(seq)}, {len(tracks)} tracks", end="", file=sys.stderr)
     print(file=sys.stderr)
-    seq.close()
     t = np.asarray(times)
     out = scorer.result.summary()
     out.update({
@@ -107,7 +116,8 @@ def labelling(frames: list, repeat: int = 5) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    # seeds 0-2 are the ones the detector's failures were studied on; 3-5 were held out
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4, 5])
     parser.add_argument("--occlusion-seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--approach-seeds", type=int, nargs="+", default=[0])
     args = parser.parse_args(argv)
@@ -136,8 +146,15 @@ def main(argv: list[str] | None = None) -> int:
         "colour_swaps": sum(p["colour_swaps"] for p in piles),
         "stockpile_median_frames_per_s": float(np.median([p["frames_per_s"] for p in piles])),
     }
+    held = [r for seed, r in result["stockpile"].items() if int(seed) not in (0, 1, 2)]
+    if held:  # the seeds the detector was not debugged on
+        result["totals"]["held_out_good_share"] = (sum(p["good"] for p in held)
+                                                   / max(1, sum(p["half_visible"] for p in held)))
+        result["totals"]["held_out_wrong_valid"] = sum(p["wrong_valid"] for p in held)
     result["config"] = {"resolution": "640x480", "noise": "KinectNoise()", "fps": 30, "speed_m_s": 0.5,
-                        "bricks": 14, "seeds": args.seeds, "occlusion_seeds": args.occlusion_seeds,
+                        "bricks": 14, "seeds": args.seeds, "studied_seeds": [0, 1, 2],
+                        "timing": "frames rendered first, update() timed back to back, one thread",
+                        "occlusion_seeds": args.occlusion_seeds,
                         "approach_seeds": args.approach_seeds, "approach": "4.5 m to 1.6 m at 0.5 m/s, 0.9 m high",
                         "multi_config": {k: v for k, v in vars(brickfit.MultiConfig()).items() if k != "refine"}}
     path = common.write_json("multi_tracking.json", result)

@@ -315,16 +315,17 @@ class MultiTracker:
                 # while this detection persists over it, reinit_after frames in a row, is where
                 # the brick was: it restarts from the detection (a pushed brick keeps its id)
                 s = over[0]
-                # (only a detection of a whole brick in view: a part cut by the border or
-                # hidden by a neighbour is too easily tiled wrongly to move a track by itself)
-                whole = (d.constrained and d.in_image_fraction >= 0.95 and d.visible_fraction >= cfg.occluded_below)
-                if s.id >= 0 and s.detection is None and whole:
+                if s.id >= 0 and s.detection is None:
                     s.displaced += 1
                     if s.displaced >= cfg.reinit_after:
                         z, R = measured[j]
                         s.filter = _Filter(z, R, cfg.process_noise, cfg.motion == "static")
                         s.detection, s.fused, s.last_seen, s.displaced = d, True, stamp, 0
-                        s.constrained_seen = d.constrained
+                        # trusted again only from a whole brick in view: a part cut by the
+                        # border or hidden by a neighbour is too easily tiled wrongly to vouch
+                        # for a track by itself (it waits for a whole one to be valid)
+                        s.constrained_seen = (d.constrained and d.in_image_fraction >= 0.95
+                                              and d.visible_fraction >= cfg.occluded_below)
                 continue
             z, R = measured[j]
             st = _State(d.colour, _Filter(z, R, cfg.process_noise, cfg.motion == "static"), last_seen=stamp, detection=d,
