@@ -301,3 +301,52 @@ def test_the_association_pre_gate_leaves_out_only_pairs_the_gate_rejects():
             left_out += 1
             assert float(r @ np.linalg.solve(S, r)) > gate**2
     assert left_out > 100  # the bound does leave pairs out
+
+
+def test_face_support_needs_the_face_on_the_cameras_side():
+    """A box's fit fixes it along an axis only where that axis's camera-facing vertical face
+    was seen: the top face alone leaves x and y free (the box slides under its interior
+    samples), a far face does not count."""
+    from brickfit.multi.detect import face_support
+    rng = np.random.default_rng(0)
+    size = (0.3, 0.2, 0.2)
+    T = planar_transform(2.0, 0.0, 0.1, 0.3)
+    eye = np.array([0.0, 1.0, 0.9])  # on the box's +y side (and -x)
+    top = np.column_stack([rng.uniform(-0.13, 0.13, 200), rng.uniform(-0.08, 0.08, 200), np.full(200, 0.1)])
+    plus_y = np.column_stack([rng.uniform(-0.13, 0.13, 40), np.full(40, 0.1), rng.uniform(-0.09, 0.06, 40)])
+    minus_y = plus_y * [1, -1, 1]
+
+    def world(P):
+        return P @ T[:3, :3].T + T[:3, 3]
+
+    def normals(P, n):
+        return np.tile(T[:3, :3] @ np.asarray(n, float), (len(P), 1))
+
+    assert face_support(T, size, world(top), normals(top, [0, 0, 1]), eye) == (False, False)
+    P = np.vstack([top, plus_y])
+    N = np.vstack([normals(top, [0, 0, 1]), normals(plus_y, [0, 1, 0])])
+    assert face_support(T, size, world(P), N, eye) == (False, True)
+    P = np.vstack([top, minus_y])  # the face turned away from the eye: not seen, not counted
+    N = np.vstack([normals(top, [0, 0, 1]), normals(minus_y, [0, -1, 0])])
+    assert face_support(T, size, world(P), N, eye) == (False, False)
+
+
+@pytest.mark.parametrize("eye_y", [1.0, 0.5, -0.4, -0.8])
+def test_a_row_of_touching_bricks_seen_from_its_side_is_placed_brick_by_brick(eye_y):
+    """Four red bricks side by side, end-on to a camera 2.5 m off and to one side (the
+    stockpile case): the middle bricks show neither side face, the far side is hidden, yet every
+    brick is valid within the issue's 10 mm and 3 degrees (1-3 cm off across the row, with a
+    claimed 2 mm, before the fit was trusted only along the faces it saw)."""
+    placed = [("red", 2.5, -0.3 + k * 0.201, 0, 0.05) for k in range(4)]
+    with BrickScene() as scene:
+        colours = _bricks_on(scene, placed)
+        _, tracks, frame = _track_static(scene, look_at([0.0, eye_y, 0.9], [2.5, 0.0, 0.1]), frames=8)
+    assert len(tracks) == 4
+    matched = set()
+    for tr in tracks:
+        err, body = _nearest(tr, frame, colours)
+        assert tr.valid, tr
+        assert err < 0.010, (err, tr.T_world_brick[:3, 3])
+        assert yaw_error(tr.T_world_brick, frame.T_world_camera @ frame.T_camera_brick[body]) < YAW_TOL
+        matched.add(body)
+    assert matched == set(colours)

@@ -490,18 +490,33 @@ def face_support(T_world_box: npt.NDArray[np.float64], size: tuple[float, float,
 
 
 def _extent_guess(T_world_fit: npt.NDArray[np.float64], T_world_guess: npt.NDArray[np.float64],
-                  support: tuple[bool, bool], points_world: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+                  support: tuple[bool, bool], points_world: npt.NDArray[np.float64],
+                  eye_world: npt.NDArray[np.float64], pixel_angle: float) -> npt.NDArray[np.float64]:
     """The tiling's guess with its place along each axis that no seen face fixes replaced by
-    the middle of the points' extent along the fit's axes (less the outermost 0.5 %; the
-    interior samples stop a grid step short of either edge alike)."""
+    the middle of the points' extent along the fit's axes (less the outermost 0.5 %). On the
+    side facing the eye the face's points, even grazing ones, reach the edge; on the far side
+    the last interior sample of the top face lies one sample short of it: that side is
+    extended by the spacing of the samples there (``pixel_angle``: the grid's pitch over the
+    focal length; across the line of sight r of it, along it r^2 / h, r the range and h the
+    eye's height over the top)."""
     T = T_world_guess.copy()
     R, c = T_world_fit[:3, :3], T_world_fit[:3, 3]
     P = (points_world - c) @ R
+    view = c - eye_world
+    r = float(np.linalg.norm(view))
+    h = max(0.1, float(-view[2]))
+    ground = view[:2] / max(1e-9, float(np.linalg.norm(view[:2])))
     for j in (0, 1):
         u = R[:, j]
         if support[j] or len(P) < 3:
             continue
         lo, hi = _trimmed_range(P[:, j])
+        along = float(u[:2] @ ground)  # > 0: the +j side is the far one
+        spacing = pixel_angle * r * float(np.hypot((1.0 - along * along) ** 0.5, along * r / h))
+        if along > 0:
+            hi += spacing
+        else:
+            lo -= spacing
         T[:3, 3] += (c + 0.5 * (lo + hi) * u - T[:3, 3]) @ u * u
     return T
 
@@ -767,7 +782,8 @@ class Detector:
         # where no face fixed the fit, the row lies over its points' extent, measured along the
         # fit's own axes (the part's rectangle is turned by its vertical faces' few-degree
         # error, which moves the centre of a part with a hidden corner by centimetres)
-        T_world_row_guess = _extent_guess(T_world_row, T_world_row_guess, support, world[part.idx])
+        T_world_row_guess = _extent_guess(T_world_row, T_world_row_guess, support, world[part.idx],
+                                          T_world_camera[:3, 3], cfg.step / self.camera.fx)
         T_world_row, cov_row = _fuse_with_tiling(T_world_row, _free_where_unseen(np.array(res.covariance), support),
                                                  T_world_row_guess, row_sigma)
         sig_yaw = float(np.sqrt(max(cov_row[5, 5], 0.0)))
