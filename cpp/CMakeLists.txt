@@ -31,6 +31,7 @@ add_library(brickfit_core STATIC
   src/segmentation.cpp
   src/colour_table.cpp
   src/colour_labeller.cpp
+  src/footprint.cpp
   src/sampled_component.cpp
   src/model.cpp
   src/icp.cpp

@@ -5,6 +5,7 @@ add_executable(brickfit_core_tests
   test_segmentation.cpp
   test_sampled_segmentation.cpp
   test_colour_labeller.cpp
+  test_footprint.cpp
   test_model.cpp
   test_icp.cpp
   test_refine.cpp

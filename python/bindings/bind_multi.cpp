@@ -1,4 +1,5 @@
-// Many bricks at once: the one-pass labeller of every colour (colour_labeller.hpp).
+// Many bricks at once: the one-pass labeller of every colour (colour_labeller.hpp) and the split
+// of a colour's points into bricks' parts (footprint.hpp).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -6,6 +7,7 @@
 #include <cstring>
 
 #include "brickfit/colour_labeller.hpp"
+#include "brickfit/footprint.hpp"
 #include "locked.hpp"
 #include "numpy_io.hpp"
 
@@ -17,7 +19,66 @@ namespace {
 using PyLabeller = io::Locked<ColourLabeller>;
 }
 
+namespace {
+using RowsD = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+Eigen::Map<const RowsD> rows3(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, const char* name) {
+  if (a.ndim() != 2 || a.shape(1) != 3) {
+    throw std::invalid_argument(std::string(name) + ": expected an (N, 3) array, got " + io::describe(a));
+  }
+  return Eigen::Map<const RowsD>(a.data(), a.shape(0), 3);
+}
+}  // namespace
+
 void define_multi(py::module_& m) {
+  m.def("brick_count", &brick_count, py::arg("extent"), py::arg("size"), py::arg("cut") = false,
+        "Bricks of `size` along a side `extent` long: the nearest whole number; along a side cut by the image's "
+        "border, every brick it shows more than 0.15 of.");
+  m.def(
+      "split_footprint",
+      [](const py::array& points_world, const py::array& normals_world, const Brick& brick, double eroded,
+         double gap, const py::object& at_border, const py::object& eye_world, double row_step) {
+        const auto p = io::real_array<double>(points_world, "points_world");
+        const auto nrm = io::real_array<double>(normals_world, "normals_world");
+        const auto P = rows3(p, "points_world");
+        const auto N = rows3(nrm, "normals_world");
+        std::vector<std::uint8_t> border;
+        if (!at_border.is_none()) {
+          const auto b = io::real_array<std::uint8_t>(py::array::ensure(at_border), "at_border");
+          border.assign(b.data(), b.data() + b.size());
+        }
+        FootprintConfig config;
+        config.eroded = eroded;
+        config.gap = gap;
+        if (!eye_world.is_none()) {
+          const auto e = io::real_array<double>(py::array::ensure(eye_world), "eye_world");
+          if (e.size() != 3) throw std::invalid_argument("eye_world: expected 3 coordinates, got " + io::describe(e));
+          config.eye = Eigen::Vector3d(e.data()[0], e.data()[1], e.data()[2]);
+          config.row_step = row_step;
+        }
+        std::vector<FootprintPart> parts;
+        {
+          py::gil_scoped_release release;
+          parts = split_footprint(P, N, brick, border, config);
+        }
+        py::list out;
+        for (const auto& part : parts) {
+          py::array_t<std::int64_t> idx(static_cast<py::ssize_t>(part.indices.size()));
+          if (!part.indices.empty()) std::memcpy(idx.mutable_data(), part.indices.data(), sizeof(std::int64_t) * part.indices.size());
+          out.append(py::make_tuple(idx, part.layer, part.yaw90, py::make_tuple(part.origin.x(), part.origin.y()),
+                                    py::make_tuple(part.extent.x(), part.extent.y()), part.long_u1, part.m, part.n,
+                                    part.ambiguous, part.cost_u1_less_u2,
+                                    py::make_tuple(part.cut[0], part.cut[1], part.cut[2], part.cut[3])));
+        }
+        return out;
+      },
+      py::arg("points_world"), py::arg("normals_world"), py::arg("brick"), py::arg("eroded") = 0.0,
+      py::arg("gap") = 0.02, py::arg("at_border") = py::none(), py::arg("eye_world") = py::none(),
+      py::arg("row_step") = 0.0,
+      "One colour's points (world frame, z up) split by layer, by gaps on the ground and by the brick's footprint "
+      "(docs/multi_tracking.md): per part (indices, layer, yaw90, origin (2), extents (2), long_u1, m, n, ambiguous, "
+      "cost_u1_less_u2, cut (4)).");
+
   py::class_<ColourComponent>(m, "ColourComponent")
       .def_readonly("colour", &ColourComponent::colour, "index of its colour in the labeller's windows")
       .def_readonly("samples", &ColourComponent::samples, "grid samples in the component")

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'ColourComponent', 'ColourLabeller', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MAX_COORDINATE', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'default_T_world_camera', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'transform_to_pose', 'view_angle']
+__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'ColourComponent', 'ColourLabeller', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MAX_COORDINATE', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'brick_count', 'default_T_world_camera', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'split_footprint', 'transform_to_pose', 'view_angle']
 class CameraIntrinsics:
     def __init__(self, fx: typing.SupportsFloat | typing.SupportsIndex = 525.0, fy: typing.SupportsFloat | typing.SupportsIndex = 525.0, cx: typing.SupportsFloat | typing.SupportsIndex = 319.5, cy: typing.SupportsFloat | typing.SupportsIndex = 239.5, width: typing.SupportsInt | typing.SupportsIndex = 640, height: typing.SupportsInt | typing.SupportsIndex = 480) -> None:
         """
@@ -722,6 +722,10 @@ class ColourLabeller:
     @property
     def step(self) -> int:
         ...
+def brick_count(extent: typing.SupportsFloat | typing.SupportsIndex, size: typing.SupportsFloat | typing.SupportsIndex, cut: bool = False) -> int:
+    """
+    Bricks of `size` along a side `extent` long: the nearest whole number; along a side cut by the image's border, every brick it shows more than 0.15 of.
+    """
 def default_T_world_camera(pitch: typing.SupportsFloat | typing.SupportsIndex = 0.7853981633974483) -> numpy.typing.NDArray[numpy.float64]:
     ...
 def generate_model(brick: Brick, T_camera_brick: typing.Any, config: ModelConfig = ...) -> tuple[numpy.typing.NDArray[numpy.float32], dict]:
@@ -743,6 +747,10 @@ def pose_to_transform(pose: typing.Annotated[numpy.typing.ArrayLike, numpy.float
 def refine_pose(scene_camera: typing.Any, outline_px: typing.Any, brick: Brick, camera: CameraIntrinsics, T_camera_brick_guess: typing.Any, config: RefineConfig = ...) -> RefineResult:
     """
     The registered pose refined against the exact box (the points) and the colour outline (pixels).
+    """
+def split_footprint(points_world: numpy.ndarray, normals_world: numpy.ndarray, brick: Brick, eroded: typing.SupportsFloat | typing.SupportsIndex = 0.0, gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, at_border: typing.Any = None, eye_world: typing.Any = None, row_step: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> list:
+    """
+    One colour's points (world frame, z up) split by layer, by gaps on the ground and by the brick's footprint (docs/multi_tracking.md): per part (indices, layer, yaw90, origin (2), extents (2), long_u1, m, n, ambiguous, cost_u1_less_u2, cut (4)).
     """
 def transform_to_pose(T_camera_brick: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     ...

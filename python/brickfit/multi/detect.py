@@ -33,20 +33,16 @@ import numpy.typing as npt
 from brickfit import _core
 from brickfit.geometry import planar_transform, planar_yaw, transform_points
 
-FOOTPRINT_CELL = 0.01   # m: the ground raster that splits a layer into its parts
-LAYER_MARGIN = 0.02     # m: points of a top face this far below a layer's top still belong to it (noise)
+FOOTPRINT_CELL = 0.01   # m: the ground raster that splits a layer into its parts (the least; C++ footprint.cpp
+                        # holds the split's other constants: layer margins, the tiling's ambiguity, cut slivers)
 BORDER_SAMPLES = 3      # grid samples from the image's border: a point there may be a cut end's
-EDGE_MARGIN = 0.005     # m: other points this little above a layer's top are its edge (normals across it tilt)
-AMBIGUOUS_COST = 0.15   # tilings this close in misfit (brick sizes) explain a part equally
 PRIOR_SEEN = 0.4        # of a brick's length a part must show along the length a prior gives it
 PRIOR_MARGIN = 0.3      # misfit (brick sizes) by which a part's extents overrule the prior direction
-MIN_SIDE_NORMALS = 20   # vertical faces' samples that fix a part's yaw (else its rectangle does)
 TILE_SIGMA = 0.004      # m: the least uncertainty of a centre that the tiling of a row fixes
 PART_SLACK = 0.03       # m, plus 3 % of the size: a tile this much shorter than a brick is the whole brick
 POSITION_FLOOR = 0.003  # m: the least position sigma a detection claims (depth noise is correlated)
 DEPTH_FLOOR_SHARE = 0.5  # ... and at least this share of the depth noise at the brick's range
 YAW_FLOOR = np.radians(0.5)
-CUT_SLIVER = 0.15       # of a brick: less of one than this at the image's border is not counted
 # A vertical face of the box fixes the fit along its normal only when its points were seen:
 # at least FACE_POINTS within FACE_BAND of its plane, below the top face and off the other
 # axis's faces. Without them the interior points stop a grid step short of the box's edges and
@@ -175,67 +171,6 @@ def silhouette(camera: _core.CameraIntrinsics, brick: _core.Brick,
     return area, float(min(1.0, inside / area))
 
 
-def _count(extent: float, size: float, cut: bool = False) -> int:
-    """Bricks of ``size`` along a side ``extent`` long: the nearest whole number; along a side
-    cut by the image's border (it goes on beyond), every brick it shows a good part of."""
-    if cut:
-        return max(1, int(np.ceil(extent / size - CUT_SLIVER)))
-    return max(1, int(round(extent / size)))
-
-
-def _miss(excess: float, size: float, tol: float, longer_only: bool = False) -> float:
-    """A side's misfit in brick sizes: ``excess`` (its extent less its tiles') beyond the
-    measurement's ``tol``; ``longer_only``: a side shorter than its tiles is none."""
-    if longer_only:
-        excess = max(0.0, excess)
-    return max(0.0, abs(excess) - tol) / size
-
-
-def _tiles(extent_a: float, extent_b: float, brick: _core.Brick, cut_a: bool = False, cut_b: bool = False,
-           tol: tuple[float, float] = (0.0, 0.0)) -> tuple[bool, int, int, bool, float]:
-    """Which side of the rectangle the brick's length lies along (True: a), how many bricks
-    along its length (m) and across (n) explain the rectangle best, whether the other
-    choice explains it as well (a square of three green bricks: ambiguous), and the misfit of
-    the length along a less that along b. ``cut_a``, ``cut_b``: the side is cut by the
-    image's border (shorter than its bricks is no misfit there). ``tol``: metres of each
-    side's misfit that its measurement leaves open (no misfit within them)."""
-    fits = []
-    for long_a in (True, False):
-        e_long, e_across = (extent_a, extent_b) if long_a else (extent_b, extent_a)
-        c_long, c_across = (cut_a, cut_b) if long_a else (cut_b, cut_a)
-        t_long, t_across = tol if long_a else tol[::-1]
-        m = _count(e_long, brick.length, c_long)
-        n = _count(e_across, brick.width, c_across)
-        # a side longer than the tiles is a misfit; a shorter one may be a part hidden
-        cost = (_miss(e_long - m * brick.length, brick.length, t_long, True)
-                + _miss(e_across - n * brick.width, brick.width, t_across, True)
-                + (0.0 if c_long else 0.5 * _miss(e_long - m * brick.length, brick.length, t_long))
-                + (0.0 if c_across else 0.5 * _miss(e_across - n * brick.width, brick.width, t_across)))
-        fits.append((cost, long_a, m, n))
-    costs = {f[1]: f[0] for f in fits}
-    fits.sort(key=lambda f: f[0])
-    ambiguous = fits[1][0] - fits[0][0] < AMBIGUOUS_COST
-    return fits[0][1], fits[0][2], fits[0][3], ambiguous, costs[True] - costs[False]
-
-
-def _parts(xy: npt.NDArray[np.float64], gap: float = 2 * FOOTPRINT_CELL) -> list[npt.NDArray[np.intp]]:
-    """Indices of the footprint's connected parts: points closer than about ``gap`` metres
-    join (a raster of gap / 2 cells, each point's cell grown by one)."""
-    lo = xy.min(axis=0)
-    cells = np.floor((xy - lo) / max(FOOTPRINT_CELL, gap / 2)).astype(np.int32)
-    w, h = int(cells[:, 0].max()) + 1, int(cells[:, 1].max()) + 1
-    if w * h > 4_000_000:  # a footprint over 20 m wide: not bricks; one part
-        return [np.arange(len(xy))]
-    grid = np.zeros((h + 2, w + 2), np.uint8)
-    grid[cells[:, 1] + 1, cells[:, 0] + 1] = 255
-    grid = cv2.dilate(grid, np.ones((3, 3), np.uint8))
-    n, labels = cv2.connectedComponents(grid, connectivity=8)
-    if n <= 2:
-        return [np.arange(len(xy))]
-    lab = labels[cells[:, 1] + 1, cells[:, 0] + 1]
-    return [np.flatnonzero(lab == k) for k in range(1, n)]
-
-
 @dataclass
 class Part:
     """The points of one layer of one colour component that touch one another, and the
@@ -265,85 +200,24 @@ def _trimmed_range(s: npt.NDArray[np.float64], share: float = 0.005) -> tuple[fl
     return float(part[k]), float(part[len(s) - 1 - k])
 
 
-def _yaw90(xy: npt.NDArray[np.float64], side_normals: npt.NDArray[np.float64]) -> float:
-    """The vertical faces' direction modulo pi / 2: from their normals when enough were seen
-    (the circular mean of 4 theta), else from the footprint's smallest enclosing rectangle."""
-    if len(side_normals) >= MIN_SIDE_NORMALS:
-        theta = np.arctan2(side_normals[:, 1], side_normals[:, 0])
-        return float(np.angle(np.exp(4j * theta).sum()) / 4.0)
-    (_, _), (_, _), angle = cv2.minAreaRect(xy.astype(np.float32))
-    return float(np.radians(angle)) % (np.pi / 2)
-
-
 def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
           brick: _core.Brick, eroded: float = 0.0, gap: float = 2 * FOOTPRINT_CELL,
           at_border: Optional[npt.NDArray[np.bool_]] = None, eye_world: Optional[npt.NDArray[np.float64]] = None,
           row_step: float = 0.0) -> list[Part]:
     """One colour component's points (world frame) split by layer and by gaps, each part's
-    rectangle and tiling. ``eroded``: metres the interior samples leave out of the footprint's
-    width (two grid steps at the part's range). ``gap``: the spacing of the samples on the
-    ground beyond which parts split (it grows with range: a top face seen at a grazing angle).
-    ``at_border``: per point, whether its pixel is at the image's border. ``eye_world`` and
-    ``row_step`` (the grid's pitch over the focal length, radians): consecutive sampled rows
-    lie ``row_step r^2 / h`` apart on a top face (r: the range, h: the eye's height over the
+    rectangle and tiling (C++: ``brickfit._core.split_footprint``, docs/multi_tracking.md).
+    ``eroded``: metres the interior samples leave out of the footprint's width (two grid
+    steps at the part's range). ``gap``: the spacing of the samples on the ground beyond which
+    parts split (it grows with range: a top face seen at a grazing angle). ``at_border``: per
+    point, whether its pixel is at the image's border. ``eye_world`` and ``row_step`` (the
+    grid's pitch over the focal length, radians): consecutive sampled rows lie
+    ``row_step r^2 / h`` apart on a top face (r: the range, h: the eye's height over the
     face), a tenth of a metre at 5 m, so a top face's far edge is known to about that: half of
-    it along the line of sight is no misfit in the tiling (``_tiles``' tolerance)."""
-    out: list[Part] = []
-    nz = np.abs(normals_world[:, 2])
-    top = nz > 0.8
-    # a top face lies at a multiple of the height (less the noise margin); a side face's point
-    # belongs to the brick whose height span holds it
-    has_normal = np.einsum('ij,ij->i', normals_world, normals_world) > 0.25  # zero: no normal there
-    # (a point without a normal, near a component's edge, is most often a top face's edge:
-    # it takes the top faces' noise margin, or a layer's top edge would leak into the next)
-    layers = np.where(top | ~has_normal, np.floor((points_world[:, 2] - LAYER_MARGIN) / brick.height),
-                      np.floor((points_world[:, 2] - EDGE_MARGIN) / brick.height))
-    layers = np.clip(layers, 0, 50).astype(np.int64)
-    side = (nz < 0.3) & has_normal
-    for layer in np.unique(layers):
-        in_layer = np.flatnonzero(layers == layer)
-        if len(in_layer) < 3:
-            continue
-        for part in _parts(points_world[in_layer, :2], gap):
-            if len(part) < 3:
-                continue
-            idx = in_layer[part]
-            if layer > 0:
-                # a brick on a layer shows its top at the next multiple of the height, or a
-                # vertical face most of that height: not the noise on the layer's own top
-                z = points_world[idx, 2]
-                tops = top[idx] & (np.abs(z - (layer + 1) * brick.height) < LAYER_MARGIN)
-                lo_z, hi_z = _trimmed_range(z, 0.05)
-                span = hi_z - lo_z
-                if tops.sum() < max(3, len(idx) // 4) and span < brick.height / 3:
-                    continue
-            xy = points_world[idx, :2]
-            yaw90 = _yaw90(xy, normals_world[idx[side[idx]], :2])
-            u1 = np.array([np.cos(yaw90), np.sin(yaw90)])
-            u2 = np.array([-u1[1], u1[0]])
-            s1, s2 = xy @ u1, xy @ u2  # the extents without the outermost 0.5 % (depth noise)
-            (lo1, hi1), (lo2, hi2) = _trimmed_range(s1), _trimmed_range(s2)
-            # the interior samples stop a grid step short of the silhouette's edge on each side
-            lo1, hi1, lo2, hi2 = lo1 - eroded / 2, hi1 + eroded / 2, lo2 - eroded / 2, hi2 + eroded / 2
-            e1, e2 = float(hi1 - lo1), float(hi2 - lo2)
-            tol = (0.0, 0.0)
-            if eye_world is not None and row_step > 0.0:
-                view = xy.mean(axis=0) - eye_world[:2]
-                h = max(0.1, float(eye_world[2]) - (layer + 1) * brick.height)
-                spacing = row_step * (float(view @ view) + h * h) / h
-                view = view / max(1e-9, float(np.linalg.norm(view)))
-                tol = (0.5 * spacing * abs(float(view @ u1)), 0.5 * spacing * abs(float(view @ u2)))
-            cut = (False, False, False, False)
-            if at_border is not None and at_border[idx].any():
-                b = at_border[idx]
-                tol1, tol2 = 0.05 * e1 + 0.01, 0.05 * e2 + 0.01  # the outermost 5 % of each side
-                cut = tuple(bool(np.mean(b[sel]) > 0.2) if sel.any() else False
-                            for sel in (s1 < lo1 + tol1, s1 > hi1 - tol1, s2 < lo2 + tol2, s2 > hi2 - tol2))
-            long_u1, m, n, ambiguous, cost_u1_less_u2 = _tiles(e1, e2, brick, cut[0] or cut[1], cut[2] or cut[3],
-                                                               tol)
-            out.append(Part(idx, int(layer), yaw90, lo1 * u1 + lo2 * u2, (e1, e2), long_u1, m, n, ambiguous,
-                            cost_u1_less_u2, cut))
-    return out
+    it along the line of sight is no misfit in the tiling."""
+    found = _core.split_footprint(points_world, normals_world, brick, eroded, gap, at_border, eye_world,
+                                  row_step if eye_world is not None else 0.0)
+    return [Part(idx, layer, yaw90, np.array(origin), extents, long_u1, m, n, ambiguous, cost, cut)
+            for idx, layer, yaw90, origin, extents, long_u1, m, n, ambiguous, cost, cut in found]
 
 
 def long_axis_from_prior(part: Part, prior_yaws: list[float]) -> Optional[bool]:
@@ -378,8 +252,8 @@ def tile_hypotheses(part: Part, points_world: npt.NDArray[np.float64], brick: _c
         long_u1 = part.long_u1
     elif long_u1 != part.long_u1:
         cut1, cut2 = part.cut[0] or part.cut[1], part.cut[2] or part.cut[3]
-        m = _count(e1 if long_u1 else e2, brick.length, cut1 if long_u1 else cut2)
-        n = _count(e2 if long_u1 else e1, brick.width, cut2 if long_u1 else cut1)
+        m = _core.brick_count(e1 if long_u1 else e2, brick.length, cut1 if long_u1 else cut2)
+        n = _core.brick_count(e2 if long_u1 else e1, brick.width, cut2 if long_u1 else cut1)
     u_long, u_across = (u1, u2) if long_u1 else (u2, u1)
     e_long, e_across = (e1, e2) if long_u1 else (e2, e1)
     idx = part.idx

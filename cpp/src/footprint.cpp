@@ -1,0 +1,255 @@
+#include "brickfit/footprint.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+
+namespace brickfit {
+
+namespace {
+
+constexpr double kFootprintCell = 0.01;  // m: the ground raster's least cell
+constexpr double kLayerMargin = 0.02;    // m: a top face this far below a layer's top still belongs to it
+constexpr double kEdgeMargin = 0.005;    // m: other points this little above a layer's top are its edge
+constexpr int kMinSideNormals = 20;      // vertical faces' samples that fix a part's yaw
+constexpr double kAmbiguousCost = 0.15;  // tilings this close in misfit explain a part equally
+constexpr double kCutSliver = 0.15;      // of a brick: less than this at the border is not counted
+constexpr double kPi = 3.14159265358979323846;
+
+using Rows = Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>;
+
+// The values' range without the outermost `share` at each end (depth noise's outliers): the
+// k-th smallest and largest, k = int(share (n - 1)).
+std::pair<double, double> trimmed_range(std::vector<double> s, double share) {
+  const std::size_t n = s.size();
+  const std::size_t k = static_cast<std::size_t>(share * static_cast<double>(n - 1));
+  if (k == 0) {
+    const auto [lo, hi] = std::minmax_element(s.begin(), s.end());
+    return {*lo, *hi};
+  }
+  std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(k), s.end());
+  const double lo = s[k];
+  std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(n - 1 - k), s.end());
+  return {lo, s[n - 1 - k]};
+}
+
+// Indices (into xy) of the footprint's connected parts: points closer than about `gap` join
+// (a raster of gap / 2 cells, each point's cell grown by one, 8-connected).
+std::vector<std::vector<std::int64_t>> connected_parts(const std::vector<Eigen::Vector2d>& xy, double gap) {
+  const std::size_t n = xy.size();
+  std::vector<std::vector<std::int64_t>> all(1);
+  all[0].resize(n);
+  for (std::size_t i = 0; i < n; ++i) all[0][i] = static_cast<std::int64_t>(i);
+  Eigen::Vector2d lo = xy[0];
+  for (const auto& p : xy) lo = lo.cwiseMin(p);
+  const double cell = std::max(kFootprintCell, gap / 2.0);
+  std::vector<Eigen::Vector2i> cells(n);
+  int w = 0, h = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    cells[i] = Eigen::Vector2i(static_cast<int>(std::floor((xy[i].x() - lo.x()) / cell)),
+                               static_cast<int>(std::floor((xy[i].y() - lo.y()) / cell)));
+    w = std::max(w, cells[i].x() + 1);
+    h = std::max(h, cells[i].y() + 1);
+  }
+  if (static_cast<double>(w) * h > 4e6) return all;  // a footprint over 20 m wide: not bricks; one part
+  cv::Mat grid = cv::Mat::zeros(h + 2, w + 2, CV_8U);
+  for (const auto& c : cells) grid.at<std::uint8_t>(c.y() + 1, c.x() + 1) = 255;
+  cv::dilate(grid, grid, cv::Mat::ones(3, 3, CV_8U));
+  cv::Mat labels;
+  const int count = cv::connectedComponents(grid, labels, 8, CV_32S);
+  if (count <= 2) return all;
+  std::vector<std::vector<std::int64_t>> out(static_cast<std::size_t>(count - 1));
+  for (std::size_t i = 0; i < n; ++i) {
+    const int label = labels.at<int>(cells[i].y() + 1, cells[i].x() + 1);
+    out[static_cast<std::size_t>(label - 1)].push_back(static_cast<std::int64_t>(i));
+  }
+  return out;
+}
+
+// The vertical faces' direction modulo pi / 2: the circular mean of 4 theta of their normals
+// when enough were seen, else the footprint's smallest enclosing rectangle.
+double yaw90_of(const std::vector<Eigen::Vector2d>& xy, const std::vector<Eigen::Vector2d>& side_normals) {
+  if (static_cast<int>(side_normals.size()) >= kMinSideNormals) {
+    double c = 0.0, s = 0.0;
+    for (const auto& v : side_normals) {
+      const double theta = std::atan2(v.y(), v.x());
+      c += std::cos(4.0 * theta);
+      s += std::sin(4.0 * theta);
+    }
+    return std::atan2(s, c) / 4.0;
+  }
+  std::vector<cv::Point2f> pts;
+  pts.reserve(xy.size());
+  for (const auto& p : xy) pts.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  const double angle = cv::minAreaRect(pts).angle * kPi / 180.0;
+  const double r = std::fmod(angle, kPi / 2.0);
+  return r < 0.0 ? r + kPi / 2.0 : r;
+}
+
+// A side's misfit in brick sizes: `excess` (its extent less its tiles') beyond `tol`;
+// `longer_only`: a side shorter than its tiles is none.
+double miss(double excess, double size, double tol, bool longer_only) {
+  if (longer_only) excess = std::max(0.0, excess);
+  return std::max(0.0, std::abs(excess) - tol) / size;
+}
+
+// Which way round the brick's footprint tiles the rectangle best (the part's long_u1, m, n,
+// ambiguous and cost_u1_less_u2).
+void tile(FootprintPart& part, const Brick& brick, bool cut1, bool cut2, const Eigen::Vector2d& tol) {
+  struct Fit {
+    double cost;
+    bool long_a;
+    int m, n;
+  };
+  Fit fits[2];
+  for (int k = 0; k < 2; ++k) {
+    const bool long_a = k == 0;
+    const double e_long = long_a ? part.extent.x() : part.extent.y();
+    const double e_across = long_a ? part.extent.y() : part.extent.x();
+    const bool c_long = long_a ? cut1 : cut2, c_across = long_a ? cut2 : cut1;
+    const double t_long = long_a ? tol.x() : tol.y(), t_across = long_a ? tol.y() : tol.x();
+    const int m = brick_count(e_long, brick.length, c_long);
+    const int n = brick_count(e_across, brick.width, c_across);
+    const double d_long = e_long - m * brick.length, d_across = e_across - n * brick.width;
+    // a side longer than the tiles is a misfit; a shorter one may be a part hidden
+    const double cost = miss(d_long, brick.length, t_long, true) + miss(d_across, brick.width, t_across, true) +
+                        (c_long ? 0.0 : 0.5 * miss(d_long, brick.length, t_long, false)) +
+                        (c_across ? 0.0 : 0.5 * miss(d_across, brick.width, t_across, false));
+    fits[k] = {cost, long_a, m, n};
+  }
+  part.cost_u1_less_u2 = fits[0].cost - fits[1].cost;
+  const Fit& best = fits[1].cost < fits[0].cost ? fits[1] : fits[0];  // a stable sort's first
+  const Fit& other = &best == &fits[0] ? fits[1] : fits[0];
+  part.long_u1 = best.long_a;
+  part.m = best.m;
+  part.n = best.n;
+  part.ambiguous = other.cost - best.cost < kAmbiguousCost;
+}
+
+}  // namespace
+
+void FootprintConfig::validate() const {
+  if (!(eroded >= 0.0) || !std::isfinite(eroded)) throw std::invalid_argument("FootprintConfig.eroded: expected a finite length >= 0");
+  if (!(gap > 0.0) || !std::isfinite(gap)) throw std::invalid_argument("FootprintConfig.gap: expected a positive finite length");
+  if (!(row_step >= 0.0) || !std::isfinite(row_step)) throw std::invalid_argument("FootprintConfig.row_step: expected a finite angle >= 0");
+  if (!eye.allFinite()) throw std::invalid_argument("FootprintConfig.eye: expected finite coordinates");
+}
+
+int brick_count(double extent, double size, bool cut) {
+  if (cut) return std::max(1, static_cast<int>(std::ceil(extent / size - kCutSliver)));
+  return std::max(1, static_cast<int>(std::nearbyint(extent / size)));  // round half to even, as Python's round
+}
+
+std::vector<FootprintPart> split_footprint(const Rows& points_world, const Rows& normals_world, const Brick& brick,
+                                           const std::vector<std::uint8_t>& at_border, const FootprintConfig& config) {
+  config.validate();
+  const Eigen::Index count = points_world.rows();
+  if (normals_world.rows() != count) throw std::invalid_argument("normals_world: expected one normal per point");
+  if (!at_border.empty() && static_cast<Eigen::Index>(at_border.size()) != count) {
+    throw std::invalid_argument("at_border: expected one flag per point, or none");
+  }
+  const double hgt = brick.height;
+  std::vector<int> layer(static_cast<std::size_t>(count));
+  std::vector<std::uint8_t> top(static_cast<std::size_t>(count)), side(static_cast<std::size_t>(count));
+  std::map<int, std::vector<std::int64_t>> by_layer;
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const Eigen::Vector3d nrm = normals_world.row(i).transpose();
+    const double nz = std::abs(nrm.z());
+    const bool has_normal = nrm.squaredNorm() > 0.25;  // zero: none taken there
+    top[i] = nz > 0.8;
+    side[i] = nz < 0.3 && has_normal;
+    // a top face (and a point without a normal: most often a top face's edge) lies at a
+    // multiple of the height less the noise margin; a side face's point belongs to the brick
+    // whose height span holds it
+    const double margin = (top[i] || !has_normal) ? kLayerMargin : kEdgeMargin;
+    const double l = std::floor((points_world(i, 2) - margin) / hgt);
+    layer[i] = static_cast<int>(std::clamp(std::isfinite(l) ? l : 0.0, 0.0, 50.0));
+    by_layer[layer[i]].push_back(i);
+  }
+  std::vector<FootprintPart> out;
+  for (const auto& [lay, in_layer] : by_layer) {
+    if (in_layer.size() < 3) continue;
+    std::vector<Eigen::Vector2d> layer_xy(in_layer.size());
+    for (std::size_t k = 0; k < in_layer.size(); ++k) layer_xy[k] = points_world.row(in_layer[k]).head<2>().transpose();
+    for (const auto& members : connected_parts(layer_xy, config.gap)) {
+      if (members.size() < 3) continue;
+      FootprintPart part;
+      part.layer = lay;
+      part.indices.resize(members.size());
+      for (std::size_t k = 0; k < members.size(); ++k) part.indices[k] = in_layer[static_cast<std::size_t>(members[k])];
+      const auto& idx = part.indices;
+      const std::size_t n = idx.size();
+      if (lay > 0) {
+        // a brick on a layer shows its top at the next multiple of the height, or a vertical
+        // face most of that height: not the noise on the layer's own top
+        std::vector<double> z(n);
+        std::size_t tops = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+          z[k] = points_world(idx[k], 2);
+          tops += top[idx[k]] && std::abs(z[k] - (lay + 1) * hgt) < kLayerMargin;
+        }
+        const auto [lo_z, hi_z] = trimmed_range(z, 0.05);
+        if (tops < std::max<std::size_t>(3, n / 4) && hi_z - lo_z < hgt / 3.0) continue;
+      }
+      std::vector<Eigen::Vector2d> xy(n), side_normals;
+      Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+      for (std::size_t k = 0; k < n; ++k) {
+        xy[k] = points_world.row(idx[k]).head<2>().transpose();
+        centroid += xy[k];
+        if (side[idx[k]]) side_normals.emplace_back(normals_world(idx[k], 0), normals_world(idx[k], 1));
+      }
+      centroid /= static_cast<double>(n);
+      part.yaw90 = yaw90_of(xy, side_normals);
+      const Eigen::Vector2d u1(std::cos(part.yaw90), std::sin(part.yaw90)), u2(-u1.y(), u1.x());
+      std::vector<double> s1(n), s2(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        s1[k] = xy[k].dot(u1);
+        s2[k] = xy[k].dot(u2);
+      }
+      // the extents without the outermost 0.5 % (depth noise); the interior samples stop a
+      // grid step short of the silhouette's edge on each side
+      auto [lo1, hi1] = trimmed_range(s1, 0.005);
+      auto [lo2, hi2] = trimmed_range(s2, 0.005);
+      lo1 -= config.eroded / 2;
+      hi1 += config.eroded / 2;
+      lo2 -= config.eroded / 2;
+      hi2 += config.eroded / 2;
+      part.extent = Eigen::Vector2d(hi1 - lo1, hi2 - lo2);
+      part.origin = lo1 * u1 + lo2 * u2;
+      Eigen::Vector2d tol = Eigen::Vector2d::Zero();
+      if (config.row_step > 0.0) {
+        Eigen::Vector2d view = centroid - config.eye.head<2>();
+        const double h = std::max(0.1, config.eye.z() - (lay + 1) * hgt);
+        const double spacing = config.row_step * (view.squaredNorm() + h * h) / h;
+        view /= std::max(1e-9, view.norm());
+        tol = Eigen::Vector2d(0.5 * spacing * std::abs(view.dot(u1)), 0.5 * spacing * std::abs(view.dot(u2)));
+      }
+      if (!at_border.empty()) {
+        // a side is cut when over a fifth of its outermost 5 % (+ 1 cm) lies at the border
+        const double tol1 = 0.05 * part.extent.x() + 0.01, tol2 = 0.05 * part.extent.y() + 0.01;
+        std::array<int, 4> in{}, at{};
+        bool any = false;
+        for (std::size_t k = 0; k < n; ++k) {
+          const bool b = at_border[idx[k]] != 0;
+          any |= b;
+          const bool sel[4] = {s1[k] < lo1 + tol1, s1[k] > hi1 - tol1, s2[k] < lo2 + tol2, s2[k] > hi2 - tol2};
+          for (int j = 0; j < 4; ++j) {
+            in[j] += sel[j];
+            at[j] += sel[j] && b;
+          }
+        }
+        if (any) {
+          for (int j = 0; j < 4; ++j) part.cut[j] = in[j] > 0 && at[j] > 0.2 * in[j];
+        }
+      }
+      tile(part, brick, part.cut[0] || part.cut[1], part.cut[2] || part.cut[3], tol);
+      out.push_back(std::move(part));
+    }
+  }
+  return out;
+}
+
+}  // namespace brickfit

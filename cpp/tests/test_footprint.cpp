@@ -1,0 +1,120 @@
+// The split of one colour's points into bricks' parts (footprint.hpp), on synthetic top faces
+// and sides of bricks whose layout is known.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "brickfit/footprint.hpp"
+
+using namespace brickfit;
+
+namespace {
+using Rows = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+struct Cloud {
+  std::vector<Eigen::Vector3d> points, normals;
+  void add(const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
+    points.push_back(p);
+    normals.push_back(n);
+  }
+  // A brick's top face sampled on a 1 cm grid, the brick's length along world x turned by yaw.
+  void top(const Brick& b, double x, double y, int layer, double yaw = 0.0) {
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    for (double u = -b.length / 2 + 0.005; u < b.length / 2; u += 0.01) {
+      for (double v = -b.width / 2 + 0.005; v < b.width / 2; v += 0.01) {
+        add({x + c * u - s * v, y + s * u + c * v, (layer + 1) * b.height}, {0, 0, 1});
+      }
+    }
+  }
+  Rows P() const { return rows(points); }
+  Rows N() const { return rows(normals); }
+  static Rows rows(const std::vector<Eigen::Vector3d>& v) {
+    Rows r(static_cast<Eigen::Index>(v.size()), 3);
+    for (std::size_t i = 0; i < v.size(); ++i) r.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
+    return r;
+  }
+};
+
+const Brick kRed = Brick::mbzirc("red");  // 0.30 x 0.20 x 0.20 m
+}  // namespace
+
+TEST(Footprint, BrickCountRoundsHalfToEvenAndCountsEveryBrickACutSideShows) {
+  EXPECT_EQ(brick_count(0.5, 0.2, false), 2);   // 2.5: to even, as Python's round
+  EXPECT_EQ(brick_count(0.61, 0.2, false), 3);
+  EXPECT_EQ(brick_count(0.05, 0.2, false), 1);  // never none
+  EXPECT_EQ(brick_count(0.496, 0.2, true), 3);  // 2.48 bricks shown, cut: the third is there
+  EXPECT_EQ(brick_count(0.41, 0.2, true), 2);   // a 1 cm sliver at the border is not counted
+}
+
+TEST(Footprint, BricksApartAreTwoPartsEachOneBrick) {
+  Cloud c;
+  c.top(kRed, 2.0, 0.0, 0);
+  c.top(kRed, 2.0, 0.5, 0);  // 30 cm apart
+  const auto parts = split_footprint(c.P(), c.N(), kRed, {}, FootprintConfig{});
+  ASSERT_EQ(parts.size(), 2u);
+  for (const auto& p : parts) {
+    EXPECT_EQ(p.layer, 0);
+    EXPECT_EQ(p.m * p.n, 1);
+    EXPECT_FALSE(p.ambiguous);
+    // the length (0.30) along u1 or u2, whichever the rectangle's angle made first
+    const double e_long = p.long_u1 ? p.extent.x() : p.extent.y();
+    EXPECT_NEAR(e_long, 0.29, 0.011);
+  }
+  EXPECT_EQ(parts[0].indices.size() + parts[1].indices.size(), c.points.size());
+}
+
+TEST(Footprint, ARowOfThreeTouchingIsOnePartTiledThreeAcross) {
+  Cloud c;
+  const double yaw = 0.2;  // side by side along the bricks' own y
+  for (int k = 0; k < 3; ++k) c.top(kRed, 2.0 - std::sin(yaw) * k * 0.201, std::cos(yaw) * k * 0.201, 0, yaw);
+  FootprintConfig config;
+  config.eroded = 0.01;  // the 1 cm grid's samples stop 5 mm short of each edge
+  const auto parts = split_footprint(c.P(), c.N(), kRed, {}, config);
+  ASSERT_EQ(parts.size(), 1u);
+  const auto& p = parts[0];
+  EXPECT_EQ(p.m, 1);
+  EXPECT_EQ(p.n, 3);
+  EXPECT_FALSE(p.ambiguous);
+  const double e_across = p.long_u1 ? p.extent.y() : p.extent.x();
+  EXPECT_NEAR(e_across, 0.602, 0.01);
+}
+
+TEST(Footprint, ABrickOnAnotherIsTheNextLayerAndNoiseOnATopIsNot) {
+  Cloud c;
+  c.top(kRed, 2.0, 0.0, 0);
+  c.top(kRed, 2.0, 0.0, 1);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.004);
+  // edge samples of a layer-0 top (no normal taken), 3 cm high with noise: above the first
+  // layer's top, but neither a top at 0.4 m nor a vertical face: not a brick on the layer
+  for (int k = 0; k < 200; ++k) c.add({2.4 + 0.001 * k, 0.6, 0.23 + noise(rng)}, {0, 0, 0});
+  const auto parts = split_footprint(c.P(), c.N(), kRed, {}, FootprintConfig{});
+  int layer0 = 0, layer1 = 0;
+  for (const auto& p : parts) (p.layer == 0 ? layer0 : layer1) += 1;
+  EXPECT_EQ(layer1, 1);  // the stacked brick, not the lifted noise
+  EXPECT_GE(layer0, 1);
+}
+
+TEST(Footprint, ASideAtTheImageBorderIsCut) {
+  Cloud c;
+  for (int k = 0; k < 3; ++k) c.top(kRed, 2.0, k * 0.201, 0);
+  std::vector<std::uint8_t> border(c.points.size(), 0);
+  for (std::size_t i = 0; i < c.points.size(); ++i) border[i] = c.points[i].y() > 0.49;  // the +y end at the border
+  const auto parts = split_footprint(c.P(), c.N(), kRed, border, FootprintConfig{});
+  ASSERT_EQ(parts.size(), 1u);
+  const auto& cut = parts[0].cut;
+  EXPECT_EQ(cut[0] || cut[1] || cut[2] || cut[3], true);
+  EXPECT_EQ(int(cut[0]) + int(cut[1]) + int(cut[2]) + int(cut[3]), 1);  // that end only
+}
+
+TEST(Footprint, BadInputNamesTheArgument) {
+  Cloud c;
+  c.top(kRed, 2.0, 0.0, 0);
+  FootprintConfig bad;
+  bad.gap = -1.0;
+  EXPECT_THROW(split_footprint(c.P(), c.N(), kRed, {}, bad), std::invalid_argument);
+  const std::vector<std::uint8_t> short_border(3, 0);
+  EXPECT_THROW(split_footprint(c.P(), c.N(), kRed, short_border, FootprintConfig{}), std::invalid_argument);
+  EXPECT_THROW(split_footprint(c.P(), c.N().topRows(2), kRed, {}, FootprintConfig{}), std::invalid_argument);
+}
