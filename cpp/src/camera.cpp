@@ -1,5 +1,8 @@
 #include "brickfit/camera.hpp"
 
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -35,6 +38,27 @@ bool project_box_corners(const CameraIntrinsics& camera, const Eigen::Vector3d& 
     uv[i] = camera.project(p);
   }
   return true;
+}
+
+Silhouette box_silhouette(const CameraIntrinsics& camera, const Eigen::Vector3d& half_size,
+                          const Eigen::Isometry3d& T_camera_box, double min_depth) {
+  std::array<Eigen::Vector2d, 8> uv;
+  if (!project_box_corners(camera, half_size, T_camera_box, min_depth, uv)) return {};
+  std::vector<cv::Point2f> corners, hull;
+  bool inside = true;
+  for (const auto& p : uv) {
+    corners.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+    inside &= p.x() >= -0.5 && p.y() >= -0.5 && p.x() <= camera.width - 0.5 && p.y() <= camera.height - 0.5;
+  }
+  cv::convexHull(corners, hull);
+  const double area = cv::contourArea(hull);
+  if (!(area > 0.0)) return {};
+  if (inside) return {area, 1.0};  // every corner in the image: the hull too
+  const float w = static_cast<float>(camera.width) - 0.5f, h = static_cast<float>(camera.height) - 0.5f;
+  const std::vector<cv::Point2f> image{{-0.5f, -0.5f}, {w, -0.5f}, {w, h}, {-0.5f, h}};
+  std::vector<cv::Point2f> clipped;
+  const double in = cv::intersectConvexConvex(hull, image, clipped, true);
+  return {area, std::min(1.0, std::max(0.0, in) / area)};
 }
 
 }  // namespace brickfit

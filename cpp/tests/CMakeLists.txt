@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 add_executable(brickfit_core_tests
   test_pose.cpp
+  test_camera.cpp
   test_segmentation.cpp
   test_sampled_segmentation.cpp
   test_colour_labeller.cpp

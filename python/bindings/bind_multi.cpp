@@ -31,6 +31,16 @@ Eigen::Map<const RowsD> rows3(const py::array_t<double, py::array::c_style | py:
 }  // namespace
 
 void define_multi(py::module_& m) {
+  m.def(
+      "silhouette",
+      [](const CameraIntrinsics& camera, const Brick& brick, const py::handle& T_camera_brick) {
+        const Eigen::Isometry3d T = io::transform_from(T_camera_brick, "T_camera_brick");
+        const Silhouette s = box_silhouette(camera, 0.5 * Eigen::Vector3d(brick.length, brick.width, brick.height), T);
+        return py::make_tuple(s.area, s.in_image);
+      },
+      py::arg("camera"), py::arg("brick"), py::arg("T_camera_brick"),
+      "The brick's projected area in pixels (the convex hull of its corners) and the share of it inside the "
+      "image; (0, 0) when a corner is within 5 cm of the camera's plane or behind it.");
   m.def("brick_count", &brick_count, py::arg("extent"), py::arg("size"), py::arg("cut") = false,
         "Bricks of `size` along a side `extent` long: the nearest whole number; along a side cut by the image's "
         "border, every brick it shows more than 0.15 of.");

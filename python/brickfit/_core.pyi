@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'ColourComponent', 'ColourLabeller', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MAX_COORDINATE', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'brick_count', 'default_T_world_camera', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'split_footprint', 'transform_to_pose', 'view_angle']
+__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'ColourComponent', 'ColourLabeller', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MAX_COORDINATE', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'brick_count', 'default_T_world_camera', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'silhouette', 'split_footprint', 'transform_to_pose', 'view_angle']
 class CameraIntrinsics:
     def __init__(self, fx: typing.SupportsFloat | typing.SupportsIndex = 525.0, fy: typing.SupportsFloat | typing.SupportsIndex = 525.0, cx: typing.SupportsFloat | typing.SupportsIndex = 319.5, cy: typing.SupportsFloat | typing.SupportsIndex = 239.5, width: typing.SupportsInt | typing.SupportsIndex = 640, height: typing.SupportsInt | typing.SupportsIndex = 480) -> None:
         """
@@ -747,6 +747,10 @@ def pose_to_transform(pose: typing.Annotated[numpy.typing.ArrayLike, numpy.float
 def refine_pose(scene_camera: typing.Any, outline_px: typing.Any, brick: Brick, camera: CameraIntrinsics, T_camera_brick_guess: typing.Any, config: RefineConfig = ...) -> RefineResult:
     """
     The registered pose refined against the exact box (the points) and the colour outline (pixels).
+    """
+def silhouette(camera: CameraIntrinsics, brick: Brick, T_camera_brick: typing.Any) -> tuple[float, float]:
+    """
+    The brick's projected area in pixels (the convex hull of its corners) and the share of it inside the image; (0, 0) when a corner is within 5 cm of the camera's plane or behind it.
     """
 def split_footprint(points_world: numpy.ndarray, normals_world: numpy.ndarray, brick: Brick, eroded: typing.SupportsFloat | typing.SupportsIndex = 0.0, gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, at_border: typing.Any = None, eye_world: typing.Any = None, row_step: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> list:
     """

@@ -38,4 +38,14 @@ bool project_box_corners(const CameraIntrinsics& camera, const Eigen::Vector3d& 
                          const Eigen::Isometry3d& T_camera_box, double min_depth,
                          std::array<Eigen::Vector2d, 8>& uv);
 
+// A box's silhouette: the area in pixels of its projected corners' convex hull, and the share
+// of it inside the image (pixel centres at integers, the image's edges half a pixel out);
+// {0, 0} when a corner is nearer than min_depth.
+struct Silhouette {
+  double area = 0.0;
+  double in_image = 0.0;
+};
+Silhouette box_silhouette(const CameraIntrinsics& camera, const Eigen::Vector3d& half_size,
+                          const Eigen::Isometry3d& T_camera_box, double min_depth = 0.05);
+
 }  // namespace brickfit

@@ -26,12 +26,11 @@ import time
 from dataclasses import dataclass, field
 from typing import Optional
 
-import cv2
 import numpy as np
 import numpy.typing as npt
 
 from brickfit import _core
-from brickfit.geometry import planar_transform, planar_yaw, transform_points
+from brickfit.geometry import planar_transform, planar_yaw
 
 FOOTPRINT_CELL = 0.01   # m: the ground raster that splits a layer into its parts (the least; C++ footprint.cpp
                         # holds the split's other constants: layer margins, the tiling's ambiguity, cut slivers)
@@ -146,29 +145,11 @@ class Detection:
     ambiguous: bool = False        # the part's tiling could be turned by 90 degrees, nothing settled it
 
 
-_CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float) / 2.0
-
-
 def silhouette(camera: _core.CameraIntrinsics, brick: _core.Brick,
                T_camera_brick: npt.NDArray[np.float64]) -> tuple[float, float]:
     """The brick's projected area in pixels, and the share of it inside the image (0 when it
-    is not wholly in front of the camera)."""
-    corners = transform_points(T_camera_brick, _CORNERS * (brick.length, brick.width, brick.height))
-    if np.any(corners[:, 2] <= 0.05):
-        return 0.0, 0.0
-    uv = np.stack([camera.fx * corners[:, 0] / corners[:, 2] + camera.cx,
-                   camera.fy * corners[:, 1] / corners[:, 2] + camera.cy], axis=1).astype(np.float32)
-    hull = cv2.convexHull(uv)
-    area = float(cv2.contourArea(hull))
-    if area <= 0.0:
-        return 0.0, 0.0
-    if (uv.min() >= -0.5 and float(uv[:, 0].max()) <= camera.width - 0.5
-            and float(uv[:, 1].max()) <= camera.height - 0.5):
-        return area, 1.0  # every corner in the image: the hull too
-    box = np.array([[-0.5, -0.5], [camera.width - 0.5, -0.5], [camera.width - 0.5, camera.height - 0.5],
-                    [-0.5, camera.height - 0.5]], np.float32)
-    inside, _ = cv2.intersectConvexConvex(hull, box)
-    return area, float(min(1.0, inside / area))
+    is not wholly in front of the camera; C++, ``brickfit._core.silhouette``)."""
+    return _core.silhouette(camera, brick, T_camera_brick)
 
 
 @dataclass
