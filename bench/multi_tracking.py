@@ -7,7 +7,8 @@ driving towards the pile from 4.5 m to 1.6 m): 14 bricks in the four colours
 (rows of 4 red, 3 green, 2 blue, 2 orange side by side, touching; 2 red and 1 green on top), a
 camera 0.9 m high driving past at 0.5 m/s and turning to keep aiming at the pile, 6 s at 30 Hz,
 640x480, Kinect-like noise, seeded. Occlusion sequences (occlusion_sequence): a red brick 2 m
-ahead, a pillar hiding it wholly for 1 s. Targets (the issue): >= 95 % of the bricks at least
+ahead, a pillar (or a stack of four other red bricks: occlusion_by_bricks) hiding it wholly
+for 1 s. Targets (the issue): >= 95 % of the bricks at least
 half visible tracked valid within 10 mm and 3 deg; no valid pose more than 3 cm off; 0 identity
 switches; back within 3 frames of being half visible again, with the old identity; >= 150 frames/s
 for MultiTracker.update with 12 bricks in view.
@@ -60,8 +61,9 @@ def run_sequence(seq, label: str) -> tuple[dict[str, Any], list]:
         in_view.append(sum(v > 0.0 for v in vis.values()))
         if k % 10 == 0:
             frames.append(frame)
-        # reacquisition of the first brick after it was wholly hidden (occlusion sequences)
-        seen_ids = {t.id for t in tracks if t.status != "coasting"}
+        # reacquisition of the first brick after it was wholly hidden (occlusion sequences):
+        # the id of the (not coasting) track the scorer matched to it
+        seen_ids = {scorer.matches[-1][body]} - {None}
         if vis[body] == 0.0:
             hidden_seen = True
         elif not hidden_seen:
@@ -133,6 +135,10 @@ def main(argv: list[str] | None = None) -> int:
     for seed in args.occlusion_seeds:
         r, _ = run_sequence(occlusion_sequence(seed=seed), f"occlusion seed {seed}")
         result["occlusion"][str(seed)] = r
+    result["occlusion_by_bricks"] = {}
+    for seed in args.occlusion_seeds:  # behind a stack of four other red bricks, not a pillar
+        r, _ = run_sequence(occlusion_sequence(seed=seed, occluder="red"), f"occlusion by bricks seed {seed}")
+        result["occlusion_by_bricks"][str(seed)] = r
     result["labelling"] = labelling(sample_frames)
     piles = list(result["stockpile"].values())
     result["totals"] = {
@@ -142,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
         "stockpile_wrong_valid": sum(p["wrong_valid"] for p in piles),
         "stockpile_valid_poses": sum(p["valid_poses"] for p in piles),
         "identity_switches": sum(p["identity_switches"] for p in piles + list(result["occlusion"].values())
-                                 + list(result["approach"].values())),
+                                 + list(result["occlusion_by_bricks"].values()) + list(result["approach"].values())),
         "colour_swaps": sum(p["colour_swaps"] for p in piles),
         "stockpile_median_frames_per_s": float(np.median([p["frames_per_s"] for p in piles])),
     }
@@ -163,9 +169,10 @@ def main(argv: list[str] | None = None) -> int:
           f"10 mm and 3 deg ({100 * tot['stockpile_good_share']:.1f} %), {tot['stockpile_wrong_valid']} of "
           f"{tot['stockpile_valid_poses']} valid poses more than 3 cm off, {tot['identity_switches']} identity "
           f"switches, {tot['colour_swaps']} colour swaps, {tot['stockpile_median_frames_per_s']:.0f} frames/s")
-    for seed, r in result["occlusion"].items():
-        print(f"occlusion seed {seed}: {r['good']}/{r['half_visible']} good, {r['wrong_valid']} wrong, "
-              f"hidden then: {r.get('hidden_then')}")
+    for kind in ("occlusion", "occlusion_by_bricks"):
+        for seed, r in result[kind].items():
+            print(f"{kind} seed {seed}: {r['good']}/{r['half_visible']} good, {r['wrong_valid']} wrong, "
+                  f"hidden then: {r.get('hidden_then')}")
     lab = result["labelling"]["median_s"]
     print("labelling (ms): " + ", ".join(f"{k} {1e3 * v:.2f}" for k, v in lab.items()))
     print(f"saved {path}")

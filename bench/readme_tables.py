@@ -207,13 +207,13 @@ def multi() -> list[str]:
     lines = ["| sequence | frames | half-visible (brick, frame) | tracked within 10 mm, 3 deg | valid poses | "
              "valid > 3 cm off | worst valid | identity switches | ghosts | frames/s |",
              "|---|---|---|---|---|---|---|---|---|---|"]
-    for kind in ("stockpile", "approach", "occlusion"):
+    for kind in ("stockpile", "approach", "occlusion", "occlusion_by_bricks"):
         for seed, r in d.get(kind, {}).items():
-            lines.append(f"| {kind} seed {seed} | {r['frames']} | {r['half_visible']} | {r['good_share']:.1%} | "
+            lines.append(f"| {kind.replace('_', ' ')} seed {seed} | {r['frames']} | {r['half_visible']} | {r['good_share']:.1%} | "
                          f"{r['valid_poses']} | {r['wrong_valid']} | {100 * r['worst_valid_error_m']:.1f} cm | "
                          f"{r['identity_switches']} | {r['ghosts']} | {r['frames_per_s']:.0f} |")
     t, lab = d["totals"], d["labelling"]["median_s"]
-    occ = [r["hidden_then"] for r in d["occlusion"].values()]
+    occ = [r["hidden_then"] for kind in ("occlusion", "occlusion_by_bricks") for r in d.get(kind, {}).values()]
     st = [r["stage_median_s"] for r in d["stockpile"].values()]
     stages = ", ".join(f"{k} {1e3 * sum(s[k] for s in st) / len(st):.1f} ms" for k in st[0])
     lines += ["", f"Stockpiles together: {t['stockpile_good']}/{t['stockpile_half_visible']} "

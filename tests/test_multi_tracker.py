@@ -115,36 +115,45 @@ def test_a_half_hidden_brick_is_occluded_with_its_covariance_larger_along_the_hi
         assert _nearest(half, seen[True][1], seen[True][2])[0] < 0.03
 
 
-def test_a_brick_hidden_for_a_second_comes_back_with_its_identity():
-    seq = occlusion_sequence(seed=3, hidden_s=1.0)
+@pytest.mark.parametrize("occluder", ["pillar", "red"])
+def test_a_brick_hidden_for_a_second_comes_back_with_its_identity(occluder):
+    """Hidden wholly for a second by a grey pillar, or by a stack of four other red bricks
+    (the colour joins them in the image, the depth parts them), the brick is back with its old
+    identity within 3 frames of being half visible again."""
+    seq = occlusion_sequence(seed=3, hidden_s=1.0, occluder=occluder)
     cam = brickfit.CameraIntrinsics()
     mt = brickfit.MultiTracker(cam)
     scorer = Scorer(cam, seq.colours)
-    body = next(iter(seq.colours))
+    body = next(iter(seq.colours))  # the hidden one
     ids_before, back_at, half_again, hidden_frames = set(), None, None, 0
-    was_hidden = False
+    was_hidden, half_visible, good = False, 0, 0
     for k, frame in enumerate(seq):
         tracks = mt.update(frame.rgb, frame.depth, T_world_camera=frame.T_world_camera, stamp=frame.stamp)
         vis = scorer.add(frame, tracks)[body]
-        seen = [t for t in tracks if t.status != "coasting"]
+        matched = scorer.matches[-1][body]  # the id of the (not coasting) track on it, or None
+        if vis >= 0.5:  # the issue's tolerance on the hidden brick itself (10 mm, 3 degrees)
+            half_visible += 1
+            T_truth = frame.T_world_camera @ frame.T_camera_brick[body]
+            good += any(t.id == matched and t.valid and np.linalg.norm(t.T_world_brick[:3, 3] - T_truth[:3, 3]) <= 0.010
+                        and yaw_error(t.T_world_brick, T_truth) <= YAW_TOL for t in tracks)
         if vis == 0.0:
             was_hidden = True
             hidden_frames += 1
         if not was_hidden:
-            ids_before |= {t.id for t in seen}
+            ids_before |= {matched} - {None}
         elif vis >= 0.5:
             half_again = k if half_again is None else half_again
-            if back_at is None and seen:
+            if back_at is None and matched is not None:
                 back_at = k
-                assert {t.id for t in seen} == ids_before
+                assert matched in ids_before
     seq.close()
     assert len(ids_before) == 1
     assert hidden_frames >= 25  # about a second at 30 Hz, wholly hidden
     assert back_at is not None and half_again is not None
     assert back_at <= half_again + 3  # back within 3 frames of being half visible again
-    r = scorer.result
+    r = scorer.result  # over every brick in view (the stack's too)
     assert r.identity_switches == 0 and r.wrong_valid == 0
-    assert r.good >= 0.9 * r.half_visible
+    assert good >= 0.9 * half_visible
 
 
 def test_an_empty_scene_and_broken_frames_give_no_tracks():

@@ -65,8 +65,10 @@ class MultiConfig:
     min_samples: int = 30         # grid samples: smaller components are not bricks
     min_points: int = 25          # interior points with depth a hypothesis needs
     max_fit_points: int = 400     # points a hypothesis is refined with (evenly sub-sampled)
-    # samples a component keeps for the split and the fits (every k-th in raster order beyond
-    # this; 0: all): a near brick's thousands of samples tell its footprint no better
+    # samples a component keeps for the split and the fits (0: all): a near brick's thousands
+    # of samples tell its footprint no better. Thinned by the area each stands for (z^2), so a
+    # near brick and a far one that the colour joins in the image (one behind the other) keep
+    # about as many samples per square metre each (_thin)
     max_component_points: int = 800
     min_depth: float = 0.3        # m
     max_depth: float = 6.0        # m
@@ -454,6 +456,22 @@ def _share_row_offsets(fits: list[_TileFit]) -> list[_TileFit]:
     return out
 
 
+def _thin(z: npt.NDArray[np.float32], count: int) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
+    """About ``count`` of a component's samples (raster order), each kept with a weight
+    proportional to the area it covers (z^2: a sample 2 m away stands for four times the
+    surface of one at 1 m): the first sample of every ``sum(z^2) / count`` of the running sum.
+    Returns the kept indices and how many samples each stands for (those up to the next)."""
+    area = np.cumsum(np.square(z.astype(np.float64)))
+    step = area[-1] / count
+    if not step > 0.0:
+        keep = np.arange(0, len(z), max(1, -(-len(z) // count)))
+    else:
+        bins = np.floor(area / step)
+        keep = np.flatnonzero(np.diff(bins, prepend=-1.0) > 0)
+    weight = np.diff(np.append(keep, len(z))).astype(np.float64)
+    return keep, weight
+
+
 class Detector:
     """Every brick of the given colours in a frame (one labelling pass, then the splits)."""
 
@@ -490,13 +508,13 @@ class Detector:
                                                                  cfg.max_depth, cfg.depth_jump, cfg.depth_jump_per_m2)
             self.points_camera.append(pts)
             u, v = pixels % self.camera.width, pixels // self.camera.width
-            stride = 1  # a big component keeps every stride-th sample (raster order)
+            weight = np.ones(len(pts))  # the grid samples each kept one stands for
             if cfg.max_component_points and len(pts) > cfg.max_component_points:
-                stride = -(-len(pts) // cfg.max_component_points)
-                pts, interior, pixels, normals, u, v = (a[::stride] for a in (pts, interior, pixels, normals, u, v))
+                keep, weight = _thin(pts[:, 2], cfg.max_component_points)
+                pts, interior, pixels, normals, u, v = (a[keep] for a in (pts, interior, pixels, normals, u, v))
             edge = BORDER_SAMPLES * cfg.step
             at_border = (u < edge) | (v < edge) | (u >= self.camera.width - edge) | (v >= self.camera.height - edge)
-            per_colour.setdefault(comp.colour, []).append((pts, interior, normals, at_border, stride))
+            per_colour.setdefault(comp.colour, []).append((pts, interior, normals, at_border, weight))
         found = []
         for colour, pieces in per_colour.items():
             pts = np.concatenate([p[0] for p in pieces])
@@ -504,7 +522,7 @@ class Detector:
             normals = np.concatenate([p[2] for p in pieces])
             at_border = np.concatenate([p[3] for p in pieces])
             # the grid samples each kept one stands for (the visible fraction counts them)
-            self._weights[colour] = np.concatenate([np.full(len(p[0]), float(p[4])) for p in pieces])
+            self._weights[colour] = np.concatenate([p[4] for p in pieces])
             inner = np.flatnonzero(interior)
             if len(inner) < cfg.min_points:
                 continue

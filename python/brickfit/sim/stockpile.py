@@ -155,24 +155,42 @@ def stockpile_approach_sequence(seed: int = 0, speed: float = 0.5, start: float 
 
 def occlusion_sequence(seed: int = 0, colour: str = "red", hidden_s: float = 1.0, speed: float = 0.3,
                        fps: float = 30.0, intrinsics: Optional[_core.CameraIntrinsics] = None,
-                       noise: Optional[KinectNoise] = KinectNoise(), renderer: str = "auto") -> MultiSequence:
-    """A brick 2 m ahead, a grey pillar between it and the camera, and the camera moving
-    sideways at ``speed`` m/s so that the pillar hides the brick for about ``hidden_s`` s (the
-    pillar is as wide as the brick's silhouette plus the distance the line of sight sweeps in
-    that time); the brick is seen for a second before and after."""
+                       noise: Optional[KinectNoise] = KinectNoise(), renderer: str = "auto",
+                       occluder: str = "pillar") -> MultiSequence:
+    """A brick 2 m ahead, an occluder between it and the camera, and the camera moving
+    sideways so that the occluder hides the brick for about ``hidden_s`` s; the brick is seen
+    for a second before and after. ``occluder``: "pillar", a grey pillar as wide as the
+    brick's silhouette plus the distance the line of sight sweeps in that time (the camera at
+    ``speed`` m/s); or a colour, a stack of four bricks of it lying broadside (their length
+    across the line of sight, the stack 0.8 m high: it hides what lies behind it), the camera's
+    speed then set so that their length hides the brick for ``hidden_s``. The hidden brick is
+    the first of the sequence's colours (then the stack's bricks, bottom up)."""
+    if occluder != "pillar" and occluder not in _core.COLOURS:
+        raise ValueError(f"occluder: expected 'pillar' or one of {_core.COLOURS}, got {occluder!r}")
     scene = BrickScene(renderer=renderer)  # type: ignore[arg-type]
     brick = _core.Brick.mbzirc(colour)
     body = scene.add_brick(brick, planar_transform(2.0, 0.0, brick.height / 2, np.pi / 2))
-    # The sight line from the camera (0, y, 0.7) to the brick (x_brick, 0) crosses the pillar's
-    # plane (x = d_pillar) at y ratio: it sweeps at `ratio` times the camera's speed; the brick,
+    colours = {body: colour}
+    # The sight line from the camera (0, y, 0.7) to the brick (x_brick, 0) crosses the
+    # occluder's plane (x = d_pillar) at y ratio: it sweeps at `ratio` times the camera's speed; the brick,
     # broadside, spans length d_pillar / x_brick there. Wholly hidden while that span is
-    # within the pillar, partly while they overlap.
+    # within the occluder, partly while they overlap.
     d_pillar, x_brick = 1.0, 2.0
     ratio = 1.0 - d_pillar / x_brick
     span = brick.length * d_pillar / x_brick
-    half = 0.5 * (span + hidden_s * speed * ratio)
-    pillar = _core.Brick("pillar", 0.1, 2 * half, 1.6, 50.0, _core.Brick.mbzirc("red").hsv)  # grey: no window takes it
-    scene.add_brick(pillar, planar_transform(d_pillar, 0.0, 0.8, 0.0), rgba=PILLAR_RGBA)
+    if occluder == "pillar":
+        half = 0.5 * (span + hidden_s * speed * ratio)
+        pillar = _core.Brick("pillar", 0.1, 2 * half, 1.6, 50.0, _core.Brick.mbzirc("red").hsv)  # grey: no window takes it
+        scene.add_brick(pillar, planar_transform(d_pillar, 0.0, 0.8, 0.0), rgba=PILLAR_RGBA)
+    else:
+        cover = _core.Brick.mbzirc(occluder)
+        half = cover.length / 2
+        if not 2 * half > span:
+            raise ValueError(f"occluder: a {occluder} brick ({cover.length} m) cannot hide a {colour} one at 2 m")
+        speed = (2 * half - span) / (hidden_s * ratio)
+        for layer in range(4):
+            stacked = scene.add_brick(cover, planar_transform(d_pillar, 0.0, (layer + 0.5) * cover.height, np.pi / 2))
+            colours[stacked] = occluder
     camera = RgbdCamera(intrinsics or _core.CameraIntrinsics(), noise=noise, seed=seed, renderer=renderer)  # type: ignore[arg-type]
     occluded_y = 2.0 * (half + span / 2) / ratio  # camera travel with any of it hidden
     travel = occluded_y + 2.0 * speed  # a second in full view before and after
@@ -181,4 +199,4 @@ def occlusion_sequence(seed: int = 0, colour: str = "red", hidden_s: float = 1.0
     for k in range(n):
         y = -travel / 2 + speed * k / fps
         poses.append(look_at(np.array([0.0, y, 0.7]), np.array([x_brick, 0.0, brick.height / 2])))
-    return MultiSequence(scene, camera, {body: colour}, poses, fps)
+    return MultiSequence(scene, camera, colours, poses, fps)
