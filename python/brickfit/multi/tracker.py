@@ -332,7 +332,21 @@ class MultiTracker:
                         fused=True, constrained_seen=d.constrained)
             st.rotation_var = (float(d.covariance[3, 3]), float(d.covariance[4, 4]))
             kept.append(st)
-        self._states = kept
+        self._states = self._one_track_per_brick(kept)
+
+    def _one_track_per_brick(self, states: list[_State]) -> list[_State]:
+        """Two tracks of one colour whose boxes overlap by more than half a footprint are one
+        brick seen twice (tilings turned differently far away, a track restarted beside
+        another): the one trusted before, then born, then seen more often stays."""
+        order = sorted(states, key=lambda s: (not s.constrained_seen, s.id < 0, -s.hits))
+        kept: list[_State] = []
+        for s in order:
+            T = planar_transform(*s.filter.x[:4])
+            if any(k.colour == s.colour and _boxes_overlap(planar_transform(*k.filter.x[:4]), T, self.bricks[s.colour], 0.5)
+                   for k in kept):
+                continue
+            kept.append(s)
+        return kept
 
     def _report(self, T_world_camera: npt.NDArray[np.float64], stamp: float) -> list[Track]:
         cfg = self.config
