@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numbers
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 
@@ -52,11 +54,8 @@ def as_transform(value: npt.ArrayLike, name: str, tolerance: float = 1e-6) -> np
 
 def planar_transform(x: float, y: float, z: float, yaw: float) -> npt.NDArray[np.float64]:
     """The (4, 4) transform at (x, y, z) turned by ``yaw`` (rad) about z: a pose on the ground."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    T = np.eye(4)
-    T[:3, :3] = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
-    T[:3, 3] = [x, y, z]
-    return T
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0, x], [s, c, 0.0, y], [0.0, 0.0, 1.0, z], [0.0, 0.0, 0.0, 1.0]], dtype=np.float64)
 
 
 def camera_mount(height: float, pitch: float) -> npt.NDArray[np.float64]:
@@ -71,7 +70,7 @@ def planar_yaw(T: npt.ArrayLike) -> float:
     """The heading of a transform's x axis on the ground (about z, rad): the inverse of
     :func:`planar_transform`'s yaw."""
     T = np.asarray(T, dtype=np.float64)
-    return float(np.arctan2(T[1, 0], T[0, 0]))
+    return math.atan2(float(T[1, 0]), float(T[0, 0]))
 
 
 def wrap_angle(angle: float) -> float:

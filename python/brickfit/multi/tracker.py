@@ -339,14 +339,16 @@ class MultiTracker:
         brick seen twice (tilings turned differently far away, a track restarted beside
         another): the one trusted before, then born, then seen more often stays."""
         order = sorted(states, key=lambda s: (not s.constrained_seen, s.id < 0, -s.hits))
-        kept: list[_State] = []
+        kept: list[tuple[_State, npt.NDArray[np.float64]]] = []
         for s in order:
-            T = planar_transform(*s.filter.x[:4])
-            if any(k.colour == s.colour and _boxes_overlap(planar_transform(*k.filter.x[:4]), T, self.bricks[s.colour], 0.5)
-                   for k in kept):
-                continue
-            kept.append(s)
-        return kept
+            x = s.filter.x
+            near = [T for k, T in kept if k.colour == s.colour
+                    and (k.filter.x[0] - x[0]) ** 2 + (k.filter.x[1] - x[1]) ** 2 < self.bricks[s.colour].length ** 2]
+            T_s = planar_transform(*x[:4])
+            if near and any(_boxes_overlap(T, T_s, self.bricks[s.colour], 0.5) for T in near):
+                continue  # (boxes whose centres lie a length apart cannot overlap by half)
+            kept.append((s, T_s))
+        return [s for s, _ in kept]
 
     def _report(self, T_world_camera: npt.NDArray[np.float64], stamp: float) -> list[Track]:
         cfg = self.config
