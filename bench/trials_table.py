@@ -19,7 +19,9 @@ ROWS = [("improved (`nonstop`)", "nonstop_200_drift0"),
         ("improved (`nonstop`), the tracker of 2026-12-16 (the same cost at every distance, 320 points)",
          "nonstop_100_drift0.02_session8"),
         ("improved (`nonstop`), stockpile, target red (`--scene stockpile --target red`)", "stockpile_red_100"),
-        ("improved (`nonstop`), stockpile, target green", "stockpile_green_30")]
+        ("improved (`nonstop`), stockpile, target green", "stockpile_green_30"),
+        ("improved (`nonstop`), stockpile, target red, the multi-brick tracker of the tenth session",
+         "stockpile_red_100_session10")]
 
 
 def fmt(v, scale: float = 1.0, spec: str = "{:.2f}") -> str:
