@@ -338,14 +338,36 @@ def test_face_support_needs_the_face_on_the_cameras_side():
     P = np.vstack([top, minus_y])  # the face turned away from the eye: not seen, not counted
     N = np.vstack([normals(top, [0, 0, 1]), normals(minus_y, [0, -1, 0])])
     assert face_support(T, size, world(P), N, eye) == (False, False)
+    minus_x = np.column_stack([np.full(40, -0.15), rng.uniform(-0.08, 0.08, 40), rng.uniform(-0.09, 0.06, 40)])
+    P = np.vstack([top, plus_y, minus_x])  # the end face towards the eye (-x) too
+    N = np.vstack([normals(top, [0, 0, 1]), normals(plus_y, [0, 1, 0]), normals(minus_x, [-1, 0, 0])])
+    assert face_support(T, size, world(P), N, eye) == (True, True)
+
+
+def test_the_footprint_split_names_its_bad_arguments():
+    red = brickfit.Brick.mbzirc("red")
+    pts, nrm = np.zeros((5, 3)), np.zeros((5, 3))
+    with pytest.raises(ValueError, match="points_world"):
+        brickfit._core.split_footprint([[0.0, 0.0], [1.0]], nrm, red)  # ragged
+    with pytest.raises(ValueError, match="points_world"):
+        brickfit._core.split_footprint(np.full((5, 3), np.nan), nrm, red)
+    with pytest.raises(ValueError, match="normals_world"):
+        brickfit._core.split_footprint(pts, np.zeros((4, 3)), red)
+    with pytest.raises(ValueError, match="at_border"):
+        brickfit._core.split_footprint(pts, nrm, red, at_border=[[1], [1, 2]])
+    with pytest.raises(ValueError, match="eye_world"):
+        brickfit._core.split_footprint(pts, nrm, red, eye_world=[1.0, 2.0])
+    with pytest.raises(ValueError, match="extent"):
+        brickfit._core.brick_count(float("nan"), 0.2)
 
 
 @pytest.mark.parametrize("eye_y", [1.0, 0.5, -0.4, -0.8])
 def test_a_row_of_touching_bricks_seen_from_its_side_is_placed_brick_by_brick(eye_y):
     """Four red bricks side by side, end-on to a camera 2.5 m off and to one side (the
     stockpile case): the middle bricks show neither side face, the far side is hidden, yet every
-    brick is valid within the issue's 10 mm and 3 degrees (1-3 cm off across the row, with a
-    claimed 2 mm, before the fit was trusted only along the faces it saw)."""
+    brick is valid within the issue's 10 mm and 3 degrees (1.0-1.6 cm off across the row at two
+    of these four views, with a claimed 2 mm, before the fit was trusted only along the faces it
+    saw)."""
     placed = [("red", 2.5, -0.3 + k * 0.201, 0, 0.05) for k in range(4)]
     with BrickScene() as scene:
         colours = _bricks_on(scene, placed)

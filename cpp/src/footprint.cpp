@@ -46,6 +46,10 @@ std::vector<std::vector<std::int64_t>> connected_parts(const std::vector<Eigen::
   Eigen::Vector2d lo = xy[0];
   for (const auto& p : xy) lo = lo.cwiseMin(p);
   const double cell = std::max(kFootprintCell, gap / 2.0);
+  Eigen::Vector2d hi = xy[0];
+  for (const auto& p : xy) hi = hi.cwiseMax(p);
+  const Eigen::Vector2d span = (hi - lo) / cell;
+  if ((span.x() + 1.0) * (span.y() + 1.0) > 4e6) return all;  // a footprint over 20 m wide: not bricks; one part
   std::vector<Eigen::Vector2i> cells(n);
   int w = 0, h = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -54,7 +58,6 @@ std::vector<std::vector<std::int64_t>> connected_parts(const std::vector<Eigen::
     w = std::max(w, cells[i].x() + 1);
     h = std::max(h, cells[i].y() + 1);
   }
-  if (static_cast<double>(w) * h > 4e6) return all;  // a footprint over 20 m wide: not bricks; one part
   cv::Mat grid = cv::Mat::zeros(h + 2, w + 2, CV_8U);
   for (const auto& c : cells) grid.at<std::uint8_t>(c.y() + 1, c.x() + 1) = 255;
   cv::dilate(grid, grid, cv::Mat::ones(3, 3, CV_8U));
@@ -139,6 +142,13 @@ void FootprintConfig::validate() const {
 }
 
 int brick_count(double extent, double size, bool cut) {
+  if (!std::isfinite(extent) || extent < 0.0) {
+    throw std::invalid_argument("extent: expected a finite length >= 0, got " + std::to_string(extent));
+  }
+  if (!std::isfinite(size) || !(size > 0.0)) {
+    throw std::invalid_argument("size: expected a positive finite length, got " + std::to_string(size));
+  }
+  extent = std::min(extent, 1e6 * size);  // a million bricks: the count stays an int
   if (cut) return std::max(1, static_cast<int>(std::ceil(extent / size - kCutSliver)));
   return std::max(1, static_cast<int>(std::nearbyint(extent / size)));  // round half to even, as Python's round
 }
@@ -147,10 +157,17 @@ std::vector<FootprintPart> split_footprint(const Rows& points_world, const Rows&
                                            const std::vector<std::uint8_t>& at_border, const FootprintConfig& config) {
   config.validate();
   const Eigen::Index count = points_world.rows();
-  if (normals_world.rows() != count) throw std::invalid_argument("normals_world: expected one normal per point");
-  if (!at_border.empty() && static_cast<Eigen::Index>(at_border.size()) != count) {
-    throw std::invalid_argument("at_border: expected one flag per point, or none");
+  if (normals_world.rows() != count) {
+    throw std::invalid_argument("normals_world: expected one normal per point (" + std::to_string(count) + "), got " +
+                                std::to_string(normals_world.rows()));
   }
+  if (!at_border.empty() && static_cast<Eigen::Index>(at_border.size()) != count) {
+    throw std::invalid_argument("at_border: expected one flag per point (" + std::to_string(count) + ") or none, got " +
+                                std::to_string(at_border.size()));
+  }
+  if (!points_world.allFinite()) throw std::invalid_argument("points_world: expected finite coordinates (metres), got a NaN or an infinity");
+  if (!normals_world.allFinite()) throw std::invalid_argument("normals_world: expected finite components (zero where none), got a NaN or an infinity");
+  brick.validate();
   const double hgt = brick.height;
   std::vector<int> layer(static_cast<std::size_t>(count));
   std::vector<std::uint8_t> top(static_cast<std::size_t>(count)), side(static_cast<std::size_t>(count));
@@ -166,7 +183,7 @@ std::vector<FootprintPart> split_footprint(const Rows& points_world, const Rows&
     // whose height span holds it
     const double margin = (top[i] || !has_normal) ? kLayerMargin : kEdgeMargin;
     const double l = std::floor((points_world(i, 2) - margin) / hgt);
-    layer[i] = static_cast<int>(std::clamp(std::isfinite(l) ? l : 0.0, 0.0, 50.0));
+    layer[i] = static_cast<int>(std::clamp(l, 0.0, 50.0));
     by_layer[layer[i]].push_back(i);
   }
   std::vector<FootprintPart> out;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "brickfit/footprint.hpp"
 
@@ -96,6 +97,19 @@ TEST(Footprint, ABrickOnAnotherIsTheNextLayerAndNoiseOnATopIsNot) {
   EXPECT_GE(layer0, 1);
 }
 
+TEST(Footprint, APointWithoutANormalNearATopTakesTheTopsMargin) {
+  // a top face's edge samples have no normal; 1 cm over the top (noise) they stay on its
+  // layer (a side face's point 1 cm over a layer's top would belong to the next one)
+  Cloud c;
+  c.top(kRed, 2.0, 0.0, 0);
+  const std::size_t on_top = c.points.size();
+  for (int k = 0; k < 30; ++k) c.add({1.9 + 0.005 * k, 0.095, 0.21}, {0, 0, 0});  // its +y edge, lifted 1 cm
+  const auto parts = split_footprint(c.P(), c.N(), kRed, {}, FootprintConfig{});
+  ASSERT_EQ(parts.size(), 1u);
+  EXPECT_EQ(parts[0].layer, 0);
+  EXPECT_EQ(parts[0].indices.size(), on_top + 30);
+}
+
 TEST(Footprint, ASideAtTheImageBorderIsCut) {
   Cloud c;
   for (int k = 0; k < 3; ++k) c.top(kRed, 2.0, k * 0.201, 0);
@@ -108,13 +122,43 @@ TEST(Footprint, ASideAtTheImageBorderIsCut) {
   EXPECT_EQ(int(cut[0]) + int(cut[1]) + int(cut[2]) + int(cut[3]), 1);  // that end only
 }
 
+namespace {
+// The message of the std::invalid_argument that f throws ("" if none).
+template <typename F>
+std::string thrown(F f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
 TEST(Footprint, BadInputNamesTheArgument) {
   Cloud c;
   c.top(kRed, 2.0, 0.0, 0);
   FootprintConfig bad;
   bad.gap = -1.0;
-  EXPECT_THROW(split_footprint(c.P(), c.N(), kRed, {}, bad), std::invalid_argument);
+  EXPECT_NE(thrown([&] { split_footprint(c.P(), c.N(), kRed, {}, bad); }).find("gap"), std::string::npos);
   const std::vector<std::uint8_t> short_border(3, 0);
-  EXPECT_THROW(split_footprint(c.P(), c.N(), kRed, short_border, FootprintConfig{}), std::invalid_argument);
-  EXPECT_THROW(split_footprint(c.P(), c.N().topRows(2), kRed, {}, FootprintConfig{}), std::invalid_argument);
+  EXPECT_NE(thrown([&] { split_footprint(c.P(), c.N(), kRed, short_border, FootprintConfig{}); }).find("at_border"),
+            std::string::npos);
+  EXPECT_NE(thrown([&] { split_footprint(c.P(), c.N().topRows(2), kRed, {}, FootprintConfig{}); }).find("normals_world"),
+            std::string::npos);
+  Rows nan = c.P();
+  nan(3, 0) = std::nan("");
+  EXPECT_NE(thrown([&] { split_footprint(nan, c.N(), kRed, {}, FootprintConfig{}); }).find("points_world"),
+            std::string::npos);
+  EXPECT_NE(thrown([] { brick_count(std::nan(""), 0.2, false); }).find("extent"), std::string::npos);
+  EXPECT_NE(thrown([] { brick_count(0.5, 0.0, false); }).find("size"), std::string::npos);
+}
+
+TEST(Footprint, AHugeOrFarApartFootprintIsOnePartNotACrash) {
+  Cloud c;
+  c.top(kRed, 2.0, 0.0, 0);
+  c.top(kRed, 1e9, 0.0, 0);  // a billion metres away: no raster is drawn for it
+  const auto parts = split_footprint(c.P(), c.N(), kRed, {}, FootprintConfig{});
+  ASSERT_EQ(parts.size(), 1u);
+  EXPECT_EQ(parts[0].indices.size(), c.points.size());
 }

@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <cstring>
+#include <string>
 
 #include "brickfit/colour_labeller.hpp"
 #include "brickfit/footprint.hpp"
@@ -21,6 +22,22 @@ using PyLabeller = io::Locked<ColourLabeller>;
 
 namespace {
 using RowsD = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+// An argument as a numpy array, or an error naming it (a ragged list, an object).
+py::array array_arg(const py::object& obj, const char* name) {
+  py::array a;
+  try {
+    a = py::array::ensure(obj);
+  } catch (const py::error_already_set&) {
+    a = py::array();
+  }
+  if (!a) {
+    PyErr_Clear();
+    throw std::invalid_argument(std::string(name) + ": expected an array of numbers, got " +
+                                std::string(py::str(py::type::of(obj).attr("__name__"))));
+  }
+  return a;
+}
 
 Eigen::Map<const RowsD> rows3(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, const char* name) {
   if (a.ndim() != 2 || a.shape(1) != 3) {
@@ -46,22 +63,24 @@ void define_multi(py::module_& m) {
         "border, every brick it shows more than 0.15 of.");
   m.def(
       "split_footprint",
-      [](const py::array& points_world, const py::array& normals_world, const Brick& brick, double eroded,
+      [](const py::object& points_world, const py::object& normals_world, const Brick& brick, double eroded,
          double gap, const py::object& at_border, const py::object& eye_world, double row_step) {
-        const auto p = io::real_array<double>(points_world, "points_world");
-        const auto nrm = io::real_array<double>(normals_world, "normals_world");
+        const auto p = io::real_array<double>(array_arg(points_world, "points_world"), "points_world");
+        const auto nrm = io::real_array<double>(array_arg(normals_world, "normals_world"), "normals_world");
         const auto P = rows3(p, "points_world");
         const auto N = rows3(nrm, "normals_world");
         std::vector<std::uint8_t> border;
         if (!at_border.is_none()) {
-          const auto b = io::real_array<std::uint8_t>(py::array::ensure(at_border), "at_border");
-          border.assign(b.data(), b.data() + b.size());
+          const auto b = io::real_array<double>(array_arg(at_border, "at_border"), "at_border");
+          if (b.ndim() != 1) throw std::invalid_argument("at_border: expected an (N,) array of flags, got " + io::describe(b));
+          border.resize(static_cast<std::size_t>(b.size()));
+          for (py::ssize_t k = 0; k < b.size(); ++k) border[static_cast<std::size_t>(k)] = b.data()[k] != 0.0;
         }
         FootprintConfig config;
         config.eroded = eroded;
         config.gap = gap;
         if (!eye_world.is_none()) {
-          const auto e = io::real_array<double>(py::array::ensure(eye_world), "eye_world");
+          const auto e = io::real_array<double>(array_arg(eye_world, "eye_world"), "eye_world");
           if (e.size() != 3) throw std::invalid_argument("eye_world: expected 3 coordinates, got " + io::describe(e));
           config.eye = Eigen::Vector3d(e.data()[0], e.data()[1], e.data()[2]);
           config.row_step = row_step;

@@ -50,6 +50,7 @@ YAW_FLOOR = np.radians(0.5)
 FACE_POINTS = 8
 FACE_BAND = 0.03        # m
 FREE_VARIANCE = 1e6     # m^2: a direction nothing fixed (capped by Detector._detection)
+FAR_SIDE_FADE = 0.25    # cosine to the line of sight under which an axis's far side fades out (_extent_guess)
 
 
 def _slack(size: float) -> float:
@@ -348,20 +349,20 @@ def face_support(T_world_box: npt.NDArray[np.float64], size: tuple[float, float,
 
 def _extent_guess(T_world_fit: npt.NDArray[np.float64], T_world_guess: npt.NDArray[np.float64],
                   support: tuple[bool, bool], points_world: npt.NDArray[np.float64],
-                  eye_world: npt.NDArray[np.float64], pixel_angle: float) -> npt.NDArray[np.float64]:
+                  eye_world: npt.NDArray[np.float64], pixel_angle: float, height: float) -> npt.NDArray[np.float64]:
     """The tiling's guess with its place along each axis that no seen face fixes replaced by
     the middle of the points' extent along the fit's axes (less the outermost 0.5 %). On the
     side facing the eye the face's points, even grazing ones, reach the edge; on the far side
     the last interior sample of the top face lies one sample short of it: that side is
     extended by the spacing of the samples there (``pixel_angle``: the grid's pitch over the
     focal length; across the line of sight r of it, along it r^2 / h, r the range and h the
-    eye's height over the top)."""
+    eye's height over the top of a box ``height`` high)."""
     T = T_world_guess.copy()
     R, c = T_world_fit[:3, :3], T_world_fit[:3, 3]
     P = (points_world - c) @ R
     view = c - eye_world
     r = float(np.linalg.norm(view))
-    h = max(0.1, float(-view[2]))
+    h = max(0.1, float(eye_world[2]) - (float(c[2]) + height / 2))  # the eye over the top face
     ground = view[:2] / max(1e-9, float(np.linalg.norm(view[:2])))
     for j in (0, 1):
         u = R[:, j]
@@ -369,7 +370,10 @@ def _extent_guess(T_world_fit: npt.NDArray[np.float64], T_world_guess: npt.NDArr
             continue
         lo, hi = _trimmed_range(P[:, j])
         along = float(u[:2] @ ground)  # > 0: the +j side is the far one
+        # the spacing of the samples along u there; an axis across the line of sight has no far
+        # side (both of its faces grazing alike): the extension fades to 0 towards it
         spacing = pixel_angle * r * float(np.hypot((1.0 - along * along) ** 0.5, along * r / h))
+        spacing *= min(1.0, abs(along) / FAR_SIDE_FADE)
         if along > 0:
             hi += spacing
         else:
@@ -460,16 +464,19 @@ def _thin(z: npt.NDArray[np.float32], count: int) -> tuple[npt.NDArray[np.intp],
     """About ``count`` of a component's samples (raster order), each kept with a weight
     proportional to the area it covers (z^2: a sample 2 m away stands for four times the
     surface of one at 1 m): the first sample of every ``sum(z^2) / count`` of the running sum.
-    Returns the kept indices and how many samples each stands for (those up to the next)."""
-    area = np.cumsum(np.square(z.astype(np.float64)))
+    Returns the kept indices and how many samples each stands for: ``step / z^2`` (at least
+    one), the inverse of the share of samples kept at its range, so that the visible fraction
+    of a near brick and of a far one behind it are each counted without bias (the run up to the
+    next kept sample would leak across them where the depth jumps within a row)."""
+    z2 = np.square(z.astype(np.float64))
+    area = np.cumsum(z2)
     step = area[-1] / count
     if not step > 0.0:
         keep = np.arange(0, len(z), max(1, -(-len(z) // count)))
-    else:
-        bins = np.floor(area / step)
-        keep = np.flatnonzero(np.diff(bins, prepend=-1.0) > 0)
-    weight = np.diff(np.append(keep, len(z))).astype(np.float64)
-    return keep, weight
+        return keep, np.diff(np.append(keep, len(z))).astype(np.float64)
+    bins = np.floor(area / step)
+    keep = np.flatnonzero(np.diff(bins, prepend=-1.0) > 0)
+    return keep, np.maximum(1.0, step / np.maximum(z2[keep], 1e-12))
 
 
 class Detector:
@@ -656,7 +663,7 @@ class Detector:
         # fit's own axes (the part's rectangle is turned by its vertical faces' few-degree
         # error, which moves the centre of a part with a hidden corner by centimetres)
         T_world_row_guess = _extent_guess(T_world_row, T_world_row_guess, support, world[part.idx],
-                                          T_world_camera[:3, 3], cfg.step / self.camera.fx)
+                                          T_world_camera[:3, 3], cfg.step / self.camera.fx, row.height)
         T_world_row, cov_row = _fuse_with_tiling(T_world_row, _free_where_unseen(np.array(res.covariance), support),
                                                  T_world_row_guess, row_sigma)
         sig_yaw = float(np.sqrt(max(cov_row[5, 5], 0.0)))

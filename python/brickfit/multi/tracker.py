@@ -124,6 +124,7 @@ class _State:
     outliers: int = 0         # detections in a row left out by the matching step
     fused: bool = False       # this frame's detection went into the filter
     constrained_seen: bool = False  # a detection that fixed every direction went in once
+    needs_whole: bool = False  # restarted: trusted again only after a whole brick in view went in
     displaced: int = 0        # frames in a row an unmatched detection lay over this unseen track
     detection: Optional[Detection] = None           # this frame's, or None
 
@@ -268,7 +269,7 @@ class MultiTracker:
             if abs(r[3]) > cfg.yaw_gate:
                 continue
             d2 = _mahalanobis3(s.filter.P[:3, :3] + R[:3, :3] + floor, r)
-            if d2 > cfg.gate**2:
+            if not d2 <= cfg.gate**2:  # (NaN from a covariance not positive definite: no pair)
                 continue
             # a detection goes to a born track before a tentative one
             cost[i, j] = d2 + (0.0 if s.id >= 0 else cfg.gate**2)
@@ -287,12 +288,17 @@ class MultiTracker:
                 if s.outliers < cfg.reinit_after:
                     s.fused = False  # seen (its identity kept), not trusted this frame
                 else:
-                    s.filter = _Filter(z, R, cfg.process_noise, cfg.motion == "static")  # restarted from it
+                    # restarted from it: the thesis's re-initialisation, after reinit_after
+                    # detections in a row agreed with one another and not with the track; it
+                    # is trusted again from the next constrained one (below)
+                    s.filter = _Filter(z, R, cfg.process_noise, cfg.motion == "static")
                     s.outliers = 0
+                    s.constrained_seen = False
             else:
                 s.outliers = 0
                 s.filter.update(z, R)
-            s.constrained_seen |= d.constrained and s.fused
+            if s.fused and d.constrained and (not s.needs_whole or self._whole(d)):
+                s.constrained_seen, s.needs_whole = True, False
             s.displaced = 0
             s.hits += 1
             s.last_seen = stamp
@@ -324,8 +330,8 @@ class MultiTracker:
                         # trusted again only from a whole brick in view: a part cut by the
                         # border or hidden by a neighbour is too easily tiled wrongly to vouch
                         # for a track by itself (it waits for a whole one to be valid)
-                        s.constrained_seen = (d.constrained and d.in_image_fraction >= 0.95
-                                              and d.visible_fraction >= cfg.occluded_below)
+                        s.constrained_seen = self._whole(d)
+                        s.needs_whole = not s.constrained_seen
                 continue
             z, R = measured[j]
             st = _State(d.colour, _Filter(z, R, cfg.process_noise, cfg.motion == "static"), last_seen=stamp, detection=d,
@@ -334,11 +340,16 @@ class MultiTracker:
             kept.append(st)
         self._states = self._one_track_per_brick(kept)
 
+    def _whole(self, d: Detection) -> bool:
+        """A constrained detection of a whole brick in view (not truncated, not occluded)."""
+        return bool(d.constrained and d.in_image_fraction >= 0.95 and d.visible_fraction >= self.config.occluded_below)
+
     def _one_track_per_brick(self, states: list[_State]) -> list[_State]:
         """Two tracks of one colour whose boxes overlap by more than half a footprint are one
         brick seen twice (tilings turned differently far away, a track restarted beside
-        another): the one trusted before, then born, then seen more often stays."""
-        order = sorted(states, key=lambda s: (not s.constrained_seen, s.id < 0, -s.hits))
+        another): a born one before a tentative one (identities are kept), then the one seen
+        this frame, then the one trusted before, then the one seen more often."""
+        order = sorted(states, key=lambda s: (s.id < 0, s.detection is None, not s.constrained_seen, -s.hits))
         kept: list[tuple[_State, npt.NDArray[np.float64]]] = []
         for s in order:
             x = s.filter.x
