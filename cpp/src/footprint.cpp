@@ -141,6 +141,41 @@ void FootprintConfig::validate() const {
   if (!eye.allFinite()) throw std::invalid_argument("FootprintConfig.eye: expected finite coordinates");
 }
 
+void thin_by_area(const float* z, std::size_t n, std::size_t count, std::vector<std::int64_t>& keep,
+                  std::vector<double>& weight) {
+  keep.clear();
+  weight.clear();
+  if (count == 0 || n <= count) {
+    for (std::size_t i = 0; i < n; ++i) {
+      keep.push_back(static_cast<std::int64_t>(i));
+      weight.push_back(1.0);
+    }
+    return;
+  }
+  double total = 0.0;
+  for (std::size_t i = 0; i < n; ++i) total += static_cast<double>(z[i]) * z[i];
+  const double step = total / static_cast<double>(count);
+  if (!(step > 0.0) || !std::isfinite(step)) {  // no depth to weigh by: every k-th
+    const std::size_t k = (n + count - 1) / count;
+    for (std::size_t i = 0; i < n; i += k) {
+      keep.push_back(static_cast<std::int64_t>(i));
+      weight.push_back(static_cast<double>(std::min(k, n - i)));
+    }
+    return;
+  }
+  double area = 0.0, last_bin = -1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double z2 = static_cast<double>(z[i]) * z[i];
+    area += z2;
+    const double bin = std::floor(area / step);
+    if (bin > last_bin) {
+      keep.push_back(static_cast<std::int64_t>(i));
+      weight.push_back(std::max(1.0, step / std::max(z2, 1e-12)));
+      last_bin = bin;
+    }
+  }
+}
+
 int brick_count(double extent, double size, bool cut) {
   if (!std::isfinite(extent) || extent < 0.0) {
     throw std::invalid_argument("extent: expected a finite length >= 0, got " + std::to_string(extent));

@@ -162,3 +162,32 @@ TEST(Footprint, AHugeOrFarApartFootprintIsOnePartNotACrash) {
   ASSERT_EQ(parts.size(), 1u);
   EXPECT_EQ(parts[0].indices.size(), c.points.size());
 }
+
+TEST(Footprint, ThinningByAreaKeepsNearAndFarAlikePerSquareMetreAndCountsThemUnbiased) {
+  // rows of 40 samples at 1 m then 15 at 3 m (a near brick, a far one behind it), 60 rows
+  std::vector<float> z;
+  for (int row = 0; row < 60; ++row) {
+    for (int k = 0; k < 40; ++k) z.push_back(1.0f);
+    for (int k = 0; k < 15; ++k) z.push_back(3.0f);
+  }
+  std::vector<std::int64_t> keep;
+  std::vector<double> weight;
+  thin_by_area(z.data(), z.size(), 800, keep, weight);
+  EXPECT_NEAR(static_cast<double>(keep.size()), 800.0, 10.0);
+  double near = 0.0, far = 0.0;
+  std::size_t kept_far = 0;
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    if (z[static_cast<std::size_t>(keep[i])] < 2.0f) {
+      near += weight[i];
+    } else {
+      far += weight[i];
+      ++kept_far;
+    }
+  }
+  EXPECT_NEAR(near, 2400.0, 0.02 * 2400.0);  // each kept sample counts for those it stands for
+  EXPECT_NEAR(far, 900.0, 0.02 * 900.0);
+  EXPECT_GT(kept_far, 400u);  // the far brick, 27 % of the samples, keeps most of the budget (its area)
+  thin_by_area(z.data(), 100, 800, keep, weight);  // no more than the budget: all, weight 1
+  ASSERT_EQ(keep.size(), 100u);
+  EXPECT_EQ(weight[0], 1.0);
+}

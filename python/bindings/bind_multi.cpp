@@ -58,6 +58,25 @@ void define_multi(py::module_& m) {
       py::arg("camera"), py::arg("brick"), py::arg("T_camera_brick"),
       "The brick's projected area in pixels (the convex hull of its corners) and the share of it inside the "
       "image; (0, 0) when a corner is within 5 cm of the camera's plane or behind it.");
+  m.def(
+      "thin_by_area",
+      [](const py::object& z, std::size_t count) {
+        const auto a = io::real_array<float>(array_arg(z, "z"), "z");
+        if (a.ndim() != 1) throw std::invalid_argument("z: expected an (N,) array of depths, got " + io::describe(a));
+        std::vector<std::int64_t> keep;
+        std::vector<double> weight;
+        thin_by_area(a.data(), static_cast<std::size_t>(a.size()), count, keep, weight);
+        py::array_t<std::int64_t> k(static_cast<py::ssize_t>(keep.size()));
+        py::array_t<double> w(static_cast<py::ssize_t>(weight.size()));
+        if (!keep.empty()) {
+          std::memcpy(k.mutable_data(), keep.data(), sizeof(std::int64_t) * keep.size());
+          std::memcpy(w.mutable_data(), weight.data(), sizeof(double) * weight.size());
+        }
+        return py::make_tuple(k, w);
+      },
+      py::arg("z"), py::arg("count"),
+      "About `count` of a component's samples, each kept in proportion to the area it stands for (z^2), and "
+      "how many samples each stands for (step / z^2, at least 1): (indices, weights).");
   m.def("brick_count", &brick_count, py::arg("extent"), py::arg("size"), py::arg("cut") = false,
         "Bricks of `size` along a side `extent` long: the nearest whole number; along a side cut by the image's "
         "border, every brick it shows more than 0.15 of.");

@@ -52,6 +52,14 @@ struct FootprintPart {
 // the image's border, every brick it shows more than 0.15 of.
 int brick_count(double extent, double size, bool cut);
 
+// About `count` of a component's samples (raster order), each kept in proportion to the area
+// it stands for (z^2: a sample 2 m away covers four times the surface of one at 1 m): the
+// first of every sum(z^2) / count of the running sum. `keep` gets their indices, `weight` how
+// many samples each stands for, step / z^2 (at least one): the inverse of the share kept at its
+// range. All of them (weight 1) when there are no more than `count`.
+void thin_by_area(const float* z, std::size_t n, std::size_t count, std::vector<std::int64_t>& keep,
+                  std::vector<double>& weight);
+
 // points_world, normals_world: (N, 3), the normals zero where none was taken; at_border: N
 // flags (empty: none at the border). The parts of each layer in order of the layers.
 std::vector<FootprintPart> split_footprint(const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>& points_world,

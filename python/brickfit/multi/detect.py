@@ -461,22 +461,12 @@ def _share_row_offsets(fits: list[_TileFit]) -> list[_TileFit]:
 
 
 def _thin(z: npt.NDArray[np.float32], count: int) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
-    """About ``count`` of a component's samples (raster order), each kept with a weight
-    proportional to the area it covers (z^2: a sample 2 m away stands for four times the
-    surface of one at 1 m): the first sample of every ``sum(z^2) / count`` of the running sum.
-    Returns the kept indices and how many samples each stands for: ``step / z^2`` (at least
-    one), the inverse of the share of samples kept at its range, so that the visible fraction
-    of a near brick and of a far one behind it are each counted without bias (the run up to the
-    next kept sample would leak across them where the depth jumps within a row)."""
-    z2 = np.square(z.astype(np.float64))
-    area = np.cumsum(z2)
-    step = area[-1] / count
-    if not step > 0.0:
-        keep = np.arange(0, len(z), max(1, -(-len(z) // count)))
-        return keep, np.diff(np.append(keep, len(z))).astype(np.float64)
-    bins = np.floor(area / step)
-    keep = np.flatnonzero(np.diff(bins, prepend=-1.0) > 0)
-    return keep, np.maximum(1.0, step / np.maximum(z2[keep], 1e-12))
+    """About ``count`` of a component's samples (raster order), each kept in proportion to the
+    area it covers (z^2: a sample 2 m away stands for four times the surface of one at 1 m),
+    and how many samples each stands for: ``step / z^2`` (at least one), the inverse of the
+    share of samples kept at its range, so that the visible fraction of a near brick and of a
+    far one behind it are each counted without bias (C++: ``brickfit._core.thin_by_area``)."""
+    return _core.thin_by_area(z, count)
 
 
 class Detector:

@@ -262,9 +262,11 @@ class MultiTracker:
             pairs = np.argwhere((colour_s[:, None] == colour_d[None, :]) & (r2 <= bound))
         else:
             pairs = np.zeros((0, 2), dtype=np.intp)
+        pair_measured: dict[tuple[int, int], tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]] = {}
         for i, j in pairs:
             s, d = states[i], detections[j]
             z, R = measured[j] if d.constrained else _measurement(d, float(s.filter.x[3]))
+            pair_measured[int(i), int(j)] = (z, R)
             r = s.filter.residual(z)
             if abs(r[3]) > cfg.yaw_gate:
                 continue
@@ -276,7 +278,7 @@ class MultiTracker:
         matched_d = set()
         for i, j in linear_sum_assignment(cost):
             s, d = states[i], detections[j]
-            z, R = measured[j] if d.constrained else _measurement(d, float(s.filter.x[3]))
+            z, R = pair_measured[int(i), int(j)]  # (a pair the assignment takes passed the gate)
             # the thesis's matching step (eq. 7-11) for a brick that stays put: a detection far
             # from a settled track, by both their covariances (no floor), is an outlier and left
             # out; as many in a row as reinit_after say the track is what was wrong: it restarts
@@ -311,11 +313,23 @@ class MultiTracker:
                 continue  # a tentative track missed, or a born one unseen too long
             kept.append(s)
         # births: detections that no track took and that no track of their colour already covers
+        # (boxes whose centres lie further apart than a footprint's diagonal cannot overlap:
+        # only nearer ones are tested)
+        boxes: dict[int, npt.NDArray[np.float64]] = {}
         for j, d in enumerate(detections):
             if j in matched_d:
                 continue
-            over = [s for s in kept if s.colour == d.colour and
-                    _boxes_overlap(planar_transform(*s.filter.x[:4]), d.T_world_brick, self.bricks[d.colour])]
+            reach2 = self.bricks[d.colour].length ** 2 + self.bricks[d.colour].width ** 2
+            over = []
+            for s in kept:
+                if s.colour != d.colour or ((s.filter.x[0] - d.T_world_brick[0, 3]) ** 2
+                                            + (s.filter.x[1] - d.T_world_brick[1, 3]) ** 2) >= reach2:
+                    continue
+                T_s = boxes.get(id(s))
+                if T_s is None:
+                    T_s = boxes[id(s)] = planar_transform(*s.filter.x[:4])
+                if _boxes_overlap(T_s, d.T_world_brick, self.bricks[d.colour]):
+                    over.append(s)
             if over:
                 # one brick seen twice: no birth. But a born track that sees nothing of its own
                 # while this detection persists over it, reinit_after frames in a row, is where
@@ -353,11 +367,12 @@ class MultiTracker:
         kept: list[tuple[_State, npt.NDArray[np.float64]]] = []
         for s in order:
             x = s.filter.x
+            b = self.bricks[s.colour]
             near = [T for k, T in kept if k.colour == s.colour
-                    and (k.filter.x[0] - x[0]) ** 2 + (k.filter.x[1] - x[1]) ** 2 < self.bricks[s.colour].length ** 2]
+                    and (k.filter.x[0] - x[0]) ** 2 + (k.filter.x[1] - x[1]) ** 2 < b.length ** 2 + b.width ** 2]
             T_s = planar_transform(*x[:4])
-            if near and any(_boxes_overlap(T, T_s, self.bricks[s.colour], 0.5) for T in near):
-                continue  # (boxes whose centres lie a length apart cannot overlap by half)
+            if near and any(_boxes_overlap(T, T_s, b, 0.5) for T in near):
+                continue  # (boxes further apart than a footprint's diagonal cannot overlap)
             kept.append((s, T_s))
         return [s for s, _ in kept]
 
