@@ -63,3 +63,24 @@ def test_a_trial_logs_the_robot_and_the_nets_stages(tmp_path):
     assert frames >= round(0.95 * record["sim_time_s"] * 30)
     assert n["/world/robot/arm"] == frames and n["/plots/error/centre_mm"] > frames // 2
     assert n["/net/stage"] >= 4  # search/track ... lift: a line each time the stage changes
+
+
+def test_a_wall_build_logs_the_robot_the_bricks_and_the_slots(tmp_path):
+    """The first 5 s of a build of one red brick (its time per brick cut to the least, 5 s)
+    into an .rrd: the robot every step, the wrist camera and every brick at 5 Hz, the
+    slots once."""
+    from brickfit.sim.wall import WallPattern
+    from brickfit.wallbuild.loop import BuildConfig, run_build
+
+    cfg = BuildConfig(seed=0, pattern=WallPattern((("red",),), (0,)), time_per_brick=5.0, width=320, height=240)
+    record = run_build(cfg, rerun_save=str(tmp_path / "w.rrd"))
+    n = rows(tmp_path / "w.rrd")
+    steps = n["/world/robot/arm"]
+    assert steps >= round(0.95 * record["sim_time_s"] * cfg.fps)
+    assert n["/world/robot/base"] == 2 * steps  # its pose and its box
+    assert n["/net/stage"] >= 1 and n["/plots/brick"] == steps
+    assert n["/world/camera/rgb"] == record["rerun_images"] >= 1
+    bricks = [k for k in n if k.startswith("/world/bricks/")]
+    assert len(bricks) == 2  # the red pile: the brick and a spare (brickfit.wallbuild.arena.pile_rows)
+    assert all(n[k] >= 20 for k in bricks)  # at 5 Hz over the build's 5 s
+    assert sum(k.startswith("/world/wall/slot_") for k in n) == 1

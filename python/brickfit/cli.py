@@ -103,17 +103,28 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                       help="simulation seconds a build may take, per brick of its pattern (default 90)")
     wall.add_argument("--odometry-drift", type=float, default=0.01, metavar="D",
                       help="wheel odometry error, metres per metre driven (default 0.01)")
+    wall.add_argument("--rerun-save", default=None, metavar="FILE.rrd",
+                      help="the first build as a rerun recording (the robot, the wrist camera at 5 Hz, every "
+                           "brick's true pose, the slots, the net's stage), to open later with `rerun FILE.rrd`")
     args = parser.parse_args(argv)
     if args.command == "wall":
         from brickfit.sim.wall import load_pattern
         from brickfit.wallbuild.loop import BuildConfig
         from brickfit.wallbuild.runner import run_builds
 
+        if args.rerun_save:
+            try:
+                from brickfit.viewer import _rerun
+
+                _rerun()
+            except ImportError as e:
+                parser.error(str(e))
         try:
             pattern = load_pattern(args.pattern) if args.pattern is not None else None
             base = BuildConfig(layers=args.layers if pattern is None else len(pattern.layers), pattern=pattern,
                                odometry_drift=args.odometry_drift, time_per_brick=args.time_per_brick)
-            summary = run_builds(args.builds, args.seed, args.out, args.workers, base, video=args.video)
+            summary = run_builds(args.builds, args.seed, args.out, args.workers, base, video=args.video,
+                                 rerun_save=args.rerun_save)
         except ValueError as e:
             parser.error(str(e))
         print(f"{summary['builds_complete']}/{summary['builds']} builds complete; "

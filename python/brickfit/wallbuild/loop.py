@@ -126,14 +126,18 @@ def score_bricks(arena: Arena, truth: Truth, start: float = 0.0) -> list[dict[st
 
 def run_build(cfg: BuildConfig, wall: Optional[WallConfig] = None, strategy_config: Optional[StrategyConfig] = None,
               video: Optional[str] = None, check_guards: bool = False,
-              observer: Optional[Callable[[WallPolicy], None]] = None, progress: bool = False) -> dict[str, Any]:
-    """Runs one build and scores it. Returns a JSON-ready record (docs/wall.md)."""
+              observer: Optional[Callable[[WallPolicy], None]] = None, progress: bool = False,
+              rerun_save: Optional[str] = None) -> dict[str, Any]:
+    """Runs one build and scores it. Returns a JSON-ready record (docs/wall.md). ``video``: an
+    AVI of it (brickfit.wallbuild.film); ``rerun_save``: an .rrd recording of it
+    (brickfit.wallbuild.view; the .[rerun] extra)."""
     pattern = cfg.wall_pattern()
     intr = scaled_intrinsics(cfg.width, cfg.height)
     scene = BrickScene(renderer=cfg.renderer)  # type: ignore[arg-type]
     kinematics = ArmKinematics()
     robot: Optional[Robot] = None
     film: Any = None
+    view: Any = None
     try:
         pybullet.setTimeStep(1.0 / PHYSICS_HZ, physicsClientId=scene.client)
         arena = build_arena(scene, pattern, cfg.seed, cfg.distance)
@@ -153,6 +157,11 @@ def run_build(cfg: BuildConfig, wall: Optional[WallConfig] = None, strategy_conf
                 film = BuildFilm(video, scene, intr, arena, cfg.fps, cfg.renderer)
             except OSError as e:
                 sys.stderr.write(f"warning: seed {cfg.seed}: {e}; the build runs without its video\n")
+        if rerun_save is not None:
+            from brickfit.viewer import RerunView
+            from brickfit.wallbuild.view import BuildView
+
+            view = BuildView(RerunView(f"brickfit wall {cfg.seed}", False, rerun_save), arena, intr)
         truth = Truth()
         control_dt = 1.0 / cfg.fps
         steps_per_tick = int(round(PHYSICS_HZ / cfg.fps))
@@ -166,6 +175,8 @@ def run_build(cfg: BuildConfig, wall: Optional[WallConfig] = None, strategy_conf
                 observer(policy)
             if film is not None:
                 film.add(now, f, robot, stage, policy)
+            if view is not None:
+                view.add(steps // steps_per_tick, now, f, robot, stage, policy)
             if progress and stage != last_stage:
                 sys.stderr.write(f"  seed {cfg.seed} t={now:6.1f} s brick {policy.job + 1}/{len(jobs)}: {stage}\n")
                 last_stage = stage
@@ -200,11 +211,14 @@ def run_build(cfg: BuildConfig, wall: Optional[WallConfig] = None, strategy_conf
                                     for p in policy.placements],
             "firings": [{"t": f.time, "transition": f.transition} for f in policy.net.log],
             "video_frames": None if film is None else film.frames,
+            "rerun_images": None if view is None else view.images,
         }
         return record
     finally:
         if film is not None:
             film.close()
+        if view is not None:
+            view.view.close()
         if robot is not None:
             robot.close()
         kinematics.close()

@@ -18,10 +18,10 @@ import numpy as np
 from brickfit.wallbuild.loop import BuildConfig, run_build
 
 
-def _one(job: tuple[BuildConfig, Optional[str]]) -> dict[str, Any]:
-    cfg, video = job
+def _one(job: tuple[BuildConfig, Optional[str], Optional[str]]) -> dict[str, Any]:
+    cfg, video, rerun_save = job
     try:
-        return run_build(cfg, video=video)
+        return run_build(cfg, video=video, rerun_save=rerun_save)
     except Exception as e:  # a build that raised is a failed build, recorded with its error
         return {"seed": cfg.seed, "complete": False, "error": f"{type(e).__name__}: {e}", "bricks": [],
                 "bricks_requested": cfg.wall_pattern().bricks_requested,
@@ -106,9 +106,11 @@ def _box(x: float, y: float, yaw: float, length: float, width: float) -> list[li
 
 
 def run_builds(n: int, seed: int = 0, out: Optional[str] = None, workers: int = 1,
-               base: Optional[BuildConfig] = None, progress: bool = True, video: bool = False) -> dict[str, Any]:
+               base: Optional[BuildConfig] = None, progress: bool = True, video: bool = False,
+               rerun_save: Optional[str] = None) -> dict[str, Any]:
     """``n`` builds of seeds ``seed``, ``seed + 1``, ... on ``workers`` processes; ``video``:
-    the first build on film too (``DIR/build_<seed>.avi``, brickfit.wallbuild.film)."""
+    the first build on film too (``DIR/build_<seed>.avi``, brickfit.wallbuild.film);
+    ``rerun_save``: the first build as a rerun recording (brickfit.wallbuild.view)."""
     if not isinstance(n, int) or n < 1:
         raise ValueError(f"n: expected a whole number of builds >= 1, got {n!r}")
     if not isinstance(workers, int) or workers < 1:
@@ -123,7 +125,8 @@ def run_builds(n: int, seed: int = 0, out: Optional[str] = None, workers: int = 
     t0 = time.perf_counter()
     ctx = multiprocessing.get_context("spawn")
     with ctx.Pool(min(workers, n)) as pool:
-        jobs = [(c, str(folder / f"build_{c.seed}.avi") if video and folder is not None and k == 0 else None)
+        jobs = [(c, str(folder / f"build_{c.seed}.avi") if video and folder is not None and k == 0 else None,
+                 str(Path(rerun_save).resolve()) if rerun_save and k == 0 else None)
                 for k, c in enumerate(cfgs)]
         for r in pool.imap_unordered(_one, jobs):
             records.append(r)
