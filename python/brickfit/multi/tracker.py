@@ -292,7 +292,7 @@ class MultiTracker:
                 else:
                     # restarted from it: the thesis's re-initialisation, after reinit_after
                     # detections in a row agreed with one another and not with the track; it
-                    # is trusted again from the next constrained one (below)
+                    # is trusted again once a constrained one goes in (below: this one, if it is)
                     s.filter = _Filter(z, R, cfg.process_noise, cfg.motion == "static")
                     s.outliers = 0
                     s.constrained_seen = False
