@@ -381,3 +381,15 @@ def test_a_row_of_touching_bricks_seen_from_its_side_is_placed_brick_by_brick(ey
         assert yaw_error(tr.T_world_brick, frame.T_world_camera @ frame.T_camera_brick[body]) < YAW_TOL
         matched.add(body)
     assert matched == set(colours)
+
+
+def test_the_gates_mahalanobis_distance_is_exact_and_refuses_a_broken_covariance():
+    from brickfit.multi.tracker import _mahalanobis3
+    rng = np.random.default_rng(1)
+    A = rng.normal(size=(3, 3))
+    S = A @ A.T + 0.1 * np.eye(3)
+    r = rng.normal(size=3)
+    assert _mahalanobis3(S, r) == pytest.approx(float(r @ np.linalg.solve(S, r)), rel=1e-12)
+    # not positive definite: no pair, without a warning (pytest turns warnings into errors)
+    assert _mahalanobis3(np.array([[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]]), r) == float("inf")
+    assert _mahalanobis3(np.full((3, 3), np.nan), r) == float("inf")

@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -93,14 +94,19 @@ void define_multi(py::module_& m) {
           const auto b = io::real_array<double>(array_arg(at_border, "at_border"), "at_border");
           if (b.ndim() != 1) throw std::invalid_argument("at_border: expected an (N,) array of flags, got " + io::describe(b));
           border.resize(static_cast<std::size_t>(b.size()));
-          for (py::ssize_t k = 0; k < b.size(); ++k) border[static_cast<std::size_t>(k)] = b.data()[k] != 0.0;
+          for (py::ssize_t k = 0; k < b.size(); ++k) {
+            if (!std::isfinite(b.data()[k])) throw std::invalid_argument("at_border: expected flags (0 or not), got a NaN");
+            border[static_cast<std::size_t>(k)] = b.data()[k] != 0.0;
+          }
         }
         FootprintConfig config;
         config.eroded = eroded;
         config.gap = gap;
         if (!eye_world.is_none()) {
           const auto e = io::real_array<double>(array_arg(eye_world, "eye_world"), "eye_world");
-          if (e.size() != 3) throw std::invalid_argument("eye_world: expected 3 coordinates, got " + io::describe(e));
+          if (e.ndim() != 1 || e.size() != 3) {
+            throw std::invalid_argument("eye_world: expected 3 coordinates, got " + io::describe(e));
+          }
           config.eye = Eigen::Vector3d(e.data()[0], e.data()[1], e.data()[2]);
           config.row_step = row_step;
         }
@@ -125,7 +131,7 @@ void define_multi(py::module_& m) {
       py::arg("row_step") = 0.0,
       "One colour's points (world frame, z up) split by layer, by gaps on the ground and by the brick's footprint "
       "(docs/multi_tracking.md): per part (indices, layer, yaw90, origin (2), extents (2), long_u1, m, n, ambiguous, "
-      "cost_u1_less_u2, cut (4)).");
+      "cost_u1_less_u2, cut (4)). row_step is used only with eye_world.");
 
   py::class_<ColourComponent>(m, "ColourComponent")
       .def_readonly("colour", &ColourComponent::colour, "index of its colour in the labeller's windows")

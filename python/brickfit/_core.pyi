@@ -754,7 +754,7 @@ def silhouette(camera: CameraIntrinsics, brick: Brick, T_camera_brick: typing.An
     """
 def split_footprint(points_world: typing.Any, normals_world: typing.Any, brick: Brick, eroded: typing.SupportsFloat | typing.SupportsIndex = 0.0, gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, at_border: typing.Any = None, eye_world: typing.Any = None, row_step: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> list:
     """
-    One colour's points (world frame, z up) split by layer, by gaps on the ground and by the brick's footprint (docs/multi_tracking.md): per part (indices, layer, yaw90, origin (2), extents (2), long_u1, m, n, ambiguous, cost_u1_less_u2, cut (4)).
+    One colour's points (world frame, z up) split by layer, by gaps on the ground and by the brick's footprint (docs/multi_tracking.md): per part (indices, layer, yaw90, origin (2), extents (2), long_u1, m, n, ambiguous, cost_u1_less_u2, cut (4)). row_step is used only with eye_world.
     """
 def thin_by_area(z: typing.Any, count: typing.SupportsInt | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.int64], numpy.typing.NDArray[numpy.float64]]:
     """

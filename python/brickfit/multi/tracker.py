@@ -58,11 +58,20 @@ _EYE3 = np.eye(3)
 def _mahalanobis3(S: npt.NDArray[np.float64], r: npt.NDArray[np.float64]) -> float:
     """r' S^-1 r for a symmetric positive definite 3x3 S (its Cholesky factor, by hand: the
     association evaluates it for every gated pair, where numpy's solve costs more than it)."""
-    l00 = S[0, 0] ** 0.5
+    d0 = float(S[0, 0])
+    if not d0 > 0.0:
+        return float("inf")  # not positive definite: no pair (the gate's verdict)
+    l00 = d0 ** 0.5
     l10, l20 = S[1, 0] / l00, S[2, 0] / l00
-    l11 = (S[1, 1] - l10 * l10) ** 0.5
+    d1 = float(S[1, 1] - l10 * l10)
+    if not d1 > 0.0:
+        return float("inf")
+    l11 = d1 ** 0.5
     l21 = (S[2, 1] - l20 * l10) / l11
-    l22 = (S[2, 2] - l20 * l20 - l21 * l21) ** 0.5
+    d2 = float(S[2, 2] - l20 * l20 - l21 * l21)
+    if not d2 > 0.0:
+        return float("inf")
+    l22 = d2 ** 0.5
     y0 = r[0] / l00
     y1 = (r[1] - l10 * y0) / l11
     y2 = (r[2] - l20 * y0 - l21 * y1) / l22
@@ -361,9 +370,9 @@ class MultiTracker:
     def _one_track_per_brick(self, states: list[_State]) -> list[_State]:
         """Two tracks of one colour whose boxes overlap by more than half a footprint are one
         brick seen twice (tilings turned differently far away, a track restarted beside
-        another): a born one before a tentative one (identities are kept), then the one seen
-        this frame, then the one trusted before, then the one seen more often."""
-        order = sorted(states, key=lambda s: (s.id < 0, s.detection is None, not s.constrained_seen, -s.hits))
+        another): a born one before a tentative one, then one trusted before (identities a
+        user follows are kept), then the one seen this frame, then the one seen more often."""
+        order = sorted(states, key=lambda s: (s.id < 0, not s.constrained_seen, s.detection is None, -s.hits))
         kept: list[tuple[_State, npt.NDArray[np.float64]]] = []
         for s in order:
             x = s.filter.x
