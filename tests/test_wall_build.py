@@ -130,3 +130,17 @@ def test_the_cli_names_a_bad_pattern_file(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["wall", "--pattern", str(bad), "--out", str(tmp_path / "out")])
     assert "layers[0][1]" in capsys.readouterr().err
+
+
+def test_a_short_build_places_two_red_bricks_within_tolerance():
+    """The issue's short build: two red bricks from their pile (the arena's 5 m; seed 0,
+    640x480, about a minute): the build completes with both within 3 cm and 2 degrees of their
+    slots. Piles closer to the wall fail this seed (at 2.5 m the transport, at 3.5 m the hover
+    over the second slot time out; docs/wall.md), so the test keeps the arena's distance."""
+    from brickfit.wallbuild.loop import run_build
+
+    record = run_build(BuildConfig(seed=0, pattern=WallPattern((("red", "red"),), (0,)), time_per_brick=60.0))
+    assert record["complete"], (record["final_stage"], record["reason"])
+    assert record["bricks_placed"] == 2 and record["bricks_within_tolerance"] == 2
+    for b in record["bricks"]:
+        assert b["position_error_m"] < 0.03 and abs(b["yaw_error_rad"]) < np.radians(2.0), b
