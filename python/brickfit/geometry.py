@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import numbers
-
 import math
+import numbers
 
 import numpy as np
 import numpy.typing as npt

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numbers
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Optional
 
 import numpy as np
@@ -69,7 +69,7 @@ class MultiConfig:
     # samples a component keeps for the split and the fits (0: all): a near brick's thousands
     # of samples tell its footprint no better. Thinned by the area each stands for (z^2), so a
     # near brick and a far one that the colour joins in the image (one behind the other) keep
-    # about as many samples per square metre each (_thin)
+    # about as many samples per square metre each (_core.thin_by_area)
     max_component_points: int = 800
     min_depth: float = 0.3        # m
     max_depth: float = 6.0        # m
@@ -198,8 +198,7 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
     ``row_step r^2 / h`` apart on a top face (r: the range, h: the eye's height over the
     face), a tenth of a metre at 5 m, so a top face's far edge is known to about that: half of
     it along the line of sight is no misfit in the tiling."""
-    found = _core.split_footprint(points_world, normals_world, brick, eroded, gap, at_border, eye_world,
-                                  row_step if eye_world is not None else 0.0)
+    found = _core.split_footprint(points_world, normals_world, brick, eroded, gap, at_border, eye_world, row_step)
     return [Part(idx, layer, yaw90, np.array(origin), extents, long_u1, m, n, ambiguous, cost, cut)
             for idx, layer, yaw90, origin, extents, long_u1, m, n, ambiguous, cost, cut in found]
 
@@ -308,6 +307,9 @@ def _boxes_overlap(T_a: npt.NDArray[np.float64], T_b: npt.NDArray[np.float64], b
     """Whether two boxes of the brick's size overlap by more than ``share`` of a footprint
     (each measured in the other's frame, the larger taken): two boxes of one brick, not two
     bricks side by side or end to end, which touch but do not overlap."""
+    d = T_b[:3, 3] - T_a[:3, 3]
+    if float(d @ d) >= brick.length**2 + brick.width**2 + (0.5 * brick.height) ** 2:
+        return False  # (then either the heights differ by half a brick or the footprints miss)
     best = 0.0
     for T1, T2 in ((T_a, T_b), (T_b, T_a)):
         rel = T1[:3, :3].T @ (T2[:3, 3] - T1[:3, 3])
@@ -455,18 +457,8 @@ def _share_row_offsets(fits: list[_TileFit]) -> list[_TileFit]:
             if den > 0.0:
                 guess[:3, 3] += (num / den) * u
                 sigma[j] = float(np.sqrt(1.0 / den + TILE_SIGMA**2))  # and the spacing's own error
-        out.append(_TileFit(f.T_world_fit, f.covariance, f.support, f.inlier_ratio, f.points, guess, f.sel,
-                            (sigma[0], sigma[1]), f.slack))
+        out.append(replace(f, T_world_guess=guess, tile_sigma=(sigma[0], sigma[1])))
     return out
-
-
-def _thin(z: npt.NDArray[np.float32], count: int) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.float64]]:
-    """About ``count`` of a component's samples (raster order), each kept in proportion to the
-    area it covers (z^2: a sample 2 m away stands for four times the surface of one at 1 m),
-    and how many samples each stands for: ``step / z^2`` (at least one), the inverse of the
-    share of samples kept at its range, so that the visible fraction of a near brick and of a
-    far one behind it are each counted without bias (C++: ``brickfit._core.thin_by_area``)."""
-    return _core.thin_by_area(z, count)
 
 
 class Detector:
@@ -507,7 +499,8 @@ class Detector:
             u, v = pixels % self.camera.width, pixels // self.camera.width
             weight = np.ones(len(pts))  # the grid samples each kept one stands for
             if cfg.max_component_points and len(pts) > cfg.max_component_points:
-                keep, weight = _thin(pts[:, 2], cfg.max_component_points)
+                # thinned by the area each sample stands for (z^2), each weighted step / z^2
+                keep, weight = _core.thin_by_area(pts[:, 2], cfg.max_component_points)
                 pts, interior, pixels, normals, u, v = (a[keep] for a in (pts, interior, pixels, normals, u, v))
             edge = BORDER_SAMPLES * cfg.step
             at_border = (u < edge) | (v < edge) | (u >= self.camera.width - edge) | (v >= self.camera.height - edge)
@@ -578,10 +571,10 @@ class Detector:
                 for T_world_guess, sel, tile_sigma, slack in tiles:
                     if len(sel) < cfg.min_points:
                         continue
-                    f = self._refine_tile(brick, pts, inner[sel], world[sel], normals_w[sel], T_world_guess,
+                    f = self._refine_tile(brick, pts, inner, world, normals_w, T_world_guess, sel, tile_sigma, slack,
                                           T_world_camera, T_camera_world, part.layer)
                     if f is not None:
-                        fits.append(_TileFit(*f, T_world_guess, sel, tile_sigma, slack))
+                        fits.append(f)
                 for f in _share_row_offsets(fits):
                     T_world_brick, cov = _fuse_with_tiling(f.T_world_fit, f.covariance, f.T_world_guess, f.tile_sigma)
                     d = self._detection(brick, colour, pts, inner, inner[f.sel], T_camera_world @ T_world_brick,
@@ -679,15 +672,16 @@ class Detector:
                                            len(fit), float(res.inlier_ratio), part.layer, (0.0, 0.0)))
         return out
 
-    def _refine_tile(self, brick: _core.Brick, pts: npt.NDArray[np.float32], members: npt.NDArray[np.intp],
-                     members_world: npt.NDArray[np.float64], members_normals: npt.NDArray[np.float64],
-                     T_world_guess: npt.NDArray[np.float64], T_world_camera: npt.NDArray[np.float64],
-                     T_camera_world: npt.NDArray[np.float64], layer: int
-                     ) -> Optional[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], tuple[bool, bool], float, int]]:
-        """One tile's points refined against one brick: (T_world_fit on its layer, the fit's
-        covariance with the directions no seen face fixes made free, that support, the inlier
-        ratio, the points used), or None when the fit fails or explains no brick."""
+    def _refine_tile(self, brick: _core.Brick, pts: npt.NDArray[np.float32], inner: npt.NDArray[np.intp],
+                     world: npt.NDArray[np.float64], normals_w: npt.NDArray[np.float64],
+                     T_world_guess: npt.NDArray[np.float64], sel: npt.NDArray[np.intp], tile_sigma: tuple[float, float],
+                     slack: tuple[float, float], T_world_camera: npt.NDArray[np.float64],
+                     T_camera_world: npt.NDArray[np.float64], layer: int) -> Optional[_TileFit]:
+        """One tile's points (``sel``, into the part's interior ones) refined against one brick,
+        the fit's covariance with the directions no seen face fixes made free; None when the fit
+        fails or explains no brick."""
         cfg = self.config
+        members = inner[sel]
         fit = members[:: max(1, len(members) // cfg.max_fit_points)]
         guess = T_camera_world @ T_world_guess
         res = _core.refine_pose(pts[fit], np.zeros((0, 2), np.float32), brick, self.camera, guess, cfg.refine)
@@ -697,10 +691,10 @@ class Detector:
         T_world_fit = _on_layer(T_fit, layer, brick)
         if T_world_fit is None:
             return None
-        support = face_support(T_world_fit, (brick.length, brick.width, brick.height), members_world,
-                               members_normals, T_world_camera[:3, 3])
-        return (T_world_fit, _free_where_unseen(np.array(res.covariance), support), support,
-                float(res.inlier_ratio), len(fit))
+        support = face_support(T_world_fit, (brick.length, brick.width, brick.height), world[sel], normals_w[sel],
+                               T_world_camera[:3, 3])
+        return _TileFit(T_world_fit, _free_where_unseen(np.array(res.covariance), support), support,
+                        float(res.inlier_ratio), len(fit), T_world_guess, sel, tile_sigma, slack)
 
     def _detection(self, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32], inner: npt.NDArray[np.intp],
                    members: npt.NDArray[np.intp], T_camera_brick: npt.NDArray[np.float64],

@@ -145,11 +145,7 @@ def _measurement(d: Detection, yaw: Optional[float] = None) -> tuple[npt.NDArray
     of its angles, and a free direction turned by a few degrees would pull the track across)."""
     cov = d.covariance  # finite and bounded (Detector._detection)
     z = np.array([*d.T_world_brick[:3, 3], planar_yaw(d.T_world_brick)])
-    if yaw is None or d.constrained:
-        R_wb = d.T_world_brick[:3, :3]
-    else:
-        c, s = np.cos(yaw), np.sin(yaw)
-        R_wb = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    R_wb = d.T_world_brick[:3, :3] if yaw is None or d.constrained else planar_transform(0, 0, 0, yaw)[:3, :3]
     R = np.zeros((4, 4))
     R[:3, :3] = R_wb @ cov[:3, :3] @ R_wb.T + _EYE3 * 1e-6
     R[3, 3] = cov[5, 5] + np.radians(0.2) ** 2
@@ -322,23 +318,12 @@ class MultiTracker:
                 continue  # a tentative track missed, or a born one unseen too long
             kept.append(s)
         # births: detections that no track took and that no track of their colour already covers
-        # (boxes whose centres lie further apart than a footprint's diagonal cannot overlap:
-        # only nearer ones are tested)
-        boxes: dict[int, npt.NDArray[np.float64]] = {}
+        boxes = {id(s): planar_transform(*s.filter.x[:4]) for s in kept}
         for j, d in enumerate(detections):
             if j in matched_d:
                 continue
-            reach2 = self.bricks[d.colour].length ** 2 + self.bricks[d.colour].width ** 2
-            over = []
-            for s in kept:
-                if s.colour != d.colour or ((s.filter.x[0] - d.T_world_brick[0, 3]) ** 2
-                                            + (s.filter.x[1] - d.T_world_brick[1, 3]) ** 2) >= reach2:
-                    continue
-                T_s = boxes.get(id(s))
-                if T_s is None:
-                    T_s = boxes[id(s)] = planar_transform(*s.filter.x[:4])
-                if _boxes_overlap(T_s, d.T_world_brick, self.bricks[d.colour]):
-                    over.append(s)
+            over = [s for s in kept if s.colour == d.colour
+                    and _boxes_overlap(boxes[id(s)], d.T_world_brick, self.bricks[d.colour])]
             if over:
                 # one brick seen twice: no birth. But a born track that sees nothing of its own
                 # while this detection persists over it, reinit_after frames in a row, is where
@@ -349,6 +334,7 @@ class MultiTracker:
                     if s.displaced >= cfg.reinit_after:
                         z, R = measured[j]
                         s.filter = _Filter(z, R, cfg.process_noise, cfg.motion == "static")
+                        boxes[id(s)] = planar_transform(*s.filter.x[:4])
                         s.detection, s.fused, s.last_seen, s.displaced = d, True, stamp, 0
                         # trusted again only from a whole brick in view: a part cut by the
                         # border or hidden by a neighbour is too easily tiled wrongly to vouch
@@ -361,6 +347,7 @@ class MultiTracker:
                         fused=True, constrained_seen=d.constrained)
             st.rotation_var = (float(d.covariance[3, 3]), float(d.covariance[4, 4]))
             kept.append(st)
+            boxes[id(st)] = planar_transform(*st.filter.x[:4])
         self._states = self._one_track_per_brick(kept)
 
     def _whole(self, d: Detection) -> bool:
@@ -375,14 +362,9 @@ class MultiTracker:
         order = sorted(states, key=lambda s: (s.id < 0, not s.constrained_seen, s.detection is None, -s.hits))
         kept: list[tuple[_State, npt.NDArray[np.float64]]] = []
         for s in order:
-            x = s.filter.x
-            b = self.bricks[s.colour]
-            near = [T for k, T in kept if k.colour == s.colour
-                    and (k.filter.x[0] - x[0]) ** 2 + (k.filter.x[1] - x[1]) ** 2 < b.length ** 2 + b.width ** 2]
-            T_s = planar_transform(*x[:4])
-            if near and any(_boxes_overlap(T, T_s, b, 0.5) for T in near):
-                continue  # (boxes further apart than a footprint's diagonal cannot overlap)
-            kept.append((s, T_s))
+            T_s = planar_transform(*s.filter.x[:4])
+            if not any(k.colour == s.colour and _boxes_overlap(T, T_s, self.bricks[s.colour], 0.5) for k, T in kept):
+                kept.append((s, T_s))
         return [s for s, _ in kept]
 
     def _report(self, T_world_camera: npt.NDArray[np.float64], stamp: float) -> list[Track]:
