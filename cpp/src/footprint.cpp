@@ -40,16 +40,18 @@ std::pair<double, double> trimmed_range(std::vector<double> s, double share) {
 // (a raster of gap / 2 cells, each point's cell grown by one, 8-connected).
 std::vector<std::vector<std::int64_t>> connected_parts(const std::vector<Eigen::Vector2d>& xy, double gap) {
   const std::size_t n = xy.size();
-  std::vector<std::vector<std::int64_t>> all(1);
-  all[0].resize(n);
-  for (std::size_t i = 0; i < n; ++i) all[0][i] = static_cast<std::int64_t>(i);
-  Eigen::Vector2d lo = xy[0];
-  for (const auto& p : xy) lo = lo.cwiseMin(p);
+  Eigen::Vector2d lo = xy[0], hi = xy[0];
+  for (const auto& p : xy) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
   const double cell = std::max(kFootprintCell, gap / 2.0);
-  Eigen::Vector2d hi = xy[0];
-  for (const auto& p : xy) hi = hi.cwiseMax(p);
   const Eigen::Vector2d span = (hi - lo) / cell;
-  if ((span.x() + 1.0) * (span.y() + 1.0) > 4e6) return all;  // a footprint over 20 m wide: not bricks; one part
+  if ((span.x() + 1.0) * (span.y() + 1.0) > 4e6) {  // a footprint over 20 m wide: not bricks; one part
+    std::vector<std::vector<std::int64_t>> all(1, std::vector<std::int64_t>(n));
+    for (std::size_t i = 0; i < n; ++i) all[0][i] = static_cast<std::int64_t>(i);
+    return all;
+  }
   std::vector<Eigen::Vector2i> cells(n);
   int w = 0, h = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -62,8 +64,7 @@ std::vector<std::vector<std::int64_t>> connected_parts(const std::vector<Eigen::
   for (const auto& c : cells) grid.at<std::uint8_t>(c.y() + 1, c.x() + 1) = 255;
   cv::dilate(grid, grid, cv::Mat::ones(3, 3, CV_8U));
   cv::Mat labels;
-  const int count = cv::connectedComponents(grid, labels, 8, CV_32S);
-  if (count <= 2) return all;
+  const int count = cv::connectedComponents(grid, labels, 8, CV_32S);  // (one part: label 1, every point)
   std::vector<std::vector<std::int64_t>> out(static_cast<std::size_t>(count - 1));
   for (std::size_t i = 0; i < n; ++i) {
     const int label = labels.at<int>(cells[i].y() + 1, cells[i].x() + 1);
