@@ -113,12 +113,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         from brickfit.wallbuild.runner import run_builds
 
         if args.rerun_save:
-            try:
-                from brickfit.viewer import _rerun
-
-                _rerun()
-            except ImportError as e:
-                parser.error(str(e))
+            _require_rerun(parser)
         try:
             pattern = load_pattern(args.pattern) if args.pattern is not None else None
             base = BuildConfig(layers=args.layers if pattern is None else len(pattern.layers), pattern=pattern,
@@ -170,12 +165,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         except ValueError as e:
             parser.error(str(e))
         if args.rerun or args.rerun_save:
-            try:
-                from brickfit.viewer import _rerun
-
-                _rerun()
-            except ImportError as e:
-                parser.error(str(e))
+            _require_rerun(parser)
         try:
             summary = run_trials(args.n, args.strategy, args.seed, args.out, args.workers, base, video=args.video,
                                  time_limit_s=args.time_limit, rerun=args.rerun, rerun_save=args.rerun_save,
@@ -238,6 +228,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         except ImportError as e:
             parser.error(str(e))
     return 2
+
+
+def _require_rerun(parser: argparse.ArgumentParser) -> None:
+    """A usage error saying what to install when rerun-sdk (the .[rerun] extra) is missing."""
+    try:
+        from brickfit.viewer import _rerun
+
+        _rerun()
+    except ImportError as e:
+        parser.error(str(e))
 
 
 def _rerun_options(parser: argparse.ArgumentParser, what: str = "") -> None:
