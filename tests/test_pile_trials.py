@@ -62,9 +62,22 @@ def test_the_pile_puts_the_target_row_where_the_scenario_says_and_knows_the_free
         T = pile.start[intended].copy()
         T[0, 3] += 0.10
         pybullet.resetBasePositionAndOrientation(intended, *pybullet_from_transform(T), physicsClientId=scene.client)
-        out = pile.outcome(None, intended, (0.0, 0.0))
-        assert out["picked"] == {"colour": "red", "layer": 1, "free": True, "intended": True, "dropped": True}
+        # the strategy named it: its estimate 3 cm off the brick's centre, in an odometry frame
+        # 0.5 m and 0.2 rad off the world's
+        T_world_odom = planar_transform(0.5, -0.2, 0.0, 0.2)
+        estimate = pile.start[intended].copy()
+        estimate[:3, 3] += [0.03, 0.0, 0.0]
+        named = pile.named(np.linalg.inv(T_world_odom) @ estimate, T_world_odom)
+        assert named is not None and named["body"] == intended and named["error_m"] == pytest.approx(0.03, abs=1e-9)
+        assert pile.named(None, T_world_odom) is None
+        out = pile.outcome(None, intended, (0.0, 0.0), named)
+        assert out["picked"] == {"colour": "red", "layer": 1, "free": True, "intended": True, "named": True,
+                                 "dropped": True}
+        assert out["named"] == {"colour": "red", "layer": 1, "error_m": pytest.approx(0.03, abs=1e-9)}
         assert out["neighbours_moved"] == 0
+        # a neighbour named, the intended one taken: not the named brick
+        other = next(b for b in free if b != intended)
+        assert not pile.outcome(None, intended, (0.0, 0.0), pile.named(pile.start[other], np.eye(4)))["picked"]["named"]
         # the same brick moved but not taken: a neighbour disturbed
         out = pile.outcome(None, None, (0.0, 0.0))
         assert out["neighbours_moved"] == 1 and out["disturbed"][0]["moved_m"] == pytest.approx(0.10, abs=2e-3)
@@ -90,7 +103,8 @@ def test_a_stockpile_trial_picks_a_free_red_brick_and_leaves_its_neighbours():
                               width=320, height=240, timeout=20.0))
     assert r["scene"] == "stockpile"
     assert r["success"], r["reason"]
-    assert r["picked"]["colour"] == "red" and r["picked"]["free"]
+    assert r["picked"]["colour"] == "red" and r["picked"]["free"] and r["picked"]["named"]
+    assert r["named"]["colour"] == "red" and r["named"]["error_m"] < 0.03
     assert r["neighbours_moved"] == 0 and r["neighbours_max_moved_m"] < 0.02
     assert r["target_choices"] >= 1
 

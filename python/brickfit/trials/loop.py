@@ -128,6 +128,7 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
             view = TrialView(RerunView(f"brickfit trial {cfg.seed}", rerun, rerun_save), robot, brick, body, scene, intr)
         film_camera = RgbdCamera(intr, noise=None, renderer=cfg.renderer) if (film or view) else None
         steps, tick, stage, end_at, frames_rendered = 0, 0, "search", None, 0
+        named: Optional[dict[str, Any]] = None  # in a pile, the brick the last descent aimed at
         wall0 = wallclock.perf_counter()
         while steps <= cfg.timeout * PHYSICS_HZ:
             now = steps / PHYSICS_HZ
@@ -139,8 +140,10 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
                                                      strategy.wants_frame())
             frames_rendered += f is not None
             t0 = wallclock.perf_counter()
-            stage = strategy.tick()
+            previous, stage = stage, strategy.tick()
             compute = wallclock.perf_counter() - t0
+            if pile is not None and stage == "descend" and previous != "descend":
+                named = pile.named(strategy.estimator.T_odom_brick, T_world_camera @ np.linalg.inv(T_odom_camera))
             if observer is not None:
                 observer(strategy)
             if film is not None or view is not None:  # every step, after the tracker ran
@@ -205,7 +208,7 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
                       "speed_cmd_m_s": strategy.log.base_speed_cmd},
         }
         if pile is not None:
-            record.update(pile.outcome(robot.held, taken, (0.0, 0.0)))
+            record.update(pile.outcome(robot.held, taken, (0.0, 0.0), named))
             record["target_choices"] = est.choices
             picked = record["picked"]
             if success and (picked is None or picked["colour"] != cfg.colour):

@@ -66,12 +66,28 @@ class PileTruth:
         free = self.free()
         return free[preferred([self.start[b] for b in free], xy, self.brick)]
 
-    def outcome(self, held: Optional[int], taken: Optional[int], robot_start_xy: npt.ArrayLike) -> dict[str, Any]:
+    def named(self, T_odom_brick: Optional[npt.NDArray[np.float64]],
+              T_world_odom: npt.NDArray[np.float64]) -> Optional[dict[str, Any]]:
+        """The brick the strategy names when it commits to a grasp (its descent starts): of the
+        pile's bricks at the start, the one whose centre is nearest to the strategy's estimate
+        ``T_odom_brick`` (mapped to the world by the truth's ``T_world_odom``). Returns its body
+        id, colour and layer, and ``error_m``, how far the estimate lay from it (None without an
+        estimate)."""
+        if T_odom_brick is None:
+            return None
+        p = (T_world_odom @ T_odom_brick)[:3, 3]
+        body, d = min(((b, float(np.linalg.norm(T[:3, 3] - p))) for b, T in self.start.items()), key=lambda x: x[1])
+        return {"body": body, "colour": self.pile.colours[body], "layer": self.pile.layers[body], "error_m": d}
+
+    def outcome(self, held: Optional[int], taken: Optional[int], robot_start_xy: npt.ArrayLike,
+                named: Optional[dict[str, Any]] = None) -> dict[str, Any]:
         """What was taken and what moved. ``held``: the brick the magnet holds at the end;
-        ``taken``: the last one it held at all (a dropped brick is taken, not held). ``picked``:
-        the taken brick's colour and layer, whether it was free and whether it was the one the
-        rule intends from where the robot started, and whether it was dropped (None when the
-        magnet never held one); ``neighbours_max_moved_m``: the furthest any other brick moved;
+        ``taken``: the last one it held at all (a dropped brick is taken, not held); ``named``:
+        :meth:`named` at the last descent (None: never descended). ``picked``: the taken brick's
+        colour and layer, whether it was free, whether it was the one named, whether it was the
+        one the rule intends from where the robot started, and whether it was dropped (None when the
+        magnet never held one); ``named``: the named brick's colour, layer and the estimate's
+        error; ``neighbours_max_moved_m``: the furthest any other brick moved;
         ``neighbours_moved``: how many moved more than NEIGHBOUR_MOVED; ``disturbed``: those, by
         colour, layer and distance moved. The taken brick is no neighbour."""
         moved = {b: float(np.linalg.norm(self.scene.T_world_brick(b)[:3, 3] - T[:3, 3]))
@@ -80,8 +96,10 @@ class PileTruth:
         if taken is not None and taken in self.pile.colours:
             picked = {"colour": self.pile.colours[taken], "layer": self.pile.layers[taken],
                       "free": taken in self.free(), "intended": taken == self.intended(robot_start_xy),
+                      "named": named is not None and taken == named["body"],
                       "dropped": held != taken}
         disturbed = [{"colour": self.pile.colours[b], "layer": self.pile.layers[b], "moved_m": m}
                      for b, m in moved.items() if m > NEIGHBOUR_MOVED]
-        return {"picked": picked, "neighbours_max_moved_m": max(moved.values(), default=0.0),
+        return {"picked": picked, "named": None if named is None else {k: v for k, v in named.items() if k != "body"},
+                "neighbours_max_moved_m": max(moved.values(), default=0.0),
                 "neighbours_moved": len(disturbed), "disturbed": disturbed}

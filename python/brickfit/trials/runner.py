@@ -51,6 +51,8 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
         "picked_target_colour": sum((r.get("picked") or {}).get("colour") == r["colour"] for r in pile),
         "picked_other_colour": sum(r.get("picked") is not None and r["picked"]["colour"] != r["colour"] for r in pile),
         "picked_intended": sum(bool((r.get("picked") or {}).get("intended")) for r in pile),
+        # the brick the strategy's estimate lay on when its last descent began (PileTruth.named)
+        "picked_named": sum(bool((r.get("picked") or {}).get("named")) for r in pile),
         "trials_with_neighbours_moved": sum(r.get("neighbours_moved", 0) > 0 for r in pile),
         "max_neighbour_moved_m": max((r["neighbours_max_moved_m"] for r in pile if "neighbours_max_moved_m" in r),
                                      default=None),
@@ -235,7 +237,8 @@ def print_table(records: list[dict[str, Any]], summary: dict[str, Any]) -> None:
     if "stockpile" in s:
         p = s["stockpile"]
         print(f"stockpile: the target's colour picked in {p['picked_target_colour']}, another colour in "
-              f"{p['picked_other_colour']}, dropped in {p['dropped']}, the intended brick (top layer, nearest) in "
+              f"{p['picked_other_colour']}, dropped in {p['dropped']}, the brick it named (descended on) in "
+              f"{p['picked_named']}, the rule's brick from the start (top layer, nearest) in "
               f"{p['picked_intended']}; neighbours moved > {NEIGHBOUR_MOVED * 100:.0f} cm in {p['trials_with_neighbours_moved']} (furthest {_fmt(p['max_neighbour_moved_m'], 0, 100, 1)} cm)")
     failed = [r["seed"] for r in records if not r["success"]]
     if failed:
