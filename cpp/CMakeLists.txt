@@ -32,6 +32,7 @@ add_library(brickfit_core STATIC
   src/colour_table.cpp
   src/colour_labeller.cpp
   src/footprint.cpp
+  src/part_fit.cpp
   src/sampled_component.cpp
   src/model.cpp
   src/icp.cpp

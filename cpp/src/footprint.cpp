@@ -21,21 +21,6 @@ constexpr double kPi = 3.14159265358979323846;
 
 using Rows = Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>;
 
-// The values' range without the outermost `share` at each end (depth noise's outliers): the
-// k-th smallest and largest, k = int(share (n - 1)).
-std::pair<double, double> trimmed_range(std::vector<double> s, double share) {
-  const std::size_t n = s.size();
-  const std::size_t k = static_cast<std::size_t>(share * static_cast<double>(n - 1));
-  if (k == 0) {
-    const auto [lo, hi] = std::minmax_element(s.begin(), s.end());
-    return {*lo, *hi};
-  }
-  std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(k), s.end());
-  const double lo = s[k];
-  std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(n - 1 - k), s.end());
-  return {lo, s[n - 1 - k]};
-}
-
 // Indices (into xy) of the footprint's connected parts: points closer than about `gap` join
 // (a raster of gap / 2 cells, each point's cell grown by one, 8-connected).
 std::vector<std::vector<std::int64_t>> connected_parts(const std::vector<Eigen::Vector2d>& xy, double gap) {
@@ -134,6 +119,19 @@ void tile(FootprintPart& part, const Brick& brick, bool cut1, bool cut2, const E
 }
 
 }  // namespace
+
+std::pair<double, double> trimmed_range(std::vector<double> s, double share) {
+  const std::size_t n = s.size();
+  const std::size_t k = static_cast<std::size_t>(share * static_cast<double>(n - 1));
+  if (k == 0) {
+    const auto [lo, hi] = std::minmax_element(s.begin(), s.end());
+    return {*lo, *hi};
+  }
+  std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(k), s.end());
+  const double lo = s[k];
+  std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(n - 1 - k), s.end());
+  return {lo, s[n - 1 - k]};
+}
 
 void FootprintConfig::validate() const {
   if (!(eroded >= 0.0) || !std::isfinite(eroded)) throw std::invalid_argument("FootprintConfig.eroded: expected a finite length >= 0");

@@ -1,5 +1,5 @@
-// Many bricks at once: the one-pass labeller of every colour (colour_labeller.hpp) and the split
-// of a colour's points into bricks' parts (footprint.hpp).
+// Many bricks at once: the one-pass labeller of every colour (colour_labeller.hpp), the split
+// of a colour's points into bricks' parts (footprint.hpp) and the parts' fits (part_fit.hpp).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -10,6 +10,7 @@
 
 #include "brickfit/colour_labeller.hpp"
 #include "brickfit/footprint.hpp"
+#include "brickfit/part_fit.hpp"
 #include "locked.hpp"
 #include "numpy_io.hpp"
 
@@ -45,6 +46,44 @@ Eigen::Map<const RowsD> rows3(const py::array_t<double, py::array::c_style | py:
     throw std::invalid_argument(std::string(name) + ": expected an (N, 3) array, got " + io::describe(a));
   }
   return Eigen::Map<const RowsD>(a.data(), a.shape(0), 3);
+}
+
+py::array_t<double> matrix6(const Matrix6d& c) {
+  py::array_t<double> out({6, 6});
+  Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(out.mutable_data()) = c;
+  return out;
+}
+
+std::vector<std::int64_t> indices_arg(const py::object& obj, const char* name) {
+  const auto a = io::real_array<std::int64_t>(array_arg(obj, name), name);
+  if (a.ndim() != 1) throw std::invalid_argument(std::string(name) + ": expected an (N,) array of indices, got " + io::describe(a));
+  return std::vector<std::int64_t>(a.data(), a.data() + a.size());
+}
+
+// A part as the detector holds it: (indices, layer, yaw90, origin (2), extents (2), long_u1, m,
+// n, cut (4)), the fields split_footprint returns (less ambiguous and the cost).
+FootprintPart part_arg(const py::handle& obj, std::size_t k) {
+  const std::string name = "parts[" + std::to_string(k) + "]";
+  const auto t = py::reinterpret_borrow<py::sequence>(obj);
+  if (!py::isinstance<py::sequence>(obj) || py::len(t) != 9) {
+    throw std::invalid_argument(name + ": expected (indices, layer, yaw90, origin, extents, long_u1, m, n, cut)");
+  }
+  FootprintPart p;
+  p.indices = indices_arg(py::reinterpret_borrow<py::object>(t[0]), (name + ".indices").c_str());
+  p.layer = t[1].cast<int>();
+  p.yaw90 = t[2].cast<double>();
+  const auto o = t[3].cast<std::array<double, 2>>();
+  const auto e = t[4].cast<std::array<double, 2>>();
+  p.origin = Eigen::Vector2d(o[0], o[1]);
+  p.extent = Eigen::Vector2d(e[0], e[1]);
+  p.long_u1 = t[5].cast<bool>();
+  p.m = t[6].cast<int>();
+  p.n = t[7].cast<int>();
+  p.cut = t[8].cast<std::array<bool, 4>>();
+  if (p.m < 1 || p.n < 1 || !std::isfinite(p.yaw90) || !p.origin.allFinite() || !p.extent.allFinite()) {
+    throw std::invalid_argument(name + ": expected m, n >= 1 and finite yaw90, origin and extents");
+  }
+  return p;
 }
 }  // namespace
 
@@ -132,6 +171,108 @@ void define_multi(py::module_& m) {
       "One colour's points (world frame, z up) split by layer, by gaps on the ground and by the brick's footprint "
       "(docs/multi_tracking.md): per part (indices, layer, yaw90, origin (2), extents (2), long_u1, m, n, ambiguous, "
       "cost_u1_less_u2, cut (4)). row_step is used only with eye_world.");
+
+  py::class_<PartFitConfig>(m, "PartFitConfig", "The parts' fits' settings (part_fit.hpp; MultiConfig's)")
+      .def(py::init<>())
+      .def_readwrite("step", &PartFitConfig::step)
+      .def_readwrite("min_points", &PartFitConfig::min_points)
+      .def_readwrite("max_fit_points", &PartFitConfig::max_fit_points)
+      .def_readwrite("min_inlier_ratio", &PartFitConfig::min_inlier_ratio)
+      .def_readwrite("max_position_sigma", &PartFitConfig::max_position_sigma)
+      .def_readwrite("max_yaw_sigma", &PartFitConfig::max_yaw_sigma)
+      .def_readwrite("refine", &PartFitConfig::refine)
+      .def("__repr__", [](const py::object& self) { return io::repr_properties(self); });
+  m.def(
+      "fit_parts",
+      [](const py::object& points_camera, const py::object& weights, double scale, const py::object& inner,
+         const py::object& points_world, const py::object& normals_world, const py::list& parts, const Brick& brick,
+         const CameraIntrinsics& camera, const py::handle& T_world_camera, const PartFitConfig& config) {
+        const auto pc = io::real_array<float>(array_arg(points_camera, "points_camera"), "points_camera");
+        if (pc.ndim() != 2 || pc.shape(1) != 3) {
+          throw std::invalid_argument("points_camera: expected an (N, 3) array, got " + io::describe(pc));
+        }
+        const auto w = io::real_array<double>(array_arg(weights, "weights"), "weights");
+        if (w.ndim() != 1 || w.size() != pc.shape(0)) {
+          throw std::invalid_argument("weights: expected one per point (" + std::to_string(pc.shape(0)) + "), got " +
+                                      io::describe(w));
+        }
+        if (!std::isfinite(scale) || scale <= 0.0) throw std::invalid_argument("scale: expected a positive number, got " + std::to_string(scale));
+        ColourPoints pts;
+        pts.points_camera = pc.data();
+        pts.count = static_cast<std::size_t>(pc.shape(0));
+        pts.weights = w.data();
+        pts.scale = scale;
+        pts.inner = indices_arg(inner, "inner");
+        const auto pw = io::real_array<double>(array_arg(points_world, "points_world"), "points_world");
+        const auto nw = io::real_array<double>(array_arg(normals_world, "normals_world"), "normals_world");
+        pts.world = rows3(pw, "points_world");
+        pts.normals = rows3(nw, "normals_world");
+        if (!pts.world.allFinite() || !pts.normals.allFinite()) {
+          throw std::invalid_argument("points_world, normals_world: expected finite coordinates");
+        }
+        const Eigen::Isometry3d T = io::transform_from(T_world_camera, "T_world_camera");
+        brick.validate();
+        camera.validate();
+        config.validate();
+        struct Job {
+          FootprintPart part;
+          std::optional<bool> long_u1;
+          bool covered;
+        };
+        std::vector<Job> jobs;
+        for (std::size_t k = 0; k < parts.size(); ++k) {
+          const auto t = py::reinterpret_borrow<py::sequence>(parts[k]);
+          if (!py::isinstance<py::sequence>(parts[k]) || py::len(t) != 3) {
+            throw std::invalid_argument("parts[" + std::to_string(k) + "]: expected (part, long_u1 or None, covered)");
+          }
+          jobs.push_back({part_arg(t[0], k), t[1].is_none() ? std::nullopt : std::optional<bool>(t[1].cast<bool>()),
+                          t[2].cast<bool>()});
+        }
+        std::vector<std::vector<PartDetection>> found(jobs.size());
+        {
+          py::gil_scoped_release release;
+          for (std::size_t k = 0; k < jobs.size(); ++k) {
+            found[k] = fit_part(jobs[k].part, pts, brick, camera, T, jobs[k].long_u1, jobs[k].covered, config);
+          }
+        }
+        py::list out;
+        for (const auto& ds : found) {
+          py::list row;
+          for (const auto& d : ds) {
+            row.append(py::make_tuple(io::to_numpy(d.T_world_brick), io::to_numpy(d.T_camera_brick), matrix6(d.covariance),
+                                      d.points, d.visible_fraction, d.in_image_fraction, d.inlier_ratio, d.constrained));
+          }
+          out.append(row);
+        }
+        return out;
+      },
+      py::arg("points_camera"), py::arg("weights"), py::arg("scale"), py::arg("inner"), py::arg("points_world"),
+      py::arg("normals_world"), py::arg("parts"), py::arg("brick"), py::arg("camera"), py::arg("T_world_camera"),
+      py::arg("config"),
+      "Each part of one colour's points fitted as bricks (part_fit.hpp, docs/multi_tracking.md). points_camera (N, 3) "
+      "and weights (N,): every sample kept and the grid samples each stands for; scale: every sample's weight over the "
+      "interior ones'; inner (M,): the interior samples; points_world, normals_world (M, 3): theirs in the world; "
+      "parts: (part, long_u1 or None, covered), part the fields (indices into inner, layer, yaw90, origin, extents, "
+      "long_u1, m, n, cut). Per part a list of (T_world_brick, T_camera_brick, covariance (6, 6), points, "
+      "visible_fraction, in_image_fraction, inlier_ratio, constrained).");
+  m.def(
+      "face_support",
+      [](const py::handle& T_world_box, const std::array<double, 3>& size, const py::object& points_world,
+         const py::object& normals_world, const std::array<double, 3>& eye_world) {
+        const Eigen::Isometry3d T = io::transform_from(T_world_box, "T_world_box");
+        const auto pw = io::real_array<double>(array_arg(points_world, "points_world"), "points_world");
+        const auto nw = io::real_array<double>(array_arg(normals_world, "normals_world"), "normals_world");
+        const auto P = rows3(pw, "points_world");
+        const auto N = rows3(nw, "normals_world");
+        if (N.rows() != P.rows()) throw std::invalid_argument("normals_world: expected one per point, got " + io::describe(nw));
+        std::vector<std::int64_t> rows(static_cast<std::size_t>(P.rows()));
+        for (std::size_t k = 0; k < rows.size(); ++k) rows[k] = static_cast<std::int64_t>(k);
+        const auto s = face_support(T, Eigen::Vector3d(size[0], size[1], size[2]), P, N, rows,
+                                    Eigen::Vector3d(eye_world[0], eye_world[1], eye_world[2]));
+        return py::make_tuple(s[0], s[1]);
+      },
+      py::arg("T_world_box"), py::arg("size"), py::arg("points_world"), py::arg("normals_world"), py::arg("eye_world"),
+      "Whether the box's vertical face that looks at the eye, along its x and along its y, was seen (part_fit.hpp).");
 
   py::class_<ColourComponent>(m, "ColourComponent")
       .def_readonly("colour", &ColourComponent::colour, "index of its colour in the labeller's windows")

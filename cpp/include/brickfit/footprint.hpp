@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "brickfit/brick.hpp"
@@ -47,6 +48,10 @@ struct FootprintPart {
   // may go on beyond them.
   std::array<bool, 4> cut{};
 };
+
+// The values' range without the outermost `share` at each end (depth noise's outliers): the
+// k-th smallest and largest, k = int(share (n - 1)). `s` must not be empty.
+std::pair<double, double> trimmed_range(std::vector<double> s, double share);
 
 // Bricks of `size` along a side `extent` long: the nearest whole number; along a side cut by
 // the image's border, every brick it shows more than 0.15 of.

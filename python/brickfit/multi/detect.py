@@ -13,7 +13,7 @@ pass and labels each colour's components; each component's points, taken into th
    sides best; every tile is one brick hypothesis, its points those over it;
 
 and every hypothesis is refined against the exact box (``refine_pose``, point-to-box,
-depth-noise weighted) with the pose's covariance, which says which directions the seen part
+depth-noise weighted; the tiling and the fits are C++, ``_core.fit_parts``) with the pose's covariance, which says which directions the seen part
 leaves free (a hidden end, a cut by the image border). Bricks lie flat (roll and pitch 0 in the
 world): the stockpile and wall case this is for; the single :class:`brickfit.Tracker` does
 not assume it.
@@ -23,39 +23,21 @@ from __future__ import annotations
 
 import numbers
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
 import numpy.typing as npt
 
 from brickfit import _core
-from brickfit.geometry import planar_transform, planar_yaw
 
 FOOTPRINT_CELL = 0.01   # m: the ground raster that splits a layer into its parts (the least; C++ footprint.cpp
                         # holds the split's other constants: layer margins, the tiling's ambiguity, cut slivers)
 BORDER_SAMPLES = 3      # grid samples from the image's border: a point there may be a cut end's
 PRIOR_SEEN = 0.4        # of a brick's length a part must show along the length a prior gives it
 PRIOR_MARGIN = 0.3      # misfit (brick sizes) by which a part's extents overrule the prior direction
-TILE_SIGMA = 0.004      # m: the least uncertainty of a centre that the tiling of a row fixes
-PART_SLACK = 0.03       # m, plus 3 % of the size: a tile this much shorter than a brick is the whole brick
-POSITION_FLOOR = 0.003  # m: the least position sigma a detection claims (depth noise is correlated)
-DEPTH_FLOOR_SHARE = 0.5  # ... and at least this share of the depth noise at the brick's range
-YAW_FLOOR = np.radians(0.5)
-# A vertical face of the box fixes the fit along its normal only when its points were seen:
-# at least FACE_POINTS within FACE_BAND of its plane, below the top face and off the other
-# axis's faces. Without them the interior points stop a grid step short of the box's edges and
-# the box slides between them at no cost: the depth fit's covariance, from a piecewise cost,
-# does not know it (a brick between touching neighbours, a row's far side).
-FACE_POINTS = 8
-FACE_BAND = 0.03        # m
-FREE_VARIANCE = 1e6     # m^2: a direction nothing fixed (capped by Detector._detection)
-FAR_SIDE_FADE = 0.25    # cosine to the line of sight under which an axis's far side fades out (_extent_guess)
-
-
-def _slack(size: float) -> float:
-    """How much shorter than whole bricks a side may be and still be whole bricks (PART_SLACK)."""
-    return PART_SLACK + 0.03 * size
+# The fits' own constants (the tiling's, the faces', the detections' floors) are C++'s:
+# cpp/src/part_fit.cpp.
 
 
 @dataclass
@@ -175,15 +157,6 @@ class Part:
     cut: tuple[bool, bool, bool, bool] = (False, False, False, False)
 
 
-def _trimmed_range(s: npt.NDArray[np.float64], share: float = 0.005) -> tuple[float, float]:
-    """The values' range without the outermost ``share`` at each end (depth noise's outliers)."""
-    k = int(share * (len(s) - 1))
-    if k == 0:
-        return float(s.min()), float(s.max())
-    part = np.partition(s, (k, len(s) - 1 - k))
-    return float(part[k]), float(part[len(s) - 1 - k])
-
-
 def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
           brick: _core.Brick, eroded: float = 0.0, gap: float = 2 * FOOTPRINT_CELL,
           at_border: Optional[npt.NDArray[np.bool_]] = None, eye_world: Optional[npt.NDArray[np.float64]] = None,
@@ -217,91 +190,6 @@ def long_axis_from_prior(part: Part, prior_yaws: list[float]) -> Optional[bool]:
     return votes_u1 > votes_u2
 
 
-def tile_hypotheses(part: Part, points_world: npt.NDArray[np.float64], brick: _core.Brick,
-                    eye_world: npt.NDArray[np.float64],
-                    long_u1: Optional[bool] = None, covered: bool = False
-                    ) -> list[tuple[npt.NDArray[np.float64], npt.NDArray[np.intp], tuple[float, float],
-                                    tuple[float, float]]]:
-    """The part's tiles as brick hypotheses: (T_world_brick guess, indices of their points,
-    how sure the tiling is of the centre along the brick's length and across it, one sigma in
-    metres: a part whose side is whole bricks long fixes their centres along it, to the misfit;
-    inf where the side is a part of a brick's; and the standard deviation of where a part's
-    brick lies along the sides it is shorter than the brick, 0 along whole ones)."""
-    u1 = np.array([np.cos(part.yaw90), np.sin(part.yaw90)])
-    u2 = np.array([-u1[1], u1[0]])
-    e1, e2 = part.extents
-    m, n = part.m, part.n
-    if long_u1 is None:
-        long_u1 = part.long_u1
-    elif long_u1 != part.long_u1:
-        cut1, cut2 = part.cut[0] or part.cut[1], part.cut[2] or part.cut[3]
-        m = _core.brick_count(e1 if long_u1 else e2, brick.length, cut1 if long_u1 else cut2)
-        n = _core.brick_count(e2 if long_u1 else e1, brick.width, cut2 if long_u1 else cut1)
-    u_long, u_across = (u1, u2) if long_u1 else (u2, u1)
-    e_long, e_across = (e1, e2) if long_u1 else (e2, e1)
-    idx = part.idx
-    # A side that is whole bricks long (to within _slack each) is tiled with the bricks'
-    # own size, centred on the side (its two ends are measured with the same noise, so its
-    # middle is surer than either end); a shorter one is shared out among its tiles.
-    # An end cut by the image's border is not the part's end: the tiles start from the other.
-    origin = np.array(part.origin, dtype=np.float64)
-    tile_long, tile_across = max(e_long / m, 1e-6), max(e_across / n, 1e-6)
-    cut_long = part.cut[0:2] if long_u1 else part.cut[2:4]      # (low, high) ends along the length
-    cut_across = part.cut[2:4] if long_u1 else part.cut[0:2]
-    for k, (extent, count, size, cut) in enumerate(((e_long, m, brick.length, cut_long),
-                                                     (e_across, n, brick.width, cut_across))):
-        u = u_long if k == 0 else u_across
-        whole = abs(extent - count * size) < _slack(size) * count
-        if not (whole or any(cut)):
-            continue
-        if cut[0] and not cut[1]:
-            shift = extent - count * size   # anchored at the high end
-        elif cut[1] and not cut[0]:
-            shift = 0.0                     # anchored at the low end
-        else:
-            shift = (extent - count * size) / 2
-        origin += shift * u
-        if k == 0:
-            tile_long = size
-        else:
-            tile_across = size
-    rel = points_world[idx, :2] - origin
-    s_long, s_across = rel @ u_long, rel @ u_across
-    i_long = np.clip(np.floor(s_long / tile_long), 0, m - 1).astype(np.int64)
-    i_across = np.clip(np.floor(s_across / tile_across), 0, n - 1).astype(np.int64)
-    yaw = float(np.arctan2(u_long[1], u_long[0]))
-    z = (part.layer + 0.5) * brick.height
-    miss_long, miss_across = abs(e_long - m * brick.length) / m, abs(e_across - n * brick.width) / n
-    sigma = (max(TILE_SIGMA, miss_long) if miss_long < _slack(brick.length) else np.inf,
-             max(TILE_SIGMA, miss_across) if miss_across < _slack(brick.width) else np.inf)
-    out = []
-    for i in range(m):
-        for j in range(n):
-            sel = idx[(i_long == i) & (i_across == j)]
-            if len(sel) < 3:
-                continue
-            centre = origin + (i + 0.5) * tile_long * u_long + (j + 0.5) * tile_across * u_across
-            # A tile shorter than the brick is a part of it. Under a next layer (``covered``),
-            # along an axis that points at the eye (a top face hidden under the next layer
-            # leaves the near face) the brick's centre lies half a brick behind the seen side. Across the line of sight the
-            # hidden side is unknown: the centre is anywhere the brick still covers the seen
-            # part, uniformly, a standard deviation of slack / sqrt(12) (the local fit's
-            # covariance cannot know it).
-            to_eye = eye_world[:2] - centre
-            to_eye = to_eye / max(1e-9, float(np.linalg.norm(to_eye)))
-            slack = [0.0, 0.0]  # along the length, across
-            for k, (u, tile, size) in enumerate(((u_long, tile_long, brick.length), (u_across, tile_across, brick.width))):
-                if tile >= size - _slack(size):
-                    continue
-                if covered and tile < 0.6 * size and abs(float(to_eye @ u)) > 0.5:
-                    centre = centre - np.sign(to_eye @ u) * (size - tile) / 2 * u
-                else:
-                    slack[k] = (size - tile) / np.sqrt(12.0)
-            tile_sigma = (sigma[0] if not slack[0] else np.inf, sigma[1] if not slack[1] else np.inf)
-            out.append((planar_transform(centre[0], centre[1], z, yaw), sel, tile_sigma, (slack[0], slack[1])))
-    return out
-
-
 def _boxes_overlap(T_a: npt.NDArray[np.float64], T_b: npt.NDArray[np.float64], brick: _core.Brick,
                    share: float = 0.25) -> bool:
     """Whether two boxes of the brick's size overlap by more than ``share`` of a footprint
@@ -319,146 +207,13 @@ def _boxes_overlap(T_a: npt.NDArray[np.float64], T_b: npt.NDArray[np.float64], b
     return best > share
 
 
-def _on_layer(T_world_fit: npt.NDArray[np.float64], layer: int, brick: _core.Brick) -> Optional[npt.NDArray[np.float64]]:
-    """A fitted pose put where a brick can lie: flat (the fit's roll and pitch, free where few
-    points were seen, set to 0) on the ground or on a layer (its centre at (layer + 1/2) height);
-    None when the fit is further than a quarter height from there (it explains no brick)."""
-    z = (layer + 0.5) * brick.height
-    if not abs(T_world_fit[2, 3] - z) < brick.height / 4:
-        return None
-    return planar_transform(T_world_fit[0, 3], T_world_fit[1, 3], z, planar_yaw(T_world_fit))
-
-
 def face_support(T_world_box: npt.NDArray[np.float64], size: tuple[float, float, float],
                  points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
                  eye_world: npt.NDArray[np.float64]) -> tuple[bool, bool]:
     """Whether the box's vertical face that looks at the eye, along its x (length) and along
-    its y, was seen (FACE_POINTS): only then does the depth fix the box along that axis."""
-    R, c = T_world_box[:3, :3], T_world_box[:3, 3]
-    P = (points_world - c) @ R       # box frame
-    N = normals_world @ R            # zero where none was taken
-    to_eye = R.T @ (eye_world - c)
-    half = np.asarray(size) / 2.0
-    below_top = P[:, 2] < half[2] - 0.02
-    out = []
-    for j, o in ((0, 1), (1, 0)):
-        s = 1.0 if to_eye[j] >= 0 else -1.0
-        on = (below_top & (np.abs(P[:, j] - s * half[j]) < FACE_BAND) & (np.abs(P[:, o]) < half[o] - 0.02)
-              & (np.abs(N[:, o]) < 0.8))
-        out.append(int(on.sum()) >= FACE_POINTS)
-    return out[0], out[1]
-
-
-def _extent_guess(T_world_fit: npt.NDArray[np.float64], T_world_guess: npt.NDArray[np.float64],
-                  support: tuple[bool, bool], points_world: npt.NDArray[np.float64],
-                  eye_world: npt.NDArray[np.float64], pixel_angle: float, height: float) -> npt.NDArray[np.float64]:
-    """The tiling's guess with its place along each axis that no seen face fixes replaced by
-    the middle of the points' extent along the fit's axes (less the outermost 0.5 %). On the
-    side facing the eye the face's points, even grazing ones, reach the edge; on the far side
-    the last interior sample of the top face lies one sample short of it: that side is
-    extended by the spacing of the samples there (``pixel_angle``: the grid's pitch over the
-    focal length; across the line of sight r of it, along it r^2 / h, r the range and h the
-    eye's height over the top of a box ``height`` high)."""
-    T = T_world_guess.copy()
-    R, c = T_world_fit[:3, :3], T_world_fit[:3, 3]
-    P = (points_world - c) @ R
-    view = c - eye_world
-    r = float(np.linalg.norm(view))
-    h = max(0.1, float(eye_world[2]) - (float(c[2]) + height / 2))  # the eye over the top face
-    ground = view[:2] / max(1e-9, float(np.linalg.norm(view[:2])))
-    for j in (0, 1):
-        u = R[:, j]
-        if support[j] or len(P) < 3:
-            continue
-        lo, hi = _trimmed_range(P[:, j])
-        along = float(u[:2] @ ground)  # > 0: the +j side is the far one
-        # the spacing of the samples along u there; an axis across the line of sight has no far
-        # side (both of its faces grazing alike): the extension fades to 0 towards it
-        spacing = pixel_angle * r * float(np.hypot((1.0 - along * along) ** 0.5, along * r / h))
-        spacing *= min(1.0, abs(along) / FAR_SIDE_FADE)
-        if along > 0:
-            hi += spacing
-        else:
-            lo -= spacing
-        T[:3, 3] += (c + 0.5 * (lo + hi) * u - T[:3, 3]) @ u * u
-    return T
-
-
-def _free_where_unseen(cov: npt.NDArray[np.float64], support: tuple[bool, bool]) -> npt.NDArray[np.float64]:
-    """The fit's covariance with the directions no seen face fixes made free (FREE_VARIANCE)."""
-    cov = cov.copy()
-    for j in (0, 1):
-        if not support[j]:
-            cov[j, :] = 0.0
-            cov[:, j] = 0.0
-            cov[j, j] = FREE_VARIANCE
-    return cov
-
-
-def _fuse_with_tiling(T_world_fit: npt.NDArray[np.float64], cov: npt.NDArray[np.float64],
-                      T_world_tile: npt.NDArray[np.float64], tile_sigma: tuple[float, float]
-                      ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """Along the brick's length (x) and across it (y) the depth may leave a fit free (a side
-    face hidden by the touching neighbour, an end face seen grazing) where the tiling of the
-    part fixes the centre: the two fused, each weighted by its information."""
-    offset = T_world_fit[:3, :3].T @ (T_world_tile[:3, 3] - T_world_fit[:3, 3])  # brick frame
-    cov = cov.copy()
-    delta = np.zeros(3)
-    for j in (0, 1):
-        var_r, var_t = cov[j, j], tile_sigma[j] ** 2
-        if not np.isfinite(var_t) or not np.isfinite(var_r) or var_r <= 0:
-            continue
-        w = var_r / (var_r + var_t)  # the tile's weight
-        delta[j] = w * offset[j]
-        cov[j, :] *= np.sqrt(1.0 - w)
-        cov[:, j] *= np.sqrt(1.0 - w)
-    T = T_world_fit.copy()
-    T[:3, 3] += T[:3, :3] @ delta
-    return T, cov
-
-
-@dataclass
-class _TileFit:
-    """One tile's fit and its tiling (Detector.detect's per-tile path)."""
-
-    T_world_fit: npt.NDArray[np.float64]
-    covariance: npt.NDArray[np.float64]
-    support: tuple[bool, bool]
-    inlier_ratio: float
-    points: int
-    T_world_guess: npt.NDArray[np.float64]
-    sel: npt.NDArray[np.intp]
-    tile_sigma: tuple[float, float]
-    slack: tuple[float, float]
-
-
-def _share_row_offsets(fits: list[_TileFit]) -> list[_TileFit]:
-    """The tiles of one part lie whole bricks apart: where the depth fixed some of them along
-    an axis (their outer face seen) and not others (between touching neighbours), the others'
-    tiles take the seen ones' offset from their tiles, the weighted mean of the others' (each
-    tile leaves itself out: its own fit is fused with its tile after). A tile's extent-based
-    place is a few centimetres off where the part's outer face is a noisy grazing one."""
-    if len(fits) < 2:
-        return fits
-    out = []
-    for k, f in enumerate(fits):
-        guess, sigma = f.T_world_guess.copy(), list(f.tile_sigma)
-        for j in (0, 1):
-            if not np.isfinite(f.tile_sigma[j]):
-                continue  # a part of a brick along j: its tile is not a whole brick's place
-            u = f.T_world_guess[:3, j]
-            num = den = 0.0
-            for i, g in enumerate(fits):
-                if i == k or not g.support[j] or not np.isfinite(g.tile_sigma[j]):
-                    continue
-                var = max(float(g.covariance[j, j]), TILE_SIGMA**2)
-                num += float((g.T_world_fit[:3, 3] - g.T_world_guess[:3, 3]) @ u) / var
-                den += 1.0 / var
-            if den > 0.0:
-                guess[:3, 3] += (num / den) * u
-                sigma[j] = float(np.sqrt(1.0 / den + TILE_SIGMA**2))  # and the spacing's own error
-        out.append(replace(f, T_world_guess=guess, tile_sigma=(sigma[0], sigma[1])))
-    return out
+    its y, was seen (8 points within 3 cm of its plane): only then does the depth fix the box
+    along that axis (C++, ``brickfit._core.face_support``; the fits use it)."""
+    return _core.face_support(T_world_box, size, points_world, normals_world, eye_world)
 
 
 class Detector:
@@ -536,7 +291,9 @@ class Detector:
                       if not p.ambiguous and p.m * p.n >= 1 and len(p.idx) >= cfg.min_points]
         t2 = time.perf_counter()
         detections: list[Detection] = []
+        fit_config = self._fit_config()
         for colour, brick, pts, inner, world, normals_w, ps in found:
+            jobs, sure = [], []
             for part in ps:
                 # The length's direction: the tracked bricks' of this colour say it first, else
                 # the parts of this frame that are not ambiguous (rows lie parallel), unless the
@@ -556,32 +313,18 @@ class Detector:
                     overruled = against > PRIOR_MARGIN and not (from_track and any(part.cut))
                     if overruled or (e_long < PRIOR_SEEN * brick.length and not cut):
                         long_u1 = None
-                sure_yaw = long_u1 is not None or not part.ambiguous
+                sure.append(long_u1 is not None or not part.ambiguous)
                 covered = any(q.layer == part.layer + 1 and len(q.idx) >= cfg.min_points for q in ps)
-                tiles = tile_hypotheses(part, world, brick, t, long_u1, covered)
-                row = self._fit_row(part, tiles, brick, colour, pts, inner, world, normals_w, long_u1, T_world_camera,
-                                    T_camera_world)
-                if row is not None:
-                    for d in row:
-                        d.constrained = d.constrained and sure_yaw
-                        d.ambiguous = not sure_yaw
-                    detections.extend(row)
-                    continue
-                fits = []
-                for T_world_guess, sel, tile_sigma, slack in tiles:
-                    if len(sel) < cfg.min_points:
-                        continue
-                    f = self._refine_tile(brick, pts, inner, world, normals_w, T_world_guess, sel, tile_sigma, slack,
-                                          T_world_camera, T_camera_world, part.layer)
-                    if f is not None:
-                        fits.append(f)
-                for f in _share_row_offsets(fits):
-                    T_world_brick, cov = _fuse_with_tiling(f.T_world_fit, f.covariance, f.T_world_guess, f.tile_sigma)
-                    d = self._detection(brick, colour, pts, inner, inner[f.sel], T_camera_world @ T_world_brick,
-                                        T_world_camera, cov, f.points, f.inlier_ratio, part.layer, f.slack)
-                    d.constrained = d.constrained and sure_yaw
-                    d.ambiguous = not sure_yaw
-                    detections.append(d)
+                jobs.append(((part.idx, part.layer, part.yaw90, part.origin, part.extents, part.long_u1, part.m,
+                              part.n, part.cut), long_u1, covered))
+            # the tiles as brick hypotheses, a row of whole bricks fitted as one box, every other
+            # tile alone, each trusted only along the faces it saw (C++: part_fit.hpp)
+            fitted = _core.fit_parts(pts, self._weights[colour], self._scale[colour], inner, world, normals_w, jobs,
+                                     brick, self.camera, T_world_camera, fit_config)
+            for part, sure_yaw, row in zip(ps, sure, fitted):
+                for T_world_brick, T_camera_brick, cov, points, fraction, in_image, inlier_ratio, constrained in row:
+                    detections.append(Detection(colour, T_world_brick, T_camera_brick, cov, points, fraction, in_image,
+                                                inlier_ratio, constrained and sure_yaw, part.layer, not sure_yaw))
         detections = self._merge(detections)
         t3 = time.perf_counter()
         self.times = {"label": t1 - t0, "split": t2 - t1, "fit": t3 - t2}
@@ -598,139 +341,11 @@ class Detector:
             kept.append(d)
         return kept
 
-    def _fit_row(self, part: Part, tiles: list, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32],
-                 inner: npt.NDArray[np.intp], world: npt.NDArray[np.float64], normals_w: npt.NDArray[np.float64],
-                 long_u1: Optional[bool],
-                 T_world_camera: npt.NDArray[np.float64],
-                 T_camera_world: npt.NDArray[np.float64]) -> Optional[list[Detection]]:
-        """A part that is whole bricks side by side (or end to end), every side a whole number
-        of bricks long (to _slack each) and no end at the image's border: the row fitted as one
-        box of their joint size (its touching faces are hidden, its outer faces fix it), each
-        brick's pose the row's, offset by its place in it. None when the part is not such a
-        row (a part of one, one cut by the border, or one brick)."""
+    def _fit_config(self) -> _core.PartFitConfig:
         cfg = self.config
-        # (the part's tiles: a row's sides are whole bricks, so the under-a-layer shift, which
-        # only moves tiles shorter than 0.6 of a brick, never touches them)
-        if len(tiles) < 2 or any(sl[0] or sl[1] for *_, sl in tiles):
-            return None
-        lu1 = part.long_u1 if long_u1 is None else long_u1
-        e_long, e_across = part.extents if lu1 else part.extents[::-1]
-        m = max(1, int(round(e_long / brick.length)))
-        n = max(1, int(round(e_across / brick.width)))
-        if (m * n < 2 or any(part.cut) or abs(e_long - m * brick.length) > _slack(brick.length) * m
-                or abs(e_across - n * brick.width) > _slack(brick.width) * n):
-            return None
-        row = _core.Brick(brick.name, m * brick.length, n * brick.width, brick.height, brick.mass, brick.hsv)  # mass unused
-        u1 = np.array([np.cos(part.yaw90), np.sin(part.yaw90)])
-        u2 = np.array([-u1[1], u1[0]])
-        u_long, u_across = (u1, u2) if lu1 else (u2, u1)
-        e1, e2 = part.extents
-        centre = part.origin + e1 / 2 * u1 + e2 / 2 * u2
-        T_world_row_guess = planar_transform(centre[0], centre[1], (part.layer + 0.5) * brick.height,
-                                      float(np.arctan2(u_long[1], u_long[0])))
-        members_all = inner[part.idx]
-        fit = members_all[:: max(1, len(members_all) // (2 * cfg.max_fit_points))]
-        res = _core.refine_pose(pts[fit], np.zeros((0, 2), np.float32), row, self.camera,
-                                T_camera_world @ T_world_row_guess, cfg.refine)
-        if not res.ok or res.inlier_ratio < cfg.min_inlier_ratio:
-            return None
-        T_fit = T_world_camera @ np.asarray(res.T_camera_brick)
-        T_world_row = _on_layer(T_fit, part.layer, brick)
-        if T_world_row is None:
-            return None
-        miss_long, miss_across = abs(e_long - m * brick.length), abs(e_across - n * brick.width)
-        row_sigma = (max(TILE_SIGMA, miss_long), max(TILE_SIGMA, miss_across))
-        support = face_support(T_world_row, (row.length, row.width, row.height), world[part.idx], normals_w[part.idx],
-                               T_world_camera[:3, 3])
-        # where no face fixed the fit, the row lies over its points' extent, measured along the
-        # fit's own axes (the part's rectangle is turned by its vertical faces' few-degree
-        # error, which moves the centre of a part with a hidden corner by centimetres)
-        T_world_row_guess = _extent_guess(T_world_row, T_world_row_guess, support, world[part.idx],
-                                          T_world_camera[:3, 3], cfg.step / self.camera.fx, row.height)
-        T_world_row, cov_row = _fuse_with_tiling(T_world_row, _free_where_unseen(np.array(res.covariance), support),
-                                                 T_world_row_guess, row_sigma)
-        sig_yaw = float(np.sqrt(max(cov_row[5, 5], 0.0)))
-        # the points of each brick: those over its place in the row
-        rel = (world[part.idx, :2] - T_world_row[:2, 3]) @ T_world_row[:2, :2]  # row frame (x along the length)
-        i_long = np.clip(np.floor(rel[:, 0] / brick.length + m / 2), 0, m - 1).astype(np.int64)
-        i_across = np.clip(np.floor(rel[:, 1] / brick.width + n / 2), 0, n - 1).astype(np.int64)
-        out = []
-        for i in range(m):
-            for j in range(n):
-                members = members_all[(i_long == i) & (i_across == j)]
-                if len(members) < cfg.min_points:
-                    continue
-                offset = np.array([(i + 0.5 - m / 2) * brick.length, (j + 0.5 - n / 2) * brick.width, 0.0])
-                T_world_brick = T_world_row.copy()
-                T_world_brick[:3, 3] += T_world_row[:3, :3] @ offset
-                T_camera_brick = T_camera_world @ T_world_brick
-                cov = cov_row.copy()
-                # the row's yaw uncertainty moves a brick off its centre by its lever arm
-                cov[0, 0] += (offset[1] * sig_yaw) ** 2
-                cov[1, 1] += (offset[0] * sig_yaw) ** 2
-                out.append(self._detection(brick, colour, pts, inner, members, T_camera_brick, T_world_camera, cov,
-                                           len(fit), float(res.inlier_ratio), part.layer, (0.0, 0.0)))
-        return out
-
-    def _refine_tile(self, brick: _core.Brick, pts: npt.NDArray[np.float32], inner: npt.NDArray[np.intp],
-                     world: npt.NDArray[np.float64], normals_w: npt.NDArray[np.float64],
-                     T_world_guess: npt.NDArray[np.float64], sel: npt.NDArray[np.intp], tile_sigma: tuple[float, float],
-                     slack: tuple[float, float], T_world_camera: npt.NDArray[np.float64],
-                     T_camera_world: npt.NDArray[np.float64], layer: int) -> Optional[_TileFit]:
-        """One tile's points (``sel``, into the part's interior ones) refined against one brick,
-        the fit's covariance with the directions no seen face fixes made free; None when the fit
-        fails or explains no brick."""
-        cfg = self.config
-        members = inner[sel]
-        fit = members[:: max(1, len(members) // cfg.max_fit_points)]
-        guess = T_camera_world @ T_world_guess
-        res = _core.refine_pose(pts[fit], np.zeros((0, 2), np.float32), brick, self.camera, guess, cfg.refine)
-        if not res.ok or res.inlier_ratio < cfg.min_inlier_ratio:
-            return None
-        T_fit = T_world_camera @ np.asarray(res.T_camera_brick)
-        T_world_fit = _on_layer(T_fit, layer, brick)
-        if T_world_fit is None:
-            return None
-        support = face_support(T_world_fit, (brick.length, brick.width, brick.height), world[sel], normals_w[sel],
-                               T_world_camera[:3, 3])
-        return _TileFit(T_world_fit, _free_where_unseen(np.array(res.covariance), support), support,
-                        float(res.inlier_ratio), len(fit), T_world_guess, sel, tile_sigma, slack)
-
-    def _detection(self, brick: _core.Brick, colour: int, pts: npt.NDArray[np.float32], inner: npt.NDArray[np.intp],
-                   members: npt.NDArray[np.intp], T_camera_brick: npt.NDArray[np.float64],
-                   T_world_camera: npt.NDArray[np.float64], cov: npt.NDArray[np.float64], points: int,
-                   inlier_ratio: float, layer: int, slack: tuple[float, float]) -> Detection:
-        cfg = self.config
-        # no direction surer than the part's slack along it, nor than the floors; and none
-        # less sure than the seen points allow: the centre is within a brick's length of them
-        # (a fit's unbounded variance would only make the filter's equations ill-conditioned)
-        cov = np.where(np.isfinite(cov), cov, 0.0)
-        cap = (2.0 * brick.length) ** 2
-        # the floor grows with the depth noise at the brick's range (its errors are correlated
-        # over the brick's points: averaging them does not take it away)
-        z = float(T_camera_brick[2, 3])
-        sigma_z = cfg.refine.depth_sigma_a + cfg.refine.depth_sigma_b * (z - 0.4) ** 2
-        position_floor = max(POSITION_FLOOR, DEPTH_FLOOR_SHARE * sigma_z)
-        for j, floor in ((0, slack[0]), (1, slack[1]), (2, 0.0)):
-            if not cov[j, j] < cap:
-                cov[j, :] = 0.0
-                cov[:, j] = 0.0
-                cov[j, j] = cap
-            cov[j, j] = max(cov[j, j], floor**2, position_floor**2)
-        for j in (3, 4, 5):
-            if not cov[j, j] < (np.pi / 2) ** 2:
-                cov[j, :] = 0.0
-                cov[:, j] = 0.0
-                cov[j, j] = (np.pi / 2) ** 2
-        cov[5, 5] = max(cov[5, 5], YAW_FLOOR**2)
-        # the tile's samples (border ones in proportion) over the whole brick's silhouette
-        area, in_image = silhouette(self.camera, brick, T_camera_brick)
-        expected = area / (cfg.step * cfg.step)
-        w = self._weights[colour]
-        seen = float(w[members].sum()) * self._scale[colour]
-        fraction = float(min(1.0, seen / expected)) if expected > 0 else 0.0
-        sig = np.sqrt(np.maximum(np.diag(cov), 0.0))
-        constrained = bool(np.all(np.isfinite(sig)) and sig[:3].max() <= cfg.max_position_sigma
-                           and sig[5] <= cfg.max_yaw_sigma)
-        return Detection(colour, T_world_camera @ T_camera_brick, T_camera_brick, cov, points, fraction, in_image,
-                         inlier_ratio, constrained, layer)
+        c = _core.PartFitConfig()
+        c.step, c.min_points, c.max_fit_points = cfg.step, cfg.min_points, cfg.max_fit_points
+        c.min_inlier_ratio, c.max_position_sigma, c.max_yaw_sigma = (cfg.min_inlier_ratio, cfg.max_position_sigma,
+                                                                     cfg.max_yaw_sigma)
+        c.refine = cfg.refine
+        return c
