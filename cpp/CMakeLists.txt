@@ -33,6 +33,7 @@ add_library(brickfit_core STATIC
   src/colour_labeller.cpp
   src/footprint.cpp
   src/part_fit.cpp
+  src/multi_target.cpp
   src/sampled_component.cpp
   src/model.cpp
   src/icp.cpp

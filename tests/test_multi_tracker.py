@@ -297,7 +297,7 @@ def test_the_labeller_finds_every_colour_from_python():
 
 def test_the_association_pre_gate_leaves_out_only_pairs_the_gate_rejects():
     # |r|^2 > gate^2 trace(S) implies r' S^-1 r > gate^2 for any positive definite S (the
-    # bound MultiTracker._associate uses before solving): on random covariances and residuals
+    # bound the C++ association (multi_target.cpp) uses before solving): on random covariances and residuals
     # every pair the bound leaves out is one the gate rejects.
     rng = np.random.default_rng(11)
     gate = 3.0
@@ -384,7 +384,7 @@ def test_a_row_of_touching_bricks_seen_from_its_side_is_placed_brick_by_brick(ey
 
 
 def test_the_gates_mahalanobis_distance_is_exact_and_refuses_a_broken_covariance():
-    from brickfit.multi.tracker import _mahalanobis3
+    _mahalanobis3 = brickfit._core.mahalanobis3
     rng = np.random.default_rng(1)
     A = rng.normal(size=(3, 3))
     S = A @ A.T + 0.1 * np.eye(3)

@@ -7,6 +7,8 @@ add_executable(brickfit_core_tests
   test_sampled_segmentation.cpp
   test_colour_labeller.cpp
   test_footprint.cpp
+  test_part_fit.cpp
+  test_multi_target.cpp
   test_model.cpp
   test_icp.cpp
   test_refine.cpp

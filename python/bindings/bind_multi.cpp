@@ -48,12 +48,6 @@ Eigen::Map<const RowsD> rows3(const py::array_t<double, py::array::c_style | py:
   return Eigen::Map<const RowsD>(a.data(), a.shape(0), 3);
 }
 
-py::array_t<double> matrix6(const Matrix6d& c) {
-  py::array_t<double> out({6, 6});
-  Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(out.mutable_data()) = c;
-  return out;
-}
-
 std::vector<std::int64_t> indices_arg(const py::object& obj, const char* name) {
   const auto a = io::real_array<std::int64_t>(array_arg(obj, name), name);
   if (a.ndim() != 1) throw std::invalid_argument(std::string(name) + ": expected an (N,) array of indices, got " + io::describe(a));
@@ -239,7 +233,7 @@ void define_multi(py::module_& m) {
         for (const auto& ds : found) {
           py::list row;
           for (const auto& d : ds) {
-            row.append(py::make_tuple(io::to_numpy(d.T_world_brick), io::to_numpy(d.T_camera_brick), matrix6(d.covariance),
+            row.append(py::make_tuple(io::to_numpy(d.T_world_brick), io::to_numpy(d.T_camera_brick), io::to_numpy(d.covariance),
                                       d.points, d.visible_fraction, d.in_image_fraction, d.inlier_ratio, d.constrained));
           }
           out.append(row);

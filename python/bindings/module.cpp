@@ -7,6 +7,7 @@ void define_types(py::module_& m);
 void define_pipeline(py::module_& m);
 void define_tracker(py::module_& m);
 void define_multi(py::module_& m);
+void define_multi_target(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "brickfit C++ core (private; import brickfit instead)";
@@ -15,4 +16,5 @@ PYBIND11_MODULE(_core, m) {
   define_pipeline(m);
   define_tracker(m);
   define_multi(m);
+  define_multi_target(m);
 }

@@ -63,6 +63,12 @@ Eigen::Matrix3d rotation_from(const py::handle& obj, const char* name) {
   return R;
 }
 
+py::array_t<double> to_numpy(const Eigen::Matrix<double, 6, 6>& covariance) {
+  py::array_t<double> out({6, 6});
+  Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(out.mutable_data()) = covariance;
+  return out;
+}
+
 py::array_t<double> to_numpy(const Eigen::Isometry3d& T) {
   py::array_t<double> out({4, 4});
   Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(out.mutable_data()) = T.matrix();

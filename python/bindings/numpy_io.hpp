@@ -63,6 +63,7 @@ cv::Mat depth_view(const py::handle& obj, int height, int width, py::object& kee
 
 Eigen::Isometry3d transform_from(const py::handle& obj, const char* name);
 py::array_t<double> to_numpy(const Eigen::Isometry3d& T);
+py::array_t<double> to_numpy(const Eigen::Matrix<double, 6, 6>& covariance);  // (6, 6)
 Eigen::Matrix3d rotation_from(const py::handle& obj, const char* name);
 
 Cloud::Ptr cloud_from(const py::handle& obj, const char* name);

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'ColourComponent', 'ColourLabeller', 'Estimate', 'HsvRange', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MAX_COORDINATE', 'MODES', 'ModelConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'brick_count', 'default_T_world_camera', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'long_axis_angle', 'pose_to_transform', 'refine_pose', 'silhouette', 'split_footprint', 'thin_by_area', 'transform_to_pose', 'view_angle']
+__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'ColourComponent', 'ColourLabeller', 'Estimate', 'HsvRange', 'INFEASIBLE', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MAX_COORDINATE', 'MODES', 'ModelConfig', 'MultiTargetConfig', 'MultiTargetTracker', 'PartFitConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'boxes_overlap', 'brick_count', 'default_T_world_camera', 'face_support', 'fit_parts', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'linear_sum_assignment', 'long_axis_angle', 'mahalanobis3', 'pose_to_transform', 'refine_pose', 'silhouette', 'split_footprint', 'thin_by_area', 'transform_to_pose', 'view_angle']
 class CameraIntrinsics:
     def __init__(self, fx: typing.SupportsFloat | typing.SupportsIndex = 525.0, fy: typing.SupportsFloat | typing.SupportsIndex = 525.0, cx: typing.SupportsFloat | typing.SupportsIndex = 319.5, cy: typing.SupportsFloat | typing.SupportsIndex = 239.5, width: typing.SupportsInt | typing.SupportsIndex = 640, height: typing.SupportsInt | typing.SupportsIndex = 480) -> None:
         """
@@ -681,6 +681,51 @@ class Tracker:
         """
         A copy of the configuration in use (changing it changes nothing).
         """
+class PartFitConfig:
+    """
+    The parts' fits' settings (part_fit.hpp; MultiConfig's)
+    """
+    refine: RefineConfig
+    def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def max_fit_points(self) -> int:
+        ...
+    @max_fit_points.setter
+    def max_fit_points(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_position_sigma(self) -> float:
+        ...
+    @max_position_sigma.setter
+    def max_position_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_yaw_sigma(self) -> float:
+        ...
+    @max_yaw_sigma.setter
+    def max_yaw_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_inlier_ratio(self) -> float:
+        ...
+    @min_inlier_ratio.setter
+    def min_inlier_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_points(self) -> int:
+        ...
+    @min_points.setter
+    def min_points(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step(self) -> int:
+        ...
+    @step.setter
+    def step(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
 class ColourComponent:
     def __repr__(self) -> str:
         ...
@@ -722,12 +767,121 @@ class ColourLabeller:
     @property
     def step(self) -> int:
         ...
+class MultiTargetConfig:
+    """
+    The multi-target tracker's settings (multi_target.hpp; MultiConfig's)
+    """
+    static_motion: bool
+    def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def birth_frames(self) -> int:
+        ...
+    @birth_frames.setter
+    def birth_frames(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def coast_s(self) -> float:
+        ...
+    @coast_s.setter
+    def coast_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fuse_gate(self) -> float:
+        ...
+    @fuse_gate.setter
+    def fuse_gate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gate(self) -> float:
+        ...
+    @gate.setter
+    def gate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gate_floor(self) -> float:
+        ...
+    @gate_floor.setter
+    def gate_floor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_position_sigma(self) -> float:
+        ...
+    @max_position_sigma.setter
+    def max_position_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_yaw_sigma(self) -> float:
+        ...
+    @max_yaw_sigma.setter
+    def max_yaw_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def occluded_below(self) -> float:
+        ...
+    @occluded_below.setter
+    def occluded_below(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def process_noise(self) -> float:
+        ...
+    @process_noise.setter
+    def process_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def reinit_after(self) -> int:
+        ...
+    @reinit_after.setter
+    def reinit_after(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def yaw_gate(self) -> float:
+        ...
+    @yaw_gate.setter
+    def yaw_gate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class MultiTargetTracker:
+    """
+    The association, filters, births and coasting of brickfit.MultiTracker (multi_target.hpp)
+    """
+    def __init__(self, sizes: collections.abc.Sequence[typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"]], config: MultiTargetConfig) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def associate(self, colours: typing.Any, T_world_brick: typing.Any, covariance: typing.Any, constrained: typing.Any, in_image_fraction: typing.Any, visible_fraction: typing.Any, stamp: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        This frame's detections (K of them: colour indices, (K, 4, 4) poses, (K, 6, 6) brick-frame covariances, flags and fractions) associated, fused, born and merged.
+        """
+    def predict(self, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def prior_yaws(self) -> list[list[float]]:
+        ...
+    def report(self, T_world_camera: typing.Any) -> list:
+        """
+        The confirmed tracks, sorted by id: (id, colour, valid, T_camera_brick, T_world_brick, covariance, status, visible_fraction, age, detection index or -1).
+        """
+    def reset(self) -> None:
+        ...
+def boxes_overlap(T_a: typing.Any, T_b: typing.Any, brick: Brick, share: typing.SupportsFloat | typing.SupportsIndex = 0.25) -> bool:
+    """
+    Whether two boxes of the brick's size overlap by more than `share` of a footprint (each measured in the other's frame, the larger taken).
+    """
 def brick_count(extent: typing.SupportsFloat | typing.SupportsIndex, size: typing.SupportsFloat | typing.SupportsIndex, cut: bool = False) -> int:
     """
     Bricks of `size` along a side `extent` long: the nearest whole number; along a side cut by the image's border, every brick it shows more than 0.15 of.
     """
 def default_T_world_camera(pitch: typing.SupportsFloat | typing.SupportsIndex = 0.7853981633974483) -> numpy.typing.NDArray[numpy.float64]:
     ...
+def face_support(T_world_box: typing.Any, size: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"], points_world: typing.Any, normals_world: typing.Any, eye_world: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(3)"]) -> tuple[bool, bool]:
+    """
+    Whether the box's vertical face that looks at the eye, along its x and along its y, was seen (part_fit.hpp).
+    """
+def fit_parts(points_camera: typing.Any, weights: typing.Any, scale: typing.SupportsFloat | typing.SupportsIndex, inner: typing.Any, points_world: typing.Any, normals_world: typing.Any, parts: list, brick: Brick, camera: CameraIntrinsics, T_world_camera: typing.Any, config: PartFitConfig) -> list:
+    """
+    Each part of one colour's points fitted as bricks (part_fit.hpp, docs/multi_tracking.md). points_camera (N, 3) and weights (N,): every sample kept and the grid samples each stands for; scale: every sample's weight over the interior ones'; inner (M,): the interior samples; points_world, normals_world (M, 3): theirs in the world; parts: (part, long_u1 or None, covered), part the fields (indices into inner, layer, yaw90, origin, extents, long_u1, m, n, cut). Per part a list of (T_world_brick, T_camera_brick, covariance (6, 6), points, visible_fraction, in_image_fraction, inlier_ratio, constrained).
+    """
 def generate_model(brick: Brick, T_camera_brick: typing.Any, config: ModelConfig = ...) -> tuple[numpy.typing.NDArray[numpy.float32], dict]:
     ...
 def icp(scene_camera: typing.Any, model_brick: typing.Any, T_camera_brick_guess: typing.Any, config: IcpConfig = ...) -> IcpResult:
@@ -740,8 +894,16 @@ def initial_pose(points_camera: typing.Any, R_world_camera: typing.Any, yaw: typ
     ...
 def initial_yaw(points_camera: typing.Any, R_world_camera: typing.Any) -> float:
     ...
+def linear_sum_assignment(cost: typing.Any) -> list[tuple[int, int]]:
+    """
+    The pairs (row, column) of least total cost, each row and column used at most once; pairs whose cost is INFEASIBLE or more are left out. Sorted by row.
+    """
 def long_axis_angle(R_a: typing.Any, R_b: typing.Any) -> float:
     ...
+def mahalanobis3(S: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], r: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> float:
+    """
+    r' S^-1 r for a symmetric positive definite 3x3 S; inf when S is not positive definite.
+    """
 def pose_to_transform(pose: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> numpy.typing.NDArray[numpy.float64]:
     ...
 def refine_pose(scene_camera: typing.Any, outline_px: typing.Any, brick: Brick, camera: CameraIntrinsics, T_camera_brick_guess: typing.Any, config: RefineConfig = ...) -> RefineResult:
@@ -765,6 +927,7 @@ def transform_to_pose(T_camera_brick: typing.Any) -> typing.Annotated[numpy.typi
 def view_angle(T_camera_brick: typing.Any) -> float:
     ...
 COLOURS: tuple = ('red', 'green', 'blue', 'orange')
+INFEASIBLE: float = 1000000000.0
 MAX_COORDINATE: float = 100000.0
 MODES: tuple = ('single', 'init', 'kf')
 __version__: str = '0.1.0'

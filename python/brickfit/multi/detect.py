@@ -190,23 +190,6 @@ def long_axis_from_prior(part: Part, prior_yaws: list[float]) -> Optional[bool]:
     return votes_u1 > votes_u2
 
 
-def _boxes_overlap(T_a: npt.NDArray[np.float64], T_b: npt.NDArray[np.float64], brick: _core.Brick,
-                   share: float = 0.25) -> bool:
-    """Whether two boxes of the brick's size overlap by more than ``share`` of a footprint
-    (each measured in the other's frame, the larger taken): two boxes of one brick, not two
-    bricks side by side or end to end, which touch but do not overlap."""
-    d = T_b[:3, 3] - T_a[:3, 3]
-    if float(d @ d) >= brick.length**2 + brick.width**2 + (0.5 * brick.height) ** 2:
-        return False  # (then either the heights differ by half a brick or the footprints miss)
-    best = 0.0
-    for T1, T2 in ((T_a, T_b), (T_b, T_a)):
-        rel = T1[:3, :3].T @ (T2[:3, 3] - T1[:3, 3])
-        if abs(rel[2]) >= 0.5 * brick.height:
-            return False
-        best = max(best, max(0.0, 1.0 - abs(rel[0]) / brick.length) * max(0.0, 1.0 - abs(rel[1]) / brick.width))
-    return best > share
-
-
 def face_support(T_world_box: npt.NDArray[np.float64], size: tuple[float, float, float],
                  points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
                  eye_world: npt.NDArray[np.float64]) -> tuple[bool, bool]:
@@ -336,7 +319,7 @@ class Detector:
         kept: list[Detection] = []
         for d in sorted(detections, key=lambda d: -d.points):
             brick = self.bricks[d.colour]
-            if any(k.colour == d.colour and _boxes_overlap(k.T_world_brick, d.T_world_brick, brick) for k in kept):
+            if any(k.colour == d.colour and _core.boxes_overlap(k.T_world_brick, d.T_world_brick, brick) for k in kept):
                 continue
             kept.append(d)
         return kept
