@@ -15,8 +15,11 @@ for MultiTracker.update with 12 bricks in view.
 
     python bench/multi_tracking.py [--seeds 0 1 2 3 4 5] [--occlusion-seeds 0 1]
 
-Frames are rendered first and then tracked back to back (only update() is timed). Seeds 0-2
-are those whose failures the detector was debugged on; 3-5 were held out (figures per seed).
+Frames are rendered first and then tracked back to back (only update() is timed), in
+``--timing-passes`` passes (default 3) with a fresh tracker each (the tracks are the same every
+pass; the first is scored): a frame's time is its fastest pass's, as this shared machine's
+speed drifts by up to 1.6x over minutes (each pass's median is saved too). Seeds 0-2 are those
+whose failures the detector was debugged on; 3-5 were held out (figures per seed).
 
 Saves bench/results/multi_tracking.json.
 """
@@ -38,7 +41,7 @@ from brickfit.multi.scoring import Scorer  # noqa: E402
 from brickfit.sim.stockpile import occlusion_sequence, stockpile_approach_sequence, stockpile_sequence  # noqa: E402
 
 
-def run_sequence(seq, label: str) -> tuple[dict[str, Any], list]:
+def run_sequence(seq, label: str, timing_passes: int = 3) -> tuple[dict[str, Any], list]:
     cam = seq.camera.intrinsics
     mt = brickfit.MultiTracker(cam)
     scorer = Scorer(cam, seq.colours)
@@ -74,11 +77,24 @@ def run_sequence(seq, label: str) -> tuple[dict[str, Any], list]:
             back_at = k
         print(f"\r  {label}: frame {k + 1}/{len(seq)}, {len(tracks)} tracks", end="", file=sys.stderr)
     print(file=sys.stderr)
-    t = np.asarray(times)
+    passes, pass_stages = [times], [stages]
+    for _ in range(timing_passes - 1):  # the same frames again, a fresh tracker: the timing only
+        mt = brickfit.MultiTracker(cam)
+        again, again_stages = [], []
+        for frame in rendered:
+            t0 = time.perf_counter()
+            mt.update(frame.rgb, frame.depth, T_world_camera=frame.T_world_camera, stamp=frame.stamp)
+            again.append(time.perf_counter() - t0)
+            again_stages.append(dict(mt.times))
+        passes.append(again)
+        pass_stages.append(again_stages)
+    t = np.min(np.asarray(passes), axis=0)  # each frame's fastest pass
+    stages = pass_stages[int(np.argmin([np.median(p) for p in passes]))]  # the stages of the fastest pass
     out = scorer.result.summary()
     out.update({
         "median_update_s": float(np.median(t)), "p95_update_s": float(np.percentile(t, 95)),
         "frames_per_s": float(1.0 / np.median(t)),
+        "pass_median_update_s": [float(np.median(p)) for p in passes],
         "median_bricks_in_view": float(np.median(in_view)), "max_bricks_in_view": int(max(in_view)),
         "stage_median_s": {k: float(np.median([s[k] for s in stages])) for k in stages[0]},
     })
@@ -122,22 +138,27 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4, 5])
     parser.add_argument("--occlusion-seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--approach-seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--timing-passes", type=int, default=3,
+                        help="passes over each sequence's frames, a frame's time its fastest (default 3)")
     args = parser.parse_args(argv)
+    if args.timing_passes < 1:
+        parser.error(f"--timing-passes: expected >= 1, got {args.timing_passes}")
     result: dict[str, Any] = {"stockpile": {}, "approach": {}, "occlusion": {}}
     sample_frames: list = []
     for seed in args.seeds:
-        r, frames = run_sequence(stockpile_sequence(seed=seed), f"stockpile seed {seed}")
+        r, frames = run_sequence(stockpile_sequence(seed=seed), f"stockpile seed {seed}", args.timing_passes)
         result["stockpile"][str(seed)] = r
         sample_frames += frames
     for seed in args.approach_seeds:
-        r, _ = run_sequence(stockpile_approach_sequence(seed=seed), f"approach seed {seed}")
+        r, _ = run_sequence(stockpile_approach_sequence(seed=seed), f"approach seed {seed}", args.timing_passes)
         result["approach"][str(seed)] = r
     for seed in args.occlusion_seeds:
-        r, _ = run_sequence(occlusion_sequence(seed=seed), f"occlusion seed {seed}")
+        r, _ = run_sequence(occlusion_sequence(seed=seed), f"occlusion seed {seed}", args.timing_passes)
         result["occlusion"][str(seed)] = r
     result["occlusion_by_bricks"] = {}
     for seed in args.occlusion_seeds:  # behind a stack of four other red bricks, not a pillar
-        r, _ = run_sequence(occlusion_sequence(seed=seed, occluder="red"), f"occlusion by bricks seed {seed}")
+        r, _ = run_sequence(occlusion_sequence(seed=seed, occluder="red"), f"occlusion by bricks seed {seed}",
+                            args.timing_passes)
         result["occlusion_by_bricks"][str(seed)] = r
     result["labelling"] = labelling(sample_frames)
     piles = list(result["stockpile"].values())
@@ -159,7 +180,9 @@ def main(argv: list[str] | None = None) -> int:
         result["totals"]["held_out_wrong_valid"] = sum(p["wrong_valid"] for p in held)
     result["config"] = {"resolution": "640x480", "noise": "KinectNoise()", "fps": 30, "speed_m_s": 0.5,
                         "bricks": 14, "seeds": args.seeds, "studied_seeds": [0, 1, 2],
-                        "timing": "frames rendered first, update() timed back to back, one thread",
+                        "timing": "frames rendered first, update() timed back to back, one thread; a frame's "
+                                  "time its fastest of timing_passes passes (a fresh tracker each)",
+                        "timing_passes": args.timing_passes,
                         "occlusion_seeds": args.occlusion_seeds,
                         "approach_seeds": args.approach_seeds, "approach": "4.5 m to 1.6 m at 0.5 m/s, 0.9 m high",
                         "multi_config": {k: v for k, v in vars(brickfit.MultiConfig()).items() if k != "refine"}}
