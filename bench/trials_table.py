@@ -19,9 +19,7 @@ ROWS = [("improved (`nonstop`)", "nonstop_200_drift0"),
         ("improved (`nonstop`), the tracker of 2026-12-16 (the same cost at every distance, 320 points)",
          "nonstop_100_drift0.02_session8"),
         ("improved (`nonstop`), stockpile, target red (`--scene stockpile --target red`)", "stockpile_red_100"),
-        ("improved (`nonstop`), stockpile, target green", "stockpile_green_30"),
-        ("improved (`nonstop`), stockpile, target red, the multi-brick tracker of the tenth session",
-         "stockpile_red_100_session10")]
+        ("improved (`nonstop`), stockpile, target green", "stockpile_green_100")]
 
 
 def fmt(v, scale: float = 1.0, spec: str = "{:.2f}") -> str:
@@ -51,8 +49,10 @@ def table() -> list[str]:
         p = s["stockpile"]
         lines += ["", f"Stockpile, target {s['config']['colour']} (bench/results/trials/{folder}): the magnet took a brick "
                       f"of the target's colour in {p['picked_target_colour']} of {s['n']} trials, one of "
-                      f"another colour in {p['picked_other_colour']}, dropped one in {p.get('dropped', 0)}; the brick the rule intends (top layer, nearest; by the truth, "
-                      f"from the start) in {p['picked_intended']}; neighbours moved more than 2 cm in "
+                      f"another colour in {p['picked_other_colour']}, dropped one in {p.get('dropped', 0)}; the brick it "
+                      f"named (its estimate's nearest when the descent began) in {p.get('picked_named', '-')}; the "
+                      f"brick the rule intends from the start (top layer, nearest; by the truth) in "
+                      f"{p['picked_intended']}; neighbours moved more than 2 cm in "
                       f"{p['trials_with_neighbours_moved']} trials (the furthest any moved: "
                       f"{fmt(p['max_neighbour_moved_m'], 100, '{:.1f}')} cm)."]
     return lines

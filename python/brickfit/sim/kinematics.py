@@ -91,12 +91,31 @@ class ArmKinematics:
 
     def solve_ik(self, T_world_base: npt.ArrayLike, q_rest: npt.ArrayLike, p_world: npt.ArrayLike,
                  tool_axis: npt.ArrayLike = (0.0, 0.0, -1.0), yaw: float = 0.0,
-                 iterations: int = 60) -> tuple[npt.NDArray[np.float64], float]:
+                 iterations: int = 60, rounds: int = 1, tolerance: float = 1e-3) -> tuple[npt.NDArray[np.float64], float]:
         """Joint angles that put the magnet's face at ``p_world`` with the tool axis along
         ``tool_axis`` (default: pointing down) turned by ``yaw`` about it, for the base at
         ``T_world_base`` and starting from ``q_rest``; and the remaining position error (m)
         of that solution, from forward kinematics. ``world`` is whatever frame
-        ``T_world_base`` is given in (the odometry frame, for a strategy)."""
+        ``T_world_base`` is given in (the odometry frame, for a strategy). ``rounds``: solves
+        in a row, each from the last one's angles, until the error is within ``tolerance``
+        (m): pybullet's solver, started far from the answer (the arm folded at home), stops in
+        a false minimum 10-30 cm off targets well in reach; restarted from where it stopped it
+        gets there (measured over a grid 0.55-0.95 m ahead, 0.25-0.65 m up: 12 of 45 targets
+        off by more than 1 cm in one round, 3 in up to eight)."""
+        if rounds < 1:
+            raise ValueError(f"rounds: expected >= 1, got {rounds}")
+        q, err = self._solve_once(T_world_base, q_rest, p_world, tool_axis, yaw, iterations)
+        for _ in range(rounds - 1):
+            if err <= tolerance:
+                break
+            q_next, err_next = self._solve_once(T_world_base, q, p_world, tool_axis, yaw, iterations)
+            if err_next >= err:
+                break
+            q, err = q_next, err_next
+        return q, err
+
+    def _solve_once(self, T_world_base: npt.ArrayLike, q_rest: npt.ArrayLike, p_world: npt.ArrayLike,
+                    tool_axis: npt.ArrayLike, yaw: float, iterations: int) -> tuple[npt.NDArray[np.float64], float]:
         p_world = np.asarray(p_world, dtype=np.float64)
         R = tool_rotation(tool_axis, yaw)
         _, q_xyzw = pybullet_from_transform(np.block([[R, np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]]))

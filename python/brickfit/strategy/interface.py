@@ -44,8 +44,8 @@ class Kinematics(Protocol):
     """The arm's kinematic model, in the odometry frame given the base's odometry pose."""
 
     def solve_ik(self, T_odom_base: npt.ArrayLike, q_rest: npt.ArrayLike, p_odom: npt.ArrayLike,
-                 tool_axis: npt.ArrayLike = (0.0, 0.0, -1.0), yaw: float = 0.0
-                 ) -> tuple[npt.NDArray[np.float64], float]: ...
+                 tool_axis: npt.ArrayLike = (0.0, 0.0, -1.0), yaw: float = 0.0, iterations: int = 60,
+                 rounds: int = 1, tolerance: float = 1e-3) -> tuple[npt.NDArray[np.float64], float]: ...
 
     def T_base_magnet(self, q: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
 

@@ -76,6 +76,9 @@ class WallConfig:
     hover_timeout: float = 3.0      # s above the slot: then within hover_reach of it will do
     hover_reach: float = 0.05       # m
     set_down_tolerance: float = 0.004  # m: the magnet (encoders and the arm's model) this near its target to let go
+    # IK solves in a row, each from the last one's angles, for the poses over the slot
+    # (ArmKinematics.solve_ik's rounds: one, from the survey's posture, can stop centimetres off)
+    ik_rounds: int = 8
     leave_distance: float = 1.4    # m from the slot the base backs out to before it turns for the pile
     home_time: float = 1.5          # s with the arm going to HOME_Q before a search
     release_time: float = 0.4       # s with the magnet off before the arm withdraws
@@ -425,7 +428,8 @@ class WallPolicy(NonstopPolicy):
             T_odom_magnet = T @ planar_transform(0.0, 0.0, 0.0, k * np.pi) @ np.linalg.inv(self.T_magnet_brick)
             z = T_odom_magnet[:3, 2]
             yaw = float(np.arctan2(-z[1], -z[0]))  # kinematics.tool_rotation: the face's z is -(cos, sin) of the yaw
-            q, err = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, T_odom_magnet[:3, 3], yaw=yaw)
+            q, err = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, T_odom_magnet[:3, 3], yaw=yaw,
+                                                      rounds=self.wall.ik_rounds)
             if best is None or err < best[1]:
                 best = (q, err, yaw, k)
         return best  # type: ignore[return-value]
@@ -439,7 +443,8 @@ class WallPolicy(NonstopPolicy):
     def _start_withdraw(self) -> None:
         s = self.sensors
         p = self.control.magnet_position(s) + [0.0, 0.0, self.wall.withdraw_rise]
-        self.reach_q, _ = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, p, yaw=self.place_yaw)
+        self.reach_q, _ = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, p, yaw=self.place_yaw,
+                                                           rounds=self.wall.ik_rounds)
 
     def _start_inspect(self) -> None:
         self.inspector = brickfit.MultiTracker(self.camera, bricks=[self.brick])
