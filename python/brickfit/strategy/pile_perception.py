@@ -4,10 +4,11 @@ followed by its id.
 
 The thesis's tracker follows the largest component of one colour; in a stockpile the touching
 bricks of a row are one component, and its pose would be no brick's. Here the multi-brick
-tracker splits them, and the estimator chooses **the nearest free brick**: a valid track of the
-colour with no other track on it (a brick whose top is covered cannot be gripped), nearest to
-the camera. It holds to that id; it chooses again when the chosen track is lost, when another
-brick is seen on top of it, or after :meth:`restart`. What it offers the strategy is
+tracker (of every colour: the other rows settle a row's direction) splits them, and the
+estimator chooses **the nearest free brick**: a valid track of the colour with no other track
+on it (a brick whose top is covered cannot be gripped), nearest to the camera. It holds to that id; it chooses again when the chosen track has not been valid
+for ``lost_timeout`` (lost, or seen but not trusted while further than NEAR_RANGE), when
+another brick is seen on top of it, or after :meth:`restart`. What it offers the strategy is
 :class:`~brickfit.strategy.perception.BrickEstimator`'s: ``T_odom_brick``, ``converged``,
 ``lost``, ``grasp_point``.
 """
@@ -84,7 +85,15 @@ class PileEstimator(BrickEstimator):
         self.region: Optional[tuple[npt.NDArray[np.float64], float]] = None
 
     def make_tracker(self, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick) -> brickfit.MultiTracker:
-        return brickfit.MultiTracker(camera, bricks=[brick])
+        # every colour, not only the target's: a stockpile's rows lie parallel, and the other
+        # colours' rows settle the direction of a row whose own footprint cannot (three green
+        # bricks side by side make a 0.6 m square, tiled as well either way: its tracks were
+        # seldom valid, and green seeds 42 and 84 timed out in the search); a brick of another
+        # colour lying on the target covers it too
+        bricks = [brick if c == brick.name else brickfit.Brick.mbzirc(c) for c in brickfit.COLOURS]
+        if brick.name not in brickfit.COLOURS:
+            bricks.insert(0, brick)
+        return brickfit.MultiTracker(camera, bricks=bricks)
 
     def update(self, frame: Optional[CameraFrame], time: float) -> None:
         if frame is None or not self.running:
@@ -95,7 +104,13 @@ class PileEstimator(BrickEstimator):
         if mine is not None and covered(mine, tracks, self.brick):
             mine = None  # a brick lies on it: not the one to grip
             self._unchoose()
-        if mine is None and self.target_id is not None and time - self._target_last_seen > self.cfg.lost_timeout:
+        # not valid for lost_timeout: another brick is chosen, when the chosen track is lost or
+        # still further than NEAR_RANGE (a chosen track kept in view but never valid again held
+        # the robot in the search for good: green seeds 16 and 20, the middle brick of a row of
+        # three); nearer, partial views are expected and the choice holds
+        far = mine is None or float(np.linalg.norm(mine.T_world_brick[:3, 3] - frame.T_odom_camera[:3, 3])) > NEAR_RANGE
+        if self.target_id is not None and far and time - self._target_last_seen > self.cfg.lost_timeout:
+            mine = None
             self._unchoose()
         camera_xy = frame.T_odom_camera[:2, 3]
         if self.target_id is None:
@@ -119,7 +134,8 @@ class PileEstimator(BrickEstimator):
 
     def _best_free(self, tracks: list[brickfit.Track], camera_xy: npt.NDArray[np.float64]) -> Optional[brickfit.Track]:
         """Of the valid tracks no other lies on, the one the rule takes (:func:`preferred`)."""
-        free = [t for t in tracks if t.valid and not covered(t, tracks, self.brick) and self.in_region(t)]
+        free = [t for t in tracks if t.colour == self.brick.name and t.valid and not covered(t, tracks, self.brick)
+                and self.in_region(t)]
         return free[preferred([t.T_world_brick for t in free], camera_xy, self.brick)] if free else None
 
     def in_region(self, track: brickfit.Track) -> bool:
