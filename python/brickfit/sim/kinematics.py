@@ -100,8 +100,9 @@ class ArmKinematics:
         in a row, each from the last one's angles, until the error is within ``tolerance``
         (m): pybullet's solver, started far from the answer (the arm folded at home), stops in
         a false minimum 10-30 cm off targets well in reach; restarted from where it stopped it
-        gets there (measured over a grid 0.55-0.95 m ahead, 0.25-0.65 m up: 12 of 45 targets
-        off by more than 1 cm in one round, 3 in up to eight)."""
+        gets there (measured from the home posture over a grid 0.55-0.95 m ahead, 0.25-0.65 m
+        up, yaws 0, 45 and 90 degrees: 25 of 45 targets off by more than 1 cm in one round, 2
+        in up to eight)."""
         if rounds < 1:
             raise ValueError(f"rounds: expected >= 1, got {rounds}")
         q, err = self._solve_once(T_world_base, q_rest, p_world, tool_axis, yaw, iterations)
