@@ -118,3 +118,53 @@ def test_the_target_is_only_for_a_stockpile(capsys):
     assert "give one of them" in capsys.readouterr().err
     with pytest.raises(ValueError, match="scene: expected"):
         TrialConfig(scene="wall")
+
+
+class _ScriptedTracker:
+    """A stand-in for the multi-brick tracker: returns the tracks it is given for each frame."""
+
+    def __init__(self) -> None:
+        self.tracks: list[brickfit.Track] = []
+        self.times: dict[str, float] = {}
+        self.bricks = [brickfit.Brick.mbzirc(c) for c in brickfit.COLOURS]
+
+    def update(self, rgb, depth, T_world_camera, stamp):
+        return list(self.tracks)
+
+    def reset(self) -> None:
+        self.tracks = []
+
+
+def _track(id_: int, colour: str, x: float, y: float, valid: bool) -> brickfit.Track:
+    T = planar_transform(x, y, 0.1, 0.0)
+    return brickfit.Track(id_, colour, valid, T, T, np.eye(6) * 1e-6, "tracked" if valid else "occluded",
+                          1.0, 0.0, 5)
+
+
+def test_the_pile_estimator_drops_a_chosen_brick_that_stays_invalid_far_away_but_not_near():
+    """A chosen track seen but never valid again is given up after lost_timeout while the camera
+    is further than 1 m (it held the robot in the search for good), and kept nearer (partial
+    views there are expected); only the target's colour is chosen, though every colour is tracked."""
+    from brickfit.strategy.interface import CameraFrame
+    from brickfit.strategy.pile_perception import PileEstimator
+    from brickfit.strategy.config import StrategyConfig
+    cfg = StrategyConfig()
+    camera = brickfit.CameraIntrinsics()
+    rgb, depth = np.zeros((480, 640, 3), np.uint8), np.zeros((480, 640), np.float32)
+    for camera_x, expect_switch in ((0.0, True), (1.5, False)):  # the chosen brick 2.1 m, 0.94 m from the eye
+        est = PileEstimator(camera, brickfit.Brick.mbzirc("green"), cfg)
+        assert [b.name for b in est.tracker.bricks] == list(brickfit.COLOURS)  # every colour tracked
+        est.tracker = _ScriptedTracker()
+        T_odom_camera = planar_transform(camera_x, 0.0, 0.9, 0.0)
+        red_nearer = _track(9, "red", camera_x + 0.5, -0.5, True)
+        near, far = _track(1, "green", 2.0, 0.0, True), _track(2, "green", 2.2, 0.3, True)
+        est.tracker.tracks = [red_nearer, near, far]
+        est.update(CameraFrame(rgb, depth, T_odom_camera, 0.0), 0.0)
+        assert est.target_id == 1  # the nearer green, not the red
+        near_invalid = _track(1, "green", 2.0, 0.0, False)
+        est.tracker.tracks = [red_nearer, near_invalid, far]
+        t = 0.0
+        while t < cfg.lost_timeout + 0.5:
+            t += 1.0 / 30
+            est.update(CameraFrame(rgb, depth, T_odom_camera, t), t)
+        assert est.target_id == (2 if expect_switch else 1), camera_x
