@@ -393,3 +393,43 @@ def test_the_gates_mahalanobis_distance_is_exact_and_refuses_a_broken_covariance
     # not positive definite: no pair, without a warning (pytest turns warnings into errors)
     assert _mahalanobis3(np.array([[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]]), r) == float("inf")
     assert _mahalanobis3(np.full((3, 3), np.nan), r) == float("inf")
+
+
+def test_the_cores_multi_target_calls_name_their_bad_arguments():
+    """Ragged or out-of-range input to the C++ association and fits is a ValueError naming the
+    argument, never a crash."""
+    core = brickfit._core
+    with pytest.raises(ValueError, match="cost"):
+        core.linear_sum_assignment([[1.0, 2.0], [3.0]])
+    t = core.MultiTargetTracker([(0.3, 0.2, 0.2)], core.MultiTargetConfig())
+    eye, cov = np.eye(4)[None], np.eye(6)[None] * 1e-4
+    with pytest.raises(ValueError, match="colours"):
+        t.associate([5], eye, cov, [1.0], [1.0], [1.0], 0.0)
+    with pytest.raises(ValueError, match="T_world_brick"):
+        t.associate([0], [[[1.0, 2.0], [3.0]]], cov, [1.0], [1.0], [1.0], 0.0)
+    with pytest.raises(ValueError, match="covariance"):
+        t.associate([0], eye, np.eye(5)[None], [1.0], [1.0], [1.0], 0.0)
+    t.associate([0], eye, cov, [1.0], [1.0], [1.0], 0.0)  # well formed: fine
+    red = brickfit.Brick.mbzirc("red")
+    pts = np.zeros((4, 3), np.float32)
+    pts[:, 2] = 2.0
+    world, normals = np.zeros((4, 3)), np.zeros((4, 3))
+    part = (np.arange(4), 0, 0.0, (0.0, 0.0), (0.3, 0.2), True, 1, 1, (False,) * 4)
+    args = (np.ones(4), 1.0, np.arange(4), world, normals)
+    cfg = core.PartFitConfig()
+    cam = brickfit.CameraIntrinsics()
+    core.fit_parts(pts, *args, [(part, None, False)], red, cam, np.eye(4), cfg)  # well formed: fine
+    with pytest.raises(ValueError, match=r"parts\[0\]"):
+        core.fit_parts(pts, *args, [(part[:5], None, False)], red, cam, np.eye(4), cfg)
+    with pytest.raises(ValueError, match=r"parts\[0\].layer"):
+        core.fit_parts(pts, *args, [((part[0], "one") + part[2:], None, False)], red, cam, np.eye(4), cfg)
+    with pytest.raises(ValueError, match=r"parts\[0\]"):
+        core.fit_parts(pts, *args, [(part[:6] + (20000, 20000, part[8]), None, False)], red, cam, np.eye(4), cfg)
+    bad = pts.copy()
+    bad[1, 0] = np.nan
+    with pytest.raises(ValueError, match="points_camera"):
+        core.fit_parts(bad, *args, [(part, None, False)], red, cam, np.eye(4), cfg)
+    far = world.copy()
+    far[0, 0] = 1e300
+    with pytest.raises(ValueError, match="points_world"):
+        core.fit_parts(pts, np.ones(4), 1.0, np.arange(4), far, normals, [(part, None, False)], red, cam, np.eye(4), cfg)

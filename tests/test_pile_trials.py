@@ -135,8 +135,8 @@ class _ScriptedTracker:
         self.tracks = []
 
 
-def _track(id_: int, colour: str, x: float, y: float, valid: bool) -> brickfit.Track:
-    T = planar_transform(x, y, 0.1, 0.0)
+def _track(id_: int, colour: str, x: float, y: float, valid: bool, z: float = 0.1) -> brickfit.Track:
+    T = planar_transform(x, y, z, 0.0)
     return brickfit.Track(id_, colour, valid, T, T, np.eye(6) * 1e-6, "tracked" if valid else "occluded",
                           1.0, 0.0, 5)
 
@@ -168,3 +168,25 @@ def test_the_pile_estimator_drops_a_chosen_brick_that_stays_invalid_far_away_but
             t += 1.0 / 30
             est.update(CameraFrame(rgb, depth, T_odom_camera, t), t)
         assert est.target_id == (2 if expect_switch else 1), camera_x
+
+
+def test_a_brick_beside_a_stacked_one_is_taken_last():
+    """Three green bricks side by side (along y), one more on the first: of the two free ground
+    bricks the one beside the stack is not taken while the other is there (lifting it drags the
+    stacked brick up), and the stacked brick itself, higher, comes first."""
+    from brickfit.strategy.pile_perception import PileEstimator, beside_higher
+    from brickfit.strategy.config import StrategyConfig
+    sizes = {b.name: b for b in (brickfit.Brick.mbzirc(c) for c in brickfit.COLOURS)}
+    under, beside, apart = (_track(k, "green", 2.0, 0.2 * k, True) for k in range(3))
+    top = _track(3, "green", 2.0, 0.0, True, z=0.3)
+    tracks = [under, beside, apart, top]
+    assert beside_higher(beside, tracks, sizes) and beside_higher(under, tracks, sizes)
+    assert not beside_higher(apart, tracks, sizes) and not beside_higher(top, tracks, sizes)
+    est = PileEstimator(brickfit.CameraIntrinsics(), brickfit.Brick.mbzirc("green"), StrategyConfig())
+    est.tracker = _ScriptedTracker()
+    camera_xy = np.array([0.0, 0.2])  # nearest to the one beside the stack
+    assert est._best_free(tracks, camera_xy).id == 3  # the top layer first
+    top_unseen = _track(3, "green", 2.0, 0.0, False, z=0.3)  # not valid (not to be taken), still there
+    assert est._best_free([under, beside, apart, top_unseen], camera_xy).id == 2  # not beside the stack
+    assert est._best_free([under, beside, top_unseen], camera_xy).id == 1  # nothing else free: beside it is
+    assert est._best_free([under, beside, apart], camera_xy).id == 1  # no stack: the nearest

@@ -19,7 +19,7 @@ constexpr double kAmbiguousCost = 0.15;  // tilings this close in misfit explain
 constexpr double kCutSliver = 0.15;      // of a brick: less than this at the border is not counted
 constexpr double kPi = 3.14159265358979323846;
 
-using Rows = Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>;
+using Rows = PointRows;
 
 // Indices (into xy) of the footprint's connected parts: points closer than about `gap` join
 // (a raster of gap / 2 cells, each point's cell grown by one, 8-connected).
@@ -121,6 +121,8 @@ void tile(FootprintPart& part, const Brick& brick, bool cut1, bool cut2, const E
 }  // namespace
 
 std::pair<double, double> trimmed_range(std::vector<double> s, double share) {
+  if (s.empty()) throw std::invalid_argument("trimmed_range: expected at least one value, got none");
+  if (!(share >= 0.0 && share < 0.5)) throw std::invalid_argument("trimmed_range: expected a share in [0, 0.5), got " + std::to_string(share));
   const std::size_t n = s.size();
   const std::size_t k = static_cast<std::size_t>(share * static_cast<double>(n - 1));
   if (k == 0) {

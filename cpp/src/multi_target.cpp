@@ -9,11 +9,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "brickfit/pose.hpp"
+#include "brickfit/union_find.hpp"
+
 namespace brickfit {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = M_PI;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kWhole = 0.95;  // of the silhouette inside the image: a brick wholly in view
 
@@ -30,15 +33,7 @@ double floored_mod(double a, double b) {
   return m;
 }
 
-Eigen::Isometry3d planar(double x, double y, double z, double yaw) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  T.linear() << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
-  T.translation() << x, y, z;
-  return T;
-}
-
-Eigen::Isometry3d box_of(const Eigen::Matrix<double, 8, 1>& x) { return planar(x[0], x[1], x[2], x[3]); }
+Eigen::Isometry3d box_of(const Eigen::Matrix<double, 8, 1>& x) { return planar_transform(x[0], x[1], x[2], x[3]); }
 
 // One connected group's pairs (c: n x m, finite or >= kInfeasible), Kuhn-Munkres with potentials.
 std::vector<std::pair<int, int>> hungarian(const Eigen::MatrixXd& c) {
@@ -79,6 +74,9 @@ std::vector<std::pair<int, int>> hungarian(const Eigen::MatrixXd& c) {
           minv[J] -= delta;
         }
       }
+      if (j1 == 0) {  // every free column's reduced cost not finite: costs too large to subtract
+        throw std::invalid_argument("cost: expected costs whose differences are finite (|cost| well under 1e300)");
+      }
       j0 = j1;
       if (p[static_cast<std::size_t>(j0)] == 0) break;
     }
@@ -111,22 +109,15 @@ std::vector<std::pair<int, int>> linear_sum_assignment(const std::vector<double>
   // The rows and columns that feasible pairs join fall into groups with no feasible pair
   // between them (a stockpile's colours, its far-apart bricks): the most pairs at the least
   // cost is each group's own, so each is solved alone (most are one track and one detection).
-  std::vector<int> parent(static_cast<std::size_t>(rows + cols));
+  std::vector<std::int32_t> parent(static_cast<std::size_t>(rows + cols));
   std::iota(parent.begin(), parent.end(), 0);
-  auto root = [&](int k) {
-    while (parent[static_cast<std::size_t>(k)] != k) {
-      parent[static_cast<std::size_t>(k)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(k)])];
-      k = parent[static_cast<std::size_t>(k)];
-    }
-    return k;
-  };
+  auto root = [&](int k) { return root_of(parent, k); };
   std::vector<char> row_used(static_cast<std::size_t>(rows), 0), col_used(static_cast<std::size_t>(cols), 0);
   for (int i = 0; i < rows; ++i) {
     for (int j = 0; j < cols; ++j) {
       if (!(at(i, j) < kInfeasible)) continue;
       row_used[static_cast<std::size_t>(i)] = col_used[static_cast<std::size_t>(j)] = 1;
-      const int a = root(i), b = root(rows + j);
-      if (a != b) parent[static_cast<std::size_t>(a)] = b;
+      join(parent, i, rows + j);
     }
   }
   std::map<int, std::pair<std::vector<int>, std::vector<int>>> groups;
@@ -274,9 +265,9 @@ MultiTargetTracker::Measurement MultiTargetTracker::measurement(const TargetDete
   const Matrix6d& cov = d.covariance;
   const Eigen::Isometry3d& T = d.T_world_brick;
   Eigen::Vector4d z;
-  z << T.translation(), std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+  z << T.translation(), planar_yaw(T);
   const bool own = yaw == nullptr || d.constrained;
-  const Eigen::Matrix3d R_wb = own ? Eigen::Matrix3d(T.linear()) : Eigen::Matrix3d(planar(0, 0, 0, *yaw).linear());
+  const Eigen::Matrix3d R_wb = own ? Eigen::Matrix3d(T.linear()) : Eigen::Matrix3d(planar_transform(0, 0, 0, *yaw).linear());
   Eigen::Matrix4d R = Eigen::Matrix4d::Zero();
   R.topLeftCorner<3, 3>() = R_wb * cov.topLeftCorner<3, 3>() * R_wb.transpose() + Eigen::Matrix3d::Identity() * 1e-6;
   R(3, 3) = cov(5, 5) + deg(0.2) * deg(0.2);
@@ -490,7 +481,7 @@ std::vector<TargetTrack> MultiTargetTracker::report(const Eigen::Isometry3d& T_w
     t.covariance(4, 4) = s.rotation_var[1];
     t.covariance(5, 5) = s.filter.P(3, 3);
     const Eigen::Matrix<double, 6, 1> sig = t.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
-    const bool sure = sig.head<3>().maxCoeff() <= cfg_.max_position_sigma && sig[5] <= cfg_.max_yaw_sigma;
+    const bool sure = sig.allFinite() && sig.head<3>().maxCoeff() <= cfg_.max_position_sigma && sig[5] <= cfg_.max_yaw_sigma;
     const bool seen = s.detection_index >= 0;
     const TargetDetection& d = s.detection;
     if (!seen) {

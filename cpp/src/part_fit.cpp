@@ -11,12 +11,11 @@ namespace brickfit {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTileSigma = 0.004;       // m: the least uncertainty of a centre that the tiling of a row fixes
 constexpr double kPartSlack = 0.03;        // m, plus 3 % of the size: a tile this much shorter than a brick is the whole brick
 constexpr double kPositionFloor = 0.003;   // m: the least position sigma a detection claims (depth noise is correlated)
 constexpr double kDepthFloorShare = 0.5;   // ... and at least this share of the depth noise at the brick's range
-constexpr double kYawFloor = 0.5 * kPi / 180.0;
+constexpr double kYawFloor = 0.5 * M_PI / 180.0;
 constexpr int kFacePoints = 8;             // face_support's points on a face
 constexpr double kFaceBand = 0.03;         // m: within this of its plane
 constexpr double kFreeVariance = 1e6;      // m^2: a direction nothing fixed (capped in the detection)
@@ -24,20 +23,24 @@ constexpr double kFarSideFade = 0.25;      // cosine to the line of sight under 
 constexpr double kCoveredTile = 0.6;       // of a brick: a shorter tile under a layer is a near end
 constexpr double kRowSmall = 1e-6;
 
-using Rows = Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>;
+using Rows = PointRows;
 
 // How much shorter than whole bricks a side may be and still be whole bricks.
 double slack_of(double size) { return kPartSlack + 0.03 * size; }
 
-Eigen::Isometry3d planar(double x, double y, double z, double yaw) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  T.linear() << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
-  T.translation() << x, y, z;
-  return T;
+// The cell of [0, count) that x (in cells) falls in, clamped before the cast (a far point
+// cannot overflow an int).
+int cell_of(double x, int count) {
+  if (!(x > 0.0)) return 0;  // (NaN too)
+  return static_cast<int>(std::min(std::floor(x), static_cast<double>(count - 1)));
 }
 
-double planar_yaw(const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+void check_tiles(int m, int n, const char* where) {
+  if (m < 1 || n < 1 || static_cast<long long>(m) * n > kMaxTiles) {
+    throw std::invalid_argument(std::string(where) + ": expected 1 to " + std::to_string(kMaxTiles) +
+                                " tiles (bricks along times across), got " + std::to_string(m) + " x " + std::to_string(n));
+  }
+}
 
 // A fitted pose put where a brick can lie: flat (roll and pitch, free where few points were
 // seen, set to 0) on the ground or on a layer (its centre at (layer + 1/2) height); none when
@@ -45,7 +48,7 @@ double planar_yaw(const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 
 std::optional<Eigen::Isometry3d> on_layer(const Eigen::Isometry3d& T_world_fit, int layer, const Brick& brick) {
   const double z = (layer + 0.5) * brick.height;
   if (!(std::abs(T_world_fit.translation().z() - z) < brick.height / 4)) return std::nullopt;
-  return planar(T_world_fit.translation().x(), T_world_fit.translation().y(), z, planar_yaw(T_world_fit));
+  return planar_transform(T_world_fit.translation().x(), T_world_fit.translation().y(), z, planar_yaw(T_world_fit));
 }
 
 // The fit's covariance with the directions no seen face fixes made free.
@@ -177,8 +180,9 @@ class PartFitter {
     }
     const double e1 = part_.extent.x(), e2 = part_.extent.y();
     const double e_long = long_u1 ? e1 : e2, e_across = long_u1 ? e2 : e1;
-    const int m = std::max(1, static_cast<int>(std::nearbyint(e_long / brick_.length)));
-    const int n = std::max(1, static_cast<int>(std::nearbyint(e_across / brick_.width)));
+    const double m_d = std::nearbyint(e_long / brick_.length), n_d = std::nearbyint(e_across / brick_.width);
+    if (!(m_d * n_d <= kMaxTiles)) return std::nullopt;  // (the tiling's count was checked; this is no row of it)
+    const int m = std::max(1, static_cast<int>(m_d)), n = std::max(1, static_cast<int>(n_d));
     const bool cut = std::any_of(part_.cut.begin(), part_.cut.end(), [](bool b) { return b; });
     if (m * n < 2 || cut || std::abs(e_long - m * brick_.length) > slack_of(brick_.length) * m ||
         std::abs(e_across - n * brick_.width) > slack_of(brick_.width) * n) {
@@ -190,8 +194,8 @@ class PartFitter {
     const Eigen::Vector2d u1(std::cos(part_.yaw90), std::sin(part_.yaw90)), u2(-u1.y(), u1.x());
     const Eigen::Vector2d u_long = long_u1 ? u1 : u2;
     const Eigen::Vector2d centre = part_.origin + e1 / 2 * u1 + e2 / 2 * u2;
-    Eigen::Isometry3d T_world_row_guess = planar(centre.x(), centre.y(), (part_.layer + 0.5) * brick_.height,
-                                                 std::atan2(u_long.y(), u_long.x()));
+    Eigen::Isometry3d T_world_row_guess = planar_transform(centre.x(), centre.y(), (part_.layer + 0.5) * brick_.height,
+                                                           std::atan2(u_long.y(), u_long.x()));
     const std::vector<std::int64_t>& idx = part_.indices;
     const std::size_t every = std::max<std::size_t>(1, idx.size() / (2 * static_cast<std::size_t>(cfg_.max_fit_points)));
     std::vector<std::int64_t> fit;
@@ -218,8 +222,8 @@ class PartFitter {
     const Eigen::Matrix2d R2 = T_world_row.linear().topLeftCorner<2, 2>();
     for (const std::int64_t k : idx) {
       const Eigen::Vector2d rel = R2.transpose() * (pts_.world.row(k).head<2>().transpose() - T_world_row.translation().head<2>());
-      const int i = std::clamp(static_cast<int>(std::floor(rel.x() / brick_.length + m / 2.0)), 0, m - 1);
-      const int j = std::clamp(static_cast<int>(std::floor(rel.y() / brick_.width + n / 2.0)), 0, n - 1);
+      const int i = cell_of(rel.x() / brick_.length + m / 2.0, m);
+      const int j = cell_of(rel.y() / brick_.width + n / 2.0, n);
       members[static_cast<std::size_t>(i * n + j)].push_back(pts_.inner[static_cast<std::size_t>(k)]);
     }
     std::vector<PartDetection> out;
@@ -300,7 +304,7 @@ class PartFitter {
       }
       cov(j, j) = std::max({cov(j, j), floors[j] * floors[j], position_floor * position_floor});
     }
-    const double quarter = (kPi / 2) * (kPi / 2);
+    const double quarter = (M_PI / 2) * (M_PI / 2);
     for (int j = 3; j < 6; ++j) {
       if (!(cov(j, j) < quarter)) {
         cov.row(j).setZero();
@@ -387,6 +391,7 @@ std::vector<TileHypothesis> tile_hypotheses(const FootprintPart& part, const Col
     m = brick_count(long_u1 ? e1 : e2, brick.length, long_u1 ? cut1 : cut2);
     n = brick_count(long_u1 ? e2 : e1, brick.width, long_u1 ? cut2 : cut1);
   }
+  check_tiles(m, n, "part");
   const Eigen::Vector2d u_long = long_u1 ? u1 : u2, u_across = long_u1 ? u2 : u1;
   const double e_long = long_u1 ? e1 : e2, e_across = long_u1 ? e2 : e1;
   // A side that is whole bricks long (to within slack_of each) is tiled with the bricks' own
@@ -422,8 +427,8 @@ std::vector<TileHypothesis> tile_hypotheses(const FootprintPart& part, const Col
   std::vector<std::vector<std::int64_t>> cells(static_cast<std::size_t>(m * n));
   for (const std::int64_t k : part.indices) {
     const Eigen::Vector2d rel = points.world.row(k).head<2>().transpose() - origin;
-    const int i = std::clamp(static_cast<int>(std::floor(rel.dot(u_long) / tile[0])), 0, m - 1);
-    const int j = std::clamp(static_cast<int>(std::floor(rel.dot(u_across) / tile[1])), 0, n - 1);
+    const int i = cell_of(rel.dot(u_long) / tile[0], m);
+    const int j = cell_of(rel.dot(u_across) / tile[1], n);
     cells[static_cast<std::size_t>(i * n + j)].push_back(k);
   }
   const double yaw = std::atan2(u_long.y(), u_long.x());
@@ -456,7 +461,7 @@ std::vector<TileHypothesis> tile_hypotheses(const FootprintPart& part, const Col
         }
       }
       h.sigma = {h.slack[0] == 0.0 ? sigma[0] : kInf, h.slack[1] == 0.0 ? sigma[1] : kInf};
-      h.T_world_guess = planar(centre.x(), centre.y(), z, yaw);
+      h.T_world_guess = planar_transform(centre.x(), centre.y(), z, yaw);
       h.points = std::move(sel);
       out.push_back(std::move(h));
     }

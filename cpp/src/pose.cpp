@@ -48,6 +48,16 @@ double wrap_half_turn(double a) {
   return a <= -M_PI_2 ? a + M_PI : a;
 }
 
+Eigen::Isometry3d planar_transform(double x, double y, double z, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  T.linear() << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
+  T.translation() << x, y, z;
+  return T;
+}
+
+double planar_yaw(const Eigen::Isometry3d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+
 double long_axis_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b) {
   const double c = std::abs(R_a.col(0).dot(R_b.col(0)));
   return std::acos(std::clamp(c, 0.0, 1.0));

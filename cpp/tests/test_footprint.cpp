@@ -48,6 +48,12 @@ TEST(Footprint, BrickCountRoundsHalfToEvenAndCountsEveryBrickACutSideShows) {
   EXPECT_EQ(brick_count(0.41, 0.2, true), 2);   // a 1 cm sliver at the border is not counted
 }
 
+TEST(Footprint, TheTrimmedRangeRefusesNoValuesAndAShareOverHalf) {
+  EXPECT_EQ(trimmed_range({3.0, 1.0, 2.0}, 0.005), std::make_pair(1.0, 3.0));
+  EXPECT_THROW(trimmed_range({}, 0.005), std::invalid_argument);
+  EXPECT_THROW(trimmed_range({1.0, 2.0}, 0.5), std::invalid_argument);
+}
+
 TEST(Footprint, BricksApartAreTwoPartsEachOneBrick) {
   Cloud c;
   c.top(kRed, 2.0, 0.0, 0);

@@ -83,6 +83,8 @@ TEST(MultiTarget, TheAssignmentIsTheCheapestOneWithTheMostPairs) {
   EXPECT_TRUE(linear_sum_assignment({}, 0, 3).empty());
   EXPECT_THROW(linear_sum_assignment({NAN, 1.0}, 1, 2), std::invalid_argument);
   EXPECT_THROW(linear_sum_assignment({1.0}, 1, 2), std::invalid_argument);
+  // costs whose differences overflow: an error, not an endless loop
+  EXPECT_THROW(linear_sum_assignment({-1.7e308, 1.7e308, 1.7e308, -1.7e308}, 2, 2), std::invalid_argument);
 }
 
 TEST(MultiTarget, TheGatesDistanceIsExactAndRefusesABrokenCovariance) {

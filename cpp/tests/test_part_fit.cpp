@@ -118,6 +118,11 @@ TEST(PartFit, TwoTouchingBricksAreTwoBricksNearTheTruth) {
   FootprintPart broken = parts[0];
   broken.indices.push_back(static_cast<std::int64_t>(pts.world.rows()));
   EXPECT_THROW(fit_part(broken, pts, kRed, cam, T_world_camera, std::nullopt, false, cfg), std::invalid_argument);
+  // a part of kilometres is an error, not an allocation of its tiles
+  FootprintPart huge = parts[0];
+  huge.m = 20000;
+  huge.n = 20000;
+  EXPECT_THROW(fit_part(huge, pts, kRed, cam, T_world_camera, std::nullopt, false, cfg), std::invalid_argument);
 }
 
 TEST(PartFit, AFaceCountsOnlyWhenSeenOnTheCamerasSide) {

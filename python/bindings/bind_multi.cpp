@@ -8,6 +8,7 @@
 #include <cstring>
 #include <string>
 
+#include "brickfit/checks.hpp"
 #include "brickfit/colour_labeller.hpp"
 #include "brickfit/footprint.hpp"
 #include "brickfit/part_fit.hpp"
@@ -25,21 +26,7 @@ using PyLabeller = io::Locked<ColourLabeller>;
 namespace {
 using RowsD = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
-// An argument as a numpy array, or an error naming it (a ragged list, an object).
-py::array array_arg(const py::object& obj, const char* name) {
-  py::array a;
-  try {
-    a = py::array::ensure(obj);
-  } catch (const py::error_already_set&) {
-    a = py::array();
-  }
-  if (!a) {
-    PyErr_Clear();
-    throw std::invalid_argument(std::string(name) + ": expected an array of numbers, got " +
-                                std::string(py::str(py::type::of(obj).attr("__name__"))));
-  }
-  return a;
-}
+using io::array_arg;
 
 Eigen::Map<const RowsD> rows3(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, const char* name) {
   if (a.ndim() != 2 || a.shape(1) != 3) {
@@ -56,28 +43,54 @@ std::vector<std::int64_t> indices_arg(const py::object& obj, const char* name) {
 
 // A part as the detector holds it: (indices, layer, yaw90, origin (2), extents (2), long_u1, m,
 // n, cut (4)), the fields split_footprint returns (less ambiguous and the cost).
+// t[k] cast to T, or an error naming the field.
+template <typename T>
+T field_of(const py::sequence& t, std::size_t k, const std::string& name, const char* field, const char* expected) {
+  try {
+    return t[k].cast<T>();
+  } catch (const py::cast_error&) {
+    throw std::invalid_argument(name + "." + field + ": expected " + expected + ", got " +
+                                std::string(py::str(py::type::of(t[k]).attr("__name__"))));
+  }
+}
+
 FootprintPart part_arg(const py::handle& obj, std::size_t k) {
   const std::string name = "parts[" + std::to_string(k) + "]";
-  const auto t = py::reinterpret_borrow<py::sequence>(obj);
-  if (!py::isinstance<py::sequence>(obj) || py::len(t) != 9) {
+  if (!py::isinstance<py::sequence>(obj) || py::len(obj) != 9) {
     throw std::invalid_argument(name + ": expected (indices, layer, yaw90, origin, extents, long_u1, m, n, cut)");
   }
+  const auto t = py::reinterpret_borrow<py::sequence>(obj);
   FootprintPart p;
   p.indices = indices_arg(py::reinterpret_borrow<py::object>(t[0]), (name + ".indices").c_str());
-  p.layer = t[1].cast<int>();
-  p.yaw90 = t[2].cast<double>();
-  const auto o = t[3].cast<std::array<double, 2>>();
-  const auto e = t[4].cast<std::array<double, 2>>();
+  p.layer = field_of<int>(t, 1, name, "layer", "an integer");
+  p.yaw90 = field_of<double>(t, 2, name, "yaw90", "a number (rad)");
+  const auto o = field_of<std::array<double, 2>>(t, 3, name, "origin", "2 numbers (m)");
+  const auto e = field_of<std::array<double, 2>>(t, 4, name, "extents", "2 numbers (m)");
   p.origin = Eigen::Vector2d(o[0], o[1]);
   p.extent = Eigen::Vector2d(e[0], e[1]);
-  p.long_u1 = t[5].cast<bool>();
-  p.m = t[6].cast<int>();
-  p.n = t[7].cast<int>();
-  p.cut = t[8].cast<std::array<bool, 4>>();
-  if (p.m < 1 || p.n < 1 || !std::isfinite(p.yaw90) || !p.origin.allFinite() || !p.extent.allFinite()) {
-    throw std::invalid_argument(name + ": expected m, n >= 1 and finite yaw90, origin and extents");
+  p.long_u1 = field_of<bool>(t, 5, name, "long_u1", "a bool");
+  p.m = field_of<int>(t, 6, name, "m", "an integer");
+  p.n = field_of<int>(t, 7, name, "n", "an integer");
+  p.cut = field_of<std::array<bool, 4>>(t, 8, name, "cut", "4 bools");
+  const bool finite = std::isfinite(p.yaw90) && p.origin.allFinite() && p.extent.allFinite() &&
+                      p.origin.cwiseAbs().maxCoeff() <= kMaxCoordinate && p.extent.minCoeff() >= 0.0 &&
+                      p.extent.maxCoeff() <= kMaxCoordinate;
+  if (p.m < 1 || p.n < 1 || static_cast<long long>(p.m) * p.n > kMaxTiles || p.layer < 0 || p.layer > 1000 || !finite) {
+    throw std::invalid_argument(name + ": expected 1 <= m n <= " + std::to_string(kMaxTiles) +
+                                ", a layer in [0, 1000], yaw90 finite, origin within " + std::to_string(kMaxCoordinate) +
+                                " m and extents in [0, " + std::to_string(kMaxCoordinate) + "] m");
   }
   return p;
+}
+
+// Every point finite and within kMaxCoordinate, or an error naming the argument.
+void check_points(const double* p, std::size_t count, const char* name) {
+  for (std::size_t k = 0; k < count; ++k) {
+    if (!std::isfinite(p[k]) || std::abs(p[k]) > kMaxCoordinate) {
+      throw std::invalid_argument(std::string(name) + ": expected finite coordinates within " + std::to_string(kMaxCoordinate) +
+                                  " m, got " + std::to_string(p[k]) + " at row " + std::to_string(k / 3));
+    }
+  }
 }
 }  // namespace
 
@@ -179,13 +192,20 @@ void define_multi(py::module_& m) {
   m.def(
       "fit_parts",
       [](const py::object& points_camera, const py::object& weights, double scale, const py::object& inner,
-         const py::object& points_world, const py::object& normals_world, const py::list& parts, const Brick& brick,
+         const py::object& points_world, const py::object& normals_world, const py::sequence& parts, const Brick& brick,
          const CameraIntrinsics& camera, const py::handle& T_world_camera, const PartFitConfig& config) {
         const auto pc = io::real_array<float>(array_arg(points_camera, "points_camera"), "points_camera");
         if (pc.ndim() != 2 || pc.shape(1) != 3) {
           throw std::invalid_argument("points_camera: expected an (N, 3) array, got " + io::describe(pc));
         }
         const auto w = io::real_array<double>(array_arg(weights, "weights"), "weights");
+        for (py::ssize_t k = 0; k < pc.size(); ++k) {
+          const float v = pc.data()[k];
+          if (!std::isfinite(v) || std::abs(v) > kMaxCoordinate) {
+            throw std::invalid_argument("points_camera: expected finite coordinates within " + std::to_string(kMaxCoordinate) +
+                                        " m, got " + std::to_string(v) + " at row " + std::to_string(k / 3));
+          }
+        }
         if (w.ndim() != 1 || w.size() != pc.shape(0)) {
           throw std::invalid_argument("weights: expected one per point (" + std::to_string(pc.shape(0)) + "), got " +
                                       io::describe(w));
@@ -201,9 +221,8 @@ void define_multi(py::module_& m) {
         const auto nw = io::real_array<double>(array_arg(normals_world, "normals_world"), "normals_world");
         pts.world = rows3(pw, "points_world");
         pts.normals = rows3(nw, "normals_world");
-        if (!pts.world.allFinite() || !pts.normals.allFinite()) {
-          throw std::invalid_argument("points_world, normals_world: expected finite coordinates");
-        }
+        check_points(pw.data(), static_cast<std::size_t>(pw.size()), "points_world");
+        check_points(nw.data(), static_cast<std::size_t>(nw.size()), "normals_world");
         const Eigen::Isometry3d T = io::transform_from(T_world_camera, "T_world_camera");
         brick.validate();
         camera.validate();
@@ -215,12 +234,15 @@ void define_multi(py::module_& m) {
         };
         std::vector<Job> jobs;
         for (std::size_t k = 0; k < parts.size(); ++k) {
-          const auto t = py::reinterpret_borrow<py::sequence>(parts[k]);
-          if (!py::isinstance<py::sequence>(parts[k]) || py::len(t) != 3) {
+          const py::object job = parts[k];
+          if (!py::isinstance<py::sequence>(job) || py::len(job) != 3) {
             throw std::invalid_argument("parts[" + std::to_string(k) + "]: expected (part, long_u1 or None, covered)");
           }
-          jobs.push_back({part_arg(t[0], k), t[1].is_none() ? std::nullopt : std::optional<bool>(t[1].cast<bool>()),
-                          t[2].cast<bool>()});
+          const auto t = py::reinterpret_borrow<py::sequence>(job);
+          const std::string name = "parts[" + std::to_string(k) + "]";
+          jobs.push_back({part_arg(t[0], k),
+                          t[1].is_none() ? std::nullopt : std::optional<bool>(field_of<bool>(t, 1, name, "long_u1", "a bool or None")),
+                          field_of<bool>(t, 2, name, "covered", "a bool")});
         }
         std::vector<std::vector<PartDetection>> found(jobs.size());
         {

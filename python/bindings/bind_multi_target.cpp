@@ -31,7 +31,7 @@ const char* status_name(TargetStatus s) {
 // (K, rows, cols) float64 (K may be 0), or an error naming the argument.
 py::array_t<double, py::array::c_style | py::array::forcecast> stack(const py::object& obj, const char* name, py::ssize_t rows,
                                                                      py::ssize_t cols, py::ssize_t k) {
-  const auto a = io::real_array<double>(py::array::ensure(obj), name);
+  const auto a = io::real_array<double>(io::array_arg(obj, name), name);
   if (a.ndim() != 3 || a.shape(0) != k || a.shape(1) != rows || a.shape(2) != cols) {
     throw std::invalid_argument(std::string(name) + ": expected a (" + std::to_string(k) + ", " + std::to_string(rows) + ", " +
                                 std::to_string(cols) + ") array, got " + io::describe(a));
@@ -40,7 +40,7 @@ py::array_t<double, py::array::c_style | py::array::forcecast> stack(const py::o
 }
 
 py::array_t<double, py::array::c_style | py::array::forcecast> flat(const py::object& obj, const char* name, py::ssize_t k) {
-  const auto a = io::real_array<double>(py::array::ensure(obj), name);
+  const auto a = io::real_array<double>(io::array_arg(obj, name), name);
   if (a.ndim() != 1 || a.shape(0) != k) {
     throw std::invalid_argument(std::string(name) + ": expected a (" + std::to_string(k) + ",) array, got " + io::describe(a));
   }
@@ -54,7 +54,7 @@ void define_multi_target(py::module_& m) {
   m.def(
       "linear_sum_assignment",
       [](const py::object& cost) {
-        const auto c = io::real_array<double>(py::array::ensure(cost), "cost");
+        const auto c = io::real_array<double>(io::array_arg(cost, "cost"), "cost");
         if (c.ndim() != 2) throw std::invalid_argument("cost: expected a 2-D array, got " + io::describe(c));
         const std::vector<double> values(c.data(), c.data() + c.size());
         return linear_sum_assignment(values, static_cast<int>(c.shape(0)), static_cast<int>(c.shape(1)));
@@ -115,7 +115,7 @@ void define_multi_target(py::module_& m) {
           [](MultiTargetTracker& t, const py::object& colours, const py::object& T_world_brick, const py::object& covariance,
              const py::object& constrained, const py::object& in_image_fraction, const py::object& visible_fraction,
              double stamp) {
-            const auto c = io::real_array<std::int64_t>(py::array::ensure(colours), "colours");
+            const auto c = io::real_array<std::int64_t>(io::array_arg(colours, "colours"), "colours");
             if (c.ndim() != 1) throw std::invalid_argument("colours: expected a (K,) array, got " + io::describe(c));
             const py::ssize_t K = c.shape(0);
             const auto T = stack(T_world_brick, "T_world_brick", 4, 4, K);
@@ -127,6 +127,10 @@ void define_multi_target(py::module_& m) {
             std::vector<TargetDetection> ds(static_cast<std::size_t>(K));
             for (py::ssize_t k = 0; k < K; ++k) {
               TargetDetection& d = ds[static_cast<std::size_t>(k)];
+              if (c.data()[k] < 0 || c.data()[k] >= static_cast<std::int64_t>(t.size_of_colours())) {
+                throw std::invalid_argument("colours[" + std::to_string(k) + "]: expected a colour index in [0, " +
+                                            std::to_string(t.size_of_colours()) + "), got " + std::to_string(c.data()[k]));
+              }
               d.colour = static_cast<int>(c.data()[k]);
               const Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(T.data() + 16 * k);
               const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> V(C.data() + 36 * k);

@@ -63,6 +63,21 @@ Eigen::Matrix3d rotation_from(const py::handle& obj, const char* name) {
   return R;
 }
 
+py::array array_arg(const py::object& obj, const char* name) {
+  py::array a;
+  try {
+    a = py::array::ensure(obj);
+  } catch (const py::error_already_set&) {
+    a = py::array();
+  }
+  if (!a) {
+    PyErr_Clear();
+    throw std::invalid_argument(std::string(name) + ": expected an array of numbers, got " +
+                                std::string(py::str(py::type::of(obj).attr("__name__"))));
+  }
+  return a;
+}
+
 py::array_t<double> to_numpy(const Eigen::Matrix<double, 6, 6>& covariance) {
   py::array_t<double> out({6, 6});
   Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(out.mutable_data()) = covariance;

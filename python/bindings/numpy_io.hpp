@@ -17,6 +17,10 @@ namespace py = pybind11;
 
 std::string describe(const py::array& a);  // "float64 array of shape (3, 4)"
 
+// An argument as a numpy array, or an error naming it (a ragged list, an object numpy refuses):
+// never a null array.
+py::array array_arg(const py::object& obj, const char* name);
+
 // `a` converted to a C-contiguous array of T: only from real numbers (bool, int, uint, float;
 // never complex or objects), and a failed conversion (out of memory, a warning raised as an
 // error) is an error naming the argument, never a null array.

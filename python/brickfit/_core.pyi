@@ -878,7 +878,7 @@ def face_support(T_world_box: typing.Any, size: typing.Annotated[collections.abc
     """
     Whether the box's vertical face that looks at the eye, along its x and along its y, was seen (part_fit.hpp).
     """
-def fit_parts(points_camera: typing.Any, weights: typing.Any, scale: typing.SupportsFloat | typing.SupportsIndex, inner: typing.Any, points_world: typing.Any, normals_world: typing.Any, parts: list, brick: Brick, camera: CameraIntrinsics, T_world_camera: typing.Any, config: PartFitConfig) -> list:
+def fit_parts(points_camera: typing.Any, weights: typing.Any, scale: typing.SupportsFloat | typing.SupportsIndex, inner: typing.Any, points_world: typing.Any, normals_world: typing.Any, parts: collections.abc.Sequence, brick: Brick, camera: CameraIntrinsics, T_world_camera: typing.Any, config: PartFitConfig) -> list:
     """
     Each part of one colour's points fitted as bricks (part_fit.hpp, docs/multi_tracking.md). points_camera (N, 3) and weights (N,): every sample kept and the grid samples each stands for; scale: every sample's weight over the interior ones'; inner (M,): the interior samples; points_world, normals_world (M, 3): theirs in the world; parts: (part, long_u1 or None, covered), part the fields (indices into inner, layer, yaw90, origin, extents, long_u1, m, n, cut). Per part a list of (T_world_brick, T_camera_brick, covariance (6, 6), points, visible_fraction, in_image_fraction, inlier_ratio, constrained).
     """

@@ -14,6 +14,9 @@
 
 namespace brickfit {
 
+// (N, 3) points (or normals), row-major: the split's and the fits' input.
+using PointRows = Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>;
+
 struct FootprintConfig {
   // Metres the interior samples leave out of the footprint's width (two grid steps at the
   // part's range): added, half on each side, to a part's extents.
@@ -50,7 +53,8 @@ struct FootprintPart {
 };
 
 // The values' range without the outermost `share` at each end (depth noise's outliers): the
-// k-th smallest and largest, k = int(share (n - 1)). `s` must not be empty.
+// k-th smallest and largest, k = int(share (n - 1)). std::invalid_argument for no values or
+// a share outside [0, 0.5).
 std::pair<double, double> trimmed_range(std::vector<double> s, double share);
 
 // Bricks of `size` along a side `extent` long: the nearest whole number; along a side cut by
@@ -67,8 +71,7 @@ void thin_by_area(const float* z, std::size_t n, std::size_t count, std::vector<
 
 // points_world, normals_world: (N, 3), the normals zero where none was taken; at_border: N
 // flags (empty: none at the border). The parts of each layer in order of the layers.
-std::vector<FootprintPart> split_footprint(const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>& points_world,
-                                           const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>& normals_world,
+std::vector<FootprintPart> split_footprint(const PointRows& points_world, const PointRows& normals_world,
                                            const Brick& brick, const std::vector<std::uint8_t>& at_border,
                                            const FootprintConfig& config);
 

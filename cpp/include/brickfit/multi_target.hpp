@@ -98,6 +98,7 @@ class MultiTargetTracker {
   std::vector<TargetTrack> report(const Eigen::Isometry3d& T_world_camera);
 
   std::size_t size() const { return states_.size(); }  // tracks held, tentative ones included
+  std::size_t size_of_colours() const { return sizes_.size(); }
 
  private:
   // [x, y, z, yaw] (world frame) and their rates, yaw modulo pi (a box's symmetry).

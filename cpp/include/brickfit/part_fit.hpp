@@ -16,9 +16,14 @@
 #include "brickfit/brick.hpp"
 #include "brickfit/camera.hpp"
 #include "brickfit/footprint.hpp"
+#include "brickfit/pose.hpp"
 #include "brickfit/refine.hpp"
 
 namespace brickfit {
+
+// The most tiles (bricks along times across) a part may have: more is no stockpile's (a part's
+// extents of kilometres, say) and is an error, not an allocation.
+constexpr int kMaxTiles = 10000;
 
 struct PartFitConfig {
   int step = 2;                   // px: the labeller's grid pitch
@@ -77,12 +82,12 @@ std::vector<TileHypothesis> tile_hypotheses(const FootprintPart& part, const Col
 // axis's faces, whose normals do not point along the other axis. Only then does the depth fix
 // the box along that axis (the interior samples stop a grid step short of the box's edges).
 std::array<bool, 2> face_support(const Eigen::Isometry3d& T_world_box, const Eigen::Vector3d& size,
-                                 const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>& points_world,
-                                 const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>& normals_world,
+                                 const PointRows& points_world, const PointRows& normals_world,
                                  const std::vector<std::int64_t>& rows, const Eigen::Vector3d& eye_world);
 
 // Every brick of the part: a row of whole bricks fitted as one box when it is one, else each
-// tile refined alone (T_world_camera: the frame's camera pose).
+// tile refined alone (T_world_camera: the frame's camera pose). std::invalid_argument for
+// indices out of range, world rows missing, or more than kMaxTiles tiles.
 std::vector<PartDetection> fit_part(const FootprintPart& part, const ColourPoints& points, const Brick& brick,
                                     const CameraIntrinsics& camera, const Eigen::Isometry3d& T_world_camera,
                                     std::optional<bool> long_u1, bool covered, const PartFitConfig& config);

@@ -39,4 +39,9 @@ Pose6 pose_difference(const Pose6& a, const Pose6& b);
 // The angle between two brick long axes, in [0, pi/2]: 0 when parallel either way round.
 double long_axis_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b);
 
+// A pose on the ground (world z up): at (x, y, z), turned by yaw (rad) about z.
+Eigen::Isometry3d planar_transform(double x, double y, double z, double yaw);
+// The heading of T's x axis on the ground (about z, rad): planar_transform's yaw.
+double planar_yaw(const Eigen::Isometry3d& T);
+
 }  // namespace brickfit

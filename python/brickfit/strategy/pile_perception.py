@@ -6,7 +6,8 @@ The thesis's tracker follows the largest component of one colour; in a stockpile
 bricks of a row are one component, and its pose would be no brick's. Here the multi-brick
 tracker (of every colour: the other rows settle a row's direction) splits them, and the
 estimator chooses **the nearest free brick**: a valid track of the colour with no other track
-on it (a brick whose top is covered cannot be gripped), nearest to the camera. It holds to that id; it chooses again when the chosen track has not been valid
+on it (a brick whose top is covered cannot be gripped), in the highest layer, nearest to the
+camera, and where there is one, none with a higher brick standing beside it. It holds to that id; it chooses again when the chosen track has not been valid
 for ``lost_timeout`` (lost, or seen but not trusted while further than NEAR_RANGE), when
 another brick is seen on top of it, or after :meth:`restart`. What it offers the strategy is
 :class:`~brickfit.strategy.perception.BrickEstimator`'s: ``T_odom_brick``, ``converged``,
@@ -60,6 +61,33 @@ def preferred(poses: list[npt.NDArray[np.float64]], xy: npt.ArrayLike, brick: br
     p = np.asarray(xy, dtype=np.float64)[:2]
     candidates = [k for k, T in enumerate(poses) if T[2, 3] > top - LAYER_STEP * brick.height]
     return min(candidates, key=lambda k: float(np.linalg.norm(poses[k][:2, 3] - p)))
+
+
+BESIDE_MARGIN = 0.05  # m: a higher brick's footprint this near a brick's is beside it
+
+
+def beside_higher(track: brickfit.Track, others: list[brickfit.Track], sizes: dict[str, brickfit.Brick]) -> bool:
+    """Whether a brick of a higher layer (centre higher by half a height) stands beside
+    ``track``: its footprint within BESIDE_MARGIN of the track's. Lifting a brick that touches
+    a stacked one drags that one up with it (the second layer's green brick moved 2-5 cm in
+    four of 100 green trials that took the brick beside its support)."""
+    me = sizes[track.colour]
+    axis = track.T_world_brick[:2, 0] / max(1e-9, float(np.linalg.norm(track.T_world_brick[:2, 0])))
+    for o in others:
+        if o.id == track.id or o.T_world_brick[2, 3] <= track.T_world_brick[2, 3] + 0.5 * me.height:
+            continue
+        b = sizes[o.colour]
+        d = o.T_world_brick[:2, 3] - track.T_world_brick[:2, 3]
+        along, across = abs(d[0] * axis[0] + d[1] * axis[1]), abs(-d[0] * axis[1] + d[1] * axis[0])
+        o_axis = o.T_world_brick[:2, 0] / max(1e-9, float(np.linalg.norm(o.T_world_brick[:2, 0])))
+        c = abs(float(o_axis @ axis))
+        s = float(np.sqrt(max(0.0, 1.0 - c * c)))
+        half_along = 0.5 * (c * b.length + s * b.width)   # the other's footprint along the track's axes
+        half_across = 0.5 * (s * b.length + c * b.width)
+        if (along < 0.5 * me.length + half_along + BESIDE_MARGIN
+                and across < 0.5 * me.width + half_across + BESIDE_MARGIN):
+            return True
+    return False
 
 
 def covered(track: brickfit.Track, others: list[brickfit.Track], brick: brickfit.Brick) -> bool:
@@ -117,6 +145,13 @@ class PileEstimator(BrickEstimator):
             mine = self._choose(tracks, camera_xy)
         elif mine is not None and np.linalg.norm(mine.T_world_brick[:2, 3] - camera_xy) > SWITCH_DISTANCE:
             mine = self._better(mine, tracks, camera_xy)
+        elif mine is not None and far:
+            # a higher brick seen beside the chosen one after the choice (its track is born a
+            # few frames later): another without one is taken while the camera is not yet near
+            # (green seed 32 took the brick beside the stack, chosen at its third frame)
+            best = self._best_free(tracks, camera_xy)
+            if best is not None and best.id != mine.id and self._clear_over(mine, best, tracks):
+                mine = self._adopt(best)
         valid = mine is not None and mine.valid
         if valid and self.T_odom_brick is not None:
             near = float(np.linalg.norm(mine.T_world_brick[:3, 3] - frame.T_odom_camera[:3, 3]))
@@ -133,10 +168,15 @@ class PileEstimator(BrickEstimator):
             self.recent.append((*self.T_odom_brick[:2, 3], self.yaw()))
 
     def _best_free(self, tracks: list[brickfit.Track], camera_xy: npt.NDArray[np.float64]) -> Optional[brickfit.Track]:
-        """Of the valid tracks no other lies on, the one the rule takes (:func:`preferred`)."""
+        """Of the valid tracks of the target's colour no other lies on, the one the rule takes
+        (:func:`preferred`), among those with no higher brick beside them (:func:`beside_higher`)
+        when there are any."""
         free = [t for t in tracks if t.colour == self.brick.name and t.valid and not covered(t, tracks, self.brick)
                 and self.in_region(t)]
-        return free[preferred([t.T_world_brick for t in free], camera_xy, self.brick)] if free else None
+        sizes = {b.name: b for b in self.tracker.bricks}
+        clear = [t for t in free if not beside_higher(t, tracks, sizes)]
+        pool = clear or free
+        return pool[preferred([t.T_world_brick for t in pool], camera_xy, self.brick)] if pool else None
 
     def in_region(self, track: brickfit.Track) -> bool:
         if self.region is None:
@@ -167,7 +207,12 @@ class PileEstimator(BrickEstimator):
         nearer = (best.T_world_brick[2, 3] >= mine.T_world_brick[2, 3] - step
                   and np.linalg.norm(mine.T_world_brick[:2, 3] - camera_xy)
                   - np.linalg.norm(best.T_world_brick[:2, 3] - camera_xy) > SWITCH_MARGIN)
-        return self._adopt(best) if higher or nearer else mine
+        return self._adopt(best) if higher or nearer or self._clear_over(mine, best, tracks) else mine
+
+    def _clear_over(self, mine: brickfit.Track, best: brickfit.Track, tracks: list[brickfit.Track]) -> bool:
+        """Whether ``best`` has no higher brick beside it and ``mine`` has (:func:`beside_higher`)."""
+        sizes = {b.name: b for b in self.tracker.bricks}
+        return beside_higher(mine, tracks, sizes) and not beside_higher(best, tracks, sizes)
 
     def _unchoose(self) -> None:
         self.target_id = None
