@@ -101,8 +101,8 @@ std::vector<std::pair<int, int>> linear_sum_assignment(const std::vector<double>
     throw std::invalid_argument("cost: expected rows x cols values, got " + std::to_string(cost.size()));
   }
   for (const double c : cost) {
-    if (!(std::isfinite(c) || c >= kInfeasible)) {
-      throw std::invalid_argument("cost: expected finite costs (or >= INFEASIBLE for forbidden pairs)");
+    if (!((std::isfinite(c) && c > -kInfeasible) || c >= kInfeasible)) {  // (bounded: no difference overflows)
+      throw std::invalid_argument("cost: expected finite costs above -INFEASIBLE (or >= INFEASIBLE for forbidden pairs)");
     }
   }
   auto at = [&](int i, int j) { return cost[static_cast<std::size_t>(i) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(j)]; };

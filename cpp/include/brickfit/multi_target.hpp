@@ -22,8 +22,8 @@ namespace brickfit {
 constexpr double kInfeasible = 1e9;
 
 // The pairs (row, column) of least total cost, each row and column used at most once; pairs
-// whose cost is kInfeasible or more are left out. `cost` is row-major rows x cols, finite or
-// >= kInfeasible (else std::invalid_argument). Solved apart on each connected group of feasible
+// whose cost is kInfeasible or more are left out. `cost` is row-major rows x cols, finite and
+// above -kInfeasible, or >= kInfeasible (else std::invalid_argument). Solved apart on each connected group of feasible
 // pairs (Kuhn-Munkres with potentials, O(n^2 m) a group); sorted by row.
 std::vector<std::pair<int, int>> linear_sum_assignment(const std::vector<double>& cost, int rows, int cols);
 
