@@ -316,7 +316,7 @@ def test_face_support_needs_the_face_on_the_cameras_side():
     """A box's fit fixes it along an axis only where that axis's camera-facing vertical face
     was seen: the top face alone leaves x and y free (the box slides under its interior
     samples), a far face does not count."""
-    from brickfit.multi.detect import face_support
+    face_support = brickfit._core.face_support
     rng = np.random.default_rng(0)
     size = (0.3, 0.2, 0.2)
     T = planar_transform(2.0, 0.0, 0.1, 0.3)

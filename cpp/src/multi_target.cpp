@@ -16,11 +16,10 @@ namespace brickfit {
 
 namespace {
 
-constexpr double kPi = M_PI;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kWhole = 0.95;  // of the silhouette inside the image: a brick wholly in view
 
-double deg(double d) { return d * kPi / 180.0; }
+double deg(double d) { return d * M_PI / 180.0; }
 
 // numpy's (and Python's) a % b: the remainder with the sign of b.
 double floored_mod(double a, double b) {
@@ -244,7 +243,7 @@ void MultiTargetTracker::predict(Filter& f, double dt) const {
 
 Eigen::Vector4d MultiTargetTracker::residual(const Filter& f, const Eigen::Vector4d& z) {
   Eigen::Vector4d r = z - f.x.head<4>();
-  r[3] = floored_mod(r[3] + kPi / 2, kPi) - kPi / 2;
+  r[3] = floored_mod(r[3] + M_PI / 2, M_PI) - M_PI / 2;
   return r;
 }
 

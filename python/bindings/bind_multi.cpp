@@ -83,8 +83,9 @@ FootprintPart part_arg(const py::handle& obj, std::size_t k) {
   return p;
 }
 
-// Every point finite and within kMaxCoordinate, or an error naming the argument.
-void check_points(const double* p, std::size_t count, const char* name) {
+// Every coordinate finite and within kMaxCoordinate, or an error naming the argument.
+template <typename T>
+void check_points(const T* p, std::size_t count, const char* name) {
   for (std::size_t k = 0; k < count; ++k) {
     if (!std::isfinite(p[k]) || std::abs(p[k]) > kMaxCoordinate) {
       throw std::invalid_argument(std::string(name) + ": expected finite coordinates within " + std::to_string(kMaxCoordinate) +
@@ -199,13 +200,7 @@ void define_multi(py::module_& m) {
           throw std::invalid_argument("points_camera: expected an (N, 3) array, got " + io::describe(pc));
         }
         const auto w = io::real_array<double>(array_arg(weights, "weights"), "weights");
-        for (py::ssize_t k = 0; k < pc.size(); ++k) {
-          const float v = pc.data()[k];
-          if (!std::isfinite(v) || std::abs(v) > kMaxCoordinate) {
-            throw std::invalid_argument("points_camera: expected finite coordinates within " + std::to_string(kMaxCoordinate) +
-                                        " m, got " + std::to_string(v) + " at row " + std::to_string(k / 3));
-          }
-        }
+        check_points(pc.data(), static_cast<std::size_t>(pc.size()), "points_camera");
         if (w.ndim() != 1 || w.size() != pc.shape(0)) {
           throw std::invalid_argument("weights: expected one per point (" + std::to_string(pc.shape(0)) + "), got " +
                                       io::describe(w));

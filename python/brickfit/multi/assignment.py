@@ -3,7 +3,6 @@ solved apart on each connected group of feasible pairs (C++: ``multi_target.cpp`
 
 from __future__ import annotations
 
-import numpy as np
 import numpy.typing as npt
 
 from brickfit import _core
@@ -14,8 +13,5 @@ INFEASIBLE = _core.INFEASIBLE  # a cost at or above this is a pair the gate forb
 def linear_sum_assignment(cost: npt.ArrayLike) -> list[tuple[int, int]]:
     """The pairs (row, column) of least total cost, each row and column used at most once;
     pairs whose cost is INFEASIBLE or more are left out (the row or column stays unassigned).
-    Sorted by row."""
-    c = np.asarray(cost, dtype=np.float64)
-    if c.ndim != 2:
-        raise ValueError(f"cost: expected a 2-D array, got shape {c.shape}")
-    return [tuple(p) for p in _core.linear_sum_assignment(c)]
+    Sorted by row. A bad ``cost`` (not 2-D, ragged, NaN) is a ValueError naming it."""
+    return _core.linear_sum_assignment(cost)

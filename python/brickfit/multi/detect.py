@@ -13,8 +13,8 @@ pass and labels each colour's components; each component's points, taken into th
    sides best; every tile is one brick hypothesis, its points those over it;
 
 and every hypothesis is refined against the exact box (``refine_pose``, point-to-box,
-depth-noise weighted; the tiling and the fits are C++, ``_core.fit_parts``) with the pose's covariance, which says which directions the seen part
-leaves free (a hidden end, a cut by the image border). Bricks lie flat (roll and pitch 0 in the
+depth-noise weighted; the tiling and the fits are C++, ``_core.fit_parts``) with the pose's
+covariance, which says which directions the seen part leaves free (a hidden end, a cut by the image border). Bricks lie flat (roll and pitch 0 in the
 world): the stockpile and wall case this is for; the single :class:`brickfit.Tracker` does
 not assume it.
 """
@@ -188,15 +188,6 @@ def long_axis_from_prior(part: Part, prior_yaws: list[float]) -> Optional[bool]:
     if votes_u1 == votes_u2:
         return None
     return votes_u1 > votes_u2
-
-
-def face_support(T_world_box: npt.NDArray[np.float64], size: tuple[float, float, float],
-                 points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
-                 eye_world: npt.NDArray[np.float64]) -> tuple[bool, bool]:
-    """Whether the box's vertical face that looks at the eye, along its x (length) and along
-    its y, was seen (8 points within 3 cm of its plane): only then does the depth fix the box
-    along that axis (C++, ``brickfit._core.face_support``; the fits use it)."""
-    return _core.face_support(T_world_box, size, points_world, normals_world, eye_world)
 
 
 class Detector:

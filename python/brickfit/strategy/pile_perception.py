@@ -7,9 +7,10 @@ bricks of a row are one component, and its pose would be no brick's. Here the mu
 tracker (of every colour: the other rows settle a row's direction) splits them, and the
 estimator chooses **the nearest free brick**: a valid track of the colour with no other track
 on it (a brick whose top is covered cannot be gripped), in the highest layer, nearest to the
-camera, and where there is one, none with a higher brick standing beside it. It holds to that id; it chooses again when the chosen track has not been valid
-for ``lost_timeout`` (lost, or seen but not trusted while further than NEAR_RANGE), when
-another brick is seen on top of it, or after :meth:`restart`. What it offers the strategy is
+camera, and where there is one, none with a higher brick standing beside it. It holds to
+that id; it chooses again when the chosen track has not been valid for ``lost_timeout`` (lost,
+or seen but not trusted while further than NEAR_RANGE), when another brick is seen on top of
+it, or after :meth:`restart`. What it offers the strategy is
 :class:`~brickfit.strategy.perception.BrickEstimator`'s: ``T_odom_brick``, ``converged``,
 ``lost``, ``grasp_point``.
 """
@@ -47,10 +48,21 @@ def lies_on(T_world_above: npt.NDArray[np.float64], T_world_below: npt.NDArray[n
     """Whether a brick at ``T_world_above`` lies on the brick ``below`` at ``T_world_below``:
     its centre higher by more than half that brick's height and, in the ground plane, within
     its footprint (half its length and half its width, in its own axes)."""
-    axis = T_world_below[:2, 0] / max(float(np.linalg.norm(T_world_below[:2, 0])), 1e-9)
-    d = T_world_above[:3, 3] - T_world_below[:3, 3]
-    along, across = abs(d[0] * axis[0] + d[1] * axis[1]), abs(-d[0] * axis[1] + d[1] * axis[0])
-    return bool(d[2] > 0.5 * below.height and along < 0.5 * below.length and across < 0.5 * below.width)
+    along, across = _along_across(T_world_below, T_world_above[:2, 3])
+    return bool(T_world_above[2, 3] - T_world_below[2, 3] > 0.5 * below.height
+                and along < 0.5 * below.length and across < 0.5 * below.width)
+
+
+def _axis(T_world_brick: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """The brick's length direction on the ground (unit)."""
+    return T_world_brick[:2, 0] / max(float(np.linalg.norm(T_world_brick[:2, 0])), 1e-9)
+
+
+def _along_across(T_world_brick: npt.NDArray[np.float64], xy: npt.NDArray[np.float64]) -> tuple[float, float]:
+    """How far ``xy`` (ground plane) lies from the brick's centre along its length and across it."""
+    axis = _axis(T_world_brick)
+    d = xy - T_world_brick[:2, 3]
+    return abs(d[0] * axis[0] + d[1] * axis[1]), abs(-d[0] * axis[1] + d[1] * axis[0])
 
 
 def preferred(poses: list[npt.NDArray[np.float64]], xy: npt.ArrayLike, brick: brickfit.Brick) -> int:
@@ -72,15 +84,13 @@ def beside_higher(track: brickfit.Track, others: list[brickfit.Track], sizes: di
     a stacked one drags that one up with it (the second layer's green brick moved 2-5 cm in
     four of 100 green trials that took the brick beside its support)."""
     me = sizes[track.colour]
-    axis = track.T_world_brick[:2, 0] / max(1e-9, float(np.linalg.norm(track.T_world_brick[:2, 0])))
+    axis = _axis(track.T_world_brick)
     for o in others:
         if o.id == track.id or o.T_world_brick[2, 3] <= track.T_world_brick[2, 3] + 0.5 * me.height:
             continue
         b = sizes[o.colour]
-        d = o.T_world_brick[:2, 3] - track.T_world_brick[:2, 3]
-        along, across = abs(d[0] * axis[0] + d[1] * axis[1]), abs(-d[0] * axis[1] + d[1] * axis[0])
-        o_axis = o.T_world_brick[:2, 0] / max(1e-9, float(np.linalg.norm(o.T_world_brick[:2, 0])))
-        c = abs(float(o_axis @ axis))
+        along, across = _along_across(track.T_world_brick, o.T_world_brick[:2, 3])
+        c = abs(float(_axis(o.T_world_brick) @ axis))
         s = float(np.sqrt(max(0.0, 1.0 - c * c)))
         half_along = 0.5 * (c * b.length + s * b.width)   # the other's footprint along the track's axes
         half_across = 0.5 * (s * b.length + c * b.width)
@@ -111,6 +121,7 @@ class PileEstimator(BrickEstimator):
         # (centre xy, radius) in the odometry frame: only bricks within it are chosen (None: any);
         # a wall build sets it to the pile's prior, so that a brick already laid is not taken
         self.region: Optional[tuple[npt.NDArray[np.float64], float]] = None
+        self.sizes = {b.name: b for b in self.tracker.bricks}  # every tracked colour's brick, by name
 
     def make_tracker(self, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick) -> brickfit.MultiTracker:
         # every colour, not only the target's: a stockpile's rows lie parallel, and the other
@@ -173,8 +184,7 @@ class PileEstimator(BrickEstimator):
         when there are any."""
         free = [t for t in tracks if t.colour == self.brick.name and t.valid and not covered(t, tracks, self.brick)
                 and self.in_region(t)]
-        sizes = {b.name: b for b in self.tracker.bricks}
-        clear = [t for t in free if not beside_higher(t, tracks, sizes)]
+        clear = [t for t in free if not beside_higher(t, tracks, self.sizes)]
         pool = clear or free
         return pool[preferred([t.T_world_brick for t in pool], camera_xy, self.brick)] if pool else None
 
@@ -211,8 +221,7 @@ class PileEstimator(BrickEstimator):
 
     def _clear_over(self, mine: brickfit.Track, best: brickfit.Track, tracks: list[brickfit.Track]) -> bool:
         """Whether ``best`` has no higher brick beside it and ``mine`` has (:func:`beside_higher`)."""
-        sizes = {b.name: b for b in self.tracker.bricks}
-        return beside_higher(mine, tracks, sizes) and not beside_higher(best, tracks, sizes)
+        return beside_higher(mine, tracks, self.sizes) and not beside_higher(best, tracks, self.sizes)
 
     def _unchoose(self) -> None:
         self.target_id = None
