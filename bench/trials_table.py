@@ -19,7 +19,8 @@ ROWS = [("improved (`nonstop`)", "nonstop_200_drift0"),
         ("improved (`nonstop`), the tracker of 2026-12-16 (the same cost at every distance, 320 points)",
          "nonstop_100_drift0.02_session8"),
         ("improved (`nonstop`), stockpile, target red (`--scene stockpile --target red`)", "stockpile_red_100"),
-        ("improved (`nonstop`), stockpile, target green", "stockpile_green_100")]
+        ("improved (`nonstop`), stockpile, target green", "stockpile_green_100"),
+        ("improved (`nonstop`), stockpile, target green, held-out seeds", "stockpile_green_100_heldout")]
 
 
 def fmt(v, scale: float = 1.0, spec: str = "{:.2f}") -> str:
@@ -47,7 +48,8 @@ def table() -> list[str]:
         if "stockpile" not in s:
             continue
         p = s["stockpile"]
-        lines += ["", f"Stockpile, target {s['config']['colour']} (bench/results/trials/{folder}): the magnet took a brick "
+        lines += ["", f"Stockpile, target {s['config']['colour']}, seeds {s['first_seed']}-{s['last_seed']} "
+                      f"(bench/results/trials/{folder}): the magnet took a brick "
                       f"of the target's colour in {p['picked_target_colour']} of {s['n']} trials, one of "
                       f"another colour in {p['picked_other_colour']}, dropped one in {p.get('dropped', 0)}; the brick it "
                       f"named (its estimate's nearest when the descent began) in {p.get('picked_named', '-')}; the "

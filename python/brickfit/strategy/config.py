@@ -20,6 +20,21 @@ class StrategyConfig:
     brake_decel: float = 0.8          # m/s^2, the planned braking to the stand-off
     max_reverse: float = 0.3          # m/s, backing up to the stand-off
     turn_gain: float = 2.5            # rad/s of turn rate per rad of bearing
+    # Aligned approach (stockpiles): the base comes in along the brick's length axis, so that
+    # its footprint stays in the brick's own corridor between the neighbouring rows
+    # (MotionController.drive_to_pose): before the reach it waits on the axis align_join behind
+    # the stand-off (joining the axis align_join further back still, or steeper), until the
+    # reach (nonstop: in_reach also asks for the base on the axis, facing the brick); the last
+    # stretch is straight at the brick. False: straight at it all the way (the thesis's).
+    align: bool = False
+    align_min_angle: float = float(np.radians(20.0))  # ... when the straight line to the brick is this far off its axis
+    align_lookahead: float = 0.6      # m, on the axis the base steers for a point this far ahead on it
+    align_join: float = 0.2           # m: behind the stand-off the base joins the axis at least this far
+    align_turn_only: float = float(np.radians(20.0))  # on the way in, a point this far aside: turn on the spot
+    align_capture: float = 0.06       # m from the stand-off point: turn on the spot to face the brick there
+    align_reverse: float = 0.5        # m: a join point behind the base and this near is backed up to
+    align_lateral: float = 0.08       # m: the base this near the axis is on it, and may start the reach ...
+    align_reach_heading: float = float(np.radians(20.0))  # ... and facing the brick within this
     # Paper strategy (Fig. 11): where the base stops to let the estimate converge.
     stop_distance: float = 1.3        # within this distance (>= standoff + observe_margin)
     settle_min: float = 0.25          # shortest stop
@@ -68,8 +83,22 @@ class StrategyConfig:
                 if len(v) != 3 or not all(np.isfinite(v)):
                     raise ValueError(f"shoulder: expected 3 finite numbers (m), got {v!r}")
                 continue
+            if f.name == "align":
+                if not isinstance(v, (bool, np.bool_)):
+                    raise ValueError(f"align: expected True or False, got {v!r}")
+                continue
             if not np.isfinite(v) or v < 0:
                 raise ValueError(f"{f.name}: expected a finite value >= 0, got {v!r}")
+        if not self.align_min_angle <= np.pi / 2:
+            raise ValueError(f"align_min_angle: expected an angle in [0, pi/2] rad, got {self.align_min_angle!r}")
+        if not 0 < self.align_turn_only < np.pi / 2:
+            raise ValueError(f"align_turn_only: expected an angle in (0, pi/2) rad, got {self.align_turn_only!r}")
+        if self.align_lookahead <= 0:
+            raise ValueError(f"align_lookahead: expected > 0 m, got {self.align_lookahead!r}")
+        if self.align and self.align_join + self.align_capture >= self.in_reach_margin:
+            # the aligned base waits align_join behind the stand-off: in_reach must fire there
+            raise ValueError(f"align_join + align_capture: expected < in_reach_margin ({self.in_reach_margin} m) "
+                             f"with align, got {self.align_join + self.align_capture}")
         if self.converged_window < 2:
             raise ValueError(f"converged_window: expected at least 2 estimates, got {self.converged_window}")
         if self.max_attempts < 1:

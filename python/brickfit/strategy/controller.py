@@ -37,6 +37,50 @@ def planned_distance(start: float, config: StrategyConfig, duration: float, dt: 
     return np.array(ts), np.array(ds)
 
 
+def standoff_pose(base_xy: npt.ArrayLike, target_xy: npt.ArrayLike, axis: npt.ArrayLike,
+                  standoff: float) -> tuple[npt.NDArray[np.float64], float]:
+    """The stand-off pose on a brick's length axis: the point ``standoff`` metres from
+    ``target_xy`` along ``axis`` (either sign: the brick's end that faces ``base_xy``), and the
+    heading (rad) that faces the brick from there. Returns (goal_xy, heading)."""
+    target = np.asarray(target_xy, dtype=np.float64)
+    a = np.asarray(axis, dtype=np.float64)[:2]
+    a = a / max(float(np.linalg.norm(a)), 1e-9)
+    if float(np.dot(np.asarray(base_xy, dtype=np.float64) - target, a)) < 0:
+        a = -a
+    return target + standoff * a, float(np.arctan2(-a[1], -a[0]))
+
+
+def approach_waypoint(base_xy: npt.ArrayLike, target_xy: npt.ArrayLike, axis: npt.ArrayLike, standoff: float,
+                      config: StrategyConfig) -> tuple[npt.NDArray[np.float64], float, bool]:
+    """Where to steer for on the way to :func:`standoff_pose`, so that the base comes in along
+    the brick's axis and not across the neighbouring rows.
+
+    On the axis (within ``config.align_lateral`` of it at the stand-off, within twice that
+    from ``align_join`` behind it on; not past the stand-off): a carrot on the axis
+    ``config.align_lookahead`` ahead of the base's projection (a heading to hold, not a point
+    to reach: the speed comes from the distance left along the axis). Off it: the join point,
+    on the axis ``config.align_join`` behind the stand-off, or further back so that the base
+    joins at 45 degrees or steeper from where it is (the base drives to it straight and turns
+    to the brick there: straight lines and turns on the spot, which a skid-steer base
+    follows). Returns (point_xy, remaining, on_axis), remaining the path's length to the
+    stand-off point (negative past it, on the axis)."""
+    target = np.asarray(target_xy, dtype=np.float64)
+    base = np.asarray(base_xy, dtype=np.float64)
+    _, heading = standoff_pose(base, target, axis, standoff)
+    a = -np.array([np.cos(heading), np.sin(heading)])  # from the brick towards the base's side
+    rel = base - target
+    along = float(np.dot(rel, a))
+    lateral = abs(float(-rel[0] * a[1] + rel[1] * a[0]))
+    # the band widens to twice align_lateral with room ahead to steer back (hysteresis), and
+    # narrows to align_lateral at the stand-off (a base stopped there off the axis rejoins it)
+    band = config.align_lateral * (1.0 + float(np.clip((along - standoff) / max(config.align_join, 1e-9), 0.0, 1.0)))
+    if lateral < band and along > standoff - config.align_capture:
+        return target + (along - config.align_lookahead) * a, along - standoff, True
+    joins_at = max(standoff + config.align_join, along - lateral)
+    point = target + joins_at * a
+    return point, float(np.linalg.norm(point - base)) + joins_at - standoff, False
+
+
 class MotionController:
     """Commands the robot through its interface and counts the commands it sends."""
 
@@ -68,6 +112,42 @@ class MotionController:
         speed = float(np.clip(planned_speed(remaining, self.cfg), -self.cfg.max_reverse, top))
         speed *= max(0.0, np.cos(bearing))
         self._drive(speed, self.cfg.turn_gain * bearing)
+        return speed
+
+    def drive_to_pose(self, s: Sensors, target_xy: npt.ArrayLike, axis: npt.ArrayLike, standoff: float) -> float:
+        """To the stand-off pose on the brick's length ``axis`` (:func:`standoff_pose`),
+        arriving along the axis (:func:`approach_waypoint`); within ``config.align_capture`` of
+        the stand-off point the base turns on the spot to face the brick, creeping onto the
+        point. A join point behind the base and nearer than ``config.align_reverse`` is backed
+        up to; one further behind is turned to on the spot. Returns the commanded speed."""
+        c = self.cfg
+        base, yaw = s.T_odom_base[:2, 3], planar_yaw(s.T_odom_base)
+        goal, heading = standoff_pose(base, target_xy, axis, standoff)
+        top = c.cruise_speed
+        to_goal = goal - base
+        if float(np.linalg.norm(to_goal)) < c.align_capture:
+            error = wrap_angle(heading - yaw)
+            ahead = float(to_goal[0] * np.cos(yaw) + to_goal[1] * np.sin(yaw))  # signed, along the base
+            speed = float(np.clip(planned_speed(ahead, c), -c.max_reverse, top)) * max(0.0, np.cos(error))
+            self._drive(speed, c.turn_gain * error)
+            return speed
+        point, remaining, on_axis = approach_waypoint(base, target_xy, axis, standoff, c)
+        d = point - base
+        bearing = wrap_angle(float(np.arctan2(d[1], d[0])) - yaw)
+        # Turn, then go: full speed facing the point, none beyond align_turn_only of bearing
+        # (a base driving on while it turns circles a near point: skid steering understeers).
+        share = float(np.clip((np.cos(bearing) - np.cos(c.align_turn_only)) / (1.0 - np.cos(c.align_turn_only)), 0.0, 1.0))
+        if on_axis:  # along the axis to the stand-off (back, when past it)
+            speed = float(np.clip(planned_speed(remaining, c), -c.max_reverse, top)) * share
+        elif np.cos(bearing) < 0:  # the join point behind the base
+            if float(np.linalg.norm(d)) < c.align_reverse:  # near: back up to it
+                speed = -min(c.max_reverse, planned_speed(float(np.linalg.norm(d)), c)) * abs(float(np.cos(bearing)))
+                self._drive(speed, c.turn_gain * wrap_angle(bearing - np.pi))
+                return speed
+            speed = 0.0  # further: turn to it on the spot
+        else:  # to the join point, stopping there
+            speed = float(np.clip(planned_speed(float(np.linalg.norm(d)), c), 0.0, top)) * share
+        self._drive(speed, c.turn_gain * bearing)
         return speed
 
     def stop(self) -> float:

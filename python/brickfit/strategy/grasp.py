@@ -25,7 +25,8 @@ import numpy.typing as npt
 
 import brickfit
 from brickfit.strategy.config import StrategyConfig
-from brickfit.strategy.controller import MotionController
+from brickfit.geometry import planar_yaw, wrap_angle
+from brickfit.strategy.controller import MotionController, standoff_pose
 from brickfit.strategy.interface import RobotInterface, Sensors
 from brickfit.strategy.nets import STAGES, net_for
 from brickfit.strategy.perception import BrickEstimator
@@ -72,6 +73,9 @@ class GraspPolicy:
         self.up_since: Optional[float] = None
         self.contact_lost_since: Optional[float] = None
         self.attempts = 1
+        # align: whether this approach comes in along the brick's axis (decided at the first
+        # estimate of each search, perceive(); None before it)
+        self.aligned: Optional[bool] = None
         self.reason = ""
         self.log = Log()
         self.net: PetriNet = self.make_net()
@@ -93,8 +97,16 @@ class GraspPolicy:
         return stage
 
     def perceive(self, s: Sensors) -> None:
-        """The step's perception, before the net fires: the brick's estimator takes the frame."""
+        """The step's perception, before the net fires: the brick's estimator takes the frame.
+        With ``align``, the first estimate of a search decides the approach (``aligned``): along
+        the brick's axis when the straight line from the base to the brick lies more than
+        ``align_min_angle`` off that axis, else straight at it."""
         self.estimator.update(s.frame, s.time)
+        T = self.estimator.T_odom_brick
+        if self.cfg.align and self.aligned is None and T is not None:
+            d = T[:2, 3] - s.T_odom_base[:2, 3]
+            off = abs(wrap_angle(float(np.arctan2(d[1], d[0])) - planar_yaw(T)))
+            self.aligned = min(off, np.pi - off) > self.cfg.align_min_angle
 
     def wants_frame(self) -> bool:
         """Whether the next control step reads a camera frame: while estimating, in every stage
@@ -136,6 +148,37 @@ class GraspPolicy:
     def base_at_goal(self) -> bool:
         return abs(self.distance() - self.cfg.standoff) < self.cfg.base_at_goal
 
+    def approach_axis(self) -> Optional[npt.NDArray[np.float64]]:
+        """The brick's length axis (odometry frame, ground plane) that the base comes in along
+        with ``align``; None without ``align``, an aligned approach (``aligned``), an estimate
+        or sensors (then straight at it)."""
+        T = self.estimator.T_odom_brick
+        if not (self.cfg.align and self.aligned) or T is None or self.sensors is None:
+            return None
+        return T[:2, 0].copy()
+
+    def on_axis(self) -> bool:
+        """Without ``align`` always; with it, the base within ``align_lateral`` of the brick's
+        axis and facing the brick within ``align_reach_heading`` (the reach does not start
+        while the base still swings in from the side)."""
+        axis = self.approach_axis()
+        if axis is None:
+            return True
+        Tb = self.sensors.T_odom_base
+        _, heading = standoff_pose(Tb[:2, 3], self.target_xy(), axis, self.cfg.standoff)
+        a = axis / max(float(np.linalg.norm(axis)), 1e-9)
+        rel = Tb[:2, 3] - self.target_xy()
+        return (abs(float(-rel[0] * a[1] + rel[1] * a[0])) < self.cfg.align_lateral
+                and abs(wrap_angle(heading - planar_yaw(Tb))) < self.cfg.align_reach_heading)
+
+    def drive_in(self, s: Sensors, standoff: float) -> float:
+        """Towards the brick, ``standoff`` short of it: along its axis with ``align``
+        (MotionController.drive_to_pose), else straight at it."""
+        axis = self.approach_axis()
+        if axis is None:
+            return self.control.drive_to(s, self.target_xy(), standoff)
+        return self.control.drive_to_pose(s, self.target_xy(), axis, standoff)
+
     def contact(self) -> bool:
         return self.sensors is not None and self.sensors.magnet_on and self.sensors.magnet_contact
 
@@ -175,7 +218,7 @@ class GraspPolicy:
         actions: dict[str, Callable[[GraspPolicy], None]] = {
             "above_plate": lambda p: p._start_reach(),  # the descent computes its own target
             "at_grasp_pose": lambda p: p.control.set_magnet(True),
-            "retreated": lambda p: p.estimator.restart(),  # look again: the brick may have moved
+            "retreated": lambda p: p._look_again(),  # look again: the brick may have moved
             "attached": lambda p: p._start_lift(),
             "grip_missed": lambda p: p._retry("no magnet contact after the descent"),
             "lift_failed": lambda p: p._retry("grip lost or not lifted in time"),
@@ -185,6 +228,10 @@ class GraspPolicy:
         for stage in self.stages:
             actions[f"timeout_{stage}"] = (lambda st: lambda p: p._give_up(f"trial time out in {st}"))(stage)
         return actions
+
+    def _look_again(self) -> None:
+        self.estimator.restart()
+        self.aligned = None
 
     def _start_reach(self) -> None:
         self.reach_q, self.reach_err = None, np.inf
@@ -216,7 +263,9 @@ class GraspPolicy:
             self.control.look_at(s, self.look_target(s))
             if stage == "settle":
                 return self.control.stop()
-            return self.control.drive_to(s, self.target_xy(), c.standoff + c.observe_margin)
+            # aligned, the base waits on the axis just behind the stand-off (then it drives in
+            # along the axis), not observe_margin back from the brick wherever it came from
+            return self.drive_in(s, c.standoff + (c.align_join if self.approach_axis() is not None else c.observe_margin))
         if stage in ("reach", "descend"):
             point, yaw = self.grasp_target(s)
             height = c.hover if stage == "reach" else -c.press
@@ -226,6 +275,7 @@ class GraspPolicy:
                 s, point + [0, 0, height], yaw, turns)
             self.grasp_yaw = yaw + self.grasp_turn * np.pi / 2
             self.control.set_arm(self.reach_q)
+            # from the axis (align) the brick is straight ahead: the last stretch straight at it
             return self.control.drive_to(s, self.target_xy(), c.standoff)
         if stage == "lift":
             if c.lift_speed > 0:  # straight up at lift_speed: the target rises step by step
@@ -263,7 +313,7 @@ class GraspPolicy:
         values = [tuple(sorted(self.net.marking.items())), self.reach_q, self.reach_err,
                   self.grasp_yaw, self.grasp_turn, self.grip_height, self.lift_q, self.lift_from, self.lift_started,
                   self.up_since, self.contact_lost_since,
-                  self.attempts, self.reason, self.goal_xy, e.T_odom_brick, e.last_valid_t, tuple(e.recent),
+                  self.attempts, self.reason, self.goal_xy, self.aligned, e.T_odom_brick, e.last_valid_t, tuple(e.recent),
                   e.running, len(e.tracker_s), len(e.valid), e.reinitialisations,
                   getattr(e, "target_id", None), getattr(e, "choices", None), getattr(e, "_target_last_seen", None),
                   getattr(e, "_taken_id", None), self.control.commands_sent,

@@ -17,7 +17,7 @@ class NonstopPolicy(GraspPolicy):
     def _guards(self):
         guards = super()._guards()
         guards.update({
-            "in_reach": lambda p: (p.distance() < p.cfg.standoff + p.cfg.in_reach_margin
+            "in_reach": lambda p: (p.distance() < p.cfg.standoff + p.cfg.in_reach_margin and p.on_axis()
                                    and p.estimator.converged(p.now, loose=True)),
             # Near the plate the wrist camera is closer than the sensor's range: the reach goes
             # on from the last estimate, and only a brick lost for long is searched for again.

@@ -28,7 +28,7 @@ from brickfit.strategy import GraspPolicy, StrategyConfig, make_strategy
 from brickfit.strategy.interface import CameraFrame, Sensors
 from brickfit.trials.interface import ArmTarget, Command, Drive, MagnetSwitch, SimRobotInterface
 from brickfit.trials.odometry import WheelOdometry
-from brickfit.trials.pile import NEIGHBOUR_MOVED, PILE_LIFT_SPEED, PileTruth, pile_standoff
+from brickfit.trials.pile import NEIGHBOUR_MOVED, PILE_LIFT_SPEED, PileTruth, pile_align, pile_standoff
 from brickfit.trials.scenario import Scenario, TrialConfig, scaled_intrinsics
 from brickfit.trials.scoring import Score
 
@@ -105,7 +105,10 @@ def run_trial(cfg: TrialConfig, strategy_config: Optional[StrategyConfig] = None
         sc = replace(strategy_config or StrategyConfig(), trial_timeout=cfg.timeout)
         if pile is not None and strategy_config is None:  # the pile's defaults (brickfit.trials.pile)
             standoff = pile_standoff(brick)
+            # the aligned approach for the nonstop strategy only: the paper strategy looks at a
+            # fixed point ahead of the base, which the turns to the join point would lose
             sc = replace(sc, lift_speed=PILE_LIFT_SPEED, standoff=standoff,
+                         align=cfg.strategy == "nonstop" and pile_align(cfg.colour),
                          stop_distance=max(sc.stop_distance, standoff + sc.observe_margin))
         strategy = make_strategy(cfg.strategy, iface, brick, scenario.prior_xy, intr, sc, check_guards, cfg.scene)
         score = Score(brick)

@@ -25,6 +25,13 @@ PILE_LIFT_SPEED = 0.1
 # lone brick): with 0.72 the front wheels, 0.42 m ahead of the base's centre and 0.33 m aside,
 # ran into the target's neighbours when the robot came at the row obliquely.
 PILE_STANDOFF = 0.9
+# The base comes in along the target's length axis (StrategyConfig.align) when a neighbouring
+# row's near end stands within ALIGN_CLEARANCE of the base's front at the stand-off (the rows
+# are centred on one line, so a longer row's near end stands nearer the robot): straight at a
+# green target from 23-28 degrees off its axis, a front wheel pushed the blue row's near end
+# 4-16 cm (green seeds 34, 46, 89). Red's green neighbours leave 0.18 m: red comes straight.
+FRONT = 0.42            # m, the front wheels' reach ahead of the base's centre
+ALIGN_CLEARANCE = 0.1   # m
 
 
 def pile_standoff(brick: brickfit.Brick) -> float:
@@ -32,6 +39,17 @@ def pile_standoff(brick: brickfit.Brick) -> float:
     target's near end, and its neighbours' beside it, come that much closer to the base
     (green: 1.05 m)."""
     return max(PILE_STANDOFF, PILE_STANDOFF + (brick.length - 0.3) / 2)
+
+
+def pile_align(colour: str, rows: tuple[tuple[str, int, int], ...] = DEFAULT_ROWS) -> bool:
+    """Whether the base comes in along a ``colour`` target's axis (StrategyConfig.align): at
+    the stand-off (:func:`pile_standoff`) its front would stand less than ALIGN_CLEARANCE
+    beyond the near end of the longest brick of its row or the rows beside it."""
+    names = [r[0] for r in rows]
+    k = names.index(colour)
+    beside = [names[j] for j in (k - 1, k, k + 1) if 0 <= j < len(names)]
+    longest = max(brickfit.Brick.mbzirc(c).length for c in beside)
+    return pile_standoff(brickfit.Brick.mbzirc(colour)) - FRONT - longest / 2 < ALIGN_CLEARANCE
 
 
 class PileTruth:
