@@ -190,3 +190,10 @@ def test_a_brick_beside_a_stacked_one_is_taken_last():
     assert est._best_free([under, beside, apart, top_unseen], camera_xy).id == 2  # not beside the stack
     assert est._best_free([under, beside, top_unseen], camera_xy).id == 1  # nothing else free: beside it is
     assert est._best_free([under, beside, apart], camera_xy).id == 1  # no stack: the nearest
+
+
+def test_a_stockpile_target_out_of_the_arms_reach_is_refused():
+    for colour in ("blue", "orange"):
+        with pytest.raises(ValueError, match=f"colour: expected one of .*red.*green.* got '{colour}'"):
+            TrialConfig(scene="stockpile", colour=colour)
+    TrialConfig(scene="single", colour="blue")  # a lone blue brick is within reach

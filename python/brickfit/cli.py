@@ -69,7 +69,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                              "colours, rows touching, a second layer, from which the robot picks the nearest free "
                              "brick of --target without disturbing the others")
     trials.add_argument("--target", default=None, choices=COLOURS, metavar="COLOUR",
-                        help="with --scene stockpile: the colour to pick (red, green, blue, orange)")
+                        help="with --scene stockpile: the colour to pick (red or green; blue and orange are beyond this arm's reach from a stand-off clear of the pile)")
     trials.add_argument("--resolution", default="640x480", help="camera WIDTHxHEIGHT (default 640x480)")
     trials.add_argument("--video", action="store_true", help="also a video of the first trial: the wrist camera with the fit beside a third-person "
                              "view, every frame")

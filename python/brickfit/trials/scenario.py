@@ -15,6 +15,11 @@ from brickfit.strategy import SCENES
 from brickfit.strategy.nets import STRATEGIES
 
 COLOURS: tuple[str, ...] = tuple(brickfit._core.COLOURS)
+# The colours this arm can pick out of a stockpile. A blue or orange target's stand-off clear
+# of the pile (1.35 / 1.65 m from its centre: its half length and the base's front) is beyond
+# the arm's reach (IK within 1 mm to 1.10 m ahead of the base's centre, 2 cm off at 1.15 m);
+# two blue trials run by hand gripped 10-14 cm off the plate and moved neighbours 11-57 cm.
+PILE_COLOURS: tuple[str, ...] = ("red", "green")
 APPEARANCES: tuple[str, ...] = ("rendered", "painted")
 
 
@@ -77,6 +82,9 @@ class TrialConfig:
             raise ValueError(f"width, height: expected at least 16 px, got {self.width}x{self.height}")
         if self.scene not in SCENES:
             raise ValueError(f"scene: expected one of {SCENES}, got {self.scene!r}")
+        if self.scene == "stockpile" and self.colour not in PILE_COLOURS:
+            raise ValueError(f"colour: expected one of {PILE_COLOURS} for a stockpile target (a {self.colour} brick's "
+                             f"stand-off clear of the pile is beyond this arm's 1.10 m reach), got {self.colour!r}")
         require_number(self.pile_yaw_deg, "pile_yaw_deg", 0.0, 45.0)
         require_number(self.odometry_drift, "odometry_drift", 0.0, 1.0)
         if not 0.0 <= self.odometry_drift < 1.0:
