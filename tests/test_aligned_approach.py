@@ -60,6 +60,13 @@ def axis_offsets(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return -(rel @ AXIS), rel @ np.array([-AXIS[1], AXIS[0]])
 
 
+def test_along_across_is_signed_in_the_axis_frame():
+    from brickfit.geometry import along_across
+
+    assert along_across((1.0, 1.0), (0.0, 2.0), (1.5, 3.0)) == pytest.approx((2.0, -0.5))  # right of +y
+    assert along_across((0.0, 0.0), (1.0, 0.0), (-1.0, 0.25)) == pytest.approx((-1.0, 0.25))
+
+
 def test_the_standoff_pose_lies_on_the_axis_at_the_end_that_faces_the_base():
     goal, heading = standoff_pose((0.0, 0.0), TARGET, AXIS, 1.0)
     np.testing.assert_allclose(goal, TARGET - AXIS, atol=1e-12)

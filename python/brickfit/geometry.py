@@ -77,6 +77,15 @@ def wrap_angle(angle: float) -> float:
     return float((angle + np.pi) % (2 * np.pi) - np.pi)
 
 
+def along_across(origin_xy: npt.ArrayLike, axis_xy: npt.ArrayLike, xy: npt.ArrayLike) -> tuple[float, float]:
+    """Where ``xy`` lies from ``origin_xy`` on the ground (m): along the direction ``axis_xy``
+    (any length; made unit) and across it (positive to its left), both signed."""
+    a = np.asarray(axis_xy, dtype=np.float64)[:2]
+    a = a / max(float(np.linalg.norm(a)), 1e-9)
+    d = np.asarray(xy, dtype=np.float64)[:2] - np.asarray(origin_xy, dtype=np.float64)[:2]
+    return float(d[0] * a[0] + d[1] * a[1]), float(-d[0] * a[1] + d[1] * a[0])
+
+
 def transform_points(T: npt.ArrayLike, points: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Points (N, 3) in a frame b, given T_a_b, in frame a: p_a = R p_b + t."""
     T = np.asarray(T, dtype=np.float64)

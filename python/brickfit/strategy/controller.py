@@ -11,7 +11,7 @@ from typing import Optional
 import numpy as np
 import numpy.typing as npt
 
-from brickfit.geometry import planar_yaw, wrap_angle
+from brickfit.geometry import along_across, planar_yaw, wrap_angle
 from brickfit.strategy.config import StrategyConfig
 from brickfit.strategy.interface import RobotInterface, Sensors
 
@@ -68,9 +68,8 @@ def approach_waypoint(base_xy: npt.ArrayLike, target_xy: npt.ArrayLike, axis: np
     base = np.asarray(base_xy, dtype=np.float64)
     _, heading = standoff_pose(base, target, axis, standoff)
     a = -np.array([np.cos(heading), np.sin(heading)])  # from the brick towards the base's side
-    rel = base - target
-    along = float(np.dot(rel, a))
-    lateral = abs(float(-rel[0] * a[1] + rel[1] * a[0]))
+    along, across = along_across(target, a, base)
+    lateral = abs(across)
     # the band widens to twice align_lateral with room ahead to steer back (hysteresis), and
     # narrows to align_lateral at the stand-off (a base stopped there off the axis rejoins it)
     band = config.align_lateral * (1.0 + float(np.clip((along - standoff) / max(config.align_join, 1e-9), 0.0, 1.0)))
@@ -123,12 +122,11 @@ class MotionController:
         c = self.cfg
         base, yaw = s.T_odom_base[:2, 3], planar_yaw(s.T_odom_base)
         goal, heading = standoff_pose(base, target_xy, axis, standoff)
-        top = c.cruise_speed
         to_goal = goal - base
         if float(np.linalg.norm(to_goal)) < c.align_capture:
             error = wrap_angle(heading - yaw)
             ahead = float(to_goal[0] * np.cos(yaw) + to_goal[1] * np.sin(yaw))  # signed, along the base
-            speed = float(np.clip(planned_speed(ahead, c), -c.max_reverse, top)) * max(0.0, np.cos(error))
+            speed = float(np.clip(planned_speed(ahead, c), -c.max_reverse, c.cruise_speed)) * max(0.0, np.cos(error))
             self._drive(speed, c.turn_gain * error)
             return speed
         point, remaining, on_axis = approach_waypoint(base, target_xy, axis, standoff, c)
@@ -138,7 +136,7 @@ class MotionController:
         # (a base driving on while it turns circles a near point: skid steering understeers).
         share = float(np.clip((np.cos(bearing) - np.cos(c.align_turn_only)) / (1.0 - np.cos(c.align_turn_only)), 0.0, 1.0))
         if on_axis:  # along the axis to the stand-off (back, when past it)
-            speed = float(np.clip(planned_speed(remaining, c), -c.max_reverse, top)) * share
+            speed = float(np.clip(planned_speed(remaining, c), -c.max_reverse, c.cruise_speed)) * share
         elif np.cos(bearing) < 0:  # the join point behind the base
             if float(np.linalg.norm(d)) < c.align_reverse:  # near: back up to it
                 speed = -min(c.max_reverse, planned_speed(float(np.linalg.norm(d)), c)) * abs(float(np.cos(bearing)))
@@ -146,7 +144,7 @@ class MotionController:
                 return speed
             speed = 0.0  # further: turn to it on the spot
         else:  # to the join point, stopping there
-            speed = float(np.clip(planned_speed(float(np.linalg.norm(d)), c), 0.0, top)) * share
+            speed = float(np.clip(planned_speed(float(np.linalg.norm(d)), c), 0.0, c.cruise_speed)) * share
         self._drive(speed, c.turn_gain * bearing)
         return speed
 

@@ -25,7 +25,7 @@ import numpy.typing as npt
 
 import brickfit
 from brickfit.strategy.config import StrategyConfig
-from brickfit.geometry import planar_yaw, wrap_angle
+from brickfit.geometry import along_across, planar_yaw, wrap_angle
 from brickfit.strategy.controller import MotionController, standoff_pose
 from brickfit.strategy.interface import RobotInterface, Sensors
 from brickfit.strategy.nets import STAGES, net_for
@@ -166,9 +166,7 @@ class GraspPolicy:
             return True
         Tb = self.sensors.T_odom_base
         _, heading = standoff_pose(Tb[:2, 3], self.target_xy(), axis, self.cfg.standoff)
-        a = axis / max(float(np.linalg.norm(axis)), 1e-9)
-        rel = Tb[:2, 3] - self.target_xy()
-        return (abs(float(-rel[0] * a[1] + rel[1] * a[0])) < self.cfg.align_lateral
+        return (abs(along_across(self.target_xy(), axis, Tb[:2, 3])[1]) < self.cfg.align_lateral
                 and abs(wrap_angle(heading - planar_yaw(Tb))) < self.cfg.align_reach_heading)
 
     def drive_in(self, s: Sensors, standoff: float) -> float:

@@ -23,6 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 import brickfit
+from brickfit.geometry import along_across
 from brickfit.strategy.config import StrategyConfig
 from brickfit.strategy.interface import CameraFrame
 from brickfit.strategy.perception import BrickEstimator
@@ -60,9 +61,8 @@ def _axis(T_world_brick: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
 
 def _along_across(T_world_brick: npt.NDArray[np.float64], xy: npt.NDArray[np.float64]) -> tuple[float, float]:
     """How far ``xy`` (ground plane) lies from the brick's centre along its length and across it."""
-    axis = _axis(T_world_brick)
-    d = xy - T_world_brick[:2, 3]
-    return abs(d[0] * axis[0] + d[1] * axis[1]), abs(-d[0] * axis[1] + d[1] * axis[0])
+    along, across = along_across(T_world_brick[:2, 3], T_world_brick[:2, 0], xy)
+    return abs(along), abs(across)
 
 
 def preferred(poses: list[npt.NDArray[np.float64]], xy: npt.ArrayLike, brick: brickfit.Brick) -> int:
