@@ -269,8 +269,7 @@ class GraspPolicy:
             height = c.hover if stage == "reach" else -c.press
             # The descent keeps the quarter turn chosen above the plate (no flip on the way down).
             turns = (self.grasp_turn,) if stage == "descend" else (0, 1, 2, 3)
-            self.reach_q, self.reach_err, self.grasp_turn = self.control.grasp_solution(
-                s, point + [0, 0, height], yaw, turns)
+            self.reach_q, self.reach_err, self.grasp_turn = self.choose_grasp(s, point + [0, 0, height], yaw, turns)
             self.grasp_yaw = yaw + self.grasp_turn * np.pi / 2
             self.control.set_arm(self.reach_q)
             # from the axis (align) the brick is straight ahead: the last stretch straight at it
@@ -284,6 +283,12 @@ class GraspPolicy:
         if stage == "retreat":
             self.control.look_at(s, np.append(self.target_xy(), c.look_height))
         return self.control.stop()
+
+    def choose_grasp(self, s: Sensors, point: npt.ArrayLike, yaw: float, turns: tuple[int, ...]
+                     ) -> tuple[npt.NDArray[np.float64], float, int]:
+        """The magnet's quarter turn above the plate: the one the arm reaches best
+        (``MotionController.grasp_solution``). Returns (q, position error, k)."""
+        return self.control.grasp_solution(s, point, yaw, turns)
 
     def _watch_lift(self, s: Sensors) -> None:
         if self.contact():

@@ -34,6 +34,8 @@ from brickfit.strategy.interface import CameraFrame
 BASE_HSV = brickfit.HsvRange(125, 155, 100, 255, 40, 255)  # the base's purple (brickfit.sim.wall.BASE_RGBA)
 BASE_THICKNESS = 0.003   # m (brickfit.sim.wall)
 SEGMENT_LENGTH = 4.0     # m
+SEGMENT_WIDTH = 0.4      # m
+FAR_FROM = 0.5           # m along: the far edge is used from here on (before, the orange segment goes on)
 BIN = 0.05               # m along the segment, for the near edge
 EDGE_INLIER = 0.015      # m: bins this far from the first line are left out of the second
 MIN_EDGE_BINS = 6        # bins with points: fewer and the frame's line is not used
@@ -163,11 +165,16 @@ class WallEstimator:
     def pooled(self) -> int:
         return int(sum(len(p) for p in self._points))
 
-    def fit(self, end: Optional[float] = None) -> bool:
+    def fit(self, end: Optional[float] = None, edge: str = "near") -> bool:
         """Fits the pooled points (module docstring) and, when it holds, updates
         ``T_odom_wall``. ``end``: the wall frame's x of the end to fix the position along the
-        segment with (0 or SEGMENT_LENGTH); None keeps the position along. Returns whether
-        the near edge was found (``last_fit`` says what was seen)."""
+        segment with (0 or SEGMENT_LENGTH); None keeps the position along. ``edge``: "near",
+        or "far" (the long side away from the robot, y = SEGMENT_WIDTH, from FAR_FROM along:
+        a held 1.2 m brick hides the near one from the placing stand-off; the same fit with
+        y mirrored). Returns whether the edge was found (``last_fit`` says what was seen)."""
+        if edge not in ("near", "far"):
+            raise ValueError(f"edge: expected 'near' or 'far', got {edge!r}")
+        edge_name = edge
         if not self._points:
             self.last_fit = {"edge_bins": 0}
             return False
@@ -177,7 +184,10 @@ class WallEstimator:
         q = (T_wall_odom[:2, :2] @ p_odom.T).T + T_wall_odom[:2, 3]
         # the rgb segment near the current estimate (the orange one lies beyond y = 0.4)
         q_all = q
-        keep = (q[:, 1] > -0.5) & (q[:, 1] < 0.35) & (q[:, 0] > -0.5) & (q[:, 0] < SEGMENT_LENGTH + 0.5)
+        if edge_name == "far":  # mirrored: the far edge is the near one of y' = SEGMENT_WIDTH - y
+            q = np.column_stack([q[:, 0], SEGMENT_WIDTH - q[:, 1]])
+        lo = FAR_FROM if edge_name == "far" else -0.5
+        keep = (q[:, 1] > -0.5) & (q[:, 1] < 0.35) & (q[:, 0] > lo) & (q[:, 0] < SEGMENT_LENGTH + 0.5)
         q, border = q[keep], border[keep]
         if len(q) < 50:
             self.last_fit = {"edge_bins": 0}
@@ -209,6 +219,8 @@ class WallEstimator:
             self.last_fit = {"edge_bins": int(len(edge)), "edge_inliers": int(inlier.sum()), "extent_m": extent}
             return False
         slope, offset = float(line[0]), float(line[1])
+        if edge_name == "far":  # y = SEGMENT_WIDTH - (slope x + offset): the wall frame's line is y = -slope x - offset
+            slope, offset = -slope, -offset
         angle = float(np.arctan(slope))
         # the wall frame turned by angle and shifted across by the line's offset at x = 0
         correction = planar_transform(0.0, offset, 0.0, angle)
@@ -223,7 +235,7 @@ class WallEstimator:
         correction = correction @ planar_transform(shift_along, 0.0, 0.0, 0.0)
         self.T_odom_wall = self.T_odom_wall @ correction
         self.surveys += 1
-        self.last_fit = {"edge_bins": int(len(edge)), "edge_inliers": int(inlier.sum()), "angle_rad": angle,
+        self.last_fit = {"edge": edge_name, "edge_bins": int(len(edge)), "edge_inliers": int(inlier.sum()), "angle_rad": angle,
                          "offset_m": offset, "end_seen": end_seen, "shift_along_m": shift_along,
                          "yaw_rad": planar_yaw(self.T_odom_wall)}
         return True

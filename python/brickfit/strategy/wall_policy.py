@@ -31,7 +31,7 @@ from brickfit.strategy.nonstop import NonstopPolicy
 from brickfit.strategy.petri import PetriNet
 from brickfit.strategy.pile_perception import PileEstimator
 from brickfit.strategy.wall_net import CARRYING_STAGES, WALL_STAGES, wall_net
-from brickfit.strategy.wall_perception import SEGMENT_LENGTH, WallEstimator
+from brickfit.strategy.wall_perception import SEGMENT_LENGTH, SEGMENT_WIDTH, WallEstimator
 
 WALL_FRAME_STAGES = ("search", "track", "reach", "descend", "survey", "inspect")
 # The arm's rest posture (brickfit.sim.robot's start): after a placement the look posture faces
@@ -64,6 +64,14 @@ class WallConfig:
     look_frames: int = 6            # frames pooled per look
     end_tries: int = 3              # surveys that must see the end before one without it is taken
     end_scan: float = 0.6           # m: the end is also looked for this far either side
+    # m: the look posture's eye out from the shoulder and above it with a brick longer than 1 m
+    # (blue; StrategyConfig's eye_out and eye_up, 0.35 and 0.35, put a 1.2 m brick into the
+    # robot's body and arm, which blocked the look)
+    survey_eye_long: tuple[float, float] = (0.35, 0.55)
+    # m: in a look posture the held brick's corners ahead of this (from the base's centre) or
+    # higher than survey_above over the ground (the base's top is 0.35 m up)
+    survey_front: float = 0.5
+    survey_above: float = 0.5
     end_view: float = 2.2           # m: the slot this near an end of the segment: look at that end
     # m: the brick's bottom above its slot's surface before it is lowered: above the tops of the
     # laid bricks beside it (0.2 m), so that the move there from the survey's posture does not
@@ -79,6 +87,8 @@ class WallConfig:
     # IK solves in a row, each from the last one's angles, for the poses over the slot
     # (ArmKinematics.solve_ik's rounds: one, from the survey's posture, can stop centimetres off)
     ik_rounds: int = 8
+    # rad: the wrist's last joint kept this far from its limits (+-3.1 rad) where a turn allows
+    wrist_margin: float = 1.0
     leave_distance: float = 1.4    # m from the slot the base backs out to before it turns for the pile
     home_time: float = 1.5          # s with the arm going to HOME_Q before a search
     release_time: float = 0.4       # s with the magnet off before the arm withdraws
@@ -149,6 +159,10 @@ class WallPolicy(NonstopPolicy):
         self.carry_q: Optional[np.ndarray] = None
         self.stow_from: Optional[npt.NDArray[np.float64]] = None
         self.stow_started = 0.0
+        self.stow_yaw = (0.0, 0.0)  # the tool's yaw at the lift's end and the turn to the carry's
+        # the magnet's position and yaw at the survey's end, and the turn to the place's yaw
+        self.hover_from: Optional[npt.NDArray[np.float64]] = None
+        self.hover_started = 0.0
         self.carry_turn = 0
         self.home_until = 0.0
         self.leave_xy: Optional[npt.NDArray[np.float64]] = None
@@ -211,7 +225,7 @@ class WallPolicy(NonstopPolicy):
             "realign": lambda p: p.survey_ok and not p.at_standoff(),
             # above the slot; after hover_timeout, near it will do (the lowering solves its
             # targets again on the way down, where the arm reaches better)
-            "over_slot": lambda p: p.control.settled(p.sensors, p.reach_q, p.cfg.grasp_tolerance) and (
+            "over_slot": lambda p: p.hover_share(p.sensors) >= 1.0 and p.control.settled(p.sensors, p.reach_q, p.cfg.grasp_tolerance) and (
                 (p.reach_err < p.cfg.ik_tolerance and p.magnet_error() < 2 * w.set_down_tolerance)
                 or (p.in_stage_for() > w.hover_timeout and p.reach_err < w.hover_reach and p.magnet_error() < 0.02)),
             "set_down": lambda p: p.now - p.lower_started > (w.hover + w.press) / w.lower_speed and (
@@ -296,25 +310,93 @@ class WallPolicy(NonstopPolicy):
     def _carry_solution(self, s: Sensors) -> npt.NDArray[np.float64]:
         """The carry posture, the brick's long axis across the base: reached along a straight
         line from where the lift ended (at ``stow_speed``, solved each step), so the brick
-        leaves the pile without swinging through its neighbours or the robot."""
+        leaves the pile without swinging through its neighbours or the robot; a brick longer
+        than 1 m turns with it the way ``_wrist_turn`` chose."""
         Tb = s.T_odom_base
         goal = (Tb @ np.array([*self.wall.carry, 1.0]))[:3]
         start = self.stow_from if self.stow_from is not None else goal
         share = self.stow_share(s)
-        yaw = self._carry_yaw(s) + self.carry_turn * np.pi
+        if self.brick.length > 1.0:
+            yaw = self.stow_yaw[0] + share * self.stow_yaw[1]
+        else:  # the carry's yaw at once (turned on the way, a red brick's pile was knocked apart)
+            yaw = self._carry_yaw(s) + self.carry_turn * np.pi
         q, _ = self.robot_kinematics().solve_ik(Tb, s.arm_q, start + share * (goal - start), yaw=yaw)
         return q
 
     def robot_kinematics(self) -> Any:
         return self.control.robot.kinematics
 
+    def _tool_yaw(self, T_odom_base: npt.NDArray[np.float64], q: npt.ArrayLike) -> float:
+        """The tool's yaw at joint angles ``q``, as ``_magnet_target`` gives it."""
+        z = (T_odom_base @ self.robot_kinematics().T_base_magnet(q))[:3, 2]
+        return float(np.arctan2(-z[1], -z[0]))  # kinematics.tool_rotation: the face's z is -(cos, sin) of the yaw
+
+    def _magnet_yaw(self, s: Sensors) -> float:
+        """The tool's yaw now (encoders and the arm's model)."""
+        return self._tool_yaw(s.T_odom_base, s.arm_q)
+
+    def _wrist_turn(self, T_odom_base: npt.NDArray[np.float64], q: npt.ArrayLike, targets: list[float]
+                    ) -> tuple[int, float, float]:
+        """Of the tool yaws ``targets`` (the same brick pose turned by pi), the one to turn to
+        from joint angles ``q``: the turn (rad, signed) and the wrist's last joint's angle at
+        its end. That joint turns the tool about its axis within +-3.1 rad, so a turn that the
+        shorter way takes it past its limit goes the other way; of the targets, the one that
+        keeps the joint ``wrist_margin`` from its limits with the least turn (else the one with
+        the most margin). Carried at the limit, a blue brick could not be laid (the IK stopped
+        there 8 cm off the slot); turned the long way round over the pile, it caught the arm.
+        A brick up to 1 m long turns the shorter way whatever the limit (the IK stops a few
+        degrees short there): turned the long way round, a red brick swept its pile's top
+        layer apart. Returns (index, turn, joint angle)."""
+        q = np.asarray(q, dtype=np.float64)
+        yaw_now = self._tool_yaw(T_odom_base, q)
+        dq = np.zeros(6)
+        dq[5] = 0.05
+        sign = 1.0 if wrap_angle(self._tool_yaw(T_odom_base, q + dq) - yaw_now) > 0 else -1.0  # the yaw per q6
+        limit = float(self.robot_kinematics().arm_upper[5])
+        options = []
+        for k, target in enumerate(targets):
+            d = wrap_angle(target - yaw_now)
+            q6 = q[5] + sign * d
+            if not self.brick.length > 1.0:  # a short brick: the shorter way (the IK stops at the limit)
+                options.append((False, abs(d), k, float(d), float(np.clip(q6, -limit, limit))))
+                continue
+            if abs(q6) > limit:  # the other way round
+                d -= np.sign(d) * 2 * np.pi
+                q6 = q[5] + sign * d
+            margin = limit - abs(q6)
+            tight = margin < self.wall.wrist_margin
+            options.append((tight, -margin if tight else abs(d), k, float(d), float(q6)))
+        _, _, k, d, q6 = min(options)
+        return k, d, q6
+
+    def choose_grasp(self, s: Sensors, point: npt.ArrayLike, yaw: float, turns: tuple[int, ...]
+                     ) -> tuple[npt.NDArray[np.float64], float, int]:
+        """The magnet's quarter turn above the plate: of those the arm reaches (within the IK's
+        tolerance), the one from which the stow turns the brick to across the base the least
+        way with the wrist's last joint clear of its limits (``_wrist_turn``; then the survey's
+        rolls and the place keep clear of them too); else the one reached best."""
+        solved = [self.control.grasp_solution(s, point, yaw, (k,)) for k in turns]
+        good = [x for x in solved if x[1] <= self.cfg.ik_tolerance]
+        if len(turns) == 1 or not good or self.estimator.T_odom_brick is None or self.brick.length <= 1.0:
+            return min(solved, key=lambda x: x[1])
+        brick_yaw = planar_yaw(self.estimator.T_odom_brick)
+
+        def stow_turn(x: tuple[npt.NDArray[np.float64], float, int]) -> tuple[bool, float]:
+            grip_yaw = wrap_angle(brick_yaw - (yaw + x[2] * np.pi / 2))
+            carry = planar_yaw(s.T_odom_base) + np.pi / 2 - grip_yaw
+            _, d, q6 = self._wrist_turn(s.T_odom_base, x[0], [carry, carry + np.pi])
+            limit = float(self.robot_kinematics().arm_upper[5])
+            return (limit - max(abs(q6), abs(x[0][5])) < self.wall.wrist_margin, abs(d))
+
+        return min(good, key=stow_turn)
+
     def _start_stow(self) -> None:
-        # of the two carry yaws (the brick the same turned by pi), the one nearer the grip's: the
-        # wrist does not spin the brick half a turn just above its neighbours
-        self.carry_turn = int(abs(wrap_angle(self._carry_yaw(self.sensors) - self.grasp_yaw)) > np.pi / 2)
-        self.stow_from = self.control.magnet_position(self.sensors)
+        s = self.sensors
+        self.stow_from = self.control.magnet_position(s)
         self.stow_started = self.now
-        self.carry_q = self._carry_solution(self.sensors)
+        self.carry_turn, turn, _ = self._wrist_turn(s.T_odom_base, s.arm_q, [self._carry_yaw(s) + k * np.pi for k in (0, 1)])
+        self.stow_yaw = (self._magnet_yaw(s), turn)
+        self.carry_q = self._carry_solution(s)
 
     def _start_survey(self, first: bool = True) -> None:
         if first:
@@ -328,18 +410,36 @@ class WallPolicy(NonstopPolicy):
         x = float(self.jobs[self.job].T_wall_slot[0, 3])
         return x, (0.0 if x < SEGMENT_LENGTH / 2 else SEGMENT_LENGTH)
 
+    def _end_wanted(self) -> Optional[float]:
+        """The end of the segment the survey must see (its x in the wall frame), or None: the
+        slot farther than ``end_view`` from both ends, or a brick longer than 1 m held (blue:
+        the look postures towards an end 1-2 m aside turn a 1.2 m brick into the robot's body
+        and arm, and it caught them; its survey looks only at the slot's stretch of the edge,
+        and the position along is the one the last survey that saw an end re-localised)."""
+        x, end = self._slot_and_end()
+        return end if abs(x - end) <= self.wall.end_view and self.brick.length <= 1.0 else None
+
+    def _edge(self) -> str:
+        """The segment's long edge the survey fits: the near one, or with a brick longer than
+        1 m held the far one (from the placing stand-off the held blue brick hides the near)."""
+        return "near" if self.brick.length <= 1.0 else "far"
+
+    def _edge_y(self) -> float:
+        return 0.0 if self._edge() == "near" else SEGMENT_WIDTH
+
     def _look_targets(self) -> list[npt.NDArray[np.float64]]:
         """Where the survey aims the camera (odometry frame): the nearer end of the segment
-        when the slot is near enough to it, where the estimate has it and ``end_scan`` either
+        when it must be seen (``_end_wanted``), where the estimate has it and ``end_scan`` either
         side (the odometry's drift over a trip can put it half a metre off), then the slot's
         stretch of the near edge."""
-        x, end = self._slot_and_end()
+        x, _ = self._slot_and_end()
+        end = self._end_wanted()
         targets = []
-        if abs(x - end) <= self.wall.end_view:
+        if end is not None:
             for d in (0.0, self.wall.end_scan, -self.wall.end_scan):
                 if -0.4 <= end + d <= SEGMENT_LENGTH + 0.4:
                     targets.append(self.wall_view.T_odom_wall @ np.array([end + d, 0.0, 0.0, 1.0]))
-        targets.append(self.wall_view.T_odom_wall @ np.array([x, 0.0, 0.0, 1.0]))
+        targets.append(self.wall_view.T_odom_wall @ np.array([x, self._edge_y(), 0.0, 1.0]))
         return [t[:3] for t in targets]
 
     def _survey_q(self, s: Sensors, target: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -347,13 +447,15 @@ class WallPolicy(NonstopPolicy):
         camera looks along the tool axis, so the held brick is always in the lower part of its
         view. Of the postures aiming the camera at, or up to 20 degrees below, the target and
         rolled about the tool axis in eighths of a turn, the one whose image shows the target
-        clear of the brick (the brick's corners projected by the kinematic model) with the
-        least of the image covered."""
+        clear of the brick (the brick's corners projected by the kinematic model) and the brick
+        clear of the robot (ahead of ``survey_front`` or above ``survey_above``) and the wrist's last joint clear of
+        its limits (``wrist_margin``), with the least of the image covered."""
         kin, Tb = self.robot_kinematics(), s.T_odom_base
         shoulder = Tb[:3, :3] @ np.asarray(self.cfg.shoulder) + Tb[:3, 3]
         d = target - shoulder
         d_h = d[:2] / max(np.linalg.norm(d[:2]), 1e-6)
-        eye = shoulder + np.array([self.cfg.eye_out * d_h[0], self.cfg.eye_out * d_h[1], self.cfg.eye_up])
+        out, up = (self.cfg.eye_out, self.cfg.eye_up) if self.brick.length <= 1.0 else self.wall.survey_eye_long
+        eye = shoulder + np.array([out * d_h[0], out * d_h[1], up])
         ray = target - eye
         dist_h, elev = float(np.linalg.norm(ray[:2])), float(np.arctan2(ray[2], np.linalg.norm(ray[:2])))
         half = np.array([self.brick.length, self.brick.width, self.brick.height]) / 2
@@ -379,7 +481,15 @@ class WallPolicy(NonstopPolicy):
                 margin = 40
                 inside = margin <= u < cam.width - margin and margin <= v < cam.height - margin
                 clear = not (lo_u - margin <= u <= hi_u + margin and lo_v - margin <= v <= hi_v + margin)
-                score = covered + (0.0 if inside and clear else 10.0)
+                # the held brick ahead of the base's front or above it, and above the ground: a
+                # 1.2 m brick turned into the robot caught its body and arm, which blocked the look
+                in_base = kin.T_base_magnet(q) @ self.T_magnet_brick @ corners
+                height = (Tb @ in_base)[2]
+                clash = bool(np.any((in_base[0] < self.wall.survey_front) & (height < self.wall.survey_above))
+                             or np.any(height < 0.05))
+                # and the wrist's last joint clear of its limits, for the turn to the place after
+                tight = self.brick.length > 1.0 and float(kin.arm_upper[5]) - abs(q[5]) < self.wall.wrist_margin
+                score = covered + (0.0 if inside and clear else 10.0) + (5.0 if clash or tight else 0.0)
                 if best is None or score < best[0]:
                     best = (score, q)
         return best[1] if best is not None else kin.solve_ik(Tb, s.arm_q, eye, tool_axis=ray)[0]
@@ -400,9 +510,8 @@ class WallPolicy(NonstopPolicy):
             self.look_phase += 1
             self.look_since, self.look_pooled, self.look_q = s.time, 0, None
             if self.look_phase == len(targets):
-                x, end = self._slot_and_end()
-                wanted = end if abs(x - end) <= self.wall.end_view else None
-                fitted = self.wall_view.fit(wanted)
+                wanted = self._end_wanted()
+                fitted = self.wall_view.fit(wanted, self._edge())
                 self.survey_tries += 1
                 self.looks_here += 1
                 end_missing = wanted is not None and self.wall_view.last_fit.get("end_seen") is None
@@ -414,31 +523,57 @@ class WallPolicy(NonstopPolicy):
                 else:  # look again
                     self._start_survey(first=False)
 
-    def _place_pose(self, s: Sensors, height: float, turns: tuple[int, ...] = (0, 1)
-                    ) -> tuple[npt.NDArray[np.float64], float, float, int]:
-        """Joint angles with the brick ``height`` m above its slot's surface: the magnet where
-        the slot's pose with the grip undone puts it (the brick as the magnet holds it,
-        ``T_magnet_brick``), pointing down; of the two yaws that lay the brick along the slot
-        (it is the same turned by pi, k in ``turns``), the one the arm reaches best. Returns (q,
-        error, yaw, k)."""
+    def _magnet_target(self, height: float, k: int) -> tuple[npt.NDArray[np.float64], float]:
+        """Where the magnet goes with the brick ``height`` m above its slot's surface, laid along
+        the slot turned by ``k`` half turns (the same brick either way): the slot's pose with
+        the grip undone (the brick as the magnet holds it, ``T_magnet_brick``), pointing down.
+        Returns (position in the odometry frame, the tool's yaw)."""
         T = self.T_odom_slot().copy()
         T[2, 3] += height
-        best = None
-        for k in turns:
-            T_odom_magnet = T @ planar_transform(0.0, 0.0, 0.0, k * np.pi) @ np.linalg.inv(self.T_magnet_brick)
-            z = T_odom_magnet[:3, 2]
-            yaw = float(np.arctan2(-z[1], -z[0]))  # kinematics.tool_rotation: the face's z is -(cos, sin) of the yaw
-            q, err = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, T_odom_magnet[:3, 3], yaw=yaw,
-                                                      rounds=self.wall.ik_rounds)
-            if best is None or err < best[1]:
-                best = (q, err, yaw, k)
-        return best  # type: ignore[return-value]
+        T_odom_magnet = T @ planar_transform(0.0, 0.0, 0.0, k * np.pi) @ np.linalg.inv(self.T_magnet_brick)
+        z = T_odom_magnet[:3, 2]
+        # kinematics.tool_rotation: the face's z is -(cos, sin) of the yaw
+        return T_odom_magnet[:3, 3], float(np.arctan2(-z[1], -z[0]))
+
+    def hover_share(self, s: Sensors) -> float:
+        """How far along its straight line the move over the slot is (1: above the slot; 0
+        while the arm goes back to the carry posture first)."""
+        if self.hover_from is None:
+            return 0.0
+        goal, _ = self._magnet_target(self.wall.hover, self.place_turn)
+        span = float(np.linalg.norm(goal - self.hover_from[:3]))
+        return 1.0 if span < 1e-6 else min(1.0, self.wall.stow_speed * (s.time - self.hover_started) / span)
+
+    def _place_pose(self, s: Sensors, height: float, share: float = 1.0) -> tuple[npt.NDArray[np.float64], float, float]:
+        """Joint angles with the brick ``height`` m above its slot's surface (``place_turn``'s
+        half turn), or ``share`` of the way there along a straight line, the yaw turning with
+        it, from the carry posture (``hover_from``), solved from the arm's
+        angles now: a long brick turned in one solve from the survey's posture swept through
+        the robot (the IK's answer turned the wrist 2.7 rad, and a blue brick stuck on the base
+        and the arm). Returns (q, error, yaw)."""
+        p, yaw = self._magnet_target(height, self.place_turn)
+        if share < 1.0 and self.hover_from is not None:
+            p = self.hover_from[:3] + share * (p - self.hover_from[:3])
+            # the turn _wrist_turn chose, then the target's own yaw (the same, up to whole turns)
+            yaw = self.hover_from[3] + share * self.hover_from[4]
+        q, err = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, p, yaw=yaw, rounds=self.wall.ik_rounds)
+        return q, err, yaw
 
     def _start_place(self) -> None:
         self.placements.append(Placement(self.job, self.jobs[self.job].colour, dict(self.wall_view.last_fit)))
+        # first back to the carry posture (the brick across the base, clear of the robot, the
+        # wrist mid-range): from a look posture straight over the slot, a blue brick left along
+        # the base's heading swept into the base
+        self.hover_from = None
+        self.reach_q, self.reach_err = self.carry_q, np.inf
+
+    def _start_hover(self, s: Sensors) -> None:
+        """From the carry posture, the straight line over the slot (``_place_pose``)."""
         # the half turn is chosen once (re-chosen each step, two near-equal ones made the arm swing
         # between them and never settle over the slot)
-        self.reach_q, self.reach_err, self.place_yaw, self.place_turn = self._place_pose(self.sensors, self.wall.hover)
+        self.place_turn, turn, _ = self._wrist_turn(s.T_odom_base, s.arm_q, [self._magnet_target(self.wall.hover, k)[1] for k in (0, 1)])
+        self.hover_from = np.array([*self.control.magnet_position(s), self._magnet_yaw(s), turn])
+        self.hover_started = s.time
 
     def _start_withdraw(self) -> None:
         s = self.sensors
@@ -496,7 +631,13 @@ class WallPolicy(NonstopPolicy):
             self._watch_lift(s)
             height = w.hover if stage == "place_hover" else max(-w.press, w.hover - w.lower_speed
                                                                  * (s.time - self.lower_started))
-            self.reach_q, self.reach_err, self.place_yaw, _ = self._place_pose(s, height, (self.place_turn,))
+            if stage == "place_hover" and self.hover_from is None:
+                if not self.control.settled(s, self.carry_q, 0.08):
+                    self.control.set_arm(self.carry_q)
+                    return self.control.stop()
+                self._start_hover(s)
+            share = self.hover_share(s) if stage == "place_hover" else 1.0
+            self.reach_q, self.reach_err, self.place_yaw = self._place_pose(s, height, share)
             self.control.set_arm(self.reach_q)
             return self.control.stop()
         if stage in ("release", "withdraw"):
@@ -535,7 +676,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.leave_xy, self.stow_from, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
+                  self.home_until, self.leave_xy, self.stow_from, self.stow_yaw, self.hover_from, self.hover_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose):
             h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
