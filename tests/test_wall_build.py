@@ -87,6 +87,23 @@ def test_the_base_is_seen_within_a_centimetre(seed):
     assert abs(np.degrees(r["yaw_rad"])) < 0.5
 
 
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_far_edge_gives_the_base_across_and_its_yaw(seed):
+    """The survey with a blue brick held (it hides the near edge): the far edge, mirrored, gives
+    the offset across and the yaw within the near edge's tolerances; the position along is left
+    as it was (no end looked for)."""
+    r = survey_from_standoff(seed, edge="far")
+    assert r["fitted"] and not r["end_seen"]
+    assert abs(r["across_m"]) < 0.015
+    assert abs(np.degrees(r["yaw_rad"])) < 0.5
+
+
+def test_fit_names_a_bad_edge():
+    est = WallEstimator(scaled_intrinsics(640, 480), np.eye(4))
+    with pytest.raises(ValueError, match="edge"):
+        est.fit(edge="middle")
+
+
 def test_an_empty_view_fits_nothing_and_keeps_the_prior():
     intr = scaled_intrinsics(640, 480)
     prior = planar_transform(1.0, 2.0, 0.0, 0.3)
