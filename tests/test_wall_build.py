@@ -161,3 +161,27 @@ def test_a_short_build_places_two_red_bricks_within_tolerance():
     assert record["bricks_placed"] == 2 and record["bricks_within_tolerance"] == 2
     for b in record["bricks"]:
         assert b["position_error_m"] < 0.03 and abs(b["yaw_error_rad"]) < np.radians(2.0), b
+
+
+def test_a_laid_neighbours_facing_end_gives_the_shift_along():
+    """neighbour_shift on synthetic points of a red brick laid 4 cm further along than its slot
+    (its top and its end faces, 2 mm noise): the facing end's shift within 5 mm, from either
+    side; too few points, or none on its footprint, give None."""
+    from brickfit.strategy.wall_perception import neighbour_shift
+
+    rng = np.random.default_rng(0)
+    T_odom_wall = planar_transform(1.0, -2.0, 0.0, 0.4)
+    T_wall_slot = planar_transform(1.2, 0.2, 0.103, 0.0)
+    length, true_shift = 0.3, 0.04
+    x = rng.uniform(-length / 2, length / 2, 3000) + 1.2 + true_shift
+    top = np.column_stack([x, rng.uniform(0.1, 0.3, 3000), np.full(3000, 0.203)])
+    ends = np.array([[1.2 + true_shift + sx * length / 2, y, z] for sx in (-1, 1)
+                     for y in np.linspace(0.1, 0.3, 20) for z in np.linspace(0.01, 0.2, 20)])
+    pts_wall = np.vstack([top, ends]) + rng.normal(0.0, 0.002, (3000 + len(ends), 3))
+    pts_odom = pts_wall @ T_odom_wall[:3, :3].T + T_odom_wall[:3, 3]
+    for side in (1, -1):
+        shift = neighbour_shift(pts_odom, T_odom_wall, T_wall_slot, length, side)
+        assert shift is not None and abs(shift - true_shift) < 0.005, (side, shift)
+    assert neighbour_shift(pts_odom[:20], T_odom_wall, T_wall_slot, length, 1) is None
+    far = T_odom_wall @ planar_transform(3.0, 0.2, 0.0, 0.0)
+    assert neighbour_shift(pts_odom, T_odom_wall, np.linalg.inv(T_odom_wall) @ far, length, 1) is None

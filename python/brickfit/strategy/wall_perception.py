@@ -28,7 +28,8 @@ import numpy as np
 import numpy.typing as npt
 
 import brickfit
-from brickfit.geometry import planar_transform, planar_yaw
+from brickfit.geometry import planar_transform, planar_yaw, transform_points
+from brickfit.pipeline import segment
 from brickfit.strategy.interface import CameraFrame
 
 BASE_HSV = brickfit.HsvRange(125, 155, 100, 255, 40, 255)  # the base's purple (brickfit.sim.wall.BASE_RGBA)
@@ -242,3 +243,45 @@ class WallEstimator:
 
     def slot_in_odom(self, T_wall_slot: npt.ArrayLike) -> npt.NDArray[np.float64]:
         return self.T_odom_wall @ np.asarray(T_wall_slot, dtype=np.float64)
+
+
+NEIGHBOUR_MIN_POINTS = 40   # points within END_BAND of the facing end: fewer and it is not used
+END_BAND = 0.03             # m: the facing end's points, this near the extreme one
+END_PERCENTILE = 98.0       # of the points' x along: the facing end (the extreme one is noise)
+
+
+def neighbour_points(frame: CameraFrame, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick
+                     ) -> npt.NDArray[np.float64]:
+    """The points of ``brick``'s colour in ``frame`` (its largest component, the border eroded
+    as the tracker does), in the odometry frame."""
+    seg = segment(frame.rgb, brick, frame.depth, camera, max_points=0)
+    if not seg.found or len(seg.points) == 0:
+        return np.zeros((0, 3))
+    pts = np.asarray(seg.points, dtype=np.float64)
+    return transform_points(frame.T_odom_camera, pts[np.all(np.isfinite(pts), axis=1)])
+
+
+def neighbour_shift(points_odom: npt.ArrayLike, T_odom_wall: npt.ArrayLike, T_wall_neighbour: npt.ArrayLike,
+                    length: float, side: int) -> Optional[float]:
+    """How far along the segment (m, wall frame x) a laid brick's end facing the next slot
+    lies from where the wall estimate puts it: the brick's slot ``T_wall_neighbour``, its
+    ``length``, the facing end on ``side`` (+1: its larger x). From its points (odometry
+    frame) over its footprint (across within 0.12 m of its slot, below its top, along within
+    0.15 m beyond its ends): the facing end is their END_PERCENTILE along. None when fewer than
+    NEIGHBOUR_MIN_POINTS lie within END_BAND of it. The next brick is placed relative to it
+    where the segment's end cannot be seen (a blue brick held)."""
+    p = np.asarray(points_odom, dtype=np.float64).reshape(-1, 3)
+    if len(p) == 0:
+        return None
+    T_wall_odom = np.linalg.inv(np.asarray(T_odom_wall, dtype=np.float64))
+    q = p @ T_wall_odom[:3, :3].T + T_wall_odom[:3, 3]
+    slot = np.asarray(T_wall_neighbour, dtype=np.float64)[:3, 3]
+    keep = ((np.abs(q[:, 1] - slot[1]) < 0.12) & (q[:, 2] > BASE_THICKNESS + 0.01) & (q[:, 2] < 0.25)
+            & (np.abs(q[:, 0] - slot[0]) < length / 2 + 0.15))
+    x = side * q[keep, 0]
+    if len(x) < NEIGHBOUR_MIN_POINTS:
+        return None
+    end = float(np.percentile(x, END_PERCENTILE))
+    if int(np.sum(x > end - END_BAND)) < NEIGHBOUR_MIN_POINTS:
+        return None
+    return side * (end - (side * slot[0] + length / 2))

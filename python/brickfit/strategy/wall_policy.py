@@ -31,7 +31,8 @@ from brickfit.strategy.nonstop import NonstopPolicy
 from brickfit.strategy.petri import PetriNet
 from brickfit.strategy.pile_perception import PileEstimator
 from brickfit.strategy.wall_net import CARRYING_STAGES, WALL_STAGES, wall_net
-from brickfit.strategy.wall_perception import SEGMENT_LENGTH, SEGMENT_WIDTH, WallEstimator
+from brickfit.strategy.wall_perception import (SEGMENT_LENGTH, SEGMENT_WIDTH, WallEstimator, neighbour_points,
+                                               neighbour_shift)
 
 WALL_FRAME_STAGES = ("search", "track", "reach", "descend", "survey", "inspect")
 # The arm's rest posture (brickfit.sim.robot's start): after a placement the look posture faces
@@ -89,6 +90,13 @@ class WallConfig:
     ik_rounds: int = 8
     # rad: the wrist's last joint kept this far from its limits (+-3.1 rad) where a turn allows
     wrist_margin: float = 1.0
+    # m: a laid neighbour the inspection found within this of its slot is the position along's
+    # reference where the segment's end is not looked for; a shift beyond neighbour_max_shift is
+    # not believed
+    neighbour_found: float = 0.05
+    neighbour_max_shift: float = 0.3
+    # off by default: checked on synthetic points only, not yet in a build (docs/wall.md)
+    neighbour_along: bool = False
     leave_distance: float = 1.4    # m from the slot the base backs out to before it turns for the pile
     home_time: float = 1.5          # s with the arm going to HOME_Q before a search
     release_time: float = 0.4       # s with the magnet off before the arm withdraws
@@ -163,6 +171,7 @@ class WallPolicy(NonstopPolicy):
         # the magnet's position and yaw at the survey's end, and the turn to the place's yaw
         self.hover_from: Optional[npt.NDArray[np.float64]] = None
         self.hover_started = 0.0
+        self.neighbour_pts: list[npt.NDArray[np.float64]] = []  # a laid neighbour's points over a survey
         self.carry_turn = 0
         self.home_until = 0.0
         self.leave_xy: Optional[npt.NDArray[np.float64]] = None
@@ -402,6 +411,7 @@ class WallPolicy(NonstopPolicy):
         if first:
             self.looks_here = 0
         self.wall_view.start_survey()
+        self.neighbour_pts = []
         self.look_phase, self.look_since, self.look_pooled, self.look_q = 0, self.now, 0, None
         self.survey_ok = False
 
@@ -418,6 +428,31 @@ class WallPolicy(NonstopPolicy):
         and the position along is the one the last survey that saw an end re-localised)."""
         x, end = self._slot_and_end()
         return end if abs(x - end) <= self.wall.end_view and self.brick.length <= 1.0 else None
+
+    def _neighbour(self) -> Optional[int]:
+        """The job laid just before this one beside its slot (the same layer), when the
+        inspection after its release found it on its slot (within ``neighbour_found``); else None."""
+        j = self.job - 1
+        if j < 0 or abs(self.jobs[j].T_wall_slot[2, 3] - self.jobs[self.job].T_wall_slot[2, 3]) > 0.05:
+            return None
+        seen = [p for p in self.placements if p.job == j and p.measured_error_m is not None]
+        return j if seen and seen[-1].measured_error_m < self.wall.neighbour_found else None  # type: ignore[operator]
+
+    def _along_from_neighbour(self) -> None:
+        """The position along the segment from the laid neighbour's facing end (its points
+        pooled over the survey; :func:`~brickfit.strategy.wall_perception.neighbour_shift`),
+        where the survey could not look for the segment's end: the brick is placed relative to
+        the brick that is really there, ``SLOT_GAP`` from it as the slots are."""
+        nb = self._neighbour()
+        if nb is None or not self.neighbour_pts:
+            return
+        job, other = self.jobs[self.job], self.jobs[nb]
+        side = 1 if other.T_wall_slot[0, 3] < job.T_wall_slot[0, 3] else -1
+        shift = neighbour_shift(np.concatenate(self.neighbour_pts), self.wall_view.T_odom_wall, other.T_wall_slot,
+                                brickfit.Brick.mbzirc(other.colour).length, side)
+        self.wall_view.last_fit["neighbour_shift_m"] = shift
+        if shift is not None and abs(shift) < self.wall.neighbour_max_shift:
+            self.wall_view.T_odom_wall = self.wall_view.T_odom_wall @ planar_transform(shift, 0.0, 0.0, 0.0)
 
     def _edge(self) -> str:
         """The segment's long edge the survey fits: the near one, or with a brick longer than
@@ -505,6 +540,9 @@ class WallPolicy(NonstopPolicy):
             return
         if s.frame is not None:
             self.wall_view.observe(s.frame)
+            nb = self._neighbour() if self._end_wanted() is None and self.wall.neighbour_along else None
+            if nb is not None:
+                self.neighbour_pts.append(neighbour_points(s.frame, self.camera, brickfit.Brick.mbzirc(self.jobs[nb].colour)))
             self.look_pooled += 1
         if self.look_pooled >= self.wall.look_frames:
             self.look_phase += 1
@@ -517,6 +555,8 @@ class WallPolicy(NonstopPolicy):
                 end_missing = wanted is not None and self.wall_view.last_fit.get("end_seen") is None
                 if fitted and end_missing and self.looks_here < self.wall.end_tries:
                     fitted = False  # the position along would be the prior's: look again
+                if fitted and wanted is None and self.wall.neighbour_along:
+                    self._along_from_neighbour()
                 if fitted:
                     self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
                     self.survey_ok = True
@@ -676,7 +716,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.leave_xy, self.stow_from, self.stow_yaw, self.hover_from, self.hover_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
+                  self.home_until, self.leave_xy, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose):
             h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
