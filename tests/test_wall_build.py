@@ -93,7 +93,11 @@ def test_the_far_edge_gives_the_base_across_and_its_yaw(seed):
     the offset across and the yaw within the near edge's tolerances; the position along is left
     as it was (no end looked for)."""
     r = survey_from_standoff(seed, edge="far")
-    assert r["fitted"] and not r["end_seen"]
+    assert all(n > 0 for n in r["pixels"])
+    assert r["fitted"]
+    # along: the prior's, up to the turn of the correction (its offset across, at most 0.1 m,
+    # times the yaw corrected, at most 0.05 rad)
+    assert abs(r["along_m"] - r["prior_along_m"]) < 0.006
     assert abs(r["across_m"]) < 0.015
     assert abs(np.degrees(r["yaw_rad"])) < 0.5
 
@@ -171,13 +175,15 @@ def test_a_laid_neighbours_facing_end_gives_the_shift_along():
 
     rng = np.random.default_rng(0)
     T_odom_wall = planar_transform(1.0, -2.0, 0.0, 0.4)
-    T_wall_slot = planar_transform(1.2, 0.2, 0.103, 0.0)
+    T_wall_slot = planar_transform(1.2, 0.2, 0.303, 0.0)  # the second layer: heights from the slot's
     length, true_shift = 0.3, 0.04
     x = rng.uniform(-length / 2, length / 2, 3000) + 1.2 + true_shift
-    top = np.column_stack([x, rng.uniform(0.1, 0.3, 3000), np.full(3000, 0.203)])
+    top = np.column_stack([x, rng.uniform(0.1, 0.3, 3000), np.full(3000, 0.403)])
     ends = np.array([[1.2 + true_shift + sx * length / 2, y, z] for sx in (-1, 1)
-                     for y in np.linspace(0.1, 0.3, 20) for z in np.linspace(0.01, 0.2, 20)])
-    pts_wall = np.vstack([top, ends]) + rng.normal(0.0, 0.002, (3000 + len(ends), 3))
+                     for y in np.linspace(0.1, 0.3, 20) for z in np.linspace(0.21, 0.4, 20)])
+    # a brick of the layer below, longer, under it: not the neighbour's
+    below = np.column_stack([rng.uniform(0.8, 1.8, 3000), rng.uniform(0.1, 0.3, 3000), np.full(3000, 0.203)])
+    pts_wall = np.vstack([top, ends, below]) + rng.normal(0.0, 0.002, (6000 + len(ends), 3))
     pts_odom = pts_wall @ T_odom_wall[:3, :3].T + T_odom_wall[:3, 3]
     for side in (1, -1):
         shift = neighbour_shift(pts_odom, T_odom_wall, T_wall_slot, length, side)

@@ -5,7 +5,7 @@ The base lies flat on the ground, so each of its pixels is back-projected by int
 pixel's ray with the plate's plane (z = its thickness in the odometry frame, where z is
 sensed, not dead-reckoned): no depth noise enters, only the pixel's quantisation and the
 camera's pose. Of the rgb segment only its **near edge** (the long side towards the robot, the
-wall frame's y = 0) and its **ends**, from the plate's outline pixels that border bare ground
+wall frame's y = 0; with a blue brick held, its far edge, y = 0.4 m: ``fit(edge="far")``) and its **ends**, from the plate's outline pixels that border bare ground
 (:func:`ground_nearby`: an outline against the held brick or the robot is not the plate's), (x = 0 at the corner, x = 4 m) are used: the laid bricks
 cover its middle (they are 0.2 m wide on a 0.4 m plate) and may hide its far edge, never its
 near one.
@@ -36,7 +36,7 @@ BASE_HSV = brickfit.HsvRange(125, 155, 100, 255, 40, 255)  # the base's purple (
 BASE_THICKNESS = 0.003   # m (brickfit.sim.wall)
 SEGMENT_LENGTH = 4.0     # m
 SEGMENT_WIDTH = 0.4      # m
-FAR_FROM = 0.5           # m along: the far edge is used from here on (before, the orange segment goes on)
+FAR_FROM = 0.7           # m along: the far edge is used from here on (before, the orange segment goes on)
 BIN = 0.05               # m along the segment, for the near edge
 EDGE_INLIER = 0.015      # m: bins this far from the first line are left out of the second
 MIN_EDGE_BINS = 6        # bins with points: fewer and the frame's line is not used
@@ -262,11 +262,12 @@ def neighbour_points(frame: CameraFrame, camera: brickfit.CameraIntrinsics, bric
 
 
 def neighbour_shift(points_odom: npt.ArrayLike, T_odom_wall: npt.ArrayLike, T_wall_neighbour: npt.ArrayLike,
-                    length: float, side: int) -> Optional[float]:
+                    length: float, side: int, height: float = 0.2) -> Optional[float]:
     """How far along the segment (m, wall frame x) a laid brick's end facing the next slot
-    lies from where the wall estimate puts it: the brick's slot ``T_wall_neighbour``, its
-    ``length``, the facing end on ``side`` (+1: its larger x). From its points (odometry
-    frame) over its footprint (across within 0.12 m of its slot, below its top, along within
+    lies from where the wall estimate puts it: the brick's slot ``T_wall_neighbour`` (its
+    centre), its ``length`` and ``height``, the facing end on ``side`` (+1: its larger x). From
+    its points (odometry frame) over its footprint (across within 0.12 m of its slot, from 1 cm
+    above its bottom to 5 cm above its top, along within
     0.15 m beyond its ends): the facing end is their END_PERCENTILE along. None when fewer than
     NEIGHBOUR_MIN_POINTS lie within END_BAND of it. The next brick is placed relative to it
     where the segment's end cannot be seen (a blue brick held)."""
@@ -276,7 +277,8 @@ def neighbour_shift(points_odom: npt.ArrayLike, T_odom_wall: npt.ArrayLike, T_wa
     T_wall_odom = np.linalg.inv(np.asarray(T_odom_wall, dtype=np.float64))
     q = p @ T_wall_odom[:3, :3].T + T_wall_odom[:3, 3]
     slot = np.asarray(T_wall_neighbour, dtype=np.float64)[:3, 3]
-    keep = ((np.abs(q[:, 1] - slot[1]) < 0.12) & (q[:, 2] > BASE_THICKNESS + 0.01) & (q[:, 2] < 0.25)
+    keep = ((np.abs(q[:, 1] - slot[1]) < 0.12) & (q[:, 2] > slot[2] - height / 2 + 0.01)
+            & (q[:, 2] < slot[2] + height / 2 + 0.05)
             & (np.abs(q[:, 0] - slot[0]) < length / 2 + 0.15))
     x = side * q[keep, 0]
     if len(x) < NEIGHBOUR_MIN_POINTS:

@@ -75,7 +75,7 @@ class WallConfig:
     survey_above: float = 0.5
     end_view: float = 2.2           # m: the slot this near an end of the segment: look at that end
     # m: the brick's bottom above its slot's surface before it is lowered: above the tops of the
-    # laid bricks beside it (0.2 m), so that the move there from the survey's posture does not
+    # laid bricks beside it (0.2 m), so that the move there (from the carry posture) does not
     # sweep the held brick through them (at 5 and 15 cm it knocked the previous brick away); at
     # 0.26 m some slots were out of the arm's reach (3.3 cm off, build seed 2)
     hover: float = 0.22
@@ -168,9 +168,10 @@ class WallPolicy(NonstopPolicy):
         self.stow_from: Optional[npt.NDArray[np.float64]] = None
         self.stow_started = 0.0
         self.stow_yaw = (0.0, 0.0)  # the tool's yaw at the lift's end and the turn to the carry's
-        # the magnet's position and yaw at the survey's end, and the turn to the place's yaw
+        # the magnet's position and yaw at the carry posture (after the survey), and the turn to the place's yaw
         self.hover_from: Optional[npt.NDArray[np.float64]] = None
         self.hover_started = 0.0
+        self.hover_arrived: Optional[float] = None  # when the straight line over the slot ended
         self.neighbour_pts: list[npt.NDArray[np.float64]] = []  # a laid neighbour's points over a survey
         self.carry_turn = 0
         self.home_until = 0.0
@@ -236,7 +237,8 @@ class WallPolicy(NonstopPolicy):
             # targets again on the way down, where the arm reaches better)
             "over_slot": lambda p: p.hover_share(p.sensors) >= 1.0 and p.control.settled(p.sensors, p.reach_q, p.cfg.grasp_tolerance) and (
                 (p.reach_err < p.cfg.ik_tolerance and p.magnet_error() < 2 * w.set_down_tolerance)
-                or (p.in_stage_for() > w.hover_timeout and p.reach_err < w.hover_reach and p.magnet_error() < 0.02)),
+                or (p.hover_arrived is not None and p.now - p.hover_arrived > w.hover_timeout
+                    and p.reach_err < w.hover_reach and p.magnet_error() < 0.02)),
             "set_down": lambda p: p.now - p.lower_started > (w.hover + w.press) / w.lower_speed and (
                 p.magnet_error() < w.set_down_tolerance or p.now - p.lower_started > w.lower_timeout),
             "let_go": lambda p: p.in_stage_for() >= w.release_time,
@@ -449,7 +451,8 @@ class WallPolicy(NonstopPolicy):
         job, other = self.jobs[self.job], self.jobs[nb]
         side = 1 if other.T_wall_slot[0, 3] < job.T_wall_slot[0, 3] else -1
         shift = neighbour_shift(np.concatenate(self.neighbour_pts), self.wall_view.T_odom_wall, other.T_wall_slot,
-                                brickfit.Brick.mbzirc(other.colour).length, side)
+                                brickfit.Brick.mbzirc(other.colour).length, side,
+                                brickfit.Brick.mbzirc(other.colour).height)
         self.wall_view.last_fit["neighbour_shift_m"] = shift
         if shift is not None and abs(shift) < self.wall.neighbour_max_shift:
             self.wall_view.T_odom_wall = self.wall_view.T_odom_wall @ planar_transform(shift, 0.0, 0.0, 0.0)
@@ -466,7 +469,7 @@ class WallPolicy(NonstopPolicy):
         """Where the survey aims the camera (odometry frame): the nearer end of the segment
         when it must be seen (``_end_wanted``), where the estimate has it and ``end_scan`` either
         side (the odometry's drift over a trip can put it half a metre off), then the slot's
-        stretch of the near edge."""
+        stretch of the edge it fits (``_edge``: the near one, the far one with a blue brick)."""
         x, _ = self._slot_and_end()
         end = self._end_wanted()
         targets = []
@@ -522,7 +525,7 @@ class WallPolicy(NonstopPolicy):
                 height = (Tb @ in_base)[2]
                 clash = bool(np.any((in_base[0] < self.wall.survey_front) & (height < self.wall.survey_above))
                              or np.any(height < 0.05))
-                # and the wrist's last joint clear of its limits, for the turn to the place after
+                # and (a long brick) the wrist's last joint clear of its limits
                 tight = self.brick.length > 1.0 and float(kin.arm_upper[5]) - abs(q[5]) < self.wall.wrist_margin
                 score = covered + (0.0 if inside and clear else 10.0) + (5.0 if clash or tight else 0.0)
                 if best is None or score < best[0]:
@@ -604,14 +607,23 @@ class WallPolicy(NonstopPolicy):
         # first back to the carry posture (the brick across the base, clear of the robot, the
         # wrist mid-range): from a look posture straight over the slot, a blue brick left along
         # the base's heading swept into the base
-        self.hover_from = None
+        self.hover_from, self.hover_arrived = None, None
         self.reach_q, self.reach_err = self.carry_q, np.inf
 
     def _start_hover(self, s: Sensors) -> None:
         """From the carry posture, the straight line over the slot (``_place_pose``)."""
         # the half turn is chosen once (re-chosen each step, two near-equal ones made the arm swing
         # between them and never settle over the slot)
-        self.place_turn, turn, _ = self._wrist_turn(s.T_odom_base, s.arm_q, [self._magnet_target(self.wall.hover, k)[1] for k in (0, 1)])
+        targets = [self._magnet_target(self.wall.hover, k) for k in (0, 1)]
+        k, turn, _ = self._wrist_turn(s.T_odom_base, s.arm_q, [yaw for _, yaw in targets])
+        # the other half turn when the arm reaches the slot only that way (the magnet off the
+        # brick's centre puts the two targets apart along the slot)
+        errors = [self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, p, yaw=yaw, rounds=self.wall.ik_rounds)[1]
+                  for p, yaw in targets]
+        if errors[k] > self.cfg.ik_tolerance and errors[1 - k] <= self.cfg.ik_tolerance:
+            yaw_now = self._magnet_yaw(s)
+            k, turn = 1 - k, wrap_angle(targets[1 - k][1] - yaw_now)
+        self.place_turn = k
         self.hover_from = np.array([*self.control.magnet_position(s), self._magnet_yaw(s), turn])
         self.hover_started = s.time
 
@@ -677,6 +689,8 @@ class WallPolicy(NonstopPolicy):
                     return self.control.stop()
                 self._start_hover(s)
             share = self.hover_share(s) if stage == "place_hover" else 1.0
+            if share >= 1.0 and self.hover_arrived is None:
+                self.hover_arrived = s.time
             self.reach_q, self.reach_err, self.place_yaw = self._place_pose(s, height, share)
             self.control.set_arm(self.reach_q)
             return self.control.stop()
@@ -716,7 +730,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.leave_xy, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
+                  self.home_until, self.leave_xy, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose):
             h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())

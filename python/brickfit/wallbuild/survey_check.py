@@ -30,8 +30,8 @@ def survey_from_standoff(seed: int, width: int = 640, height: int = 480, edge: s
         add_wall_base(scene, T_world_wall)
         camera = RgbdCamera(intr, seed=seed)
         x_slot = float(rng.uniform(0.3, 1.8)) if edge == "near" else float(rng.uniform(1.0, 3.0))
-        prior = T_world_wall @ planar_transform(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0.0,
-                                                rng.uniform(-0.05, 0.05))
+        prior_along = float(rng.uniform(-0.1, 0.1))
+        prior = T_world_wall @ planar_transform(prior_along, rng.uniform(-0.1, 0.1), 0.0, rng.uniform(-0.05, 0.05))
         est = WallEstimator(intr, prior)
         est.start_survey()
         pixels = []
@@ -46,5 +46,6 @@ def survey_from_standoff(seed: int, width: int = 640, height: int = 480, edge: s
         ok = est.fit(end=None if far else 0.0, edge=edge)
         E = np.linalg.inv(T_world_wall) @ est.T_odom_wall
         return {"seed": seed, "fitted": bool(ok), "end_seen": est.last_fit.get("end_seen") is not None,
+                "prior_along_m": prior_along,
                 "along_m": float(E[0, 3]), "across_m": float(E[1, 3]), "yaw_rad": float(planar_yaw(E)),
                 "slot_x_m": x_slot, "pixels": pixels}
