@@ -191,3 +191,37 @@ def test_a_laid_neighbours_facing_end_gives_the_shift_along():
     assert neighbour_shift(pts_odom[:20], T_odom_wall, T_wall_slot, length, 1) is None
     far = T_odom_wall @ planar_transform(3.0, 0.2, 0.0, 0.0)
     assert neighbour_shift(pts_odom, T_odom_wall, np.linalg.inv(T_odom_wall) @ far, length, 1) is None
+
+
+@pytest.mark.parametrize("q6", [-2.9, -1.0, 0.4, 2.8])
+def test_the_wrist_turn_reaches_its_yaw_with_the_last_joint_in_range(q6):
+    """WallPolicy._wrist_turn on the arm's model (a carry-like posture, the last joint at q6):
+    with a blue brick the joint angle it predicts stays 1 rad (wrist_margin) inside its +-3.1
+    rad range, and there the tool's yaw is the target's (the sign of the joint's effect on
+    the yaw is right); with a red brick it is the shorter turn of the two."""
+    from types import SimpleNamespace
+
+    import brickfit
+    from brickfit.geometry import wrap_angle
+    from brickfit.sim.kinematics import ArmKinematics
+    from brickfit.strategy.wall_policy import WallConfig, WallPolicy
+
+    kin = ArmKinematics()
+    try:
+        fake = SimpleNamespace(wall=WallConfig(), brick=brickfit.Brick.mbzirc("blue"), robot_kinematics=lambda: kin)
+        fake._tool_yaw = lambda T, q: WallPolicy._tool_yaw(fake, T, q)  # type: ignore[attr-defined]
+        T = planar_transform(1.0, 2.0, 0.0, 0.7)
+        q = np.array([0.0, 1.47, -1.15, 0.0, -1.89, q6])
+        yaw_now = fake._tool_yaw(T, q)
+        for d in (0.5, -0.5, 1.4):
+            targets = [yaw_now + d, yaw_now + d + np.pi]
+            k, turn, q6_end = WallPolicy._wrist_turn(fake, T, q, targets)
+            assert abs(q6_end) <= 3.1 - fake.wall.wrist_margin + 1e-9, (d, k, turn, q6_end)
+            q_end = q.copy()
+            q_end[5] = q6_end
+            assert abs(wrap_angle(fake._tool_yaw(T, q_end) - targets[k])) < 0.02, (d, k, q6_end)
+        fake.brick = brickfit.Brick.mbzirc("red")
+        k, turn, _ = WallPolicy._wrist_turn(fake, T, q, [yaw_now + 0.5, yaw_now + 0.5 + np.pi])
+        assert k == 0 and abs(turn - 0.5) < 1e-9
+    finally:
+        kin.close()
