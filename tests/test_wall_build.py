@@ -208,7 +208,8 @@ def test_the_wrist_turn_reaches_its_yaw_with_the_last_joint_in_range(q6):
 
     kin = ArmKinematics()
     try:
-        fake = SimpleNamespace(wall=WallConfig(), brick=brickfit.Brick.mbzirc("blue"), robot_kinematics=lambda: kin)
+        fake = SimpleNamespace(wall=WallConfig(), brick=brickfit.Brick.mbzirc("blue"), long_brick=True,
+                               robot_kinematics=lambda: kin)
         fake._tool_yaw = lambda T, q: WallPolicy._tool_yaw(fake, T, q)  # type: ignore[attr-defined]
         T = planar_transform(1.0, 2.0, 0.0, 0.7)
         q = np.array([0.0, 1.47, -1.15, 0.0, -1.89, q6])
@@ -220,7 +221,7 @@ def test_the_wrist_turn_reaches_its_yaw_with_the_last_joint_in_range(q6):
             q_end = q.copy()
             q_end[5] = q6_end
             assert abs(wrap_angle(fake._tool_yaw(T, q_end) - targets[k])) < 0.02, (d, k, q6_end)
-        fake.brick = brickfit.Brick.mbzirc("red")
+        fake.brick, fake.long_brick = brickfit.Brick.mbzirc("red"), False
         k, turn, _ = WallPolicy._wrist_turn(fake, T, q, [yaw_now + 0.5, yaw_now + 0.5 + np.pi])
         assert k == 0 and abs(turn - 0.5) < 1e-9
     finally:

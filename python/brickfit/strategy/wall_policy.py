@@ -34,6 +34,17 @@ from brickfit.strategy.wall_net import CARRYING_STAGES, WALL_STAGES, wall_net
 from brickfit.strategy.wall_perception import (SEGMENT_LENGTH, SEGMENT_WIDTH, WallEstimator, neighbour_points,
                                                neighbour_shift)
 
+# m: a brick longer than this (blue) is carried, surveyed and placed with the long brick's care
+LONG_BRICK = 1.0
+
+
+def face_yaw(R: npt.ArrayLike) -> float:
+    """The tool's yaw of a magnet face rotation ``R`` (kinematics.tool_rotation: the face's z
+    axis is -(cos, sin) of the yaw)."""
+    z = np.asarray(R)[:3, 2]
+    return float(np.arctan2(-z[1], -z[0]))
+
+
 WALL_FRAME_STAGES = ("search", "track", "reach", "descend", "survey", "inspect")
 # The arm's rest posture (brickfit.sim.robot's start): after a placement the look posture faces
 # the wall behind the robot, and solved from there as the base turns the IK runs into the first
@@ -327,7 +338,7 @@ class WallPolicy(NonstopPolicy):
         goal = (Tb @ np.array([*self.wall.carry, 1.0]))[:3]
         start = self.stow_from if self.stow_from is not None else goal
         share = self.stow_share(s)
-        if self.brick.length > 1.0:
+        if self.long_brick:
             yaw = self.stow_yaw[0] + share * self.stow_yaw[1]
         else:  # the carry's yaw at once (turned on the way, a red brick's pile was knocked apart)
             yaw = self._carry_yaw(s) + self.carry_turn * np.pi
@@ -337,10 +348,14 @@ class WallPolicy(NonstopPolicy):
     def robot_kinematics(self) -> Any:
         return self.control.robot.kinematics
 
+    @property
+    def long_brick(self) -> bool:
+        """Whether the brick held (or to pick) is longer than LONG_BRICK (blue)."""
+        return self.brick.length > LONG_BRICK
+
     def _tool_yaw(self, T_odom_base: npt.NDArray[np.float64], q: npt.ArrayLike) -> float:
         """The tool's yaw at joint angles ``q``, as ``_magnet_target`` gives it."""
-        z = (T_odom_base @ self.robot_kinematics().T_base_magnet(q))[:3, 2]
-        return float(np.arctan2(-z[1], -z[0]))  # kinematics.tool_rotation: the face's z is -(cos, sin) of the yaw
+        return face_yaw(T_odom_base @ self.robot_kinematics().T_base_magnet(q))
 
     def _magnet_yaw(self, s: Sensors) -> float:
         """The tool's yaw now (encoders and the arm's model)."""
@@ -368,7 +383,7 @@ class WallPolicy(NonstopPolicy):
         for k, target in enumerate(targets):
             d = wrap_angle(target - yaw_now)
             q6 = q[5] + sign * d
-            if not self.brick.length > 1.0:  # a short brick: the shorter way (the IK stops at the limit)
+            if not self.long_brick:  # a short brick: the shorter way (the IK stops at the limit)
                 options.append((False, abs(d), k, float(d), float(np.clip(q6, -limit, limit))))
                 continue
             if abs(q6) > limit:  # the other way round
@@ -388,7 +403,7 @@ class WallPolicy(NonstopPolicy):
         rolls and the place keep clear of them too); else the one reached best."""
         solved = [self.control.grasp_solution(s, point, yaw, (k,)) for k in turns]
         good = [x for x in solved if x[1] <= self.cfg.ik_tolerance]
-        if len(turns) == 1 or not good or self.estimator.T_odom_brick is None or self.brick.length <= 1.0:
+        if len(turns) == 1 or not good or self.estimator.T_odom_brick is None or not self.long_brick:
             return min(solved, key=lambda x: x[1])
         brick_yaw = planar_yaw(self.estimator.T_odom_brick)
 
@@ -429,7 +444,7 @@ class WallPolicy(NonstopPolicy):
         and arm, and it caught them; its survey looks only at the slot's stretch of the edge,
         and the position along is the one the last survey that saw an end re-localised)."""
         x, end = self._slot_and_end()
-        return end if abs(x - end) <= self.wall.end_view and self.brick.length <= 1.0 else None
+        return end if abs(x - end) <= self.wall.end_view and not self.long_brick else None
 
     def _neighbour(self) -> Optional[int]:
         """The job laid just before this one beside its slot (the same layer), when the
@@ -460,7 +475,7 @@ class WallPolicy(NonstopPolicy):
     def _edge(self) -> str:
         """The segment's long edge the survey fits: the near one, or with a brick longer than
         1 m held the far one (from the placing stand-off the held blue brick hides the near)."""
-        return "near" if self.brick.length <= 1.0 else "far"
+        return "far" if self.long_brick else "near"
 
     def _edge_y(self) -> float:
         return 0.0 if self._edge() == "near" else SEGMENT_WIDTH
@@ -492,7 +507,7 @@ class WallPolicy(NonstopPolicy):
         shoulder = Tb[:3, :3] @ np.asarray(self.cfg.shoulder) + Tb[:3, 3]
         d = target - shoulder
         d_h = d[:2] / max(np.linalg.norm(d[:2]), 1e-6)
-        out, up = (self.cfg.eye_out, self.cfg.eye_up) if self.brick.length <= 1.0 else self.wall.survey_eye_long
+        out, up = self.wall.survey_eye_long if self.long_brick else (self.cfg.eye_out, self.cfg.eye_up)
         eye = shoulder + np.array([out * d_h[0], out * d_h[1], up])
         ray = target - eye
         dist_h, elev = float(np.linalg.norm(ray[:2])), float(np.arctan2(ray[2], np.linalg.norm(ray[:2])))
@@ -526,7 +541,7 @@ class WallPolicy(NonstopPolicy):
                 clash = bool(np.any((in_base[0] < self.wall.survey_front) & (height < self.wall.survey_above))
                              or np.any(height < 0.05))
                 # and (a long brick) the wrist's last joint clear of its limits
-                tight = self.brick.length > 1.0 and float(kin.arm_upper[5]) - abs(q[5]) < self.wall.wrist_margin
+                tight = self.long_brick and float(kin.arm_upper[5]) - abs(q[5]) < self.wall.wrist_margin
                 score = covered + (0.0 if inside and clear else 10.0) + (5.0 if clash or tight else 0.0)
                 if best is None or score < best[0]:
                     best = (score, q)
@@ -574,9 +589,7 @@ class WallPolicy(NonstopPolicy):
         T = self.T_odom_slot().copy()
         T[2, 3] += height
         T_odom_magnet = T @ planar_transform(0.0, 0.0, 0.0, k * np.pi) @ np.linalg.inv(self.T_magnet_brick)
-        z = T_odom_magnet[:3, 2]
-        # kinematics.tool_rotation: the face's z is -(cos, sin) of the yaw
-        return T_odom_magnet[:3, 3], float(np.arctan2(-z[1], -z[0]))
+        return T_odom_magnet[:3, 3], face_yaw(T_odom_magnet)
 
     def hover_share(self, s: Sensors) -> float:
         """How far along its straight line the move over the slot is (1: above the slot; 0
@@ -620,11 +633,11 @@ class WallPolicy(NonstopPolicy):
         # brick's centre puts the two targets apart along the slot)
         errors = [self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, p, yaw=yaw, rounds=self.wall.ik_rounds)[1]
                   for p, yaw in targets]
+        yaw_now = self._magnet_yaw(s)
         if errors[k] > self.cfg.ik_tolerance and errors[1 - k] <= self.cfg.ik_tolerance:
-            yaw_now = self._magnet_yaw(s)
             k, turn = 1 - k, wrap_angle(targets[1 - k][1] - yaw_now)
         self.place_turn = k
-        self.hover_from = np.array([*self.control.magnet_position(s), self._magnet_yaw(s), turn])
+        self.hover_from = np.array([*self.control.magnet_position(s), yaw_now, turn])
         self.hover_started = s.time
 
     def _start_withdraw(self) -> None:
@@ -671,7 +684,7 @@ class WallPolicy(NonstopPolicy):
             self._watch_lift(s)
             if stage == "stow":
                 return self.control.stop()
-            speed = w.carry_speed if self.brick.length <= 1.0 else w.carry_speed_long
+            speed = w.carry_speed_long if self.long_brick else w.carry_speed
             if stage == "transport":
                 return self.control.drive_to(s, self.approach_xy(), 0.0, speed)
             return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed)
