@@ -37,6 +37,7 @@ if(BRICKFIT_BUILD_PYTHON)
     python/bindings/bind_tracker.cpp
     python/bindings/bind_multi.cpp
     python/bindings/bind_multi_target.cpp
+    python/bindings/bind_noise.cpp
     WITH_SOABI)
   target_link_libraries(_core PRIVATE brickfit::core pybind11::headers)
   target_compile_definitions(_core PRIVATE BRICKFIT_VERSION="${PROJECT_VERSION}")

@@ -26,6 +26,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_library(brickfit_core STATIC
   src/camera.cpp
+  src/depth_noise.cpp
   src/brick.cpp
   src/pose.cpp
   src/segmentation.cpp

@@ -1,7 +1,12 @@
-"""The depth noise model's fast arithmetic (python/brickfit/sim/noise.py) against the formulas
-written plainly (the model as first written, kept here as the reference): the same noisy depth
-bit for bit, for the same random draws, on rendered frames and on synthetic ones with edges,
-holes, grazing planes and out-of-range depth."""
+"""The depth noise model (brickfit.sim.noise, its arithmetic in the C++ core) against the
+formulas written plainly with numpy (the model as first written, kept here as the reference):
+the same noisy depth for the same random draws, on rendered frames and on synthetic ones with
+edges, holes, grazing planes and out-of-range depth.
+
+"The same": bit for bit but where the incidence angle's arccos (the C library's in C++,
+numpy's own, vectorised, where the CPU has AVX-512) differs in its last bit and that flips a
+rounding (the lateral shift's, the disparity's): at most 1 in 10,000 pixels. Measured on a
+2-core AVX-512 machine: the angle within 1 ulp, no noisy pixel different."""
 
 import numpy as np
 import pytest
@@ -60,8 +65,16 @@ def reference_apply(self, depth, fx, fy, cx, cy, rng):
     return np.where(keep, out, 0.0).astype(np.float32)
 
 
-def bits(a):
-    return np.ascontiguousarray(a).view(np.uint8)
+def assert_same_noise(a, b, what=""):
+    assert a.dtype == b.dtype == np.float32 and a.shape == b.shape
+    differ = int(np.count_nonzero(a.view(np.uint32) != b.view(np.uint32)))
+    assert differ <= 1e-4 * a.size, f"{what}: {differ} of {a.size} pixels differ"
+
+
+def assert_same_angle(a, b):
+    """Within 2 units in the last place (arccos: the C library's against numpy's)."""
+    assert a.shape == b.shape and a.dtype == b.dtype == np.float64
+    assert np.all(np.abs(a.view(np.int64) - b.view(np.int64)) <= 2)
 
 
 def synthetic_depths(rng, h=120, w=160):
@@ -86,19 +99,18 @@ def synthetic_depths(rng, h=120, w=160):
                                    KinectNoise(quantise=False), KinectNoise(lateral=False, axial=False),
                                    KinectNoise(min_range=0.3, max_range=8.0, max_incidence=np.radians(70.0))],
                          ids=["default", "no-lateral", "no-axial", "no-quantise", "quantise-only", "ranges"])
-def test_the_fast_noise_is_the_reference_bit_for_bit_on_synthetic_depth(model):
+def test_the_noise_is_the_reference_on_synthetic_depth(model):
     fx = fy = 131.25
     cx, cy = 79.5, 59.5
     for i, depth in enumerate(synthetic_depths(np.random.default_rng(7))):
         a = model.apply(depth, fx, fy, cx, cy, np.random.default_rng(i))
         b = reference_apply(model, depth, fx, fy, cx, cy, np.random.default_rng(i))
-        assert a.dtype == b.dtype == np.float32 and a.shape == b.shape
-        assert np.array_equal(bits(a), bits(b)), f"depth image {i}: {np.sum(a != b)} pixels differ"
+        assert_same_noise(a, b, f"depth image {i}")
         z = np.where(np.isfinite(depth) & (depth > 0), depth.astype(np.float64), 0.0)
-        assert np.array_equal(bits(incidence_angle(z, fx, fy, cx, cy)), bits(reference_incidence_angle(z, fx, fy, cx, cy)))
+        assert_same_angle(incidence_angle(z, fx, fy, cx, cy), reference_incidence_angle(z, fx, fy, cx, cy))
 
 
-def test_the_fast_noise_is_the_reference_bit_for_bit_on_rendered_frames():
+def test_the_noise_is_the_reference_on_rendered_frames():
     """Frames of the trials' scene (a brick with its plate, the ground to the horizon) at the
     trials' 640x480, from a few poses; and the random stream is left where the reference
     leaves it (the next frame's draws are the same)."""
@@ -116,14 +128,13 @@ def test_the_fast_noise_is_the_reference_bit_for_bit_on_rendered_frames():
             a = model.apply(depth, camera.fx, camera.fy, camera.cx, camera.cy, ra)
             b = reference_apply(model, depth, camera.fx, camera.fy, camera.cx, camera.cy, rb)
             assert np.count_nonzero(b) > 1000
-            assert np.array_equal(bits(a), bits(b)), f"{np.sum(a != b)} pixels differ"
+            assert_same_noise(a, b, "rendered")
         assert ra.standard_normal() == rb.standard_normal()
 
 
 @pytest.mark.parametrize("shape", [(2, 2), (5, 3), (33, 17), (64, 40), (97, 130)])
-def test_the_fast_noise_is_the_reference_bit_for_bit_at_any_size_and_layout(shape):
-    """Images smaller than a block of rows, one row over a block, several blocks; and a
-    transposed (not C-contiguous) depth image."""
+def test_the_noise_is_the_reference_at_any_size_and_layout(shape):
+    """Images from 2 x 2 up, odd and even sizes; and a transposed (not C-contiguous) depth image."""
     h, w = shape
     rng = np.random.default_rng(h * 1000 + w)
     depth = rng.uniform(0.3, 5.0, (h, w)).astype(np.float32)
@@ -132,7 +143,14 @@ def test_the_fast_noise_is_the_reference_bit_for_bit_at_any_size_and_layout(shap
     for d in (depth, np.ascontiguousarray(depth.T).T):
         a = KinectNoise().apply(d, fx, fx, cx, cy, np.random.default_rng(3))
         b = reference_apply(KinectNoise(), d, fx, fx, cx, cy, np.random.default_rng(3))
-        assert np.array_equal(bits(a), bits(b))
+        assert_same_noise(a, b, f"{shape}")
         z = np.where(d > 0, d.astype(np.float64), 0.0)
         zt = np.asfortranarray(z)
-        assert np.array_equal(bits(incidence_angle(zt, fx, fx, cx, cy)), bits(reference_incidence_angle(z, fx, fx, cx, cy)))
+        assert_same_angle(incidence_angle(zt, fx, fx, cx, cy), reference_incidence_angle(z, fx, fx, cx, cy))
+
+
+@pytest.mark.parametrize("depth", [np.zeros(5, np.float32), np.zeros((1, 5), np.float32), np.zeros((4, 1), np.float32),
+                                   np.zeros((2, 2, 2), np.float32)], ids=["1-d", "one row", "one column", "3-d"])
+def test_a_depth_image_the_noise_cannot_take_is_refused_naming_it(depth):
+    with pytest.raises(ValueError, match="depth"):
+        KinectNoise().apply(depth, 100.0, 100.0, 2.0, 2.0, np.random.default_rng(0))

@@ -3,6 +3,7 @@ include(GoogleTest)
 add_executable(brickfit_core_tests
   test_pose.cpp
   test_camera.cpp
+  test_depth_noise.cpp
   test_segmentation.cpp
   test_sampled_segmentation.cpp
   test_colour_labeller.cpp

@@ -8,6 +8,7 @@ void define_pipeline(py::module_& m);
 void define_tracker(py::module_& m);
 void define_multi(py::module_& m);
 void define_multi_target(py::module_& m);
+void define_noise(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "brickfit C++ core (private; import brickfit instead)";
@@ -17,4 +18,5 @@ PYBIND11_MODULE(_core, m) {
   define_tracker(m);
   define_multi(m);
   define_multi_target(m);
+  define_noise(m);
 }

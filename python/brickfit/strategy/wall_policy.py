@@ -668,9 +668,16 @@ class WallPolicy(NonstopPolicy):
             self.estimator.update(s.frame, s.time)
 
     def wants_frame(self) -> bool:
+        """As the grasp's (:meth:`GraspPolicy.wants_frame`) while picking; in the survey and the
+        inspection only once the arm has settled on its look (``look_settle``, less a step's
+        lead: this is asked before the step): the frames before it are not read, and a frame
+        rendered with its noise is most of a step's cost."""
         stage = self.stage()
-        if stage in ("survey", "inspect"):
-            return True
+        lead = 0.1  # s, a few control steps
+        if stage == "survey":
+            return self.now - self.look_since >= self.wall.look_settle - lead
+        if stage == "inspect":
+            return self.in_stage_for() >= self.wall.look_settle - lead
         return stage in WALL_FRAME_STAGES and self.estimator.running
 
     def _activity(self, stage: str, s: Sensors) -> float:
