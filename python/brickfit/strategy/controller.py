@@ -153,15 +153,17 @@ class MotionController:
         return 0.0
 
     # --- arm ---------------------------------------------------------------------------------
-    def look_at(self, s: Sensors, target: npt.ArrayLike) -> None:
+    def look_at(self, s: Sensors, target: npt.ArrayLike, eye: Optional[tuple[float, float]] = None) -> None:
         """The camera's look posture: the eye above and out from the shoulder, towards the
-        target, looking at it."""
+        target, looking at it. ``eye``: (out, up) in metres, else the config's (``eye_out``,
+        ``eye_up``)."""
         Tb = s.T_odom_base
         target = np.asarray(target, dtype=np.float64)
         shoulder = Tb[:3, :3] @ np.asarray(self.cfg.shoulder) + Tb[:3, 3]
         d = target - shoulder
         d_h = d[:2] / max(np.linalg.norm(d[:2]), 1e-6)
-        eye = shoulder + np.array([self.cfg.eye_out * d_h[0], self.cfg.eye_out * d_h[1], self.cfg.eye_up])
+        out, up = eye if eye is not None else (self.cfg.eye_out, self.cfg.eye_up)
+        eye = shoulder + np.array([out * d_h[0], out * d_h[1], up])
         q, _ = self.robot.kinematics.solve_ik(Tb, s.arm_q, eye, tool_axis=target - eye, yaw=0.0)
         self.set_arm(q)
 

@@ -113,6 +113,10 @@ class WallConfig:
     release_time: float = 0.4       # s with the magnet off before the arm withdraws
     withdraw_rise: float = 0.12     # m straight up after the release
     inspect_time: float = 0.7       # s of frames for the placement's check
+    # m: the inspection's eye out from the shoulder and above it: the laid brick's top 0.9 m
+    # away (StrategyConfig's look posture, 0.35 and 0.35, put it 0.5 m from the camera, the
+    # depth's near limit: the inspection found the brick in 4 of 24 placements, 2 of those off)
+    inspect_eye: tuple[float, float] = (0.1, 0.7)
     retries: int = 4                # in all, for the whole build
 
 
@@ -719,7 +723,7 @@ class WallPolicy(NonstopPolicy):
                 self.control.set_arm(self.reach_q)
             return self.control.stop()
         if stage == "inspect":
-            self.control.look_at(s, self.T_odom_slot()[:3, 3])
+            self.control.look_at(s, self.T_odom_slot()[:3, 3], w.inspect_eye)
             if s.frame is not None and self.inspector is not None and self.in_stage_for() >= w.look_settle:
                 tracks = self.inspector.update(s.frame.rgb, s.frame.depth, s.frame.T_odom_camera, s.frame.stamp)
                 target = self.T_odom_slot()[:3, 3]
