@@ -5,10 +5,11 @@ The base lies flat on the ground, so each of its pixels is back-projected by int
 pixel's ray with the plate's plane (z = its thickness in the odometry frame, where z is
 sensed, not dead-reckoned): no depth noise enters, only the pixel's quantisation and the
 camera's pose. Of the rgb segment only its **near edge** (the long side towards the robot, the
-wall frame's y = 0; with a blue brick held, its far edge, y = 0.4 m: ``fit(edge="far")``) and its **ends**, from the plate's outline pixels that border bare ground
-(:func:`ground_nearby`: an outline against the held brick or the robot is not the plate's), (x = 0 at the corner, x = 4 m) are used: the laid bricks
-cover its middle (they are 0.2 m wide on a 0.4 m plate) and may hide its far edge, never its
-near one.
+wall frame's y = 0; with a blue brick held, its far edge, y = 0.4 m: ``fit(edge="far")``) and
+its **ends** (x = 0 at the corner, x = 4 m) are used, from the plate's outline against bare
+ground (:func:`outline`: sub-pixel, between a plate pixel and a ground pixel; an outline
+against the held brick or the robot is not the plate's): the laid bricks cover its middle
+(they are 0.2 m wide on a 0.4 m plate) and may hide its far edge, never its near one.
 
 The fit, in the frame of the current estimate (x along the segment, y across): the near edge
 is, in each 5 cm bin along x, the smallest y of the plate's points; a straight line through
@@ -45,20 +46,17 @@ MIN_EXTENT = 0.6         # m along the segment the line's bins must span
 BORDER = 6               # px: a strip reaching this close to the image's border may go on beyond it
 END_WINDOW = 0.8         # m: an end is looked for this far either side of where the estimate has it
 
-PIXEL_STEP = 2           # every second pixel of the mask, in each direction
 MIN_BLOB = 30            # px: smaller purple blobs are left out
-GROUND_REACH = 3         # px: a plate pixel this near bare ground is on the plate's outline
 GROUND_SAT = 40          # bare ground's saturation is below this (0-255)
+GROUND_HUE = (15, 45)    # and its hue (OpenCV's 0-180) within this
 EDGE_BAND = 0.015        # m: in a bin, the outline points within this of the nearest are the near edge's
 
 
-def ground_points(mask: npt.NDArray[np.bool_], camera: brickfit.CameraIntrinsics,
-                  T_odom_camera: npt.NDArray[np.float64], z: float = BASE_THICKNESS,
-                  step: int = PIXEL_STEP) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
-    """The mask's pixels (every ``step``-th) on the plane at height ``z`` (odometry frame), as
+def plane_points(u: npt.NDArray[np.float64], v: npt.NDArray[np.float64], camera: brickfit.CameraIntrinsics,
+                 T_odom_camera: npt.NDArray[np.float64], z: float = BASE_THICKNESS
+                 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+    """Image points (u, v, pixels, sub-pixel) on the plane at height ``z`` (odometry frame), as
     (N, 2) x, y; and for each whether it lies within BORDER px of the image's border."""
-    v, u = np.nonzero(mask[::step, ::step])
-    u, v = u * step, v * step
     rays = np.stack([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, np.ones(u.size)])
     d = T_odom_camera[:3, :3] @ rays
     o = T_odom_camera[:3, 3]
@@ -68,6 +66,21 @@ def ground_points(mask: npt.NDArray[np.bool_], camera: brickfit.CameraIntrinsics
     p = o[:2, None] + d[:2] * t
     border = (u < BORDER) | (v < BORDER) | (u >= camera.width - BORDER) | (v >= camera.height - BORDER)
     return p.T[ok], border[ok]
+
+
+def outline(plate: npt.NDArray[np.bool_], ground: npt.NDArray[np.bool_]
+            ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """The plate's outline against bare ground, sub-pixel: the midpoint (u, v) between each
+    two pixels side by side or one above the other, one of the plate and one of the ground (an
+    outline against the held brick, the robot or the image's border is not the plate's). The
+    boundary lies between their centres: a plate pixel's own centre lies up to a pixel inside
+    it, which from the placing stand-off's grazing view is 1-2 cm on the ground (the fit was
+    1.1-2.0 cm across towards the far side in builds, seeds 0-1)."""
+    across = (plate[:, :-1] & ground[:, 1:]) | (ground[:, :-1] & plate[:, 1:])
+    down = (plate[:-1] & ground[1:]) | (ground[:-1] & plate[1:])
+    va, ua = np.nonzero(across)
+    vd, ud = np.nonzero(down)
+    return np.concatenate([ua + 0.5, ud]).astype(np.float64), np.concatenate([va, vd + 0.5]).astype(np.float64)
 
 
 def plate_mask(hsv: npt.NDArray[np.uint8], min_pixels: int = MIN_BLOB) -> npt.NDArray[np.bool_]:
@@ -83,14 +96,13 @@ def plate_mask(hsv: npt.NDArray[np.uint8], min_pixels: int = MIN_BLOB) -> npt.ND
     return keep[labels]
 
 
-def ground_nearby(hsv: npt.NDArray[np.uint8], reach: int = GROUND_REACH) -> npt.NDArray[np.bool_]:
-    """Pixels within ``reach`` px of a pixel of bare ground (grey: low saturation, neither
-    dark nor bright). A plate pixel next to the ground lies on the plate's outline; one next to
-    the held brick, the robot's body or the image's border does not (what hides the plate
-    there is not its edge)."""
-    ground = ((hsv[..., 1] < GROUND_SAT) & (hsv[..., 2] > 50) & (hsv[..., 2] < 220)).astype(np.uint8)
-    kernel = np.ones((2 * reach + 1, 2 * reach + 1), np.uint8)
-    return cv2.dilate(ground, kernel).astype(bool)
+def bare_ground(hsv: npt.NDArray[np.uint8]) -> npt.NDArray[np.bool_]:
+    """Pixels of bare ground: grey (low saturation), neither dark nor bright, of a warm grey
+    (the arena's floor, brickfit.sim.scene.GROUND_RGBA, hue 30): the arm's links and the
+    magnet are a bluish grey (hue 120, as unsaturated), and an outline against them, in
+    front of the plate, is not the plate's."""
+    h, sat, val = hsv[..., 0], hsv[..., 1], hsv[..., 2]
+    return (sat < GROUND_SAT) & (val > 50) & (val < 220) & (h >= GROUND_HUE[0]) & (h <= GROUND_HUE[1])
 
 
 def robust_line(points: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
@@ -157,8 +169,8 @@ class WallEstimator:
         self.mask_ = plate_mask(hsv)
         if not self.mask_.any():
             return 0
-        edge = self.mask_ & ground_nearby(hsv)
-        p, border = ground_points(edge, self.camera, frame.T_odom_camera, step=1)
+        u, v = outline(self.mask_, bare_ground(hsv))
+        p, border = plane_points(u, v, self.camera, frame.T_odom_camera)
         self._points.append(p)
         self._border.append(border)
         return int(len(p))

@@ -487,8 +487,13 @@ class WallPolicy(NonstopPolicy):
     def _look_targets(self) -> list[npt.NDArray[np.float64]]:
         """Where the survey aims the camera (odometry frame): the nearer end of the segment
         when it must be seen (``_end_wanted``), where the estimate has it and ``end_scan`` either
-        side (the odometry's drift over a trip can put it half a metre off), then the slot's
-        stretch of the edge it fits (``_edge``: the near one, the far one with a blue brick)."""
+        side (the odometry's drift over a trip can put it half a metre off); else the slot's
+        stretch of the edge it fits (``_edge``: the near one, the far one with a blue brick).
+        With the end in view the slot's stretch is not looked at: the near edge there lies 0.55
+        m ahead of the base's centre, under the look posture's eye, and the looks at it saw the
+        robot's own body and a ragged strip of the plate beside it, points 0-4 cm inside the
+        edge that put the fit 1.5-2 cm off across at the slot (builds seeds 0-1); the end's
+        looks see 1.2 m of the edge, straight (the line's yaw within 0.1 deg)."""
         x, _ = self._slot_and_end()
         end = self._end_wanted()
         targets = []
@@ -496,7 +501,8 @@ class WallPolicy(NonstopPolicy):
             for d in (0.0, self.wall.end_scan, -self.wall.end_scan):
                 if -0.4 <= end + d <= SEGMENT_LENGTH + 0.4:
                     targets.append(self.wall_view.T_odom_wall @ np.array([end + d, 0.0, 0.0, 1.0]))
-        targets.append(self.wall_view.T_odom_wall @ np.array([x, self._edge_y(), 0.0, 1.0]))
+        if end is None:
+            targets.append(self.wall_view.T_odom_wall @ np.array([x, self._edge_y(), 0.0, 1.0]))
         return [t[:3] for t in targets]
 
     def _survey_q(self, s: Sensors, target: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
