@@ -77,14 +77,15 @@ def test_a_dropped_brick_leads_to_a_new_pick_not_a_stuck_robot():
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_the_base_is_seen_within_a_centimetre(seed):
     """From the placing stand-off, the corner end and then a slot in view, the prior off by up
-    to 10 cm and 3 degrees (brickfit.wallbuild.survey_check): the wall frame within 1.5 cm
-    along and across and 0.5 degrees of the truth (bench/results/wall_perception.json: max
-    5.9 mm, 7.4 mm, 0.20 degrees over 10 seeds)."""
+    to 10 cm and 3 degrees (brickfit.wallbuild.survey_check): the wall frame within 6 mm
+    along and across and 0.25 degrees of the truth (bench/results/wall_perception.json: max
+    2.2 mm, 1.8 mm, 0.07 degrees over 10 seeds; with the plate pixels' centres as its outline,
+    before the sub-pixel outline, 5.9 mm, 7.4 mm and 0.20 degrees)."""
     r = survey_from_standoff(seed)
     assert all(n > 0 for n in r["pixels"])
     assert r["fitted"] and r["end_seen"]
-    assert abs(r["along_m"]) < 0.015 and abs(r["across_m"]) < 0.015
-    assert abs(np.degrees(r["yaw_rad"])) < 0.5
+    assert abs(r["along_m"]) < 0.006 and abs(r["across_m"]) < 0.006
+    assert abs(np.degrees(r["yaw_rad"])) < 0.25
 
 
 @pytest.mark.parametrize("seed", [0, 1])
@@ -226,3 +227,29 @@ def test_the_wrist_turn_reaches_its_yaw_with_the_last_joint_in_range(q6):
         assert k == 0 and abs(turn - 0.5) < 1e-9
     finally:
         kin.close()
+
+
+def test_the_outline_lies_between_plate_and_ground_pixels_and_ignores_the_arm():
+    """A plate of columns 3-6 (rows 2-5) on bare ground: its outline's points lie half a pixel
+    outside its pixels' centres, on all four sides; beside a bluish grey like the arm's (not
+    the floor's warm grey) there is none."""
+    import cv2
+
+    from brickfit.sim.scene import GROUND_RGBA
+    from brickfit.sim.wall import BASE_RGBA
+    from brickfit.strategy.wall_perception import bare_ground, outline, plate_mask
+
+    rgb = np.zeros((10, 12, 3), np.uint8)
+    rgb[:] = (np.array(GROUND_RGBA[:3]) * 255).astype(np.uint8)
+    rgb[2:6, 3:7] = (np.array(BASE_RGBA[:3]) * 255).astype(np.uint8)
+    rgb[:, 9:] = (np.array([0.35, 0.35, 0.40]) * 255).astype(np.uint8)  # the arm's links (atrv_arm.urdf)
+    hsv = cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)
+    plate, ground = plate_mask(hsv, min_pixels=1), bare_ground(hsv)
+    assert plate.sum() == 16 and not ground[:, 9:].any() and ground[0, 0]
+    u, v = outline(plate, ground)
+    assert len(u) == 16  # 4 sides of 4 pixels
+    assert set(np.round(u[(v >= 2) & (v <= 5)], 1)) >= {2.5, 6.5}
+    assert set(np.round(v[(u >= 3) & (u <= 6)], 1)) >= {1.5, 5.5}
+    rgb[2:6, 7:9] = rgb[0, 9]  # the arm beside the plate's right side: no outline there
+    u2, v2 = outline(plate, bare_ground(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)))
+    assert len(u2) == 12 and not np.any(np.isclose(u2, 6.5))
