@@ -56,6 +56,29 @@ def test_the_net_builds_every_brick_in_order_and_only_then_completes():
     assert net.marked().get("built") == 1 and net.marked().get("placed") == 2
 
 
+def test_a_brick_laid_off_its_slot_is_gripped_again_and_placed_again_once_per_retry():
+    net = wall_net(1, retries=1)
+    cycle = ["next_brick", "found", "in_reach", "above_plate", "at_grasp_pose", "attached", "lifted", "stowed_arm",
+             "near_wall", "arrived", "surveyed", "over_slot", "set_down", "let_go", "withdrawn"]
+    for name in cycle:
+        net.fire(name)
+    net.fire("adjust")
+    assert net.marked().get("regrasp") == 1 and net.marked().get("arm_out") == 1
+    assert net.marked().get("magnet_off") == 1 and net.marked().get("retries_used") == 1
+    for name in ["regripped", "reattached", "over_slot", "set_down", "let_go", "withdrawn"]:
+        net.fire(name)
+    with pytest.raises(RuntimeError):
+        net.fire("adjust")  # no retry left: the placement stands
+    net.fire("inspected")
+    net.fire("complete")
+    assert net.marked().get("built") == 1
+    # a missed regrip: the magnet off, the arm back, the brick looked at again
+    net = wall_net(1, retries=1)
+    for name in cycle + ["adjust", "regripped", "regrip_missed", "withdrawn"]:
+        net.fire(name)
+    assert net.marked().get("inspect") == 1 and net.marked().get("magnet_off") == 1
+
+
 def test_a_dropped_brick_leads_to_a_new_pick_not_a_stuck_robot():
     net = wall_net(1, retries=1)
     for name in ["next_brick", "found", "in_reach", "above_plate", "at_grasp_pose", "attached", "lifted",
@@ -253,3 +276,50 @@ def test_the_outline_lies_between_plate_and_ground_pixels_and_ignores_the_arm():
     rgb[2:6, 7:9] = rgb[0, 9]  # the arm beside the plate's right side: no outline there
     u2, v2 = outline(plate, bare_ground(cv2.cvtColor(rgb, cv2.COLOR_RGB2HSV)))
     assert len(u2) == 12 and not np.any(np.isclose(u2, 6.5))
+
+
+def test_a_laid_brick_pushed_off_its_slot_is_placed_again(monkeypatch):
+    """One red brick (seed 0, 640x480): the simulator pushes it 6 cm along its slot and turns
+    it 10 degrees just after its release; the inspection sees it off, the strategy grips it
+    again and places it again: within 3 cm and 2 degrees of its slot in the end."""
+    import pybullet
+
+    from brickfit.sim import robot as robot_module
+    from brickfit.wallbuild.loop import run_build
+
+    robots = []
+    update = robot_module.Robot.update_magnet
+
+    def capture(self):
+        if not robots:
+            robots.append(self)
+        return update(self)
+
+    monkeypatch.setattr(robot_module.Robot, "update_magnet", capture)
+    state = {"held": None, "pushed": False}
+
+    def push(policy):
+        if not robots:
+            return
+        robot = robots[0]
+        if robot.held is not None:
+            state["held"] = robot.held
+        if policy.stage() == "withdraw" and not state["pushed"] and state["held"] is not None:
+            pos, orn = pybullet.getBasePositionAndOrientation(state["held"], physicsClientId=robot.client)
+            R = np.array(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)
+            yaw = np.arctan2(R[1, 0], R[0, 0]) + np.radians(10.0)
+            moved = np.array(pos) + 0.06 * R[:, 0]
+            pybullet.resetBasePositionAndOrientation(state["held"], moved.tolist(),
+                                                     pybullet.getQuaternionFromEuler([0.0, 0.0, yaw]),
+                                                     physicsClientId=robot.client)
+            state["pushed"] = True
+
+    record = run_build(BuildConfig(seed=0, pattern=WallPattern((("red",),), (0,)), time_per_brick=60.0),
+                       observer=push)
+    assert state["pushed"]
+    fired = [f["transition"] for f in record["firings"]]
+    assert "adjust" in fired and "reattached" in fired, fired
+    assert record["complete"], (record["final_stage"], record["reason"])
+    b = record["bricks"][0]
+    assert b["position_error_m"] < 0.03 and abs(b["yaw_error_rad"]) < np.radians(2.0), b
+    assert record["placements_measured"][0]["adjusted"] and record["placements_measured"][0]["measured_error_m"] > 0.04

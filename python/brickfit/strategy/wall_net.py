@@ -14,7 +14,12 @@ Stage places (one token moves through them, as in :mod:`~brickfit.strategy.nets`
   slot) and the estimate of the base frame is made from what it sees;
 - ``place_hover``: the brick above its slot; ``lower``: straight down onto the slot;
 - ``release``: the magnet off; ``withdraw``: the arm up and back to the look posture;
-- ``inspect``: the placed brick looked at, its placement measured; then ``select``;
+- ``inspect``: the placed brick looked at, its placement measured; then ``select``, or, when
+  it lies off its slot by more than the tolerance, ``adjust`` (one retry):
+- ``regrasp``: the magnet down onto the laid brick's plate where the inspection saw it;
+  ``regrip``: the magnet on, until contact (``reattached``: then ``place_hover`` again, the
+  brick in the magnet's frame from the inspection's pose) or not (``regrip_missed``: the arm
+  withdraws, the brick is looked at again);
 - ``recover``: a brick lost on the way (contact gone before the release): back to search;
 - ``built`` or ``failed``.
 
@@ -22,12 +27,12 @@ Resource places, checked by :meth:`PetriNet.violations` (tests/test_wall_build.p
 ``stowed`` / ``arm_out`` (the magnet down at a brick or a slot: the robot never drives in
 search, track, transport or align with the arm out), ``away_from_wall`` / ``at_wall`` (only
 ``arrived`` puts the robot at the wall; ``inspected``, ``realign`` and ``recovered`` take it
-away: survey, place_hover, lower, release, withdraw and inspect happen only at the wall, so
+away: survey, place_hover, lower, release, withdraw, inspect, regrasp and regrip happen only at the wall, so
 ``set_down``, the one transition that lets a brick go on purpose, fires only there),
 ``magnet_off`` / ``magnet_on`` (no carrying stage without a brick on the magnet). What the
 places do not cover: a time out (``timeout_*``) or a give-up switches the magnet off where the
 robot is, brick or not; a missed grip or a failed lift lets go at the pile. Retries are one pool for the whole build
-(``retries_left``): a missed grip, a failed lift or a dropped brick each use one.
+(``retries_left``): a missed grip, a failed lift, a dropped brick or an adjustment each use one.
 """
 
 from __future__ import annotations
@@ -39,8 +44,8 @@ from brickfit.strategy.petri import PetriNet, Transition
 
 Hook = Callable[[Any], Any]
 WALL_STAGES = ("select", "search", "track", "reach", "descend", "grip", "lift", "retreat", "stow", "transport",
-               "align", "survey", "place_hover", "lower", "release", "withdraw", "inspect", "recover",
-               "built", "failed")
+               "align", "survey", "place_hover", "lower", "release", "withdraw", "inspect", "regrasp", "regrip",
+               "recover", "built", "failed")
 DRIVING_STAGES = ("search", "track", "transport", "align")  # the base drives at speed
 CARRYING_STAGES = ("stow", "transport", "align", "survey", "place_hover", "lower")  # a brick on the magnet
 
@@ -86,6 +91,13 @@ def wall_net(n_bricks: int, guards: Optional[Mapping[str, Hook]] = None, actions
         _t("withdrawn", {"withdraw": 1, **arm_out}, {"inspect": 1, **stowed}, g, a, "arm back in the look posture"),
         _t("inspected", {"inspect": 1, "laying": 1, "at_wall": 1}, {"select": 1, "placed": 1, "away_from_wall": 1},
            g, a, "placement measured"),
+        # Adjust: a brick laid off its slot is gripped again where it lies and placed again.
+        _t("adjust", {"inspect": 1, **stowed, **retry}, {"regrasp": 1, **arm_out, **used}, g, a,
+           "placement off by more than the tolerance"),
+        _t("regripped", {"regrasp": 1, "at_wall": 1, **off}, {"regrip": 1, "at_wall": 1, **on}, g, a,
+           "magnet on the laid brick's plate: magnet on"),
+        _t("reattached", {"regrip": 1}, {"place_hover": 1}, g, a, "magnet contact"),
+        _t("regrip_missed", {"regrip": 1, **on}, {"withdraw": 1, **off}, g, a, "no contact: look again"),
         # A brick lost between the lift and the release: pick one again.
         *[_t(f"dropped_{s}", {s: 1, **on, **retry, **(arm_out if s in ("stow", "place_hover", "lower") else stowed)},
              {"recover": 1, **off, **used, **stowed}, g, a, "contact lost")
@@ -103,7 +115,7 @@ def wall_net(n_bricks: int, guards: Optional[Mapping[str, Hook]] = None, actions
         transitions.append(_t(f"timeout_{s}", {s: 1}, {"failed": 1}, g, a, "build time out"))
     forbidden = [{s: 1, "arm_out": 1} for s in DRIVING_STAGES]
     forbidden += [{s: 1, "away_from_wall": 1} for s in ("survey", "place_hover", "lower", "release", "withdraw",
-                                                       "inspect")]
+                                                       "inspect", "regrasp", "regrip")]
     forbidden += [{s: 1, "magnet_off": 1} for s in CARRYING_STAGES]
     forbidden += [{"built": 1, "to_place": 1}, {"built": 1, "laying": 1}, {"built": 1, "failed": 1}]
     initial = {"select": 1, "to_place": n_bricks, "stowed": 1, "away_from_wall": 1, "magnet_off": 1}

@@ -76,6 +76,10 @@ class WallConfig:
     look_frames: int = 6            # frames pooled per look
     end_tries: int = 3              # surveys that must see the end before one without it is taken
     end_scan: float = 0.6           # m: the end is also looked for this far either side
+    # surveys at one stand-off without a fit before the estimate as it stands is taken (the
+    # last fitted survey's; unbounded, a survey that never fitted looped until the build's time
+    # out: seeds 0 and 1 of the full layer, sessions 13-14)
+    survey_max: int = 6
     # m: the look posture's eye out from the shoulder and above it with a brick longer than 1 m
     # (blue; StrategyConfig's eye_out and eye_up, 0.35 and 0.35, put a 1.2 m brick into the
     # robot's body and arm, which blocked the look)
@@ -116,7 +120,15 @@ class WallConfig:
     # m: the inspection's eye out from the shoulder and above it: the laid brick's top 0.9 m
     # away (StrategyConfig's look posture, 0.35 and 0.35, put it 0.5 m from the camera, the
     # depth's near limit: the inspection found the brick in 4 of 24 placements, 2 of those off)
-    inspect_eye: tuple[float, float] = (0.1, 0.7)
+    inspect_eye: tuple[float, float] = (0.3, 0.6)
+    # a laid brick the inspection measures further than this off its slot (m in the ground
+    # plane, or rad in yaw) is gripped again and placed again (``adjust``, one retry each);
+    # bricks longer than 1 m are not (their wrist's range is planned for the carry only)
+    adjust_position: float = 0.02
+    adjust_yaw: float = float(np.radians(2.0))
+    regrasp_gap: float = 0.08       # m: the magnet stops this far above the laid brick's plate before it descends
+    regrip_time: float = 1.0        # s with the magnet on the plate before it counts as missed
+    adjust_max: int = 1             # adjustments of one brick at most
     retries: int = 4                # in all, for the whole build
 
 
@@ -138,6 +150,7 @@ class Placement:
     survey: dict[str, Any]
     measured_error_m: Optional[float] = None
     measured_yaw_error_rad: Optional[float] = None
+    adjusted: bool = False  # gripped again and placed again after this measurement
 
 
 class WallPolicy(NonstopPolicy):
@@ -189,6 +202,12 @@ class WallPolicy(NonstopPolicy):
         self.hover_arrived: Optional[float] = None  # when the straight line over the slot ended
         self.neighbour_pts: list[npt.NDArray[np.float64]] = []  # a laid neighbour's points over a survey
         self.carry_turn = 0
+        # the adjustment: the laid brick's plate (odometry frame), the magnet's yaw there, when
+        # the descent onto it began
+        self.regrasp_point: Optional[npt.NDArray[np.float64]] = None
+        self.regrasp_yaw = 0.0
+        self.regrasp_descent: Optional[float] = None
+        self.T_odom_regrasp_brick = np.eye(4)
         self.home_until = 0.0
         self.leave_xy: Optional[npt.NDArray[np.float64]] = None
         first = jobs[0].colour
@@ -258,7 +277,15 @@ class WallPolicy(NonstopPolicy):
                 p.magnet_error() < w.set_down_tolerance or p.now - p.lower_started > w.lower_timeout),
             "let_go": lambda p: p.in_stage_for() >= w.release_time,
             "withdrawn": lambda p: p.in_stage_for() >= 0.8 and p.control.settled(p.sensors, p.reach_q, 0.1),
-            "inspected": lambda p: p.in_stage_for() >= w.look_settle + w.inspect_time,
+            # an adjustment needs a retry left (the net's pool): without one the placement stands
+            "inspected": lambda p: p.in_stage_for() >= w.look_settle + w.inspect_time and not (
+                p.wants_adjust() and p.net.marking.get("retries_left", 0) > 0),
+            "adjust": lambda p: p.in_stage_for() >= w.look_settle + w.inspect_time and p.wants_adjust(),
+            "regripped": lambda p: p.regrasp_descent is not None and (
+                p.control.magnet_height(p.sensors) < p.regrasp_point[2] + 0.005  # type: ignore[index]
+                or p.now - p.regrasp_descent > w.regrasp_gap / w.lower_speed + 1.0),
+            "reattached": lambda p: p.contact(),
+            "regrip_missed": lambda p: not p.contact() and p.in_stage_for() > w.regrip_time,
             "recovered": lambda p: p.in_stage_for() >= p.cfg.retreat_time,
             "recovered_away": lambda p: p.in_stage_for() >= p.cfg.retreat_time,
         })
@@ -288,6 +315,10 @@ class WallPolicy(NonstopPolicy):
             "let_go": lambda p: p._start_withdraw(),
             "withdrawn": lambda p: p._start_inspect(),
             "inspected": lambda p: p._finish_inspect(),
+            "adjust": lambda p: p._start_regrasp(),
+            "regripped": lambda p: p.control.set_magnet(True),
+            "reattached": lambda p: p._regripped(),
+            "regrip_missed": lambda p: (p.control.set_magnet(False), p._start_withdraw()),
             "recovered": lambda p: p._recovered(),
             "recovered_away": lambda p: p._recovered(),
         })
@@ -588,6 +619,11 @@ class WallPolicy(NonstopPolicy):
                 if fitted:
                     self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
                     self.survey_ok = True
+                elif self.looks_here >= self.wall.survey_max:
+                    # the estimate as it stands (the last fitted survey's, carried by the
+                    # odometry since): an unbounded survey looped to the build's time out
+                    self.wall_view.last_fit = dict(self.wall_view.last_fit, unfitted_surveys=self.looks_here)
+                    self.survey_ok = True
                 else:  # look again
                     self._start_survey(first=False)
 
@@ -670,6 +706,64 @@ class WallPolicy(NonstopPolicy):
             placement.measured_yaw_error_rad = float(abs(wrap_angle(2 * d) / 2))
         self.inspector = None
 
+    def wants_adjust(self) -> bool:
+        """Whether the brick just laid is to be gripped again and placed again: the inspection
+        saw it further off its slot than ``adjust_position`` or ``adjust_yaw`` (measured as
+        :meth:`_finish_inspect` does), a brick up to 1 m long. The retries' pool is the net's."""
+        if self.inspected_pose is None or self.long_brick:
+            return False
+        if sum(p.adjusted for p in self.placements if p.job == self.job) >= self.wall.adjust_max:
+            return False
+        T_slot = self.T_odom_slot()
+        off = float(np.linalg.norm(self.inspected_pose[:2, 3] - T_slot[:2, 3]))
+        d = wrap_angle(planar_yaw(self.inspected_pose) - planar_yaw(T_slot))
+        return off > self.wall.adjust_position or abs(wrap_angle(2 * d) / 2) > self.wall.adjust_yaw
+
+    def _start_regrasp(self) -> None:
+        """The adjustment begins: the placement as measured is kept (``adjusted``), the magnet's
+        target is the laid brick's plate (its top face's centre where the inspection saw it),
+        the yaw of the four quarter turns the arm reaches best."""
+        self._finish_inspect()
+        self.placements[-1].adjusted = True
+        s, T = self.sensors, self.inspected_pose
+        assert T is not None
+        self.regrasp_point = (T @ np.array([0.0, 0.0, self.brick.height / 2, 1.0]))[:3]
+        _, _, k = self.control.grasp_solution(s, self.regrasp_point + [0.0, 0.0, self.wall.regrasp_gap],
+                                              planar_yaw(T))
+        self.regrasp_yaw = wrap_angle(planar_yaw(T) + k * np.pi / 2)
+        self.regrasp_descent = None
+        self.T_odom_regrasp_brick = T.copy()
+
+    def _regripped(self) -> None:
+        """The laid brick is on the magnet again: its pose in the magnet's frame from the
+        inspection's, the carry posture's turn for it, and the place again, straight from here
+        to above its slot (not back to the carry posture first: the brick stays clear of its
+        neighbours, going up as it goes over)."""
+        s = self.sensors
+        T_odom_magnet = s.T_odom_base @ self.robot_kinematics().T_base_magnet(s.arm_q)
+        self.T_magnet_brick = np.linalg.inv(T_odom_magnet) @ self.T_odom_regrasp_brick
+        self.grip_yaw = wrap_angle(planar_yaw(self.T_odom_regrasp_brick) - face_yaw(T_odom_magnet))
+        self.carry_turn, _, _ = self._wrist_turn(s.T_odom_base, s.arm_q, [self._carry_yaw(s) + k * np.pi for k in (0, 1)])
+        self.carry_q = self._carry_solution(s)
+        self._start_place()
+        self._start_hover(s)
+
+    def _regrasp_step(self, s: Sensors) -> None:
+        """Over the laid brick's plate ``regrasp_gap`` up, then down at ``lower_speed`` to
+        ``press`` below it (the magnet is switched on at the plate: ``regripped``)."""
+        assert self.regrasp_point is not None
+        w = self.wall
+        if self.regrasp_descent is None:
+            height = w.regrasp_gap
+        else:
+            height = max(-w.press, w.regrasp_gap - w.lower_speed * (s.time - self.regrasp_descent))
+        q, err = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, self.regrasp_point + [0.0, 0.0, height],
+                                                 yaw=self.regrasp_yaw, rounds=w.ik_rounds)
+        self.reach_q, self.reach_err = q, err
+        self.control.set_arm(q)
+        if self.regrasp_descent is None and self.control.settled(s, q, self.cfg.hover_tolerance):
+            self.regrasp_descent = s.time
+
     # --- the control step ----------------------------------------------------------------------
     def perceive(self, s: Sensors) -> None:
         """The pile's estimator takes the frame only while picking (the survey and the
@@ -724,6 +818,9 @@ class WallPolicy(NonstopPolicy):
             self.reach_q, self.reach_err, self.place_yaw = self._place_pose(s, height, share)
             self.control.set_arm(self.reach_q)
             return self.control.stop()
+        if stage in ("regrasp", "regrip"):
+            self._regrasp_step(s)
+            return self.control.stop()
         if stage in ("release", "withdraw"):
             if stage == "withdraw" and self.reach_q is not None:
                 self.control.set_arm(self.reach_q)
@@ -762,7 +859,8 @@ class WallPolicy(NonstopPolicy):
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
                   self.home_until, self.leave_xy, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
-                  self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose):
+                  self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose,
+                  self.regrasp_point, self.regrasp_yaw, self.regrasp_descent):
             h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
         return h.digest()
 

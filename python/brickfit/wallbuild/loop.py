@@ -207,7 +207,8 @@ def run_build(cfg: BuildConfig, wall: Optional[WallConfig] = None, strategy_conf
             "bricks": bricks, "drops": truth.drops,
             "failures": ([] if stage == "built" else [{"stage": stage, "job": policy.job, "reason": policy.reason}]),
             "placements_measured": [{"job": p.job, "colour": p.colour, "measured_error_m": p.measured_error_m,
-                                     "measured_yaw_error_rad": p.measured_yaw_error_rad, "survey": p.survey}
+                                     "measured_yaw_error_rad": p.measured_yaw_error_rad, "adjusted": p.adjusted,
+                                     "survey": p.survey}
                                     for p in policy.placements],
             "firings": [{"t": f.time, "transition": f.transition} for f in policy.net.log],
             "video_frames": None if film is None else film.frames,
