@@ -10,7 +10,7 @@ Stage places (one token moves through them, as in :mod:`~brickfit.strategy.nets`
 - ``stow``: the arm to the carry posture (magnet over the base, the brick clear of it);
 - ``transport``: drive to the approach point, out from the brick's slot across the wall;
 - ``align``: turn to the wall and drive in to the placing stand-off;
-- ``survey``: the base stopped, the camera looks at the wall's base (its nearer end, then the
+- ``survey``: the base stopped, the camera looks at the wall's base (its nearer end; with a blue brick the
   slot) and the estimate of the base frame is made from what it sees;
 - ``place_hover``: the brick above its slot; ``lower``: straight down onto the slot;
 - ``release``: the magnet off; ``withdraw``: the arm up and back to the look posture;

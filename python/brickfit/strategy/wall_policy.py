@@ -667,6 +667,16 @@ class WallPolicy(NonstopPolicy):
         # wrist mid-range): from a look posture straight over the slot, a blue brick left along
         # the base's heading swept into the base
         self.hover_from, self.hover_arrived = None, None
+        if not self.long_brick and self.carry_q is not None:
+            # the carry posture with its last joint half a turn the other way (the same brick
+            # turned by pi) when that is nearer the wrist as the survey left it: the stow's was
+            # 3.9 rad away after a survey, and the turn back to it stuck (a red brick, seed 1
+            # of the layer without blue, to the time out). Not solved again from the survey's
+            # posture: the IK seeded there put the arm elsewhere and the brick was dropped.
+            limit = float(self.robot_kinematics().arm_upper[5])
+            q, now = self.carry_q.copy(), float(self.sensors.arm_q[5])
+            q[5] = min((v for v in (q[5], q[5] + np.pi, q[5] - np.pi) if abs(v) <= limit), key=lambda v: abs(v - now))
+            self.carry_q = q
         self.reach_q, self.reach_err = self.carry_q, np.inf
 
     def _start_hover(self, s: Sensors) -> None:
