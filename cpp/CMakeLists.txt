@@ -57,6 +57,11 @@ target_compile_options(brickfit_core PRIVATE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
 # GCC 12 reports a false -Warray-bounds inside Eigen's SSE code as instantiated by PCL's SVD
 # transformation estimator (Eigen/PCL headers, not this code).
+# The depth noise repeats numpy's arithmetic operation by operation: no fused multiply-adds
+# (Clang contracts by default; GCC does not in ISO mode, but a -march with FMA may change that).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/depth_noise.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(src/icp.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
 endif()

@@ -6,7 +6,7 @@ edges, holes, grazing planes and out-of-range depth.
 "The same": bit for bit but where the incidence angle's arccos (the C library's in C++,
 numpy's own, vectorised, where the CPU has AVX-512) differs in its last bit and that flips a
 rounding (the lateral shift's, the disparity's): at most 1 in 10,000 pixels. Measured on a
-2-core AVX-512 machine: the angle within 1 ulp, no noisy pixel different."""
+2-core AVX-512 machine: the angle within 1 ulp (the test allows 2), no noisy pixel different."""
 
 import numpy as np
 import pytest

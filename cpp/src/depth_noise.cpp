@@ -103,8 +103,13 @@ void apply_depth_noise(const DepthNoiseModel& model, const double* depth, int h,
         // sigma_l = 0.8 + 0.035 theta / (pi/2 - theta); the pixel takes the (rounded, clipped)
         // shifted pixel's depth, validity and angle
         const double sigma_l = 0.8 + (0.035 * th) / (kHalfPi - th);
-        std::int64_t uu = static_cast<std::int64_t>(std::nearbyint(shift_u[k] * sigma_l)) + j;
-        std::int64_t vv = static_cast<std::int64_t>(std::nearbyint(shift_v[k] * sigma_l)) + i;
+        // the shifts clamped to the image's size before the cast (a NaN, infinite or huge
+        // draw would make it undefined; a valid one is never changed: the index is clipped after)
+        const double reach = static_cast<double>(w) + static_cast<double>(h);
+        const double du = std::fmin(std::fmax(std::nearbyint(shift_u[k] * sigma_l), -reach), reach);
+        const double dv = std::fmin(std::fmax(std::nearbyint(shift_v[k] * sigma_l), -reach), reach);
+        std::int64_t uu = static_cast<std::int64_t>(du) + j;
+        std::int64_t vv = static_cast<std::int64_t>(dv) + i;
         uu = uu < 0 ? 0 : (uu > w - 1 ? w - 1 : uu);
         vv = vv < 0 ? 0 : (vv > h - 1 ? h - 1 : vv);
         const std::ptrdiff_t source = static_cast<std::ptrdiff_t>(vv * w + uu);

@@ -114,7 +114,10 @@ TEST(DepthNoise, LateralJitterTakesANearbyPixelsDepth) {
     EXPECT_EQ(out[i * kW + 5], 1.0f);  // far from the step: the same depth either way
     moved += out[i * kW + 39] == 2.0f;
   }
-  EXPECT_GT(moved, 5);   // sigma_l 0.8 px: about a quarter of the step's pixels take the far side
+  // beside the step the surface seems to fall away at a grazing angle: sigma_l is ~2 px there
+  // (0.8 px face-on) and the incidence cut-off takes some pixels; of the rest, a share take the
+  // far side's depth
+  EXPECT_GT(moved, 5);
   EXPECT_LT(moved, 40);
 }
 

@@ -150,7 +150,7 @@ class Placement:
     survey: dict[str, Any]
     measured_error_m: Optional[float] = None
     measured_yaw_error_rad: Optional[float] = None
-    adjusted: bool = False  # gripped again and placed again after this measurement
+    adjusted: bool = False  # an adjustment (grip again, place again) began after this measurement
 
 
 class WallPolicy(NonstopPolicy):
@@ -318,7 +318,7 @@ class WallPolicy(NonstopPolicy):
             "adjust": lambda p: p._start_regrasp(),
             "regripped": lambda p: p.control.set_magnet(True),
             "reattached": lambda p: p._regripped(),
-            "regrip_missed": lambda p: (p.control.set_magnet(False), p._start_withdraw()),
+            "regrip_missed": lambda p: p._regrip_missed(),
             "recovered": lambda p: p._recovered(),
             "recovered_away": lambda p: p._recovered(),
         })
@@ -620,9 +620,11 @@ class WallPolicy(NonstopPolicy):
                     self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
                     self.survey_ok = True
                 elif self.looks_here >= self.wall.survey_max:
-                    # the estimate as it stands (the last fitted survey's, carried by the
-                    # odometry since): an unbounded survey looped to the build's time out
+                    # the estimate as it stands (the last fit's, carried by the odometry
+                    # since; the map's prior before the first): an unbounded survey looped to
+                    # the build's time out
                     self.wall_view.last_fit = dict(self.wall_view.last_fit, unfitted_surveys=self.looks_here)
+                    self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
                     self.survey_ok = True
                 else:  # look again
                     self._start_survey(first=False)
@@ -750,6 +752,7 @@ class WallPolicy(NonstopPolicy):
         to above its slot (not back to the carry posture first: the brick stays clear of its
         neighbours, going up as it goes over)."""
         s = self.sensors
+        self.up_since = self.contact_lost_since = None  # the lift's watch starts afresh (as _start_lift's)
         T_odom_magnet = s.T_odom_base @ self.robot_kinematics().T_base_magnet(s.arm_q)
         self.T_magnet_brick = np.linalg.inv(T_odom_magnet) @ self.T_odom_regrasp_brick
         self.grip_yaw = wrap_angle(planar_yaw(self.T_odom_regrasp_brick) - face_yaw(T_odom_magnet))
@@ -757,6 +760,14 @@ class WallPolicy(NonstopPolicy):
         self.carry_q = self._carry_solution(s)
         self._start_place()
         self._start_hover(s)
+
+    def _regrip_missed(self) -> None:
+        """No contact on the laid brick's plate: the magnet off, the arm up, and the brick
+        looked at again (its measurement a new placement record: the one before keeps its
+        ``adjusted``, the adjustment began after it)."""
+        self.control.set_magnet(False)
+        self._start_withdraw()
+        self.placements.append(Placement(self.job, self.jobs[self.job].colour, dict(self.wall_view.last_fit)))
 
     def _regrasp_step(self, s: Sensors) -> None:
         """Over the laid brick's plate ``regrasp_gap`` up, then down at ``lower_speed`` to
@@ -870,7 +881,8 @@ class WallPolicy(NonstopPolicy):
                   self.home_until, self.leave_xy, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose,
-                  self.regrasp_point, self.regrasp_yaw, self.regrasp_descent):
+                  self.regrasp_point, self.regrasp_yaw, self.regrasp_descent, self.T_odom_regrasp_brick,
+                  repr([vars(p) for p in self.placements]), repr(self.wall_view.last_fit)):
             h.update(v.tobytes() if isinstance(v, np.ndarray) else repr(v).encode())
         return h.digest()
 
