@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'ColourComponent', 'ColourLabeller', 'Estimate', 'HsvRange', 'INFEASIBLE', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MAX_COORDINATE', 'MODES', 'ModelConfig', 'MultiTargetConfig', 'MultiTargetTracker', 'PartFitConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'boxes_overlap', 'brick_count', 'default_T_world_camera', 'face_support', 'fit_parts', 'generate_model', 'icp', 'icp_to_brick', 'initial_pose', 'initial_yaw', 'linear_sum_assignment', 'long_axis_angle', 'mahalanobis3', 'pose_to_transform', 'refine_pose', 'silhouette', 'split_footprint', 'thin_by_area', 'transform_to_pose', 'view_angle']
+__all__: list[str] = ['Brick', 'COLOURS', 'CameraIntrinsics', 'ColourComponent', 'ColourLabeller', 'Estimate', 'HsvRange', 'INFEASIBLE', 'IcpConfig', 'IcpResult', 'KalmanConfig', 'KalmanFilter', 'MAX_COORDINATE', 'MODES', 'ModelConfig', 'MultiTargetConfig', 'MultiTargetTracker', 'PartFitConfig', 'RefineConfig', 'RefineResult', 'SegmentationResult', 'Segmenter', 'Tracker', 'TrackerConfig', 'apply_depth_noise', 'boxes_overlap', 'brick_count', 'default_T_world_camera', 'face_support', 'fit_parts', 'generate_model', 'icp', 'icp_to_brick', 'incidence_angle', 'initial_pose', 'initial_yaw', 'linear_sum_assignment', 'long_axis_angle', 'mahalanobis3', 'pose_to_transform', 'refine_pose', 'silhouette', 'split_footprint', 'thin_by_area', 'transform_to_pose', 'view_angle']
 class CameraIntrinsics:
     def __init__(self, fx: typing.SupportsFloat | typing.SupportsIndex = 525.0, fy: typing.SupportsFloat | typing.SupportsIndex = 525.0, cx: typing.SupportsFloat | typing.SupportsIndex = 319.5, cy: typing.SupportsFloat | typing.SupportsIndex = 239.5, width: typing.SupportsInt | typing.SupportsIndex = 640, height: typing.SupportsInt | typing.SupportsIndex = 480) -> None:
         """
@@ -864,6 +864,10 @@ class MultiTargetTracker:
         """
     def reset(self) -> None:
         ...
+def apply_depth_noise(depth: typing.Any, fx: typing.SupportsFloat | typing.SupportsIndex, fy: typing.SupportsFloat | typing.SupportsIndex, cx: typing.SupportsFloat | typing.SupportsIndex, cy: typing.SupportsFloat | typing.SupportsIndex, shift_u: typing.Any, shift_v: typing.Any, axial_draws: typing.Any, baseline: typing.SupportsFloat | typing.SupportsIndex, disparity_step: typing.SupportsFloat | typing.SupportsIndex, min_range: typing.SupportsFloat | typing.SupportsIndex, max_range: typing.SupportsFloat | typing.SupportsIndex, max_incidence: typing.SupportsFloat | typing.SupportsIndex, lateral: bool, axial: bool, quantise: bool) -> numpy.typing.NDArray[numpy.float32]:
+    """
+    The Kinect-like noisy depth (float32, 0 = no data) of a float64 depth image; the draws (standard normal, the depth's shape) for the parts the model uses, None for the others.
+    """
 def boxes_overlap(T_a: typing.Any, T_b: typing.Any, brick: Brick, share: typing.SupportsFloat | typing.SupportsIndex = 0.25) -> bool:
     """
     Whether two boxes of the brick's size overlap by more than `share` of a footprint (each measured in the other's frame, the larger taken).
@@ -889,6 +893,10 @@ def icp(scene_camera: typing.Any, model_brick: typing.Any, T_camera_brick_guess:
 def icp_to_brick(scene_camera: typing.Any, brick: Brick, T_camera_brick_guess: typing.Any, model_config: ModelConfig = ..., config: IcpConfig = ...) -> IcpResult:
     """
     The tracker's registration step: the model generated at the guess (eq. 1-2), with its face grids for the correspondences, and ICP from the guess.
+    """
+def incidence_angle(depth: typing.Any, fx: typing.SupportsFloat | typing.SupportsIndex, fy: typing.SupportsFloat | typing.SupportsIndex, cx: typing.SupportsFloat | typing.SupportsIndex, cy: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Each pixel's angle (rad) between its ray and the surface normal (float64 depth, 0 = none).
     """
 def initial_pose(points_camera: typing.Any, R_world_camera: typing.Any, yaw: typing.SupportsFloat | typing.SupportsIndex, brick: Brick, model: ModelConfig = ...) -> numpy.typing.NDArray[numpy.float64]:
     ...
