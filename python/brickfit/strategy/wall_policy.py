@@ -301,7 +301,7 @@ class WallPolicy(NonstopPolicy):
 
         def on_attached(p: "WallPolicy") -> None:
             attached(p)
-            p._remember_grip()
+            p._remember_grip(p.estimator.T_odom_brick, p.grasp_yaw)
 
         actions.update({
             "next_brick": lambda p: p._next_brick(),
@@ -345,12 +345,14 @@ class WallPolicy(NonstopPolicy):
         self.estimator.restart()
         self.home_until = self.now + self.wall.home_time
 
-    def _remember_grip(self) -> None:
-        """The brick in the magnet's frame, from the last estimate before the grip."""
+    def _remember_grip(self, T_odom_brick: npt.NDArray[np.float64], tool_yaw: float) -> None:
+        """The brick in the magnet's frame, from its pose ``T_odom_brick`` at the grip (the
+        pick's last estimate, or the inspection's for an adjustment), and the brick's yaw less
+        the tool's ``tool_yaw``."""
         s = self.sensors
         T_odom_magnet = s.T_odom_base @ self.robot_kinematics().T_base_magnet(s.arm_q)
-        self.T_magnet_brick = np.linalg.inv(T_odom_magnet) @ self.estimator.T_odom_brick
-        self.grip_yaw = wrap_angle(planar_yaw(self.estimator.T_odom_brick) - self.grasp_yaw)
+        self.T_magnet_brick = np.linalg.inv(T_odom_magnet) @ T_odom_brick
+        self.grip_yaw = wrap_angle(planar_yaw(T_odom_brick) - tool_yaw)
 
     def stow_share(self, s: Sensors) -> float:
         """How far along its straight line the stow's target is (1: at the carry posture)."""
@@ -708,28 +710,33 @@ class WallPolicy(NonstopPolicy):
         self.inspector = brickfit.MultiTracker(self.camera, bricks=[self.brick])
         self.inspected_pose = None
 
+    def _inspected_error(self) -> Optional[tuple[float, float]]:
+        """The inspected brick off its slot: (m in the ground plane, |yaw| rad modulo a half
+        turn), or None when the inspection did not see it."""
+        if self.inspected_pose is None:
+            return None
+        T_slot = self.T_odom_slot()
+        d = wrap_angle(planar_yaw(self.inspected_pose) - planar_yaw(T_slot))
+        return (float(np.linalg.norm(self.inspected_pose[:2, 3] - T_slot[:2, 3])),
+                float(abs(wrap_angle(2 * d) / 2)))
+
     def _finish_inspect(self) -> None:
         self.leave_xy = self.T_odom_slot()[:2, 3].copy()
-        placement = self.placements[-1]
-        if self.inspected_pose is not None:
-            T_slot = self.T_odom_slot()
-            placement.measured_error_m = float(np.linalg.norm(self.inspected_pose[:2, 3] - T_slot[:2, 3]))
-            d = wrap_angle(planar_yaw(self.inspected_pose) - planar_yaw(T_slot))
-            placement.measured_yaw_error_rad = float(abs(wrap_angle(2 * d) / 2))
+        error = self._inspected_error()
+        if error is not None:
+            self.placements[-1].measured_error_m, self.placements[-1].measured_yaw_error_rad = error
         self.inspector = None
 
     def wants_adjust(self) -> bool:
         """Whether the brick just laid is to be gripped again and placed again: the inspection
-        saw it further off its slot than ``adjust_position`` or ``adjust_yaw`` (measured as
-        :meth:`_finish_inspect` does), a brick up to 1 m long. The retries' pool is the net's."""
-        if self.inspected_pose is None or self.long_brick:
+        saw it further off its slot than ``adjust_position`` or ``adjust_yaw``
+        (:meth:`_inspected_error`), a brick up to 1 m long. The retries' pool is the net's."""
+        error = self._inspected_error()
+        if error is None or self.long_brick:
             return False
         if sum(p.adjusted for p in self.placements if p.job == self.job) >= self.wall.adjust_max:
             return False
-        T_slot = self.T_odom_slot()
-        off = float(np.linalg.norm(self.inspected_pose[:2, 3] - T_slot[:2, 3]))
-        d = wrap_angle(planar_yaw(self.inspected_pose) - planar_yaw(T_slot))
-        return off > self.wall.adjust_position or abs(wrap_angle(2 * d) / 2) > self.wall.adjust_yaw
+        return error[0] > self.wall.adjust_position or error[1] > self.wall.adjust_yaw
 
     def _start_regrasp(self) -> None:
         """The adjustment begins: the placement as measured is kept (``adjusted``), the magnet's
@@ -753,9 +760,7 @@ class WallPolicy(NonstopPolicy):
         neighbours, going up as it goes over)."""
         s = self.sensors
         self.up_since = self.contact_lost_since = None  # the lift's watch starts afresh (as _start_lift's)
-        T_odom_magnet = s.T_odom_base @ self.robot_kinematics().T_base_magnet(s.arm_q)
-        self.T_magnet_brick = np.linalg.inv(T_odom_magnet) @ self.T_odom_regrasp_brick
-        self.grip_yaw = wrap_angle(planar_yaw(self.T_odom_regrasp_brick) - face_yaw(T_odom_magnet))
+        self._remember_grip(self.T_odom_regrasp_brick, self._magnet_yaw(s))
         self.carry_turn, _, _ = self._wrist_turn(s.T_odom_base, s.arm_q, [self._carry_yaw(s) + k * np.pi for k in (0, 1)])
         self.carry_q = self._carry_solution(s)
         self._start_place()
