@@ -215,6 +215,12 @@ def test_a_laid_neighbours_facing_end_gives_the_shift_along():
     assert neighbour_shift(pts_odom[:20], T_odom_wall, T_wall_slot, length, 1) is None
     far = T_odom_wall @ planar_transform(3.0, 0.2, 0.0, 0.0)
     assert neighbour_shift(pts_odom, T_odom_wall, np.linalg.inv(T_odom_wall) @ far, length, 1) is None
+    # the map 40 cm off along (the odometry's drift over a trip): found only with the reach
+    off = T_wall_slot @ planar_transform(-0.4, 0.0, 0.0, 0.0)
+    shift = neighbour_shift(pts_odom, T_odom_wall, off, length, 1, reach=0.5)
+    assert shift is not None and abs(shift - (0.4 + true_shift)) < 0.005, shift
+    short = neighbour_shift(pts_odom, T_odom_wall, off, length, 1)  # the window cuts the brick
+    assert short is None or abs(short - (0.4 + true_shift)) > 0.1, short
 
 
 @pytest.mark.parametrize("q6", [-2.9, -1.0, 0.4, 2.8])

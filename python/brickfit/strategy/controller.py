@@ -153,10 +153,11 @@ class MotionController:
         return 0.0
 
     # --- arm ---------------------------------------------------------------------------------
-    def look_at(self, s: Sensors, target: npt.ArrayLike, eye: Optional[tuple[float, float]] = None) -> None:
+    def look_at(self, s: Sensors, target: npt.ArrayLike, eye: Optional[tuple[float, float]] = None
+                ) -> npt.NDArray[np.float64]:
         """The camera's look posture: the eye above and out from the shoulder, towards the
         target, looking at it. ``eye``: (out, up) in metres, else the config's (``eye_out``,
-        ``eye_up``)."""
+        ``eye_up``). Returns the joint angles commanded."""
         Tb = s.T_odom_base
         target = np.asarray(target, dtype=np.float64)
         shoulder = Tb[:3, :3] @ np.asarray(self.cfg.shoulder) + Tb[:3, 3]
@@ -166,6 +167,7 @@ class MotionController:
         eye = shoulder + np.array([out * d_h[0], out * d_h[1], up])
         q, _ = self.robot.kinematics.solve_ik(Tb, s.arm_q, eye, tool_axis=target - eye, yaw=0.0)
         self.set_arm(q)
+        return q
 
     def grasp_solution(self, s: Sensors, point: npt.ArrayLike, yaw: float, turns: tuple[int, ...] = (0, 1, 2, 3)
                        ) -> tuple[npt.NDArray[np.float64], float, int]:

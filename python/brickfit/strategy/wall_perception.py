@@ -274,13 +274,13 @@ def neighbour_points(frame: CameraFrame, camera: brickfit.CameraIntrinsics, bric
 
 
 def neighbour_shift(points_odom: npt.ArrayLike, T_odom_wall: npt.ArrayLike, T_wall_neighbour: npt.ArrayLike,
-                    length: float, side: int, height: float = 0.2) -> Optional[float]:
+                    length: float, side: int, height: float = 0.2, reach: float = 0.15) -> Optional[float]:
     """How far along the segment (m, wall frame x) a laid brick's end facing the next slot
     lies from where the wall estimate puts it: the brick's slot ``T_wall_neighbour`` (its
     centre), its ``length`` and ``height``, the facing end on ``side`` (+1: its larger x). From
     its points (odometry frame) over its footprint (across within 0.12 m of its slot, from 1 cm
     above its bottom to 5 cm above its top, along within
-    0.15 m beyond its ends): the facing end is their END_PERCENTILE along. None when fewer than
+    ``reach`` beyond its ends): the facing end is their END_PERCENTILE along. None when fewer than
     NEIGHBOUR_MIN_POINTS lie within END_BAND of it. The next brick is placed relative to it
     where the segment's end cannot be seen (a blue brick held)."""
     p = np.asarray(points_odom, dtype=np.float64).reshape(-1, 3)
@@ -291,7 +291,7 @@ def neighbour_shift(points_odom: npt.ArrayLike, T_odom_wall: npt.ArrayLike, T_wa
     slot = np.asarray(T_wall_neighbour, dtype=np.float64)[:3, 3]
     keep = ((np.abs(q[:, 1] - slot[1]) < 0.12) & (q[:, 2] > slot[2] - height / 2 + 0.01)
             & (q[:, 2] < slot[2] + height / 2 + 0.05)
-            & (np.abs(q[:, 0] - slot[0]) < length / 2 + 0.15))
+            & (np.abs(q[:, 0] - slot[0]) < length / 2 + reach))
     x = side * q[keep, 0]
     if len(x) < NEIGHBOUR_MIN_POINTS:
         return None

@@ -72,7 +72,13 @@ class WallConfig:
     stow_speed: float = 0.3         # m/s, the magnet from the lift to the carry posture
     carry_speed: float = 0.6        # m/s with a brick
     carry_speed_long: float = 0.4   # m/s with a brick longer than 1 m (blue)
-    look_settle: float = 0.6        # s the arm takes to aim the camera before frames are pooled
+    # s: a look's frames are pooled from look_settle on once the arm is within look_tolerance
+    # (rad, each joint) of its look posture, or from look_settle_max on whatever: pooled after a
+    # fixed 0.6 s, the inspection's frames were taken with the camera still rising (from 0.23 m
+    # to 0.59 m up), too near for the depth, and it missed the green bricks (layer without blue)
+    look_settle: float = 0.6
+    look_tolerance: float = 0.03
+    look_settle_max: float = 2.5
     look_frames: int = 6            # frames pooled per look
     end_tries: int = 3              # surveys that must see the end before one without it is taken
     end_scan: float = 0.6           # m: the end is also looked for this far either side
@@ -105,13 +111,15 @@ class WallConfig:
     ik_rounds: int = 8
     # rad: the wrist's last joint kept this far from its limits (+-3.1 rad) where a turn allows
     wrist_margin: float = 1.0
-    # m: a laid neighbour the inspection found within this of its slot is the position along's
-    # reference where the segment's end is not looked for; a shift beyond neighbour_max_shift is
-    # not believed
+    # m: a laid neighbour (unless the inspection found it further than this off its slot) is
+    # the position along's reference where the segment's end is not looked for (a blue brick
+    # held: without it the position along was the odometry's since the last end seen, 8.5 cm
+    # off in a green, blue build, seed 1; 1.3 cm with it); a shift beyond neighbour_max_shift
+    # is not believed (the odometry's heading drift put the map 43 cm off along at a blue slot
+    # after a trip to the piles, build seed 1 of the layer)
     neighbour_found: float = 0.05
-    neighbour_max_shift: float = 0.3
-    # off by default: checked on synthetic points only, not yet in a build (docs/wall.md)
-    neighbour_along: bool = False
+    neighbour_max_shift: float = 0.5
+    neighbour_along: bool = True
     leave_distance: float = 1.4    # m from the slot the base backs out to before it turns for the pile
     home_time: float = 1.5          # s with the arm going to HOME_Q before a search
     release_time: float = 0.4       # s with the magnet off before the arm withdraws
@@ -130,6 +138,16 @@ class WallConfig:
     regrip_time: float = 1.0        # s with the magnet on the plate before it counts as missed
     adjust_max: int = 1             # adjustments of one brick at most
     retries: int = 4                # in all, for the whole build
+
+
+# m: a look posture is scored by how much of the segment this far either side of its target
+# along the segment the held brick leaves in view (``_survey_q``), weighed STRETCH_WEIGHT
+# against the share of the image the brick covers: scored without it (the same full-layer
+# builds, seed 1), the green brick's survey saw 0.59 m of the near edge (0.6 needed) six times
+# and the blue brick's look at its neighbour's end did not see it; with it both did
+EDGE_STRETCH = 0.4
+STRETCH_WEIGHT = 2.0
+INSPECT_VISIBLE = 0.3  # the share of a laid brick's silhouette in its colour that is not occluded
 
 
 @dataclass(frozen=True)
@@ -185,6 +203,9 @@ class WallPolicy(NonstopPolicy):
         self.look_since = 0.0
         self.look_pooled = 0
         self.look_q: Optional[npt.NDArray[np.float64]] = None
+        self.look_aimed: Optional[float] = None      # when the survey's look was aimed (_aimed)
+        self.inspect_q: Optional[npt.NDArray[np.float64]] = None
+        self.inspect_aimed: Optional[float] = None   # when the inspection's look was aimed
         self.T_magnet_brick = np.eye(4)
         self.survey_ok = False
         self.survey_tries = 0
@@ -278,9 +299,9 @@ class WallPolicy(NonstopPolicy):
             "let_go": lambda p: p.in_stage_for() >= w.release_time,
             "withdrawn": lambda p: p.in_stage_for() >= 0.8 and p.control.settled(p.sensors, p.reach_q, 0.1),
             # an adjustment needs a retry left (the net's pool): without one the placement stands
-            "inspected": lambda p: p.in_stage_for() >= w.look_settle + w.inspect_time and not (
+            "inspected": lambda p: p.inspected_enough() and not (
                 p.wants_adjust() and p.net.marking.get("retries_left", 0) > 0),
-            "adjust": lambda p: p.in_stage_for() >= w.look_settle + w.inspect_time and p.wants_adjust(),
+            "adjust": lambda p: p.inspected_enough() and p.wants_adjust(),
             "regripped": lambda p: p.regrasp_descent is not None and (
                 p.control.magnet_height(p.sensors) < p.regrasp_point[2] + 0.005  # type: ignore[index]
                 or p.now - p.regrasp_descent > w.regrasp_gap / w.lower_speed + 1.0),
@@ -467,6 +488,7 @@ class WallPolicy(NonstopPolicy):
         self.wall_view.start_survey()
         self.neighbour_pts = []
         self.look_phase, self.look_since, self.look_pooled, self.look_q = 0, self.now, 0, None
+        self.look_aimed = None
         self.survey_ok = False
 
     def _slot_and_end(self) -> tuple[float, float]:
@@ -484,13 +506,15 @@ class WallPolicy(NonstopPolicy):
         return end if abs(x - end) <= self.wall.end_view and not self.long_brick else None
 
     def _neighbour(self) -> Optional[int]:
-        """The job laid just before this one beside its slot (the same layer), when the
-        inspection after its release found it on its slot (within ``neighbour_found``); else None."""
+        """The job laid just before this one beside its slot (the same layer), unless the
+        inspection after its release measured it further than ``neighbour_found`` off its slot
+        (an inspection that did not see it is no reason to distrust it: the inspection missed
+        the green neighbour of the blue brick in a build, seed 1); else None."""
         j = self.job - 1
         if j < 0 or abs(self.jobs[j].T_wall_slot[2, 3] - self.jobs[self.job].T_wall_slot[2, 3]) > 0.05:
             return None
-        seen = [p for p in self.placements if p.job == j and p.measured_error_m is not None]
-        return j if seen and seen[-1].measured_error_m < self.wall.neighbour_found else None  # type: ignore[operator]
+        seen = [p.measured_error_m for p in self.placements if p.job == j and p.measured_error_m is not None]
+        return j if not seen or seen[-1] < self.wall.neighbour_found else None
 
     def _along_from_neighbour(self) -> None:
         """The position along the segment from the laid neighbour's facing end (its points
@@ -504,7 +528,7 @@ class WallPolicy(NonstopPolicy):
         side = 1 if other.T_wall_slot[0, 3] < job.T_wall_slot[0, 3] else -1
         shift = neighbour_shift(np.concatenate(self.neighbour_pts), self.wall_view.T_odom_wall, other.T_wall_slot,
                                 brickfit.Brick.mbzirc(other.colour).length, side,
-                                brickfit.Brick.mbzirc(other.colour).height)
+                                brickfit.Brick.mbzirc(other.colour).height, self.wall.neighbour_max_shift)
         self.wall_view.last_fit["neighbour_shift_m"] = shift
         if shift is not None and abs(shift) < self.wall.neighbour_max_shift:
             self.wall_view.T_odom_wall = self.wall_view.T_odom_wall @ planar_transform(shift, 0.0, 0.0, 0.0)
@@ -536,6 +560,13 @@ class WallPolicy(NonstopPolicy):
                     targets.append(self.wall_view.T_odom_wall @ np.array([end + d, 0.0, 0.0, 1.0]))
         if end is None:
             targets.append(self.wall_view.T_odom_wall @ np.array([x, self._edge_y(), 0.0, 1.0]))
+            nb = self._neighbour() if self.wall.neighbour_along else None
+            if nb is not None:  # the laid neighbour's end that faces the slot, at its top
+                other = self.jobs[nb]
+                side = 1 if other.T_wall_slot[0, 3] < x else -1
+                length = brickfit.Brick.mbzirc(other.colour).length
+                targets.append(self.wall_view.T_odom_wall @ other.T_wall_slot
+                               @ np.array([side * length / 2, 0.0, 0.0, 1.0]))
         return [t[:3] for t in targets]
 
     def _survey_q(self, s: Sensors, target: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -545,7 +576,9 @@ class WallPolicy(NonstopPolicy):
         rolled about the tool axis in eighths of a turn, the one whose image shows the target
         clear of the brick (the brick's corners projected by the kinematic model) and the brick
         clear of the robot (ahead of ``survey_front`` or above ``survey_above``) and the wrist's last joint clear of
-        its limits (``wrist_margin``), with the least of the image covered."""
+        its limits (``wrist_margin``), with the most of the segment's stretch through the target
+        (``EDGE_STRETCH`` either side) clear of the brick and the least of the image covered;
+        the n-th survey at one stand-off takes the n-th best of the rolls (each roll's best)."""
         kin, Tb = self.robot_kinematics(), s.T_odom_base
         shoulder = Tb[:3, :3] @ np.asarray(self.cfg.shoulder) + Tb[:3, 3]
         d = target - shoulder
@@ -558,11 +591,17 @@ class WallPolicy(NonstopPolicy):
         corners = np.array([[sx * half[0], sy * half[1], sz * half[2], 1.0]
                             for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]).T
         cam = self.camera
-        best = None
+        # the stretch of the segment through the target, along it: the survey fits the edge's
+        # line over it, and the held brick (always in the image's lower part) hid it in postures
+        # chosen by the target alone (the near edge's bins spanned 0.59 m, the fit refused six
+        # surveys in a row: a green brick 1.07 m from the segment's end, build seed 1)
+        along = self.wall_view.T_odom_wall[:3, 0]
+        stretch = np.array([[*(target + d * along), 1.0] for d in np.linspace(-EDGE_STRETCH, EDGE_STRETCH, 9)]).T
+        best: dict[int, tuple[float, npt.NDArray[np.float64]]] = {}  # per roll, its best posture
         for below in np.radians([0.0, 8.0, 14.0, 20.0]):
             e = elev - below
             axis = np.array([d_h[0] * np.cos(e), d_h[1] * np.cos(e), np.sin(e)])
-            for yaw in np.arange(8) * np.pi / 4:
+            for roll, yaw in enumerate(np.arange(8) * np.pi / 4):
                 q, _ = kin.solve_ik(Tb, s.arm_q, eye, tool_axis=axis, yaw=float(yaw))
                 T_cam_odom = np.linalg.inv(Tb @ kin.T_base_camera(q))
                 brick = T_cam_odom @ Tb @ kin.T_base_magnet(q) @ self.T_magnet_brick @ corners
@@ -585,10 +624,23 @@ class WallPolicy(NonstopPolicy):
                              or np.any(height < 0.05))
                 # and (a long brick) the wrist's last joint clear of its limits
                 tight = self.long_brick and float(kin.arm_upper[5]) - abs(q[5]) < self.wall.wrist_margin
-                score = covered + (0.0 if inside and clear else 10.0) + (5.0 if clash or tight else 0.0)
-                if best is None or score < best[0]:
-                    best = (score, q)
-        return best[1] if best is not None else kin.solve_ik(Tb, s.arm_q, eye, tool_axis=ray)[0]
+                # the share of the stretch in the image and clear of the brick's box
+                e = T_cam_odom @ stretch
+                eu, ev = cam.fx * e[0] / np.maximum(e[2], 1e-6) + cam.cx, cam.fy * e[1] / np.maximum(e[2], 1e-6) + cam.cy
+                seen = ((e[2] > 0.1) & (eu >= 0) & (eu < cam.width) & (ev >= 0) & (ev < cam.height)
+                        & ~((eu >= lo_u) & (eu <= hi_u) & (ev >= lo_v) & (ev <= hi_v)))
+                score = (covered + STRETCH_WEIGHT * (1.0 - float(np.mean(seen))) + (0.0 if inside and clear else 10.0)
+                         + (5.0 if clash or tight else 0.0))
+                if roll not in best or score < best[roll][0]:
+                    best[roll] = (score, q)
+        if not best:
+            return kin.solve_ik(Tb, s.arm_q, eye, tool_axis=ray)[0]
+        # a survey looked at again from the same stand-off takes the next roll's best: the same
+        # posture again saw the same (the held brick over the segment's end, three surveys in a
+        # row: a green brick, build seed 1)
+        ranked = sorted(best.values(), key=lambda x: x[0])
+        good = [x for x in ranked if x[0] < 5.0] or [x for x in ranked if x[0] < 10.0] or ranked[:1]
+        return good[self.looks_here % len(good)][1]
 
     def _survey_step(self, s: Sensors) -> None:
         targets = self._look_targets()
@@ -597,7 +649,8 @@ class WallPolicy(NonstopPolicy):
         if self.look_q is None:
             self.look_q = self._survey_q(s, targets[self.look_phase])
         self.control.set_arm(self.look_q)
-        if s.time - self.look_since < self.wall.look_settle:
+        self.look_aimed = self._aimed(s, self.look_q, self.look_since, self.look_aimed)
+        if self.look_aimed is None:
             return
         if s.frame is not None:
             self.wall_view.observe(s.frame)
@@ -607,7 +660,7 @@ class WallPolicy(NonstopPolicy):
             self.look_pooled += 1
         if self.look_pooled >= self.wall.look_frames:
             self.look_phase += 1
-            self.look_since, self.look_pooled, self.look_q = s.time, 0, None
+            self.look_since, self.look_pooled, self.look_q, self.look_aimed = s.time, 0, None, None
             if self.look_phase == len(targets):
                 wanted = self._end_wanted()
                 fitted = self.wall_view.fit(wanted, self._edge())
@@ -706,9 +759,31 @@ class WallPolicy(NonstopPolicy):
         self.reach_q, _ = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, p, yaw=self.place_yaw,
                                                            rounds=self.wall.ik_rounds)
 
+    def _aimed(self, s: Sensors, q: Optional[npt.NDArray[np.float64]], since: float, aimed: Optional[float]
+               ) -> Optional[float]:
+        """When a look commanded at ``since`` towards joint angles ``q`` was aimed: ``aimed``
+        if it already was, now once ``look_settle`` has passed and the arm is within
+        ``look_tolerance`` of ``q`` or ``look_settle_max`` has passed, else None."""
+        if aimed is not None:
+            return aimed
+        t, w = s.time - since, self.wall
+        if t >= w.look_settle and (self.control.settled(s, q, w.look_tolerance) or t >= w.look_settle_max):
+            return s.time
+        return None
+
+    def inspected_enough(self) -> bool:
+        """Whether the inspection has had ``inspect_time`` of frames since its look was aimed."""
+        return self.inspect_aimed is not None and self.now - self.inspect_aimed >= self.wall.inspect_time
+
     def _start_inspect(self) -> None:
-        self.inspector = brickfit.MultiTracker(self.camera, bricks=[self.brick])
+        # from above the magnet's plate covers most of a laid brick's top (PLATE_SHARE 0.8 of
+        # its length and width), so a third of its silhouette in its colour is a brick in plain
+        # view, not an occluded one (the tracker's default 0.75 left 3 laid red bricks of 7
+        # "occluded", never valid: build seed 1)
+        self.inspector = brickfit.MultiTracker(self.camera, bricks=[self.brick],
+                                               config=brickfit.MultiConfig(occluded_below=INSPECT_VISIBLE))
         self.inspected_pose = None
+        self.inspect_q, self.inspect_aimed = None, None
 
     def _inspected_error(self) -> Optional[tuple[float, float]]:
         """The inspected brick off its slot: (m in the ground plane, |yaw| rad modulo a half
@@ -804,10 +879,15 @@ class WallPolicy(NonstopPolicy):
         rendered with its noise is most of a step's cost."""
         stage = self.stage()
         lead = 0.1  # s, a few control steps
-        if stage == "survey":
-            return self.now - self.look_since >= self.wall.look_settle - lead
-        if stage == "inspect":
-            return self.in_stage_for() >= self.wall.look_settle - lead
+        if stage in ("survey", "inspect"):
+            since, q, aimed = ((self.look_since, self.look_q, self.look_aimed) if stage == "survey"
+                               else (self.now - self.in_stage_for(), self.inspect_q, self.inspect_aimed))
+            if aimed is not None or self.sensors is None:
+                return aimed is not None
+            w = self.wall
+            t = self.now - since
+            return t >= w.look_settle - lead and (self.control.settled(self.sensors, q, 2 * w.look_tolerance)
+                                                   or t >= w.look_settle_max - lead)
         return stage in WALL_FRAME_STAGES and self.estimator.running
 
     def _activity(self, stage: str, s: Sensors) -> float:
@@ -852,8 +932,9 @@ class WallPolicy(NonstopPolicy):
                 self.control.set_arm(self.reach_q)
             return self.control.stop()
         if stage == "inspect":
-            self.control.look_at(s, self.T_odom_slot()[:3, 3], w.inspect_eye)
-            if s.frame is not None and self.inspector is not None and self.in_stage_for() >= w.look_settle:
+            self.inspect_q = self.control.look_at(s, self.T_odom_slot()[:3, 3], w.inspect_eye)
+            self.inspect_aimed = self._aimed(s, self.inspect_q, s.time - self.in_stage_for(), self.inspect_aimed)
+            if s.frame is not None and self.inspector is not None and self.inspect_aimed is not None:
                 tracks = self.inspector.update(s.frame.rgb, s.frame.depth, s.frame.T_odom_camera, s.frame.stamp)
                 target = self.T_odom_slot()[:3, 3]
                 near = [t for t in tracks if t.valid and np.linalg.norm(t.T_world_brick[:2, 3] - target[:2]) < 0.15]
@@ -883,7 +964,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.leave_xy, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since,
+                  self.home_until, self.leave_xy, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose,
                   self.regrasp_point, self.regrasp_yaw, self.regrasp_descent, self.T_odom_regrasp_brick,
