@@ -219,8 +219,7 @@ def test_a_laid_neighbours_facing_end_gives_the_shift_along():
     off = T_wall_slot @ planar_transform(-0.4, 0.0, 0.0, 0.0)
     shift = neighbour_shift(pts_odom, T_odom_wall, off, length, 1, reach=0.5)
     assert shift is not None and abs(shift - (0.4 + true_shift)) < 0.005, shift
-    short = neighbour_shift(pts_odom, T_odom_wall, off, length, 1)  # the window cuts the brick
-    assert short is None or abs(short - (0.4 + true_shift)) > 0.1, short
+    assert neighbour_shift(pts_odom, T_odom_wall, off, length, 1) is None  # cut by the window
 
 
 @pytest.mark.parametrize("q6", [-2.9, -1.0, 0.4, 2.8])

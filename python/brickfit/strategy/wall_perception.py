@@ -281,7 +281,8 @@ def neighbour_shift(points_odom: npt.ArrayLike, T_odom_wall: npt.ArrayLike, T_wa
     its points (odometry frame) over its footprint (across within 0.12 m of its slot, from 1 cm
     above its bottom to 5 cm above its top, along within
     ``reach`` beyond its ends): the facing end is their END_PERCENTILE along. None when fewer than
-    NEIGHBOUR_MIN_POINTS lie within END_BAND of it. The next brick is placed relative to it
+    NEIGHBOUR_MIN_POINTS lie within END_BAND of it, or when it lies within END_BAND of the
+    window's edge (the brick cut by the window). The next brick is placed relative to it
     where the segment's end cannot be seen (a blue brick held)."""
     p = np.asarray(points_odom, dtype=np.float64).reshape(-1, 3)
     if len(p) == 0:
@@ -298,4 +299,6 @@ def neighbour_shift(points_odom: npt.ArrayLike, T_odom_wall: npt.ArrayLike, T_wa
     end = float(np.percentile(x, END_PERCENTILE))
     if int(np.sum(x > end - END_BAND)) < NEIGHBOUR_MIN_POINTS:
         return None
+    if side * slot[0] + length / 2 + reach - end < END_BAND:
+        return None  # at the window's edge: the brick goes on beyond it, its end unseen
     return side * (end - (side * slot[0] + length / 2))

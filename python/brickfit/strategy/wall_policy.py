@@ -147,7 +147,7 @@ class WallConfig:
 # and the blue brick's look at its neighbour's end did not see it; with it both did
 EDGE_STRETCH = 0.4
 STRETCH_WEIGHT = 2.0
-INSPECT_VISIBLE = 0.3  # the share of a laid brick's silhouette in its colour that is not occluded
+INSPECT_VISIBLE = 0.3  # the inspection's tracker: a brick with less of its silhouette seen in its colour is occluded
 
 
 @dataclass(frozen=True)
@@ -507,14 +507,16 @@ class WallPolicy(NonstopPolicy):
 
     def _neighbour(self) -> Optional[int]:
         """The job laid just before this one beside its slot (the same layer), unless the
-        inspection after its release measured it further than ``neighbour_found`` off its slot
-        (an inspection that did not see it is no reason to distrust it: the inspection missed
-        the green neighbour of the blue brick in a build, seed 1); else None."""
+        last inspection after its release (an adjustment's, after one) measured it further than
+        ``neighbour_found`` off its slot (one that did not see it is no reason to distrust it:
+        the inspection missed the green neighbour of the blue brick in a build, seed 1; but an
+        unseen neighbour may be off, a quarter-turned one shifts its end by half its length
+        less its width); else None."""
         j = self.job - 1
         if j < 0 or abs(self.jobs[j].T_wall_slot[2, 3] - self.jobs[self.job].T_wall_slot[2, 3]) > 0.05:
             return None
-        seen = [p.measured_error_m for p in self.placements if p.job == j and p.measured_error_m is not None]
-        return j if not seen or seen[-1] < self.wall.neighbour_found else None
+        last = [p.measured_error_m for p in self.placements if p.job == j][-1:]
+        return j if not last or last[0] is None or last[0] < self.wall.neighbour_found else None
 
     def _along_from_neighbour(self) -> None:
         """The position along the segment from the laid neighbour's facing end (its points
@@ -550,7 +552,9 @@ class WallPolicy(NonstopPolicy):
         m ahead of the base's centre, under the look posture's eye, and the looks at it saw the
         robot's own body and a ragged strip of the plate beside it, points 0-4 cm inside the
         edge that put the fit 1.5-2 cm off across at the slot (builds seeds 0-1); the end's
-        looks see 1.2 m of the edge, straight (the line's yaw within 0.1 deg)."""
+        looks see 1.2 m of the edge, straight (the line's yaw within 0.1 deg). Without the end
+        and with a laid neighbour (``_neighbour``, ``neighbour_along``), also the neighbour's
+        end that faces the slot."""
         x, _ = self._slot_and_end()
         end = self._end_wanted()
         targets = []
@@ -561,7 +565,7 @@ class WallPolicy(NonstopPolicy):
         if end is None:
             targets.append(self.wall_view.T_odom_wall @ np.array([x, self._edge_y(), 0.0, 1.0]))
             nb = self._neighbour() if self.wall.neighbour_along else None
-            if nb is not None:  # the laid neighbour's end that faces the slot, at its top
+            if nb is not None:  # the laid neighbour's end that faces the slot, at mid-height
                 other = self.jobs[nb]
                 side = 1 if other.T_wall_slot[0, 3] < x else -1
                 length = brickfit.Brick.mbzirc(other.colour).length
@@ -578,7 +582,8 @@ class WallPolicy(NonstopPolicy):
         clear of the robot (ahead of ``survey_front`` or above ``survey_above``) and the wrist's last joint clear of
         its limits (``wrist_margin``), with the most of the segment's stretch through the target
         (``EDGE_STRETCH`` either side) clear of the brick and the least of the image covered;
-        the n-th survey at one stand-off takes the n-th best of the rolls (each roll's best)."""
+        the n-th survey at one stand-off takes the n-th of the rolls' best postures, by score,
+        among those with no penalty (else those in view, else the best)."""
         kin, Tb = self.robot_kinematics(), s.T_odom_base
         shoulder = Tb[:3, :3] @ np.asarray(self.cfg.shoulder) + Tb[:3, 3]
         d = target - shoulder
@@ -776,10 +781,11 @@ class WallPolicy(NonstopPolicy):
         return self.inspect_aimed is not None and self.now - self.inspect_aimed >= self.wall.inspect_time
 
     def _start_inspect(self) -> None:
-        # from above the magnet's plate covers most of a laid brick's top (PLATE_SHARE 0.8 of
-        # its length and width), so a third of its silhouette in its colour is a brick in plain
-        # view, not an occluded one (the tracker's default 0.75 left 3 laid red bricks of 7
-        # "occluded", never valid: build seed 1)
+        # from above the brick's steel plate covers most of a laid brick's top (PLATE_SHARE 0.8
+        # of its length and width), so a third of its silhouette in its colour is a brick in
+        # plain view, not an occluded one (with the tracker's default 0.75, 3 laid red bricks of
+        # 7 stayed "occluded", never valid: build seed 1; with 0.3 some of their frames gave a
+        # valid track when replayed, the sweeps' inspections still missed 3 of 4 reds there)
         self.inspector = brickfit.MultiTracker(self.camera, bricks=[self.brick],
                                                config=brickfit.MultiConfig(occluded_below=INSPECT_VISIBLE))
         self.inspected_pose = None
@@ -874,9 +880,9 @@ class WallPolicy(NonstopPolicy):
 
     def wants_frame(self) -> bool:
         """As the grasp's (:meth:`GraspPolicy.wants_frame`) while picking; in the survey and the
-        inspection only once the arm has settled on its look (``look_settle``, less a step's
-        lead: this is asked before the step): the frames before it are not read, and a frame
-        rendered with its noise is most of a step's cost."""
+        inspection only once the look is about to be aimed (:meth:`_aimed`, a step's lead and
+        twice the tolerance: this is asked before the step): the frames before it are not read,
+        and a frame rendered with its noise is most of a step's cost."""
         stage = self.stage()
         lead = 0.1  # s, a few control steps
         if stage in ("survey", "inspect"):
