@@ -518,19 +518,28 @@ class WallPolicy(NonstopPolicy):
         last = [p.measured_error_m for p in self.placements if p.job == j][-1:]
         return j if not last or last[0] is None or last[0] < self.wall.neighbour_found else None
 
+    def _survey_neighbour(self) -> Optional[tuple[BrickJob, int, brickfit.Brick]]:
+        """The laid neighbour the survey places against (``neighbour_along``, the segment's end
+        not looked for, :meth:`_neighbour`): its job, the side of it that faces the slot (+1:
+        its larger x) and its brick; else None."""
+        nb = self._neighbour() if self.wall.neighbour_along and self._end_wanted() is None else None
+        if nb is None:
+            return None
+        other = self.jobs[nb]
+        side = 1 if other.T_wall_slot[0, 3] < self.jobs[self.job].T_wall_slot[0, 3] else -1
+        return other, side, brickfit.Brick.mbzirc(other.colour)
+
     def _along_from_neighbour(self) -> None:
         """The position along the segment from the laid neighbour's facing end (its points
         pooled over the survey; :func:`~brickfit.strategy.wall_perception.neighbour_shift`),
         where the survey could not look for the segment's end: the brick is placed relative to
         the brick that is really there, ``SLOT_GAP`` from it as the slots are."""
-        nb = self._neighbour()
-        if nb is None or not self.neighbour_pts:
+        neighbour = self._survey_neighbour()
+        if neighbour is None or not self.neighbour_pts:
             return
-        job, other = self.jobs[self.job], self.jobs[nb]
-        side = 1 if other.T_wall_slot[0, 3] < job.T_wall_slot[0, 3] else -1
+        other, side, brick = neighbour
         shift = neighbour_shift(np.concatenate(self.neighbour_pts), self.wall_view.T_odom_wall, other.T_wall_slot,
-                                brickfit.Brick.mbzirc(other.colour).length, side,
-                                brickfit.Brick.mbzirc(other.colour).height, self.wall.neighbour_max_shift)
+                                brick.length, side, brick.height, self.wall.neighbour_max_shift)
         self.wall_view.last_fit["neighbour_shift_m"] = shift
         if shift is not None and abs(shift) < self.wall.neighbour_max_shift:
             self.wall_view.T_odom_wall = self.wall_view.T_odom_wall @ planar_transform(shift, 0.0, 0.0, 0.0)
@@ -553,7 +562,7 @@ class WallPolicy(NonstopPolicy):
         robot's own body and a ragged strip of the plate beside it, points 0-4 cm inside the
         edge that put the fit 1.5-2 cm off across at the slot (builds seeds 0-1); the end's
         looks see 1.2 m of the edge, straight (the line's yaw within 0.1 deg). Without the end
-        and with a laid neighbour (``_neighbour``, ``neighbour_along``), also the neighbour's
+        and with a laid neighbour (:meth:`_survey_neighbour`), also the neighbour's
         end that faces the slot."""
         x, _ = self._slot_and_end()
         end = self._end_wanted()
@@ -564,13 +573,11 @@ class WallPolicy(NonstopPolicy):
                     targets.append(self.wall_view.T_odom_wall @ np.array([end + d, 0.0, 0.0, 1.0]))
         if end is None:
             targets.append(self.wall_view.T_odom_wall @ np.array([x, self._edge_y(), 0.0, 1.0]))
-            nb = self._neighbour() if self.wall.neighbour_along else None
-            if nb is not None:  # the laid neighbour's end that faces the slot, at mid-height
-                other = self.jobs[nb]
-                side = 1 if other.T_wall_slot[0, 3] < x else -1
-                length = brickfit.Brick.mbzirc(other.colour).length
+            neighbour = self._survey_neighbour()
+            if neighbour is not None:  # the laid neighbour's end that faces the slot, at mid-height
+                other, side, brick = neighbour
                 targets.append(self.wall_view.T_odom_wall @ other.T_wall_slot
-                               @ np.array([side * length / 2, 0.0, 0.0, 1.0]))
+                               @ np.array([side * brick.length / 2, 0.0, 0.0, 1.0]))
         return [t[:3] for t in targets]
 
     def _survey_q(self, s: Sensors, target: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -596,10 +603,7 @@ class WallPolicy(NonstopPolicy):
         corners = np.array([[sx * half[0], sy * half[1], sz * half[2], 1.0]
                             for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]).T
         cam = self.camera
-        # the stretch of the segment through the target, along it: the survey fits the edge's
-        # line over it, and the held brick (always in the image's lower part) hid it in postures
-        # chosen by the target alone (the near edge's bins spanned 0.59 m, the fit refused six
-        # surveys in a row: a green brick 1.07 m from the segment's end, build seed 1)
+        # the stretch of the segment through the target, along it (EDGE_STRETCH)
         along = self.wall_view.T_odom_wall[:3, 0]
         stretch = np.array([[*(target + d * along), 1.0] for d in np.linspace(-EDGE_STRETCH, EDGE_STRETCH, 9)]).T
         best: dict[int, tuple[float, npt.NDArray[np.float64]]] = {}  # per roll, its best posture
@@ -630,9 +634,9 @@ class WallPolicy(NonstopPolicy):
                 # and (a long brick) the wrist's last joint clear of its limits
                 tight = self.long_brick and float(kin.arm_upper[5]) - abs(q[5]) < self.wall.wrist_margin
                 # the share of the stretch in the image and clear of the brick's box
-                e = T_cam_odom @ stretch
-                eu, ev = cam.fx * e[0] / np.maximum(e[2], 1e-6) + cam.cx, cam.fy * e[1] / np.maximum(e[2], 1e-6) + cam.cy
-                seen = ((e[2] > 0.1) & (eu >= 0) & (eu < cam.width) & (ev >= 0) & (ev < cam.height)
+                st = T_cam_odom @ stretch
+                eu, ev = cam.fx * st[0] / np.maximum(st[2], 1e-6) + cam.cx, cam.fy * st[1] / np.maximum(st[2], 1e-6) + cam.cy
+                seen = ((st[2] > 0.1) & (eu >= 0) & (eu < cam.width) & (ev >= 0) & (ev < cam.height)
                         & ~((eu >= lo_u) & (eu <= hi_u) & (ev >= lo_v) & (ev <= hi_v)))
                 score = (covered + STRETCH_WEIGHT * (1.0 - float(np.mean(seen))) + (0.0 if inside and clear else 10.0)
                          + (5.0 if clash or tight else 0.0))
@@ -659,9 +663,9 @@ class WallPolicy(NonstopPolicy):
             return
         if s.frame is not None:
             self.wall_view.observe(s.frame)
-            nb = self._neighbour() if self._end_wanted() is None and self.wall.neighbour_along else None
-            if nb is not None:
-                self.neighbour_pts.append(neighbour_points(s.frame, self.camera, brickfit.Brick.mbzirc(self.jobs[nb].colour)))
+            neighbour = self._survey_neighbour()
+            if neighbour is not None:
+                self.neighbour_pts.append(neighbour_points(s.frame, self.camera, neighbour[2]))
             self.look_pooled += 1
         if self.look_pooled >= self.wall.look_frames:
             self.look_phase += 1
@@ -674,7 +678,7 @@ class WallPolicy(NonstopPolicy):
                 end_missing = wanted is not None and self.wall_view.last_fit.get("end_seen") is None
                 if fitted and end_missing and self.looks_here < self.wall.end_tries:
                     fitted = False  # the position along would be the prior's: look again
-                if fitted and wanted is None and self.wall.neighbour_along:
+                if fitted:
                     self._along_from_neighbour()
                 if fitted:
                     self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
@@ -771,10 +775,15 @@ class WallPolicy(NonstopPolicy):
         ``look_tolerance`` of ``q`` or ``look_settle_max`` has passed, else None."""
         if aimed is not None:
             return aimed
-        t, w = s.time - since, self.wall
-        if t >= w.look_settle and (self.control.settled(s, q, w.look_tolerance) or t >= w.look_settle_max):
-            return s.time
-        return None
+        return s.time if self._aim_due(s, q, s.time - since, self.wall.look_tolerance) else None
+
+    def _aim_due(self, s: Sensors, q: Optional[npt.NDArray[np.float64]], elapsed: float, tolerance: float,
+                 lead: float = 0.0) -> bool:
+        """Whether a look ``elapsed`` s old towards ``q`` is aimed: ``look_settle`` passed and
+        the arm within ``tolerance`` of ``q``, or ``look_settle_max`` passed (each less ``lead``)."""
+        w = self.wall
+        return elapsed >= w.look_settle - lead and (self.control.settled(s, q, tolerance)
+                                                     or elapsed >= w.look_settle_max - lead)
 
     def inspected_enough(self) -> bool:
         """Whether the inspection has had ``inspect_time`` of frames since its look was aimed."""
@@ -890,10 +899,7 @@ class WallPolicy(NonstopPolicy):
                                else (self.now - self.in_stage_for(), self.inspect_q, self.inspect_aimed))
             if aimed is not None or self.sensors is None:
                 return aimed is not None
-            w = self.wall
-            t = self.now - since
-            return t >= w.look_settle - lead and (self.control.settled(self.sensors, q, 2 * w.look_tolerance)
-                                                   or t >= w.look_settle_max - lead)
+            return self._aim_due(self.sensors, q, self.now - since, 2 * self.wall.look_tolerance, lead)
         return stage in WALL_FRAME_STAGES and self.estimator.running
 
     def _activity(self, stage: str, s: Sensors) -> float:
