@@ -222,6 +222,57 @@ def test_a_laid_neighbours_facing_end_gives_the_shift_along():
     assert neighbour_shift(pts_odom, T_odom_wall, off, length, 1) is None  # cut by the window
 
 
+def test_the_segments_end_a_metre_off_is_found_only_in_the_widened_window():
+    """end_position on synthetic outline points: the corner end's short edge (y 0.05-0.35 m)
+    1 m further along than the estimate has it (the odometry's drift after a long trip), and
+    the near edge beyond it: not found within the default window, found within 2 mm when the
+    window is widened as a survey that missed the end widens it."""
+    from brickfit.strategy.wall_perception import END_WINDOW, end_position
+
+    rng = np.random.default_rng(1)
+    true_end = 1.0
+    short = np.column_stack([np.full(200, true_end), rng.uniform(0.0, 0.4, 200)])
+    near = np.column_stack([rng.uniform(true_end, true_end + 1.5, 300), np.zeros(300)])
+    r = np.vstack([short, near]) + rng.normal(0.0, 0.001, (500, 2))
+    assert end_position(r, 0.0) is None
+    found = end_position(r, 0.0, END_WINDOW + 2 * 0.6)
+    assert found is not None and abs(found - true_end) < 0.002, found
+
+
+def test_a_survey_that_missed_the_end_looks_further_along_each_time():
+    """The end's looks: there and end_scan either side at first; one end_scan further either
+    side after each survey at the stand-off that missed it, at most END_WIDEN further."""
+    from types import SimpleNamespace
+
+    from brickfit.strategy.wall_policy import END_WIDEN, WallConfig, WallPolicy
+
+    w = WallConfig()
+    for looks, widest in ((0, 1), (1, 2), (2, 3), (5, 1 + END_WIDEN)):
+        p = SimpleNamespace(wall=w, looks_here=looks)
+        p._end_widening = lambda p=p: WallPolicy._end_widening(p)  # type: ignore[misc]
+        offsets = WallPolicy._end_offsets(p)  # type: ignore[arg-type]
+        assert offsets[0] == 0.0 and len(offsets) == 1 + 2 * widest, (looks, offsets)
+        assert max(offsets) == pytest.approx(widest * w.end_scan) and min(offsets) == pytest.approx(-widest * w.end_scan)
+
+
+def test_a_base_beside_its_slot_along_the_wall_goes_out_to_the_approach_point_first():
+    """off_approach_line (read when the survey sends the base to realign): the base's offset
+    from the slot along the wall (the wall frame's x), whatever its distance across, against
+    realign_lateral (0.6 m)."""
+    from types import SimpleNamespace
+
+    from brickfit.strategy.wall_policy import WallConfig, WallPolicy
+
+    T_odom_wall = planar_transform(-2.0, 1.0, 0.0, np.pi / 2 + 0.1)
+    T_odom_slot = T_odom_wall @ planar_transform(1.5, 0.2, 0.1, 0.0)
+    p = SimpleNamespace(wall=WallConfig(), wall_view=SimpleNamespace(T_odom_wall=T_odom_wall),
+                        T_odom_slot=lambda: T_odom_slot)
+    for along, across, off in ((0.0, -0.75, False), (0.5, -0.75, False), (-0.7, -0.75, True), (1.0, -0.2, True)):
+        base = T_odom_wall @ planar_transform(1.5 + along, 0.2 + across, 0.0, 0.0)
+        s = SimpleNamespace(T_odom_base=base)
+        assert WallPolicy.off_approach_line(p, s) is off, (along, across)  # type: ignore[arg-type]
+
+
 @pytest.mark.parametrize("q6", [-2.9, -1.0, 0.4, 2.8])
 def test_the_wrist_turn_reaches_its_yaw_with_the_last_joint_in_range(q6):
     """WallPolicy._wrist_turn on the arm's model (a carry-like posture, the last joint at q6):

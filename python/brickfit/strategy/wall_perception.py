@@ -126,14 +126,15 @@ def robust_line(points: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64
     return line, np.abs(np.polyval(line, points[:, 0]) - points[:, 1]) < EDGE_INLIER
 
 
-def end_position(r: npt.NDArray[np.float64], end: float) -> Optional[float]:
+def end_position(r: npt.NDArray[np.float64], end: float, window: float = END_WINDOW) -> Optional[float]:
     """Where the rgb segment ends (x, in a frame whose x axis is its near edge), from outline
     points ``r``: its short edge there (per 5 cm across the segment, y 0.05-0.35 m, the
     smallest x at the corner, ``end`` 0, the largest at the free end, 4 m; their median). At
     the corner that edge goes on as the orange segment's outer edge, but the orange segment's
     *inner* edge lies 0.4 m further in (x = 0.4 from y = 0.4 on) and is the one seen when the
-    outer is hidden: only the rgb segment's own width is used. None when too little is seen."""
-    sel = r[(r[:, 1] > 0.05) & (r[:, 1] < 0.35) & (np.abs(r[:, 0] - end) < END_WINDOW)]
+    outer is hidden: only the rgb segment's own width is used. Looked for within ``window`` of
+    ``end``. None when too little is seen."""
+    sel = r[(r[:, 1] > 0.05) & (r[:, 1] < 0.35) & (np.abs(r[:, 0] - end) < window)]
     pick = np.min if end == 0.0 else np.max
     if len(sel) < 20:
         return None
@@ -178,10 +179,11 @@ class WallEstimator:
     def pooled(self) -> int:
         return int(sum(len(p) for p in self._points))
 
-    def fit(self, end: Optional[float] = None, edge: str = "near") -> bool:
+    def fit(self, end: Optional[float] = None, edge: str = "near", end_window: float = END_WINDOW) -> bool:
         """Fits the pooled points (module docstring) and, when it holds, updates
         ``T_odom_wall``. ``end``: the wall frame's x of the end to fix the position along the
-        segment with (0 or SEGMENT_LENGTH); None keeps the position along. ``edge``: "near",
+        segment with (0 or SEGMENT_LENGTH), looked for within ``end_window`` of where the
+        estimate has it; None keeps the position along. ``edge``: "near",
         or "far" (the long side away from the robot, y = SEGMENT_WIDTH, from FAR_FROM along:
         a held 1.2 m brick hides the near one from the placing stand-off; the same fit with
         y mirrored). Returns whether the edge was found (``last_fit`` says what was seen)."""
@@ -242,7 +244,7 @@ class WallEstimator:
         if end is not None:
             Ci = np.linalg.inv(correction)
             r = (Ci[:2, :2] @ q_all.T).T + Ci[:2, 3]
-            end_seen = end_position(r, end)
+            end_seen = end_position(r, end, end_window)
             if end_seen is not None:
                 shift_along = end_seen - end
         correction = correction @ planar_transform(shift_along, 0.0, 0.0, 0.0)

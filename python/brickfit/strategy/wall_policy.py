@@ -31,8 +31,8 @@ from brickfit.strategy.nonstop import NonstopPolicy
 from brickfit.strategy.petri import PetriNet
 from brickfit.strategy.pile_perception import PileEstimator
 from brickfit.strategy.wall_net import CARRYING_STAGES, WALL_STAGES, wall_net
-from brickfit.strategy.wall_perception import (SEGMENT_LENGTH, SEGMENT_WIDTH, WallEstimator, neighbour_points,
-                                               neighbour_shift)
+from brickfit.strategy.wall_perception import (END_WINDOW, SEGMENT_LENGTH, SEGMENT_WIDTH, WallEstimator,
+                                               neighbour_points, neighbour_shift)
 
 # m: a brick longer than this (blue) is carried, surveyed and placed with the long brick's care
 LONG_BRICK = 1.0
@@ -64,6 +64,14 @@ class WallConfig:
     near_wall: float = 0.15         # m: at the approach point within this
     place_standoff: float = 0.75    # m: base centre to slot centre when placing
     standoff_tolerance: float = 0.05  # m: the base this near its stand-off pose, or it realigns
+    # m: a base that a survey finds further than this along the wall from its slot goes back
+    # out to the approach point before it comes in again (a survey that moved the estimate 1 m
+    # along, after an 11 m search, sent the base straight at the slot from the side: it stood
+    # along the wall, and the arm's reach from there knocked the laid brick away; a red, red
+    # build, seed 0, in an experiment with the ground drawn lower, docs/wall.md); the first
+    # survey of a build moves it up to about half a metre (the map's error), which the
+    # straight realignment handles
+    realign_lateral: float = 0.6
     aim_tolerance: float = float(np.radians(8.0))  # the base's heading off the slot by at most this
     # the magnet in the base frame while carrying: ahead of the base, the arm stretched, the brick
     # clear of its links (over the base, at (0.3, 0, 1.0), the arm folds where the brick hangs; a
@@ -147,6 +155,7 @@ class WallConfig:
 # and the blue brick's look at its neighbour's end did not see it; with it both did
 EDGE_STRETCH = 0.4
 STRETCH_WEIGHT = 2.0
+END_WIDEN = 2          # the end's scan widened at most this many end_scan steps (_end_widening)
 INSPECT_VISIBLE = 0.3  # the inspection's tracker: a brick with less of its silhouette seen in its colour is occluded
 
 
@@ -231,6 +240,7 @@ class WallPolicy(NonstopPolicy):
         self.T_odom_regrasp_brick = np.eye(4)
         self.home_until = 0.0
         self.leave_xy: Optional[npt.NDArray[np.float64]] = None
+        self.reapproach = False  # a realignment goes out to the approach point first (off_approach_line)
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
                          self._config_for(brickfit.Brick.mbzirc(first)), check_guards, PileEstimator)
@@ -261,6 +271,11 @@ class WallPolicy(NonstopPolicy):
     def slot_bearing(self) -> float:
         d = self.T_odom_slot()[:2, 3] - self.sensors.T_odom_base[:2, 3]
         return wrap_angle(float(np.arctan2(d[1], d[0])) - planar_yaw(self.sensors.T_odom_base))
+
+    def off_approach_line(self, s: Sensors) -> bool:
+        """Whether the base is further than ``realign_lateral`` along the wall from its slot."""
+        along = self.wall_view.T_odom_wall[:2, 0]
+        return abs(float(np.dot(s.T_odom_base[:2, 3] - self.T_odom_slot()[:2, 3], along))) > self.wall.realign_lateral
 
     def at_standoff(self) -> bool:
         return (abs(self.slot_distance() - self.wall.place_standoff) < self.wall.standoff_tolerance
@@ -330,6 +345,7 @@ class WallPolicy(NonstopPolicy):
             "attached": on_attached,
             "lifted": lambda p: p._start_stow(),
             "arrived": lambda p: p._start_survey(),
+            "realign": lambda p: setattr(p, "reapproach", p.off_approach_line(p.sensors)),
             "surveyed": lambda p: p._start_place(),
             "over_slot": lambda p: setattr(p, "lower_started", p.now),
             "set_down": lambda p: p.control.set_magnet(False),
@@ -568,8 +584,9 @@ class WallPolicy(NonstopPolicy):
         end = self._end_wanted()
         targets = []
         if end is not None:
-            for d in (0.0, self.wall.end_scan, -self.wall.end_scan):
-                if -0.4 <= end + d <= SEGMENT_LENGTH + 0.4:
+            beyond = 0.4 + self._end_widening() * self.wall.end_scan  # past the segment's ends, as estimated
+            for d in self._end_offsets():
+                if -beyond <= end + d <= SEGMENT_LENGTH + beyond:
                     targets.append(self.wall_view.T_odom_wall @ np.array([end + d, 0.0, 0.0, 1.0]))
         if end is None:
             targets.append(self.wall_view.T_odom_wall @ np.array([x, self._edge_y(), 0.0, 1.0]))
@@ -579,6 +596,20 @@ class WallPolicy(NonstopPolicy):
                 targets.append(self.wall_view.T_odom_wall @ other.T_wall_slot
                                @ np.array([side * brick.length / 2, 0.0, 0.0, 1.0]))
         return [t[:3] for t in targets]
+
+    def _end_widening(self) -> int:
+        """How many ``end_scan`` steps further either side this survey looks for the end: one
+        more with each survey at this stand-off that missed it, up to END_WIDEN (the odometry
+        since the last end seen put it 1 m off along after an 11 m search, and the three looks
+        0.6 m apart missed it three times: the brick was laid 0.98 m off its slot, the
+        inspection measuring it 6 mm off against the same wrong estimate; docs/wall.md)."""
+        return min(self.looks_here, END_WIDEN)
+
+    def _end_offsets(self) -> list[float]:
+        """Where along, from the end's estimate, the survey looks for it (m): there, then
+        ``end_scan`` either side, and further each widening."""
+        scan = self.wall.end_scan
+        return [0.0] + [sign * k * scan for k in range(1, 2 + self._end_widening()) for sign in (1.0, -1.0)]
 
     def _survey_q(self, s: Sensors, target: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """A look posture for ``target`` with the brick on the magnet out of its way: the
@@ -672,7 +703,8 @@ class WallPolicy(NonstopPolicy):
             self.look_since, self.look_pooled, self.look_q, self.look_aimed = s.time, 0, None, None
             if self.look_phase == len(targets):
                 wanted = self._end_wanted()
-                fitted = self.wall_view.fit(wanted, self._edge())
+                fitted = self.wall_view.fit(wanted, self._edge(),
+                                            END_WINDOW + self._end_widening() * self.wall.end_scan)
                 self.survey_tries += 1
                 self.looks_here += 1
                 end_missing = wanted is not None and self.wall_view.last_fit.get("end_seen") is None
@@ -914,7 +946,9 @@ class WallPolicy(NonstopPolicy):
             if stage == "stow":
                 return self.control.stop()
             speed = w.carry_speed_long if self.long_brick else w.carry_speed
-            if stage == "transport":
+            if self.reapproach and float(np.linalg.norm(self.approach_xy() - s.T_odom_base[:2, 3])) < w.near_wall:
+                self.reapproach = False
+            if stage == "transport" or self.reapproach:
                 return self.control.drive_to(s, self.approach_xy(), 0.0, speed)
             return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed)
         if stage == "survey":
@@ -976,7 +1010,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.leave_xy, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
+                  self.home_until, self.leave_xy, self.reapproach, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose,
                   self.regrasp_point, self.regrasp_yaw, self.regrasp_descent, self.T_odom_regrasp_brick,
