@@ -225,7 +225,8 @@ def test_a_laid_neighbours_facing_end_gives_the_shift_along():
 def test_the_segments_end_a_metre_off_is_found_only_in_the_widened_window():
     """end_position on synthetic outline points: the corner end's short edge (y 0.05-0.35 m)
     1 m further along than the estimate has it (the odometry's drift after a long trip), and
-    the near edge beyond it: not found within the default window, found within 2 mm when the
+    the near edge beyond it (y = 0, outside the band the end is read from): not found within
+    the default window, found within 2 mm when the
     window is widened as a survey that missed the end widens it."""
     from brickfit.strategy.wall_perception import END_WINDOW, end_position
 
@@ -255,7 +256,7 @@ def test_a_survey_that_missed_the_end_looks_further_along_each_time():
         assert max(offsets) == pytest.approx(widest * w.end_scan) and min(offsets) == pytest.approx(-widest * w.end_scan)
 
 
-def test_a_base_beside_its_slot_along_the_wall_goes_out_to_the_approach_point_first():
+def test_a_base_is_off_the_approach_line_only_along_the_wall():
     """off_approach_line (read when the survey sends the base to realign): the base's offset
     from the slot along the wall (the wall frame's x), whatever its distance across, against
     realign_lateral (0.6 m)."""

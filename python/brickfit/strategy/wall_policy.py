@@ -272,6 +272,10 @@ class WallPolicy(NonstopPolicy):
         d = self.T_odom_slot()[:2, 3] - self.sensors.T_odom_base[:2, 3]
         return wrap_angle(float(np.arctan2(d[1], d[0])) - planar_yaw(self.sensors.T_odom_base))
 
+    def at_approach(self, s: Sensors) -> bool:
+        """Whether the base is within ``near_wall`` of the approach point."""
+        return float(np.linalg.norm(self.approach_xy() - s.T_odom_base[:2, 3])) < self.wall.near_wall
+
     def off_approach_line(self, s: Sensors) -> bool:
         """Whether the base is further than ``realign_lateral`` along the wall from its slot."""
         along = self.wall_view.T_odom_wall[:2, 0]
@@ -299,8 +303,10 @@ class WallPolicy(NonstopPolicy):
             "complete": lambda p: True,
             "lifted": guards["lifted"],
             "stowed_arm": lambda p: p.stow_share(p.sensors) >= 1.0 and p.control.settled(p.sensors, p.carry_q, 0.08),
-            "near_wall": lambda p: float(np.linalg.norm(p.approach_xy() - p.sensors.T_odom_base[:2, 3])) < w.near_wall,
-            "arrived": lambda p: p.at_standoff(),
+            "near_wall": lambda p: p.at_approach(p.sensors),
+            # not while a realignment goes out to the approach point (its turn there can sweep
+            # the slot's bearing at the stand-off's distance)
+            "arrived": lambda p: p.at_standoff() and not p.reapproach,
             "surveyed": lambda p: p.survey_ok and p.at_standoff(),
             "realign": lambda p: p.survey_ok and not p.at_standoff(),
             # above the slot; after hover_timeout, near it will do (the lowering solves its
@@ -366,6 +372,7 @@ class WallPolicy(NonstopPolicy):
 
     def _next_brick(self) -> None:
         self.job += 1
+        self.reapproach = False
         job = self.jobs[self.job]
         self.brick = brickfit.Brick.mbzirc(job.colour)
         self.cfg = self._config_for(self.brick)
@@ -501,6 +508,7 @@ class WallPolicy(NonstopPolicy):
     def _start_survey(self, first: bool = True) -> None:
         if first:
             self.looks_here = 0
+            self.reapproach = False
         self.wall_view.start_survey()
         self.neighbour_pts = []
         self.look_phase, self.look_since, self.look_pooled, self.look_q = 0, self.now, 0, None
@@ -571,7 +579,10 @@ class WallPolicy(NonstopPolicy):
     def _look_targets(self) -> list[npt.NDArray[np.float64]]:
         """Where the survey aims the camera (odometry frame): the nearer end of the segment
         when it must be seen (``_end_wanted``), where the estimate has it and ``end_scan`` either
-        side (the odometry's drift over a trip can put it half a metre off); else the slot's
+        side, further after surveys that missed it (``_end_offsets``; looks outside the segment
+        only up to 0.4 m beyond its estimated end, and ``end_scan`` further each widening: the
+        odometry's drift over a trip can put the end half a metre off, after a long one a metre);
+        else the slot's
         stretch of the edge it fits (``_edge``: the near one, the far one with a blue brick).
         With the end in view the slot's stretch is not looked at: the near edge there lies 0.55
         m ahead of the base's centre, under the look posture's eye, and the looks at it saw the
@@ -599,7 +610,8 @@ class WallPolicy(NonstopPolicy):
 
     def _end_widening(self) -> int:
         """How many ``end_scan`` steps further either side this survey looks for the end: one
-        more with each survey at this stand-off that missed it, up to END_WIDEN (the odometry
+        more with each survey at this stand-off before it (each missed the end, or fitted no
+        edge at all), up to END_WIDEN (the odometry
         since the last end seen put it 1 m off along after an 11 m search, and the three looks
         0.6 m apart missed it three times: the brick was laid 0.98 m off its slot, the
         inspection measuring it 6 mm off against the same wrong estimate; docs/wall.md)."""
@@ -946,7 +958,7 @@ class WallPolicy(NonstopPolicy):
             if stage == "stow":
                 return self.control.stop()
             speed = w.carry_speed_long if self.long_brick else w.carry_speed
-            if self.reapproach and float(np.linalg.norm(self.approach_xy() - s.T_odom_base[:2, 3])) < w.near_wall:
+            if self.reapproach and self.at_approach(s):
                 self.reapproach = False
             if stage == "transport" or self.reapproach:
                 return self.control.drive_to(s, self.approach_xy(), 0.0, speed)
