@@ -129,6 +129,7 @@ class WallConfig:
     neighbour_max_shift: float = 0.5
     neighbour_along: bool = True
     leave_distance: float = 1.4    # m from the slot the base backs out to before it turns for the pile
+    leave_stall: float = 2.0        # s without 2 cm more out: the backing out is given up
     home_time: float = 1.5          # s with the arm going to HOME_Q before a search
     release_time: float = 0.4       # s with the magnet off before the arm withdraws
     withdraw_rise: float = 0.12     # m straight up after the release
@@ -240,6 +241,7 @@ class WallPolicy(NonstopPolicy):
         self.T_odom_regrasp_brick = np.eye(4)
         self.home_until = 0.0
         self.leave_xy: Optional[npt.NDArray[np.float64]] = None
+        self.leave_best = (0.0, 0.0)  # the furthest the base has backed out from leave_xy (m), and when
         self.reapproach = False  # a realignment goes out to the approach point first (off_approach_line)
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
@@ -856,6 +858,7 @@ class WallPolicy(NonstopPolicy):
 
     def _finish_inspect(self) -> None:
         self.leave_xy = self.T_odom_slot()[:2, 3].copy()
+        self.leave_best = (0.0, self.now)
         error = self._inspected_error()
         if error is not None:
             self.placements[-1].measured_error_m, self.placements[-1].measured_yaw_error_rad = error
@@ -1003,7 +1006,12 @@ class WallPolicy(NonstopPolicy):
         if stage == "search" and self.leave_xy is not None:
             # first back straight out from the wall (turning on the spot beside the laid bricks,
             # the base knocked the one just laid 0.5 m away), the arm going home meanwhile
-            if float(np.linalg.norm(self.leave_xy - s.T_odom_base[:2, 3])) < w.leave_distance - 0.05:
+            # (given up when the base has got no further out for leave_stall: backing into a
+            # brick knocked off the wall, build seed 2 of the full layer stood 350 s there)
+            out = float(np.linalg.norm(self.leave_xy - s.T_odom_base[:2, 3]))
+            if out > self.leave_best[0] + 0.02:
+                self.leave_best = (out, s.time)
+            if out < w.leave_distance - 0.05 and s.time - self.leave_best[1] < w.leave_stall:
                 self.control.set_arm(HOME_Q)
                 return self.control.drive_to(s, self.leave_xy, w.leave_distance)
             self.leave_xy = None
@@ -1022,7 +1030,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.leave_xy, self.reapproach, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
+                  self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose,
                   self.regrasp_point, self.regrasp_yaw, self.regrasp_descent, self.T_odom_regrasp_brick,
