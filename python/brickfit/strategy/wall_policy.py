@@ -24,7 +24,7 @@ import numpy as np
 import numpy.typing as npt
 
 import brickfit
-from brickfit.geometry import planar_transform, planar_yaw, wrap_angle
+from brickfit.geometry import along_across, planar_transform, planar_yaw, wrap_angle
 from brickfit.strategy.config import StrategyConfig
 from brickfit.strategy.interface import RobotInterface, Sensors
 from brickfit.strategy.nonstop import NonstopPolicy
@@ -280,8 +280,8 @@ class WallPolicy(NonstopPolicy):
 
     def off_approach_line(self, s: Sensors) -> bool:
         """Whether the base is further than ``realign_lateral`` along the wall from its slot."""
-        along = self.wall_view.T_odom_wall[:2, 0]
-        return abs(float(np.dot(s.T_odom_base[:2, 3] - self.T_odom_slot()[:2, 3], along))) > self.wall.realign_lateral
+        along, _ = along_across(self.T_odom_slot()[:2, 3], self.wall_view.T_odom_wall[:2, 0], s.T_odom_base[:2, 3])
+        return abs(along) > self.wall.realign_lateral
 
     def at_standoff(self) -> bool:
         return (abs(self.slot_distance() - self.wall.place_standoff) < self.wall.standoff_tolerance
@@ -597,7 +597,7 @@ class WallPolicy(NonstopPolicy):
         end = self._end_wanted()
         targets = []
         if end is not None:
-            beyond = 0.4 + self._end_widening() * self.wall.end_scan  # past the segment's ends, as estimated
+            beyond = 0.4 + self._end_extra()  # past the segment's ends, as estimated
             for d in self._end_offsets():
                 if -beyond <= end + d <= SEGMENT_LENGTH + beyond:
                     targets.append(self.wall_view.T_odom_wall @ np.array([end + d, 0.0, 0.0, 1.0]))
@@ -618,6 +618,11 @@ class WallPolicy(NonstopPolicy):
         0.6 m apart missed it three times: the brick was laid 0.98 m off its slot, the
         inspection measuring it 6 mm off against the same wrong estimate; docs/wall.md)."""
         return min(self.looks_here, END_WIDEN)
+
+    def _end_extra(self) -> float:
+        """How much further (m) this survey's looks and its window for the end reach: the
+        widening in ``end_scan`` steps."""
+        return self._end_widening() * self.wall.end_scan
 
     def _end_offsets(self) -> list[float]:
         """Where along, from the end's estimate, the survey looks for it (m): there, then
@@ -717,8 +722,7 @@ class WallPolicy(NonstopPolicy):
             self.look_since, self.look_pooled, self.look_q, self.look_aimed = s.time, 0, None, None
             if self.look_phase == len(targets):
                 wanted = self._end_wanted()
-                fitted = self.wall_view.fit(wanted, self._edge(),
-                                            END_WINDOW + self._end_widening() * self.wall.end_scan)
+                fitted = self.wall_view.fit(wanted, self._edge(), END_WINDOW + self._end_extra())
                 self.survey_tries += 1
                 self.looks_here += 1
                 end_missing = wanted is not None and self.wall_view.last_fit.get("end_seen") is None
