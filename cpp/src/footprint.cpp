@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
@@ -18,6 +20,13 @@ constexpr int kMinSideNormals = 20;      // vertical faces' samples that fix a p
 constexpr double kAmbiguousCost = 0.15;  // tilings this close in misfit explain a part equally
 constexpr double kCutSliver = 0.15;      // of a brick: less than this at the border is not counted
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kTrim = 0.005;          // of a part's points at each end left out of its extents (depth noise)
+constexpr double kCutArea = 0.3;         // of a brick's footprint: the least a cut must leave out of a part's rectangle
+constexpr double kCutCost = 0.25;        // brick sizes: a cut's parts may tile this much worse than the whole
+constexpr double kCutStep = 0.005;       // m: the least spacing of the cuts tried
+constexpr std::size_t kCutCandidates = 80;  // cuts tried along an axis at most (and again near the best)
+constexpr std::size_t kMinCutPoints = 5; // points a cut's part needs
+constexpr std::size_t kMaxParts = 64;    // parts of one colour after which none is cut further
 
 using Rows = PointRows;
 
@@ -85,37 +94,205 @@ double miss(double excess, double size, double tol, bool longer_only) {
   return std::max(0.0, std::abs(excess) - tol) / size;
 }
 
+// A tiling of a rectangle with the brick's footprint: the length along u1 (long_a) or u2, m
+// bricks along the length, n across, and its misfit (brick sizes).
+struct Tiling {
+  double cost;
+  bool long_a;
+  int m, n;
+};
+
+// The rectangle `extent` (along u1, u2) tiled with the length along u1 (long_a) or along u2;
+// cut1, cut2: a side along u1 / u2 cut by the image's border; tol: misfits along u1 / u2 that
+// are none (the sampled rows' spacing).
+Tiling tiling(const Eigen::Vector2d& extent, const Brick& brick, bool long_a, bool cut1, bool cut2,
+              const Eigen::Vector2d& tol) {
+  const double e_long = long_a ? extent.x() : extent.y();
+  const double e_across = long_a ? extent.y() : extent.x();
+  const bool c_long = long_a ? cut1 : cut2, c_across = long_a ? cut2 : cut1;
+  const double t_long = long_a ? tol.x() : tol.y(), t_across = long_a ? tol.y() : tol.x();
+  const int m = brick_count(e_long, brick.length, c_long);
+  const int n = brick_count(e_across, brick.width, c_across);
+  const double d_long = e_long - m * brick.length, d_across = e_across - n * brick.width;
+  // a side longer than the tiles is a misfit; a shorter one may be a part hidden
+  const double cost = miss(d_long, brick.length, t_long, true) + miss(d_across, brick.width, t_across, true) +
+                      (c_long ? 0.0 : 0.5 * miss(d_long, brick.length, t_long, false)) +
+                      (c_across ? 0.0 : 0.5 * miss(d_across, brick.width, t_across, false));
+  return {cost, long_a, m, n};
+}
+
+// The least misfit of the two ways round.
+double tiling_cost(const Eigen::Vector2d& extent, const Brick& brick, bool cut1, bool cut2, const Eigen::Vector2d& tol) {
+  return std::min(tiling(extent, brick, true, cut1, cut2, tol).cost, tiling(extent, brick, false, cut1, cut2, tol).cost);
+}
+
 // Which way round the brick's footprint tiles the rectangle best (the part's long_u1, m, n,
-// ambiguous and cost_u1_less_u2).
-void tile(FootprintPart& part, const Brick& brick, bool cut1, bool cut2, const Eigen::Vector2d& tol) {
-  struct Fit {
-    double cost;
-    bool long_a;
-    int m, n;
-  };
-  Fit fits[2];
-  for (int k = 0; k < 2; ++k) {
-    const bool long_a = k == 0;
-    const double e_long = long_a ? part.extent.x() : part.extent.y();
-    const double e_across = long_a ? part.extent.y() : part.extent.x();
-    const bool c_long = long_a ? cut1 : cut2, c_across = long_a ? cut2 : cut1;
-    const double t_long = long_a ? tol.x() : tol.y(), t_across = long_a ? tol.y() : tol.x();
-    const int m = brick_count(e_long, brick.length, c_long);
-    const int n = brick_count(e_across, brick.width, c_across);
-    const double d_long = e_long - m * brick.length, d_across = e_across - n * brick.width;
-    // a side longer than the tiles is a misfit; a shorter one may be a part hidden
-    const double cost = miss(d_long, brick.length, t_long, true) + miss(d_across, brick.width, t_across, true) +
-                        (c_long ? 0.0 : 0.5 * miss(d_long, brick.length, t_long, false)) +
-                        (c_across ? 0.0 : 0.5 * miss(d_across, brick.width, t_across, false));
-    fits[k] = {cost, long_a, m, n};
-  }
+// ambiguous and cost_u1_less_u2); returns the best tiling's misfit.
+double tile(FootprintPart& part, const Brick& brick, bool cut1, bool cut2, const Eigen::Vector2d& tol) {
+  const Tiling fits[2] = {tiling(part.extent, brick, true, cut1, cut2, tol), tiling(part.extent, brick, false, cut1, cut2, tol)};
   part.cost_u1_less_u2 = fits[0].cost - fits[1].cost;
-  const Fit& best = fits[1].cost < fits[0].cost ? fits[1] : fits[0];  // a stable sort's first
-  const Fit& other = &best == &fits[0] ? fits[1] : fits[0];
+  const Tiling& best = fits[1].cost < fits[0].cost ? fits[1] : fits[0];  // a stable sort's first
+  const Tiling& other = &best == &fits[0] ? fits[1] : fits[0];
   part.long_u1 = best.long_a;
   part.m = best.m;
   part.n = best.n;
   part.ambiguous = other.cost - best.cost < kAmbiguousCost;
+  return best.cost;
+}
+
+// One part's description and what its cut needs: the points along its axes, the rows'
+// tolerance and the best tiling's misfit.
+struct Described {
+  FootprintPart part;
+  std::vector<double> s1, s2;  // each point along u1, u2
+  Eigen::Vector2d tol = Eigen::Vector2d::Zero();
+  double cost = 0.0;
+};
+
+// The rectangle, its cut sides and tiling of the points `indices` (of one layer, touching);
+// their yaw90 measured (none given) or the part's they were cut from (a cut's premise: both
+// sides' bricks lie along its axes).
+Described describe(std::vector<std::int64_t> indices, int lay, const Rows& points_world, const Rows& normals_world,
+                   const std::vector<std::uint8_t>& side, const Brick& brick, const std::vector<std::uint8_t>& at_border,
+                   const FootprintConfig& config, std::optional<double> yaw90) {
+  Described d;
+  FootprintPart& part = d.part;
+  part.layer = lay;
+  part.indices = std::move(indices);
+  const auto& idx = part.indices;
+  const std::size_t n = idx.size();
+  std::vector<Eigen::Vector2d> xy(n), side_normals;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  for (std::size_t k = 0; k < n; ++k) {
+    xy[k] = points_world.row(idx[k]).head<2>().transpose();
+    centroid += xy[k];
+    if (side[static_cast<std::size_t>(idx[k])]) side_normals.emplace_back(normals_world(idx[k], 0), normals_world(idx[k], 1));
+  }
+  centroid /= static_cast<double>(n);
+  part.yaw90 = yaw90 ? *yaw90 : yaw90_of(xy, side_normals);
+  const Eigen::Vector2d u1(std::cos(part.yaw90), std::sin(part.yaw90)), u2(-u1.y(), u1.x());
+  std::vector<double>& s1 = d.s1;
+  std::vector<double>& s2 = d.s2;
+  s1.resize(n);
+  s2.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    s1[k] = xy[k].dot(u1);
+    s2[k] = xy[k].dot(u2);
+  }
+  // the extents without the outermost 0.5 % (depth noise); the interior samples stop a
+  // grid step short of the silhouette's edge on each side
+  auto [lo1, hi1] = trimmed_range(s1, kTrim);
+  auto [lo2, hi2] = trimmed_range(s2, kTrim);
+  lo1 -= config.eroded / 2;
+  hi1 += config.eroded / 2;
+  lo2 -= config.eroded / 2;
+  hi2 += config.eroded / 2;
+  part.extent = Eigen::Vector2d(hi1 - lo1, hi2 - lo2);
+  part.origin = lo1 * u1 + lo2 * u2;
+  if (config.row_step > 0.0) {
+    Eigen::Vector2d view = centroid - config.eye.head<2>();
+    const double h = std::max(0.1, config.eye.z() - (lay + 1) * brick.height);
+    const double spacing = config.row_step * (view.squaredNorm() + h * h) / h;
+    view /= std::max(1e-9, view.norm());
+    d.tol = Eigen::Vector2d(0.5 * spacing * std::abs(view.dot(u1)), 0.5 * spacing * std::abs(view.dot(u2)));
+  }
+  if (!at_border.empty()) {
+    // a side is cut when over a fifth of its outermost 5 % (+ 1 cm) lies at the border
+    const double tol1 = 0.05 * part.extent.x() + 0.01, tol2 = 0.05 * part.extent.y() + 0.01;
+    std::array<int, 4> in{}, at{};
+    bool any = false;
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool b = at_border[static_cast<std::size_t>(idx[k])] != 0;
+      any |= b;
+      const bool sel[4] = {s1[k] < lo1 + tol1, s1[k] > hi1 - tol1, s2[k] < lo2 + tol2, s2[k] > hi2 - tol2};
+      for (int j = 0; j < 4; ++j) {
+        in[j] += sel[j];
+        at[j] += sel[j] && b;
+      }
+    }
+    if (any) {
+      for (int j = 0; j < 4; ++j) part.cut[j] = in[j] > 0 && at[j] > 0.2 * in[j];
+    }
+  }
+  d.cost = tile(part, brick, part.cut[0] || part.cut[1], part.cut[2] || part.cut[3], d.tol);
+  return d;
+}
+
+// The points' rectangle (extents along u1, u2, less the outermost kTrim, plus the erosion).
+Eigen::Vector2d extent_of(const std::vector<double>& s1, const std::vector<double>& s2, double eroded) {
+  const auto [lo1, hi1] = trimmed_range(s1, kTrim);
+  const auto [lo2, hi2] = trimmed_range(s2, kTrim);
+  return Eigen::Vector2d(hi1 - lo1 + eroded, hi2 - lo2 + eroded);
+}
+
+// A part that is no rectangle cut in two by a line along one of its axes: two bricks joined
+// at a corner, staggered side by side or end to end, an L or a T, which no tiling of the whole
+// rectangle fits (two touching boxes of one yaw always lie on either side of such a line).
+// The cut taken leaves out the most of the part's rectangle (in brick footprints) less the
+// misfit of the two rectangles it leaves (brick sizes: the tie-breaker that puts the line
+// between the bricks, not a centimetre into one); it must leave out at least kCutArea of a
+// footprint, and its two sides tile no worse than the whole, to kCutCost. A brick with a bite
+// out of it (occluded) is not cut: its two sides are shorter than a brick, which tiles worse.
+// The line is tried on a grid along each axis, then between every two points near the best.
+// None when no cut does.
+std::optional<std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>>> cut_at_step(
+    const Described& d, const Brick& brick, const FootprintConfig& config) {
+  const FootprintPart& part = d.part;
+  const std::size_t n = part.indices.size();
+  const double footprint = brick.length * brick.width;
+  const double whole = part.extent.x() * part.extent.y();
+  if (n < 2 * kMinCutPoints || whole < (1.0 + kCutArea) * footprint) return std::nullopt;
+  const bool cut1 = part.cut[0] || part.cut[1], cut2 = part.cut[2] || part.cut[3];
+  const double least = 0.5 * brick.width;  // a side narrower than this is no brick's
+  struct Best {
+    double score = -std::numeric_limits<double>::infinity();
+    int axis = -1;
+    double at = 0.0;
+  } best;
+  std::vector<double> a1, a2, b1, b2;
+  // the cut along `axis` at `at`: taken when it scores better and passes
+  auto consider = [&](int axis, double at) {
+    const std::vector<double>& along = axis == 0 ? d.s1 : d.s2;
+    a1.clear(), a2.clear(), b1.clear(), b2.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool below = along[k] < at;
+      (below ? a1 : b1).push_back(d.s1[k]);
+      (below ? a2 : b2).push_back(d.s2[k]);
+    }
+    if (a1.size() < kMinCutPoints || b1.size() < kMinCutPoints) return;
+    const Eigen::Vector2d ea = extent_of(a1, a2, config.eroded), eb = extent_of(b1, b2, config.eroded);
+    const double saved = (whole - ea.prod() - eb.prod()) / footprint;
+    if (saved < kCutArea) return;
+    const double cost = tiling_cost(ea, brick, cut1, cut2, d.tol) + tiling_cost(eb, brick, cut1, cut2, d.tol);
+    if (cost > d.cost + kCutCost || saved - cost <= best.score) return;
+    best = {saved - cost, axis, at};
+  };
+  std::array<double, 2> steps{};
+  for (int axis = 0; axis < 2; ++axis) {
+    const auto [lo, hi] = trimmed_range(axis == 0 ? d.s1 : d.s2, kTrim);
+    steps[static_cast<std::size_t>(axis)] = std::max(kCutStep, (hi - lo) / kCutCandidates);
+    for (double at = lo + least; at <= hi - least; at += steps[static_cast<std::size_t>(axis)]) consider(axis, at);
+  }
+  if (best.axis < 0) return std::nullopt;
+  {
+    // between every two of the points within two grid steps of the best line (the line
+    // between the bricks lies within a step of a grid line, which may fail the cost's bound)
+    const int axis = best.axis;
+    const std::vector<double>& along = axis == 0 ? d.s1 : d.s2;
+    const double step = steps[static_cast<std::size_t>(axis)], at = best.at;
+    std::vector<double> near;
+    for (const double v : along) {
+      if (std::abs(v - at) < 2.0 * step) near.push_back(v);
+    }
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    const std::size_t every = std::max<std::size_t>(1, near.size() / kCutCandidates);
+    for (std::size_t k = 0; k + every < near.size(); k += every) consider(axis, 0.5 * (near[k] + near[k + every]));
+  }
+  const std::vector<double>& along = best.axis == 0 ? d.s1 : d.s2;
+  std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>> pieces;
+  for (std::size_t k = 0; k < n; ++k) (along[k] < best.at ? pieces.first : pieces.second).push_back(part.indices[k]);
+  return pieces;
 }
 
 }  // namespace
@@ -229,11 +406,8 @@ std::vector<FootprintPart> split_footprint(const Rows& points_world, const Rows&
     for (std::size_t k = 0; k < in_layer.size(); ++k) layer_xy[k] = points_world.row(in_layer[k]).head<2>().transpose();
     for (const auto& members : connected_parts(layer_xy, config.gap)) {
       if (members.size() < 3) continue;
-      FootprintPart part;
-      part.layer = lay;
-      part.indices.resize(members.size());
-      for (std::size_t k = 0; k < members.size(); ++k) part.indices[k] = in_layer[static_cast<std::size_t>(members[k])];
-      const auto& idx = part.indices;
+      std::vector<std::int64_t> idx(members.size());
+      for (std::size_t k = 0; k < members.size(); ++k) idx[k] = in_layer[static_cast<std::size_t>(members[k])];
       const std::size_t n = idx.size();
       if (lay > 0) {
         // a brick on a layer shows its top at the next multiple of the height, or a vertical
@@ -247,59 +421,24 @@ std::vector<FootprintPart> split_footprint(const Rows& points_world, const Rows&
         const auto [lo_z, hi_z] = trimmed_range(z, 0.05);
         if (tops < std::max<std::size_t>(3, n / 4) && hi_z - lo_z < hgt / 3.0) continue;
       }
-      std::vector<Eigen::Vector2d> xy(n), side_normals;
-      Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
-      for (std::size_t k = 0; k < n; ++k) {
-        xy[k] = points_world.row(idx[k]).head<2>().transpose();
-        centroid += xy[k];
-        if (side[idx[k]]) side_normals.emplace_back(normals_world(idx[k], 0), normals_world(idx[k], 1));
-      }
-      centroid /= static_cast<double>(n);
-      part.yaw90 = yaw90_of(xy, side_normals);
-      const Eigen::Vector2d u1(std::cos(part.yaw90), std::sin(part.yaw90)), u2(-u1.y(), u1.x());
-      std::vector<double> s1(n), s2(n);
-      for (std::size_t k = 0; k < n; ++k) {
-        s1[k] = xy[k].dot(u1);
-        s2[k] = xy[k].dot(u2);
-      }
-      // the extents without the outermost 0.5 % (depth noise); the interior samples stop a
-      // grid step short of the silhouette's edge on each side
-      auto [lo1, hi1] = trimmed_range(s1, 0.005);
-      auto [lo2, hi2] = trimmed_range(s2, 0.005);
-      lo1 -= config.eroded / 2;
-      hi1 += config.eroded / 2;
-      lo2 -= config.eroded / 2;
-      hi2 += config.eroded / 2;
-      part.extent = Eigen::Vector2d(hi1 - lo1, hi2 - lo2);
-      part.origin = lo1 * u1 + lo2 * u2;
-      Eigen::Vector2d tol = Eigen::Vector2d::Zero();
-      if (config.row_step > 0.0) {
-        Eigen::Vector2d view = centroid - config.eye.head<2>();
-        const double h = std::max(0.1, config.eye.z() - (lay + 1) * hgt);
-        const double spacing = config.row_step * (view.squaredNorm() + h * h) / h;
-        view /= std::max(1e-9, view.norm());
-        tol = Eigen::Vector2d(0.5 * spacing * std::abs(view.dot(u1)), 0.5 * spacing * std::abs(view.dot(u2)));
-      }
-      if (!at_border.empty()) {
-        // a side is cut when over a fifth of its outermost 5 % (+ 1 cm) lies at the border
-        const double tol1 = 0.05 * part.extent.x() + 0.01, tol2 = 0.05 * part.extent.y() + 0.01;
-        std::array<int, 4> in{}, at{};
-        bool any = false;
-        for (std::size_t k = 0; k < n; ++k) {
-          const bool b = at_border[idx[k]] != 0;
-          any |= b;
-          const bool sel[4] = {s1[k] < lo1 + tol1, s1[k] > hi1 - tol1, s2[k] < lo2 + tol2, s2[k] > hi2 - tol2};
-          for (int j = 0; j < 4; ++j) {
-            in[j] += sel[j];
-            at[j] += sel[j] && b;
-          }
-        }
-        if (any) {
-          for (int j = 0; j < 4; ++j) part.cut[j] = in[j] > 0 && at[j] > 0.2 * in[j];
+      std::vector<std::vector<std::int64_t>> todo{std::move(idx)};
+      std::optional<double> yaw90;  // the connected part's, then its cuts'
+      while (!todo.empty()) {
+        std::vector<std::int64_t> indices = std::move(todo.back());
+        todo.pop_back();
+        Described d = describe(std::move(indices), lay, points_world, normals_world, side, brick, at_border, config, yaw90);
+        yaw90 = d.part.yaw90;
+        // a part that is no rectangle (bricks joined at a corner, staggered, an L or a T) is
+        // cut where the footprint steps, as long as the parts it leaves do
+        std::optional<std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>>> pieces;
+        if (out.size() + todo.size() < kMaxParts) pieces = cut_at_step(d, brick, config);
+        if (pieces) {
+          todo.push_back(std::move(pieces->second));
+          todo.push_back(std::move(pieces->first));
+        } else {
+          out.push_back(std::move(d.part));
         }
       }
-      tile(part, brick, part.cut[0] || part.cut[1], part.cut[2] || part.cut[3], tol);
-      out.push_back(std::move(part));
     }
   }
   return out;

@@ -28,6 +28,27 @@ struct Cloud {
       }
     }
   }
+  // Its four vertical faces sampled on a 2 cm grid, with their normals (their directions fix
+  // the part's yaw, as a camera's view of the faces does).
+  void sides(const Brick& b, double x, double y, int layer, double yaw = 0.0) {
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    for (double z = layer * b.height + 0.01; z < (layer + 1) * b.height; z += 0.02) {
+      for (double u = -b.length / 2 + 0.01; u < b.length / 2; u += 0.02) {
+        for (const double v : {-b.width / 2, b.width / 2}) {
+          add({x + c * u - s * v, y + s * u + c * v, z}, {-s * (v > 0 ? 1 : -1), c * (v > 0 ? 1 : -1), 0});
+        }
+      }
+      for (double v = -b.width / 2 + 0.01; v < b.width / 2; v += 0.02) {
+        for (const double u : {-b.length / 2, b.length / 2}) {
+          add({x + c * u - s * v, y + s * u + c * v, z}, {c * (u > 0 ? 1 : -1), s * (u > 0 ? 1 : -1), 0});
+        }
+      }
+    }
+  }
+  void brick(const Brick& b, double x, double y, int layer, double yaw = 0.0) {
+    top(b, x, y, layer, yaw);
+    sides(b, x, y, layer, yaw);
+  }
   Rows P() const { return rows(points); }
   Rows N() const { return rows(normals); }
   static Rows rows(const std::vector<Eigen::Vector3d>& v) {
@@ -129,6 +150,87 @@ TEST(Footprint, ASideAtTheImageBorderIsCut) {
 }
 
 namespace {
+// Two bricks touching: the second at (dx, dy) from the first in the first's frame, turned by
+// dyaw; the pair turned by yaw about the first's centre at (2, 0).
+struct Joined {
+  const char* name;
+  double dx, dy, dyaw;
+};
+class JoinedBricks : public ::testing::TestWithParam<std::tuple<Joined, double>> {};
+
+// The points of a brick's cloud that lie off the other brick's box (by 3 mm; the faces where
+// they touch are hidden), and of its vertical faces those that face the eye at (0, 0, 1).
+void add_seen(Cloud& into, const Cloud& brick, const Eigen::Vector3d& other, double other_yaw) {
+  const double c = std::cos(other_yaw), s = std::sin(other_yaw);
+  for (std::size_t i = 0; i < brick.points.size(); ++i) {
+    const Eigen::Vector3d& p = brick.points[i];
+    const Eigen::Vector3d& nrm = brick.normals[i];
+    const Eigen::Vector3d r = p - other;
+    const double u = c * r.x() + s * r.y(), v = -s * r.x() + c * r.y();
+    if (std::abs(u) < kRed.length / 2 + 0.003 && std::abs(v) < kRed.width / 2 + 0.003) continue;
+    if (nrm.z() == 0.0 && nrm.dot(Eigen::Vector3d(0, 0, 1) - p) <= 0.0) continue;
+    into.add(p, nrm);
+  }
+}
+}  // namespace
+
+TEST_P(JoinedBricks, AreCutIntoTheirTwoBricksWhereTheFootprintSteps) {
+  const auto [j, yaw] = GetParam();
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const Eigen::Vector3d a(2.0, 0.0, 0.1), b(2.0 + c * j.dx - s * j.dy, s * j.dx + c * j.dy, 0.1);
+  Cloud brick_a, brick_b, cloud;
+  brick_a.brick(kRed, a.x(), a.y(), 0, yaw);
+  brick_b.brick(kRed, b.x(), b.y(), 0, yaw + j.dyaw);
+  add_seen(cloud, brick_a, b, yaw + j.dyaw);
+  const std::size_t first = cloud.points.size();
+  add_seen(cloud, brick_b, a, yaw);
+  FootprintConfig config;
+  config.eroded = 0.01;  // the 1 cm grid's samples stop 5 mm short of each edge
+  const auto parts = split_footprint(cloud.P(), cloud.N(), kRed, {}, config);
+  ASSERT_EQ(parts.size(), 2u) << j.name;
+  for (const auto& p : parts) {
+    EXPECT_EQ(p.m * p.n, 1) << j.name;
+    const double e_long = p.long_u1 ? p.extent.x() : p.extent.y(), e_across = p.long_u1 ? p.extent.y() : p.extent.x();
+    EXPECT_NEAR(e_long, kRed.length, 0.015) << j.name;
+    EXPECT_NEAR(e_across, kRed.width, 0.015) << j.name;
+    // each part one brick's points (its faces at the cut may go either way: 5 % of them)
+    std::size_t of_first = 0;
+    for (const auto i : p.indices) of_first += i < static_cast<std::int64_t>(first);
+    const double share = static_cast<double>(of_first) / static_cast<double>(p.indices.size());
+    EXPECT_TRUE(share > 0.95 || share < 0.05) << j.name << ": " << share;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Footprint, JoinedBricks,
+    ::testing::Combine(::testing::Values(Joined{"staggered by half a length", 0.15, 0.201, 0.0},
+                                         Joined{"staggered by two thirds", 0.2, 0.201, 0.0},
+                                         Joined{"corner to corner", 0.301, 0.201, 0.0},
+                                         Joined{"end to end, offset half a width", 0.301, 0.1, 0.0},
+                                         Joined{"an L", 0.251, 0.05, M_PI / 2}, Joined{"a T", 0.0, 0.251, M_PI / 2}),
+                       ::testing::Values(0.0, 0.5, 1.2)));
+
+TEST(Footprint, ABrickWithABiteOutOfItOrARowOfTwoIsNotCut) {
+  Cloud bitten;  // an occluder hid a corner (0.12 x 0.08 m) of the top and of the sides
+  Cloud whole;
+  whole.brick(kRed, 2.0, 0.0, 0);
+  for (std::size_t i = 0; i < whole.points.size(); ++i) {
+    const Eigen::Vector3d& p = whole.points[i];
+    if (!(p.x() > 2.03 && p.y() > 0.02)) bitten.add(p, whole.normals[i]);
+  }
+  Cloud row;
+  row.brick(kRed, 2.0, 0.0, 0, 0.4);
+  row.brick(kRed, 2.0 - std::sin(0.4) * 0.201, std::cos(0.4) * 0.201, 0, 0.4);
+  FootprintConfig config;
+  config.eroded = 0.01;
+  for (const Cloud* c : {&bitten, &row}) {
+    const auto parts = split_footprint(c->P(), c->N(), kRed, {}, config);
+    ASSERT_EQ(parts.size(), 1u);
+    EXPECT_EQ(parts[0].indices.size(), c->points.size());
+  }
+}
+
+namespace {
 // The message of the std::invalid_argument that f throws ("" if none).
 template <typename F>
 std::string thrown(F f) {
@@ -160,13 +262,19 @@ TEST(Footprint, BadInputNamesTheArgument) {
   EXPECT_NE(thrown([] { brick_count(0.5, 0.0, false); }).find("size"), std::string::npos);
 }
 
-TEST(Footprint, AHugeOrFarApartFootprintIsOnePartNotACrash) {
+TEST(Footprint, AHugeOrFarApartFootprintDrawsNoRasterAndIsStillCutIntoItsBricks) {
   Cloud c;
   c.top(kRed, 2.0, 0.0, 0);
-  c.top(kRed, 1e9, 0.0, 0);  // a billion metres away: no raster is drawn for it
+  const std::size_t near = c.points.size();
+  c.top(kRed, 1e9, 0.0, 0);  // a billion metres away: no raster is drawn for the two (one part)
   const auto parts = split_footprint(c.P(), c.N(), kRed, {}, FootprintConfig{});
-  ASSERT_EQ(parts.size(), 1u);
-  EXPECT_EQ(parts[0].indices.size(), c.points.size());
+  // ... which is no rectangle: the cut at its step parts the two bricks again
+  ASSERT_EQ(parts.size(), 2u);
+  for (const auto& p : parts) {
+    ASSERT_EQ(p.indices.size(), near);
+    const bool first = p.indices[0] < static_cast<std::int64_t>(near);
+    for (const auto i : p.indices) EXPECT_EQ(i < static_cast<std::int64_t>(near), first);
+  }
 }
 
 TEST(Footprint, ThinningByAreaKeepsNearAndFarAlikePerSquareMetreAndCountsThemUnbiased) {
