@@ -71,6 +71,28 @@ def test_two_touching_red_bricks_are_two_tracks(yaw):
     assert matched == set(colours)  # one track per brick, not two on one
 
 
+@pytest.mark.parametrize("dx, dy, dyaw", [(0.15, 0.201, 0.0),            # side by side, staggered by half
+                                            (0.301, 0.1, 0.0),             # end to end, offset half a width
+                                            (0.251, 0.05, np.pi / 2)])     # an L
+def test_two_red_bricks_joined_at_a_step_are_two_valid_tracks(dx, dy, dyaw):
+    """Joined so that their footprint is no rectangle, one part that no tiling fits unless the
+    detector cuts it where it steps (MultiConfig.cut_steps): without the cut the end-to-end pair
+    gave valid tracks 16 cm and 90 degrees off (bench/joined_bricks.py)."""
+    yaw = 0.5
+    c, s = np.cos(yaw), np.sin(yaw)
+    placed = [("red", 1.6, 0.0, 0, yaw), ("red", 1.6 + c * dx - s * dy, s * dx + c * dy, 0, yaw + dyaw)]
+    with BrickScene() as scene:
+        colours = _bricks_on(scene, placed)
+        _, tracks, frame = _track_static(scene, look_at([0.0, 0.0, 0.9], [1.6, 0.0, 0.1]))
+    valid = [tr for tr in tracks if tr.valid]
+    assert len(valid) == 2, tracks
+    assert {_nearest(tr, frame, colours)[1] for tr in valid} == set(colours)
+    for tr in valid:
+        err, body = _nearest(tr, frame, colours)
+        assert err < POSITION_TOL, err
+        assert yaw_error(tr.T_world_brick, frame.T_world_camera @ frame.T_camera_brick[body]) < YAW_TOL
+
+
 def test_a_brick_stacked_on_another_is_its_own_track():
     with BrickScene() as scene:
         colours = _bricks_on(scene, [("red", 1.6, 0.0, 0, 0.3), ("red", 1.6, 0.0, 1, 0.3)])

@@ -22,9 +22,8 @@ constexpr double kCutSliver = 0.15;      // of a brick: less than this at the bo
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTrim = 0.005;          // of a part's points at each end left out of its extents (depth noise)
 constexpr double kCutArea = 0.3;         // of a brick's footprint: the least a cut must leave out of a part's rectangle
-constexpr double kCutCost = 0.25;        // brick sizes: a cut's parts may tile this much worse than the whole
-constexpr double kCutStep = 0.005;       // m: the least spacing of the cuts tried
-constexpr std::size_t kCutCandidates = 80;  // cuts tried along an axis at most (and again near the best)
+constexpr double kRectangleFill = 0.9;   // of its rectangle a part fills that is not tried for a cut
+constexpr double kCutRowTol = 0.01;      // m: the rows' tolerance (half their spacing) beyond which no part is cut
 constexpr std::size_t kMinCutPoints = 5; // points a cut's part needs
 constexpr std::size_t kMaxParts = 64;    // parts of one colour after which none is cut further
 
@@ -218,22 +217,50 @@ Described describe(std::vector<std::int64_t> indices, int lay, const Rows& point
   return d;
 }
 
-// The points' rectangle (extents along u1, u2, less the outermost kTrim, plus the erosion).
-Eigen::Vector2d extent_of(const std::vector<double>& s1, const std::vector<double>& s2, double eroded) {
-  const auto [lo1, hi1] = trimmed_range(s1, kTrim);
-  const auto [lo2, hi2] = trimmed_range(s2, kTrim);
-  return Eigen::Vector2d(hi1 - lo1 + eroded, hi2 - lo2 + eroded);
+// Whether a rectangle `extent` long (along u1, u2) is whole bricks one way round: each side
+// within slack_of its bricks' (3 cm + 3 % each, the row fit's slack). A part of a brick (its
+// top hidden under a next layer, an occluder's bite) is not.
+bool whole_bricks(const Eigen::Vector2d& extent, const Brick& brick) {
+  auto side = [](double e, double size) {
+    const double count = std::max(1.0, std::nearbyint(e / size));
+    return std::abs(e - count * size) <= (0.03 + 0.03 * size) * count;
+  };
+  return (side(extent.x(), brick.length) && side(extent.y(), brick.width)) ||
+         (side(extent.x(), brick.width) && side(extent.y(), brick.length));
+}
+
+// The share of the part's rectangle its footprint fills: its points rasterised along u1, u2
+// in `cell`s, each cell grown by one (as the connected parts are), over the rectangle's
+// cells. 0 for a rectangle too large to draw.
+double rectangle_fill(const Described& d, double cell, double eroded) {
+  const auto [lo1, hi1] = trimmed_range(d.s1, kTrim);
+  const auto [lo2, hi2] = trimmed_range(d.s2, kTrim);
+  const double x0 = lo1 - eroded / 2, y0 = lo2 - eroded / 2;
+  const double w = (hi1 - lo1 + eroded) / cell, h = (hi2 - lo2 + eroded) / cell;
+  if (!(w * h <= 4e6)) return 0.0;
+  const int cols = std::max(1, static_cast<int>(std::ceil(w))), rows = std::max(1, static_cast<int>(std::ceil(h)));
+  cv::Mat grid = cv::Mat::zeros(rows + 2, cols + 2, CV_8U);
+  for (std::size_t k = 0; k < d.s1.size(); ++k) {
+    const double x = (d.s1[k] - x0) / cell, y = (d.s2[k] - y0) / cell;
+    if (!(x >= 0.0 && x < cols && y >= 0.0 && y < rows)) continue;  // (the trimmed outliers)
+    grid.at<std::uint8_t>(static_cast<int>(y) + 1, static_cast<int>(x) + 1) = 255;
+  }
+  cv::dilate(grid, grid, cv::Mat::ones(3, 3, CV_8U));
+  return cv::countNonZero(grid(cv::Rect(1, 1, cols, rows))) / static_cast<double>(cols * rows);
 }
 
 // A part that is no rectangle cut in two by a line along one of its axes: two bricks joined
 // at a corner, staggered side by side or end to end, an L or a T, which no tiling of the whole
 // rectangle fits (two touching boxes of one yaw always lie on either side of such a line).
-// The cut taken leaves out the most of the part's rectangle (in brick footprints) less the
-// misfit of the two rectangles it leaves (brick sizes: the tie-breaker that puts the line
-// between the bricks, not a centimetre into one); it must leave out at least kCutArea of a
-// footprint, and its two sides tile no worse than the whole, to kCutCost. A brick with a bite
-// out of it (occluded) is not cut: its two sides are shorter than a brick, which tiles worse.
-// The line is tried on a grid along each axis, then between every two points near the best.
+// Only a part that fills less than kRectangleFill of its rectangle, wholly in the image and
+// seen near enough (its top's sampled rows no more than 2 cm apart) is tried. The cut taken
+// leaves out the most of the part's rectangle (in brick footprints) less the misfit of the
+// two rectangles it leaves (brick sizes: the tie-breaker that puts the line between the
+// bricks, not a centimetre into one); it must leave out at least kCutArea of a footprint, and
+// both its sides must be whole bricks (whole_bricks): a row whose top is partly hidden (under
+// a next layer, behind an occluder) is not cut, nor a brick with a bite out of it.
+// Every line between two of the part's points (sorted along each axis; the sides' ranges
+// across from running minima and maxima: O(n log n)) is tried.
 // None when no cut does.
 std::optional<std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>>> cut_at_step(
     const Described& d, const Brick& brick, const FootprintConfig& config) {
@@ -242,56 +269,70 @@ std::optional<std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>>> c
   const double footprint = brick.length * brick.width;
   const double whole = part.extent.x() * part.extent.y();
   if (n < 2 * kMinCutPoints || whole < (1.0 + kCutArea) * footprint) return std::nullopt;
-  const bool cut1 = part.cut[0] || part.cut[1], cut2 = part.cut[2] || part.cut[3];
+  // a part cut by the image's border, or seen too far off (its top's sampled rows further
+  // apart than 2 kCutRowTol), shows no reliable outline
+  if (std::any_of(part.cut.begin(), part.cut.end(), [](bool c) { return c; }) || d.tol.maxCoeff() > kCutRowTol) {
+    return std::nullopt;
+  }
+  if (rectangle_fill(d, std::max(kFootprintCell, config.gap / 2.0), config.eroded) >= kRectangleFill) return std::nullopt;
+  const bool cut1 = false, cut2 = false;  // (no side at the border)
   const double least = 0.5 * brick.width;  // a side narrower than this is no brick's
-  struct Best {
-    double score = -std::numeric_limits<double>::infinity();
-    int axis = -1;
-    double at = 0.0;
-  } best;
-  std::vector<double> a1, a2, b1, b2;
-  // the cut along `axis` at `at`: taken when it scores better and passes
-  auto consider = [&](int axis, double at) {
-    const std::vector<double>& along = axis == 0 ? d.s1 : d.s2;
-    a1.clear(), a2.clear(), b1.clear(), b2.clear();
-    for (std::size_t k = 0; k < n; ++k) {
-      const bool below = along[k] < at;
-      (below ? a1 : b1).push_back(d.s1[k]);
-      (below ? a2 : b2).push_back(d.s2[k]);
-    }
-    if (a1.size() < kMinCutPoints || b1.size() < kMinCutPoints) return;
-    const Eigen::Vector2d ea = extent_of(a1, a2, config.eroded), eb = extent_of(b1, b2, config.eroded);
-    const double saved = (whole - ea.prod() - eb.prod()) / footprint;
-    if (saved < kCutArea) return;
-    const double cost = tiling_cost(ea, brick, cut1, cut2, d.tol) + tiling_cost(eb, brick, cut1, cut2, d.tol);
-    if (cost > d.cost + kCutCost || saved - cost <= best.score) return;
-    best = {saved - cost, axis, at};
-  };
-  std::array<double, 2> steps{};
+  // the points within the part's rectangle (less its outermost kTrim each way, as its extents)
+  const auto [lo1, hi1] = trimmed_range(d.s1, kTrim);
+  const auto [lo2, hi2] = trimmed_range(d.s2, kTrim);
+  std::vector<std::size_t> in;
+  in.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (d.s1[k] >= lo1 && d.s1[k] <= hi1 && d.s2[k] >= lo2 && d.s2[k] <= hi2) in.push_back(k);
+  }
+  const std::size_t m = in.size();
+  if (m < 2 * kMinCutPoints) return std::nullopt;
+  double best_score = -std::numeric_limits<double>::infinity(), best_at = 0.0;
+  int best_axis = -1;
+  std::vector<double> along(m), across(m), lo_a(m + 1), hi_a(m + 1), lo_b(m + 1), hi_b(m + 1);
   for (int axis = 0; axis < 2; ++axis) {
-    const auto [lo, hi] = trimmed_range(axis == 0 ? d.s1 : d.s2, kTrim);
-    steps[static_cast<std::size_t>(axis)] = std::max(kCutStep, (hi - lo) / kCutCandidates);
-    for (double at = lo + least; at <= hi - least; at += steps[static_cast<std::size_t>(axis)]) consider(axis, at);
-  }
-  if (best.axis < 0) return std::nullopt;
-  {
-    // between every two of the points within two grid steps of the best line (the line
-    // between the bricks lies within a step of a grid line, which may fail the cost's bound)
-    const int axis = best.axis;
-    const std::vector<double>& along = axis == 0 ? d.s1 : d.s2;
-    const double step = steps[static_cast<std::size_t>(axis)], at = best.at;
-    std::vector<double> near;
-    for (const double v : along) {
-      if (std::abs(v - at) < 2.0 * step) near.push_back(v);
+    const std::vector<double>& s_along = axis == 0 ? d.s1 : d.s2;
+    const std::vector<double>& s_across = axis == 0 ? d.s2 : d.s1;
+    std::vector<std::size_t> order = in;
+    std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return s_along[i] < s_along[j]; });
+    for (std::size_t k = 0; k < m; ++k) {
+      along[k] = s_along[order[k]];
+      across[k] = s_across[order[k]];
     }
-    std::sort(near.begin(), near.end());
-    near.erase(std::unique(near.begin(), near.end()), near.end());
-    const std::size_t every = std::max<std::size_t>(1, near.size() / kCutCandidates);
-    for (std::size_t k = 0; k + every < near.size(); k += every) consider(axis, 0.5 * (near[k] + near[k + every]));
+    // the range across of the first k points (lo_a, hi_a) and of the points from k on (lo_b, hi_b)
+    const double inf = std::numeric_limits<double>::infinity();
+    lo_a[0] = inf, hi_a[0] = -inf, lo_b[m] = inf, hi_b[m] = -inf;
+    for (std::size_t k = 0; k < m; ++k) {
+      lo_a[k + 1] = std::min(lo_a[k], across[k]);
+      hi_a[k + 1] = std::max(hi_a[k], across[k]);
+      lo_b[m - 1 - k] = std::min(lo_b[m - k], across[m - 1 - k]);
+      hi_b[m - 1 - k] = std::max(hi_b[m - k], across[m - 1 - k]);
+    }
+    // every line between two points (distinct along the axis) with kMinCutPoints and a
+    // side at least `least` long on either side
+    for (std::size_t k = kMinCutPoints; k + kMinCutPoints <= m; ++k) {
+      if (!(along[k] > along[k - 1])) continue;
+      const double la = along[k - 1] - along[0] + config.eroded, lb = along[m - 1] - along[k] + config.eroded;
+      if (la < least || lb < least) continue;
+      const double wa = hi_a[k] - lo_a[k] + config.eroded, wb = hi_b[k] - lo_b[k] + config.eroded;
+      const Eigen::Vector2d ea = axis == 0 ? Eigen::Vector2d(la, wa) : Eigen::Vector2d(wa, la);
+      const Eigen::Vector2d eb = axis == 0 ? Eigen::Vector2d(lb, wb) : Eigen::Vector2d(wb, lb);
+      const double saved = (whole - ea.prod() - eb.prod()) / footprint;
+      if (saved < kCutArea || !whole_bricks(ea, brick) || !whole_bricks(eb, brick)) {
+        continue;
+      }
+      const double score = saved - tiling_cost(ea, brick, cut1, cut2, d.tol) - tiling_cost(eb, brick, cut1, cut2, d.tol);
+      if (score > best_score) {
+        best_score = score;
+        best_axis = axis;
+        best_at = 0.5 * (along[k - 1] + along[k]);
+      }
+    }
   }
-  const std::vector<double>& along = best.axis == 0 ? d.s1 : d.s2;
+  if (best_axis < 0) return std::nullopt;
+  const std::vector<double>& s_along = best_axis == 0 ? d.s1 : d.s2;
   std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>> pieces;
-  for (std::size_t k = 0; k < n; ++k) (along[k] < best.at ? pieces.first : pieces.second).push_back(part.indices[k]);
+  for (std::size_t k = 0; k < n; ++k) (s_along[k] < best_at ? pieces.first : pieces.second).push_back(part.indices[k]);
   return pieces;
 }
 
@@ -431,7 +472,7 @@ std::vector<FootprintPart> split_footprint(const Rows& points_world, const Rows&
         // a part that is no rectangle (bricks joined at a corner, staggered, an L or a T) is
         // cut where the footprint steps, as long as the parts it leaves do
         std::optional<std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>>> pieces;
-        if (out.size() + todo.size() < kMaxParts) pieces = cut_at_step(d, brick, config);
+        if (config.cut_steps && out.size() + todo.size() < kMaxParts) pieces = cut_at_step(d, brick, config);
         if (pieces) {
           todo.push_back(std::move(pieces->second));
           todo.push_back(std::move(pieces->first));

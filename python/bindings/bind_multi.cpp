@@ -131,7 +131,7 @@ void define_multi(py::module_& m) {
   m.def(
       "split_footprint",
       [](const py::object& points_world, const py::object& normals_world, const Brick& brick, double eroded,
-         double gap, const py::object& at_border, const py::object& eye_world, double row_step) {
+         double gap, const py::object& at_border, const py::object& eye_world, double row_step, bool cut_steps) {
         const auto p = io::real_array<double>(array_arg(points_world, "points_world"), "points_world");
         const auto nrm = io::real_array<double>(array_arg(normals_world, "normals_world"), "normals_world");
         const auto P = rows3(p, "points_world");
@@ -149,6 +149,7 @@ void define_multi(py::module_& m) {
         FootprintConfig config;
         config.eroded = eroded;
         config.gap = gap;
+        config.cut_steps = cut_steps;
         if (!eye_world.is_none()) {
           const auto e = io::real_array<double>(array_arg(eye_world, "eye_world"), "eye_world");
           if (e.ndim() != 1 || e.size() != 3) {
@@ -175,10 +176,11 @@ void define_multi(py::module_& m) {
       },
       py::arg("points_world"), py::arg("normals_world"), py::arg("brick"), py::arg("eroded") = 0.0,
       py::arg("gap") = 0.02, py::arg("at_border") = py::none(), py::arg("eye_world") = py::none(),
-      py::arg("row_step") = 0.0,
-      "One colour's points (world frame, z up) split by layer, by gaps on the ground and by the brick's footprint "
-      "(docs/multi_tracking.md): per part (indices, layer, yaw90, origin (2), extents (2), long_u1, m, n, ambiguous, "
-      "cost_u1_less_u2, cut (4)). row_step is used only with eye_world.");
+      py::arg("row_step") = 0.0, py::arg("cut_steps") = true,
+      "One colour's points (world frame, z up) split by layer, by gaps on the ground, by cuts where a part that is "
+      "no rectangle steps (cut_steps) and by the brick's footprint (docs/multi_tracking.md): per part (indices, "
+      "layer, yaw90, origin (2), extents (2), long_u1, m, n, ambiguous, cost_u1_less_u2, cut (4)). row_step is used "
+      "only with eye_world.");
 
   py::class_<PartFitConfig>(m, "PartFitConfig", "The parts' fits' settings (part_fit.hpp; MultiConfig's)")
       .def(py::init<>())

@@ -922,9 +922,9 @@ def silhouette(camera: CameraIntrinsics, brick: Brick, T_camera_brick: typing.An
     """
     The brick's projected area in pixels (the convex hull of its corners) and the share of it inside the image; (0, 0) when a corner is within 5 cm of the camera's plane or behind it.
     """
-def split_footprint(points_world: typing.Any, normals_world: typing.Any, brick: Brick, eroded: typing.SupportsFloat | typing.SupportsIndex = 0.0, gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, at_border: typing.Any = None, eye_world: typing.Any = None, row_step: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> list:
+def split_footprint(points_world: typing.Any, normals_world: typing.Any, brick: Brick, eroded: typing.SupportsFloat | typing.SupportsIndex = 0.0, gap: typing.SupportsFloat | typing.SupportsIndex = 0.02, at_border: typing.Any = None, eye_world: typing.Any = None, row_step: typing.SupportsFloat | typing.SupportsIndex = 0.0, cut_steps: bool = True) -> list:
     """
-    One colour's points (world frame, z up) split by layer, by gaps on the ground and by the brick's footprint (docs/multi_tracking.md): per part (indices, layer, yaw90, origin (2), extents (2), long_u1, m, n, ambiguous, cost_u1_less_u2, cut (4)). row_step is used only with eye_world.
+    One colour's points (world frame, z up) split by layer, by gaps on the ground, by cuts where a part that is no rectangle steps (cut_steps) and by the brick's footprint (docs/multi_tracking.md): per part (indices, layer, yaw90, origin (2), extents (2), long_u1, m, n, ambiguous, cost_u1_less_u2, cut (4)). row_step is used only with eye_world.
     """
 def thin_by_area(z: typing.Any, count: typing.SupportsInt | typing.SupportsIndex) -> tuple[numpy.typing.NDArray[numpy.int64], numpy.typing.NDArray[numpy.float64]]:
     """

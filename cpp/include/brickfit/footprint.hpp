@@ -1,6 +1,7 @@
 // The split of one colour's points into bricks' parts, for the multi-brick detector
 // (docs/multi_tracking.md, "Split what the colour joins"): by layer, by gaps in the footprint on
-// the ground, and each part's rectangle tiled with the known cross-section. The world frame has
+// the ground, by cuts where a part that is no rectangle steps, and each part's rectangle tiled
+// with the known cross-section. The world frame has
 // z up and the ground at z = 0; bricks lie flat on it or on other bricks.
 #pragma once
 
@@ -30,6 +31,9 @@ struct FootprintConfig {
   // row_step = 0: no such tolerance.
   Eigen::Vector3d eye = Eigen::Vector3d::Zero();
   double row_step = 0.0;
+  // A part that is no rectangle is cut in two where its footprint steps (bricks joined at a
+  // corner, staggered, an L or a T; docs/multi_tracking.md): false, as before, for comparison.
+  bool cut_steps = true;
   void validate() const;  // throws std::invalid_argument naming the field
 };
 

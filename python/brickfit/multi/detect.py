@@ -8,7 +8,10 @@ pass and labels each colour's components; each component's points, taken into th
    of the brick's height; a point belongs to the layer below the next multiple;
 2. by gaps: within a layer, the points' footprint on the ground is rasterised at 1 cm and
    split into its connected parts (bricks that do not touch);
-3. by the known cross-section: each part's smallest enclosing rectangle is tiled with the
+3. by steps: a part that is no rectangle (two bricks joined at a corner, staggered side by
+   side or end to end, an L or a T) is cut in two by a line along its axes where its footprint
+   steps, when both sides then tile as bricks (``MultiConfig.cut_steps``);
+4. by the known cross-section: each part's smallest enclosing rectangle is tiled with the
    brick's footprint (m along its length, n across), the tiling that fits the rectangle's
    sides best; every tile is one brick hypothesis, its points those over it;
 
@@ -64,6 +67,9 @@ class MultiConfig:
     max_position_sigma: float = 0.01   # m: a pose is trusted when every direction is this sure
     max_yaw_sigma: float = np.radians(2.0)  # rad
     occluded_below: float = 0.75  # visible fraction under which a brick is marked occluded
+    # a part that is no rectangle (bricks joined at a corner, staggered, an L or a T) cut where
+    # its footprint steps (C++ footprint.cpp); False: not, as before (for comparison)
+    cut_steps: bool = True
     # tracking (brickfit.multi.tracker)
     gate: float = 3.0             # Mahalanobis distance (sigmas) of an association
     gate_floor: float = 0.02      # m: the least position sigma the gate assumes
@@ -100,6 +106,8 @@ class MultiConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or not 0 <= value <= 1:
                 raise ValueError(f"MultiConfig.{name}: expected a share in [0, 1], got {value!r}")
+        if not isinstance(self.cut_steps, (bool, np.bool_)):
+            raise ValueError(f"MultiConfig.cut_steps: expected a bool, got {self.cut_steps!r}")
         if self.motion not in ("static", "constant_velocity"):
             raise ValueError(f"MultiConfig.motion: expected 'static' or 'constant_velocity', got {self.motion!r}")
         if self.min_depth >= self.max_depth:
@@ -160,7 +168,7 @@ class Part:
 def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.float64],
           brick: _core.Brick, eroded: float = 0.0, gap: float = 2 * FOOTPRINT_CELL,
           at_border: Optional[npt.NDArray[np.bool_]] = None, eye_world: Optional[npt.NDArray[np.float64]] = None,
-          row_step: float = 0.0) -> list[Part]:
+          row_step: float = 0.0, cut_steps: bool = True) -> list[Part]:
     """One colour component's points (world frame) split by layer and by gaps, each part's
     rectangle and tiling (C++: ``brickfit._core.split_footprint``, docs/multi_tracking.md).
     ``eroded``: metres the interior samples leave out of the footprint's width (two grid
@@ -170,8 +178,11 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
     grid's pitch over the focal length, radians): consecutive sampled rows lie
     ``row_step r^2 / h`` apart on a top face (r: the range, h: the eye's height over the
     face), a tenth of a metre at 5 m, so a top face's far edge is known to about that: half of
-    it along the line of sight is no misfit in the tiling."""
-    found = _core.split_footprint(points_world, normals_world, brick, eroded, gap, at_border, eye_world, row_step)
+    it along the line of sight is no misfit in the tiling. ``cut_steps``: a part that is no
+    rectangle (two bricks joined at a corner, staggered, an L or a T) is cut in two where its
+    footprint steps, when both sides then tile as bricks."""
+    found = _core.split_footprint(points_world, normals_world, brick, eroded, gap, at_border, eye_world, row_step,
+                                  cut_steps)
     return [Part(idx, layer, yaw90, np.array(origin), extents, long_u1, m, n, ambiguous, cost, cut)
             for idx, layer, yaw90, origin, extents, long_u1, m, n, ambiguous, cost, cut in found]
 
@@ -259,7 +270,7 @@ class Detector:
             normals_w = normals[inner].astype(np.float64) @ R.T
             found.append((colour, brick, pts, inner, world, normals_w,
                           parts(world, normals_w, brick, eroded, gap, at_border[inner], t,
-                                cfg.step / self.camera.fy)))
+                                cfg.step / self.camera.fy, cfg.cut_steps)))
         # the long axes that no ambiguity clouds: stockpile rows (and walls) lie parallel
         frame_yaws = [p.yaw90 + (0.0 if p.long_u1 else np.pi / 2) for *_, ps in found for p in ps
                       if not p.ambiguous and p.m * p.n >= 1 and len(p.idx) >= cfg.min_points]
