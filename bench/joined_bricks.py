@@ -9,7 +9,7 @@ width, an L and a T; the pair turned by three yaws (0, 0.5, 1.2 rad) about the f
 640x480, Kinect-like noise (seed 0), 6 static frames (tracks are born after 3). A scene is
 **good** when each brick has a valid track within 1.5 cm and 3 deg of it; a **wrong** valid
 track is more than 3 cm or 10 deg from every brick. Also timed: the detector's split stage
-(median per frame, the fastest of the two settings' passes over the same frames).
+(median over a scene's frames, per setting; the totals' median over the scenes).
 
     python bench/joined_bricks.py
 

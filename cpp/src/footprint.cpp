@@ -23,9 +23,11 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kTrim = 0.005;          // of a part's points at each end left out of its extents (depth noise)
 constexpr double kCutArea = 0.3;         // of a brick's footprint: the least a cut must leave out of a part's rectangle
 constexpr double kRectangleFill = 0.9;   // of its rectangle a part fills that is not tried for a cut
+constexpr double kWholeSlackCap = 0.25;  // of a brick: the most a side of whole bricks may miss them by
+constexpr double kCutYawAgreement = 0.5; // the faces' mean direction (of 4 theta) at least this long to cut
 constexpr double kCutRowTol = 0.01;      // m: the rows' tolerance (half their spacing) beyond which no part is cut
 constexpr std::size_t kMinCutPoints = 5; // points a cut's part needs
-constexpr std::size_t kMaxParts = 64;    // parts of one colour after which none is cut further
+constexpr std::size_t kMaxParts = 64;    // a cut that would give a colour more parts than this is not made
 
 using Rows = PointRows;
 
@@ -146,6 +148,9 @@ struct Described {
   std::vector<double> s1, s2;  // each point along u1, u2
   Eigen::Vector2d tol = Eigen::Vector2d::Zero();
   double cost = 0.0;
+  // the vertical faces agree on one direction (modulo pi / 2): at least kMinSideNormals of
+  // them, the mean of 4 theta's unit vectors at least kCutYawAgreement long
+  bool faces_agree = false;
 };
 
 // The rectangle, its cut sides and tiling of the points `indices` (of one layer, touching);
@@ -169,6 +174,15 @@ Described describe(std::vector<std::int64_t> indices, int lay, const Rows& point
   }
   centroid /= static_cast<double>(n);
   part.yaw90 = yaw90 ? *yaw90 : yaw90_of(xy, side_normals);
+  if (static_cast<int>(side_normals.size()) >= kMinSideNormals) {
+    double c = 0.0, s = 0.0;
+    for (const auto& v : side_normals) {
+      const double theta = std::atan2(v.y(), v.x());
+      c += std::cos(4.0 * theta);
+      s += std::sin(4.0 * theta);
+    }
+    d.faces_agree = std::hypot(c, s) >= kCutYawAgreement * static_cast<double>(side_normals.size());
+  }
   const Eigen::Vector2d u1(std::cos(part.yaw90), std::sin(part.yaw90)), u2(-u1.y(), u1.x());
   std::vector<double>& s1 = d.s1;
   std::vector<double>& s2 = d.s2;
@@ -218,12 +232,13 @@ Described describe(std::vector<std::int64_t> indices, int lay, const Rows& point
 }
 
 // Whether a rectangle `extent` long (along u1, u2) is whole bricks one way round: each side
-// within slack_of its bricks' (3 cm + 3 % each, the row fit's slack). A part of a brick (its
-// top hidden under a next layer, an occluder's bite) is not.
+// within 3 cm + 3 % of its bricks' length each (the row fit's slack), and never a quarter of
+// a brick or more (on a side of many bricks the slack would otherwise pass any extent). A
+// part of a brick (its top hidden under a next layer, an occluder's bite) is not.
 bool whole_bricks(const Eigen::Vector2d& extent, const Brick& brick) {
   auto side = [](double e, double size) {
     const double count = std::max(1.0, std::nearbyint(e / size));
-    return std::abs(e - count * size) <= (0.03 + 0.03 * size) * count;
+    return std::abs(e - count * size) <= std::min((0.03 + 0.03 * size) * count, kWholeSlackCap * size);
   };
   return (side(extent.x(), brick.length) && side(extent.y(), brick.width)) ||
          (side(extent.x(), brick.width) && side(extent.y(), brick.length));
@@ -231,13 +246,13 @@ bool whole_bricks(const Eigen::Vector2d& extent, const Brick& brick) {
 
 // The share of the part's rectangle its footprint fills: its points rasterised along u1, u2
 // in `cell`s, each cell grown by one (as the connected parts are), over the rectangle's
-// cells. 0 for a rectangle too large to draw.
+// cells. 1 (never cut) for a rectangle too large to draw: no bricks' (as connected_parts).
 double rectangle_fill(const Described& d, double cell, double eroded) {
   const auto [lo1, hi1] = trimmed_range(d.s1, kTrim);
   const auto [lo2, hi2] = trimmed_range(d.s2, kTrim);
   const double x0 = lo1 - eroded / 2, y0 = lo2 - eroded / 2;
   const double w = (hi1 - lo1 + eroded) / cell, h = (hi2 - lo2 + eroded) / cell;
-  if (!(w * h <= 4e6)) return 0.0;
+  if (!((w + 1.0) * (h + 1.0) <= 4e6)) return 1.0;
   const int cols = std::max(1, static_cast<int>(std::ceil(w))), rows = std::max(1, static_cast<int>(std::ceil(h)));
   cv::Mat grid = cv::Mat::zeros(rows + 2, cols + 2, CV_8U);
   for (std::size_t k = 0; k < d.s1.size(); ++k) {
@@ -252,8 +267,10 @@ double rectangle_fill(const Described& d, double cell, double eroded) {
 // A part that is no rectangle cut in two by a line along one of its axes: two bricks joined
 // at a corner, staggered side by side or end to end, an L or a T, which no tiling of the whole
 // rectangle fits (two touching boxes of one yaw always lie on either side of such a line).
-// Only a part that fills less than kRectangleFill of its rectangle, wholly in the image and
-// seen near enough (its top's sampled rows no more than 2 cm apart) is tried. The cut taken
+// Only a part that fills less than kRectangleFill of its rectangle, wholly in the image, seen
+// near enough (half its top's sampled rows' spacing along either axis at most kCutRowTol;
+// no such bound without an eye, row_step 0) and whose vertical faces agree on a direction
+// is tried. The cut taken
 // leaves out the most of the part's rectangle (in brick footprints) less the misfit of the
 // two rectangles it leaves (brick sizes: the tie-breaker that puts the line between the
 // bricks, not a centimetre into one); it must leave out at least kCutArea of a footprint, and
@@ -269,9 +286,12 @@ std::optional<std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>>> c
   const double footprint = brick.length * brick.width;
   const double whole = part.extent.x() * part.extent.y();
   if (n < 2 * kMinCutPoints || whole < (1.0 + kCutArea) * footprint) return std::nullopt;
-  // a part cut by the image's border, or seen too far off (its top's sampled rows further
-  // apart than 2 kCutRowTol), shows no reliable outline
-  if (std::any_of(part.cut.begin(), part.cut.end(), [](bool c) { return c; }) || d.tol.maxCoeff() > kCutRowTol) {
+  // a part cut by the image's border, or seen too far off (half its top's sampled rows'
+  // spacing along one of its axes over kCutRowTol), shows no reliable outline; one whose
+  // vertical faces disagree (bricks at yaws other than a multiple of pi / 2 apart, or too few
+  // faces seen) no one pair of axes to cut along
+  if (std::any_of(part.cut.begin(), part.cut.end(), [](bool c) { return c; }) || d.tol.maxCoeff() > kCutRowTol ||
+      !d.faces_agree) {
     return std::nullopt;
   }
   if (rectangle_fill(d, std::max(kFootprintCell, config.gap / 2.0), config.eroded) >= kRectangleFill) return std::nullopt;
@@ -472,7 +492,7 @@ std::vector<FootprintPart> split_footprint(const Rows& points_world, const Rows&
         // a part that is no rectangle (bricks joined at a corner, staggered, an L or a T) is
         // cut where the footprint steps, as long as the parts it leaves do
         std::optional<std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>>> pieces;
-        if (config.cut_steps && out.size() + todo.size() < kMaxParts) pieces = cut_at_step(d, brick, config);
+        if (config.cut_steps && out.size() + todo.size() + 1 < kMaxParts) pieces = cut_at_step(d, brick, config);
         if (pieces) {
           todo.push_back(std::move(pieces->second));
           todo.push_back(std::move(pieces->first));

@@ -210,24 +210,58 @@ INSTANTIATE_TEST_SUITE_P(
                                          Joined{"an L", 0.251, 0.05, M_PI / 2}, Joined{"a T", 0.0, 0.251, M_PI / 2}),
                        ::testing::Values(0.0, 0.5, 1.2)));
 
-TEST(Footprint, ABrickWithABiteOutOfItOrARowOfTwoIsNotCut) {
-  Cloud bitten;  // an occluder hid a corner (0.12 x 0.08 m) of the top and of the sides
-  Cloud whole;
-  whole.brick(kRed, 2.0, 0.0, 0);
-  for (std::size_t i = 0; i < whole.points.size(); ++i) {
-    const Eigen::Vector3d& p = whole.points[i];
-    if (!(p.x() > 2.03 && p.y() > 0.02)) bitten.add(p, whole.normals[i]);
+// The points of `c` outside the box [x0, x1] x [y0, y1] on the ground (an occluder hid them).
+Cloud without(const Cloud& c, double x0, double x1, double y0, double y1) {
+  Cloud out;
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    const Eigen::Vector3d& p = c.points[i];
+    if (!(p.x() > x0 && p.x() < x1 && p.y() > y0 && p.y() < y1)) out.add(p, c.normals[i]);
   }
-  Cloud row;
-  row.brick(kRed, 2.0, 0.0, 0, 0.4);
-  row.brick(kRed, 2.0 - std::sin(0.4) * 0.201, std::cos(0.4) * 0.201, 0, 0.4);
+  return out;
+}
+
+TEST(Footprint, ABrickWithABiteOutOfItARowOfTwoOrARowHalfHiddenIsNotCut) {
+  Cloud whole, row;
+  whole.brick(kRed, 2.0, 0.0, 0);
+  row.brick(kRed, 2.0, 0.0, 0);
+  row.brick(kRed, 2.0, 0.201, 0);  // side by side along y: 0.30 x 0.40
+  const Cloud bitten = without(whole, 2.03, 9.0, 0.02, 9.0);  // a corner, 0.12 x 0.08 m: too small to cut
+  // half of the second brick hidden (0.15 x 0.20 m): the row fills 75 % of its rectangle, and
+  // a cut between the bricks leaves a half brick, one across leaves two halves: neither is
+  // whole bricks on both sides
+  const Cloud half_hidden = without(row, 2.0, 9.0, 0.1005, 9.0);
   FootprintConfig config;
   config.eroded = 0.01;
-  for (const Cloud* c : {&bitten, &row}) {
+  for (const Cloud* c : {&bitten, static_cast<const Cloud*>(&row), &half_hidden}) {
     const auto parts = split_footprint(c->P(), c->N(), kRed, {}, config);
     ASSERT_EQ(parts.size(), 1u);
     EXPECT_EQ(parts[0].indices.size(), c->points.size());
   }
+}
+
+TEST(Footprint, AJoinedPairIsNotCutFarOffAtTheImagesBorderOrWithCutStepsOff) {
+  // staggered by half a length (cut into its two bricks in JoinedBricks)
+  Cloud pair;
+  pair.brick(kRed, 2.0, 0.0, 0);
+  pair.brick(kRed, 2.15, 0.201, 0);
+  FootprintConfig config;
+  config.eroded = 0.01;
+  ASSERT_EQ(split_footprint(pair.P(), pair.N(), kRed, {}, config).size(), 2u);
+  FootprintConfig off = config;
+  off.cut_steps = false;
+  EXPECT_EQ(split_footprint(pair.P(), pair.N(), kRed, {}, off).size(), 1u);
+  // seen from 4 m away, 0.9 m up, on a 2-pixel grid at f = 525 px: rows 9 cm apart on the top
+  FootprintConfig far = config;
+  far.eye = Eigen::Vector3d(-2.0, 0.0, 0.9);
+  far.row_step = 2.0 / 525.0;
+  EXPECT_EQ(split_footprint(pair.P(), pair.N(), kRed, {}, far).size(), 1u);
+  FootprintConfig near = far;
+  near.eye = Eigen::Vector3d(1.0, 0.1, 0.9);  // 1 m away: cut
+  EXPECT_EQ(split_footprint(pair.P(), pair.N(), kRed, {}, near).size(), 2u);
+  // its +y end at the image's border
+  std::vector<std::uint8_t> border(pair.points.size(), 0);
+  for (std::size_t i = 0; i < pair.points.size(); ++i) border[i] = pair.points[i].y() > 0.29;
+  EXPECT_EQ(split_footprint(pair.P(), pair.N(), kRed, border, config).size(), 1u);
 }
 
 namespace {
@@ -262,20 +296,13 @@ TEST(Footprint, BadInputNamesTheArgument) {
   EXPECT_NE(thrown([] { brick_count(0.5, 0.0, false); }).find("size"), std::string::npos);
 }
 
-TEST(Footprint, AHugeOrFarApartFootprintDrawsNoRasterAndKeepsEveryPointOnce) {
+TEST(Footprint, AHugeOrFarApartFootprintIsOnePartNotACrash) {
   Cloud c;
   c.top(kRed, 2.0, 0.0, 0);
-  c.top(kRed, 1e9, 0.0, 0);  // a billion metres away: no raster is drawn for the two (one part)
+  c.top(kRed, 1e9, 0.0, 0);  // a billion metres away: no raster is drawn for it, nor is it cut
   const auto parts = split_footprint(c.P(), c.N(), kRed, {}, FootprintConfig{});
-  // one part, or two if the cut at its step parted them (its grid of 40 lines is 25,000 km
-  // apart there): every point in one of them
-  ASSERT_GE(parts.size(), 1u);
-  ASSERT_LE(parts.size(), 2u);
-  std::vector<int> seen(c.points.size(), 0);
-  for (const auto& p : parts) {
-    for (const auto i : p.indices) seen[static_cast<std::size_t>(i)] += 1;
-  }
-  for (const int k : seen) EXPECT_EQ(k, 1);
+  ASSERT_EQ(parts.size(), 1u);
+  EXPECT_EQ(parts[0].indices.size(), c.points.size());
 }
 
 TEST(Footprint, ThinningByAreaKeepsNearAndFarAlikePerSquareMetreAndCountsThemUnbiased) {

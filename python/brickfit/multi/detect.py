@@ -169,8 +169,8 @@ def parts(points_world: npt.NDArray[np.float64], normals_world: npt.NDArray[np.f
           brick: _core.Brick, eroded: float = 0.0, gap: float = 2 * FOOTPRINT_CELL,
           at_border: Optional[npt.NDArray[np.bool_]] = None, eye_world: Optional[npt.NDArray[np.float64]] = None,
           row_step: float = 0.0, cut_steps: bool = True) -> list[Part]:
-    """One colour component's points (world frame) split by layer and by gaps, each part's
-    rectangle and tiling (C++: ``brickfit._core.split_footprint``, docs/multi_tracking.md).
+    """One colour component's points (world frame) split by layer, by gaps and by cuts where a
+    part steps, each part's rectangle and tiling (C++: ``brickfit._core.split_footprint``, docs/multi_tracking.md).
     ``eroded``: metres the interior samples leave out of the footprint's width (two grid
     steps at the part's range). ``gap``: the spacing of the samples on the ground beyond which
     parts split (it grows with range: a top face seen at a grazing angle). ``at_border``: per
