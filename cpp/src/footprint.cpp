@@ -68,17 +68,23 @@ std::vector<std::vector<std::int64_t>> connected_parts(const std::vector<Eigen::
   return out;
 }
 
+// The sum of the unit vectors at 4 theta of the vertical faces' normals (theta their angle):
+// its direction over 4 is theirs modulo pi / 2, its length over their count how well they agree.
+Eigen::Vector2d four_theta_sum(const std::vector<Eigen::Vector2d>& side_normals) {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (const auto& v : side_normals) {
+    const double theta = std::atan2(v.y(), v.x());
+    sum += Eigen::Vector2d(std::cos(4.0 * theta), std::sin(4.0 * theta));
+  }
+  return sum;
+}
+
 // The vertical faces' direction modulo pi / 2: the circular mean of 4 theta of their normals
 // when enough were seen, else the footprint's smallest enclosing rectangle.
 double yaw90_of(const std::vector<Eigen::Vector2d>& xy, const std::vector<Eigen::Vector2d>& side_normals) {
   if (static_cast<int>(side_normals.size()) >= kMinSideNormals) {
-    double c = 0.0, s = 0.0;
-    for (const auto& v : side_normals) {
-      const double theta = std::atan2(v.y(), v.x());
-      c += std::cos(4.0 * theta);
-      s += std::sin(4.0 * theta);
-    }
-    return std::atan2(s, c) / 4.0;
+    const Eigen::Vector2d sum = four_theta_sum(side_normals);
+    return std::atan2(sum.y(), sum.x()) / 4.0;
   }
   std::vector<cv::Point2f> pts;
   pts.reserve(xy.size());
@@ -174,15 +180,8 @@ Described describe(std::vector<std::int64_t> indices, int lay, const Rows& point
   }
   centroid /= static_cast<double>(n);
   part.yaw90 = yaw90 ? *yaw90 : yaw90_of(xy, side_normals);
-  if (static_cast<int>(side_normals.size()) >= kMinSideNormals) {
-    double c = 0.0, s = 0.0;
-    for (const auto& v : side_normals) {
-      const double theta = std::atan2(v.y(), v.x());
-      c += std::cos(4.0 * theta);
-      s += std::sin(4.0 * theta);
-    }
-    d.faces_agree = std::hypot(c, s) >= kCutYawAgreement * static_cast<double>(side_normals.size());
-  }
+  d.faces_agree = static_cast<int>(side_normals.size()) >= kMinSideNormals &&
+                  four_theta_sum(side_normals).norm() >= kCutYawAgreement * static_cast<double>(side_normals.size());
   const Eigen::Vector2d u1(std::cos(part.yaw90), std::sin(part.yaw90)), u2(-u1.y(), u1.x());
   std::vector<double>& s1 = d.s1;
   std::vector<double>& s2 = d.s2;
