@@ -112,10 +112,6 @@ class WallConfig:
     press: float = 0.003            # m: lowered this far below the slot's surface
     lower_timeout: float = 5.0      # s
     hover_timeout: float = 3.0      # s above the slot: then within hover_reach of it will do
-    # s back towards the carry posture before the move over the slot starts from wherever the arm
-    # is: a green brick's wrist, 2.1 rad from the carry posture's after a survey, stood still
-    # (blocked) the whole 315 s to the time out (build seed 3 of the full layer)
-    carry_settle_timeout: float = 3.0
     hover_reach: float = 0.05       # m
     set_down_tolerance: float = 0.004  # m: the magnet (encoders and the arm's model) this near its target to let go
     # IK solves in a row, each from the last one's angles, for the poses over the slot
@@ -234,7 +230,6 @@ class WallPolicy(NonstopPolicy):
         # the magnet's position and yaw at the carry posture (after the survey), and the turn to the place's yaw
         self.hover_from: Optional[npt.NDArray[np.float64]] = None
         self.hover_started = 0.0
-        self.carry_wait_from = 0.0  # when the arm was sent back to the carry posture before the hover
         self.hover_arrived: Optional[float] = None  # when the straight line over the slot ended
         self.neighbour_pts: list[npt.NDArray[np.float64]] = []  # a laid neighbour's points over a survey
         self.carry_turn = 0
@@ -788,7 +783,6 @@ class WallPolicy(NonstopPolicy):
         # wrist mid-range): from a look posture straight over the slot, a blue brick left along
         # the base's heading swept into the base
         self.hover_from, self.hover_arrived = None, None
-        self.carry_wait_from = self.now
         if not self.long_brick and self.carry_q is not None:
             # the carry posture with its last joint half a turn the other way (the same brick
             # turned by pi) when that is nearer the wrist as the survey left it: the stow's was
@@ -985,8 +979,7 @@ class WallPolicy(NonstopPolicy):
             height = w.hover if stage == "place_hover" else max(-w.press, w.hover - w.lower_speed
                                                                  * (s.time - self.lower_started))
             if stage == "place_hover" and self.hover_from is None:
-                if (not self.control.settled(s, self.carry_q, 0.08)
-                        and s.time - self.carry_wait_from < w.carry_settle_timeout):
+                if not self.control.settled(s, self.carry_q, 0.08):
                     self.control.set_arm(self.carry_q)
                     return self.control.stop()
                 self._start_hover(s)
@@ -1041,7 +1034,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.carry_wait_from, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
+                  self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose,
                   self.regrasp_point, self.regrasp_yaw, self.regrasp_descent, self.T_odom_regrasp_brick,
