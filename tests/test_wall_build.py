@@ -14,6 +14,7 @@ from brickfit.strategy.nets import _t
 from brickfit.strategy.petri import PetriNet
 from brickfit.strategy.wall_net import CARRYING_STAGES, DRIVING_STAGES, wall_net
 from brickfit.strategy.wall_perception import WallEstimator
+from brickfit.strategy.wall_policy import carry_wrist
 from brickfit.trials.scenario import scaled_intrinsics
 from brickfit.wallbuild.loop import BuildConfig
 from brickfit.wallbuild.survey_check import survey_from_standoff
@@ -380,3 +381,16 @@ def test_a_laid_brick_pushed_off_its_slot_is_placed_again(monkeypatch):
     b = record["bricks"][0]
     assert b["position_error_m"] < 0.03 and abs(b["yaw_error_rad"]) < np.radians(2.0), b
     assert record["placements_measured"][0]["adjusted"] and record["placements_measured"][0]["measured_error_m"] > 0.04
+
+
+def test_the_carry_wrist_takes_the_half_turn_nearest_the_wrist_even_just_past_its_limit():
+    """Build seed 3 of the full layer: the wrist at its limit (3.1 rad) after a survey, the
+    carry's angle -3.1 (the same brick as 3.18, 0.08 past the limit): the old choice, within
+    the limit only, turned it 3.06 rad to 0.04 and swept the held brick into the arm. Now the
+    half turn past the limit is taken to it, and the wrist stays."""
+    assert carry_wrist(-3.1, 3.1, 3.1, 0.2) == pytest.approx(3.1)
+    assert carry_wrist(0.04, 3.1, 3.1, 0.2) == pytest.approx(3.1)    # 0.04 + pi, to the limit
+    assert carry_wrist(0.04, 3.1, 3.1, 0.0) == pytest.approx(0.04)   # no slack: the long way, as before
+    assert carry_wrist(0.5, 0.3, 3.1, 0.2) == pytest.approx(0.5)     # near already: unchanged
+    assert carry_wrist(0.5, -2.5, 3.1, 0.2) == pytest.approx(0.5 - np.pi)
+    assert abs(carry_wrist(1.0, 2.9, 3.1, 0.2)) <= 3.1               # never past the limit

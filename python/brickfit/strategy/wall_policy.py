@@ -112,6 +112,7 @@ class WallConfig:
     press: float = 0.003            # m: lowered this far below the slot's surface
     lower_timeout: float = 5.0      # s
     hover_timeout: float = 3.0      # s above the slot: then within hover_reach of it will do
+    carry_wrist_slack: float = 0.2  # rad past the wrist's limit a carry posture's half turn is taken to the limit
     hover_reach: float = 0.05       # m
     set_down_tolerance: float = 0.004  # m: the magnet (encoders and the arm's model) this near its target to let go
     # IK solves in a row, each from the last one's angles, for the poses over the slot
@@ -179,6 +180,14 @@ class Placement:
     measured_error_m: Optional[float] = None
     measured_yaw_error_rad: Optional[float] = None
     adjusted: bool = False  # an adjustment (grip again, place again) began after this measurement
+
+
+def carry_wrist(q6: float, now: float, limit: float, slack: float) -> float:
+    """The carry posture's last joint angle nearest the wrist's angle ``now``: ``q6`` turned by
+    any number of half turns (a brick held at its centre is the same turned by pi), within
+    the joint's symmetric ``limit``, one up to ``slack`` past it taken to the limit."""
+    options = [float(np.clip(v, -limit, limit)) for v in q6 + np.pi * np.arange(-2, 3) if abs(v) <= limit + slack]
+    return min(options, key=lambda v: abs(v - now))
 
 
 class WallPolicy(NonstopPolicy):
@@ -789,9 +798,15 @@ class WallPolicy(NonstopPolicy):
             # 3.9 rad away after a survey, and the turn back to it stuck (a red brick, seed 1
             # of the layer without blue, to the time out). Not solved again from the survey's
             # posture: the IK seeded there put the arm elsewhere and the brick was dropped.
-            limit = float(self.robot_kinematics().arm_upper[5])
-            q, now = self.carry_q.copy(), float(self.sensors.arm_q[5])
-            q[5] = min((v for v in (q[5], q[5] + np.pi, q[5] - np.pi) if abs(v) <= limit), key=lambda v: abs(v - now))
+            # Every half turn (the brick is the same turned by pi), one just past the joint's
+            # limit taken to the limit (the carry's yaw a few degrees off does not matter; the
+            # move over the slot turns to the place's yaw): build seed 3 of the full layer left
+            # the wrist at its limit, 3.10 rad, the carry's -3.10 (3.18 turned by 2 pi) was
+            # out of reach that way, and the turn to 0.04 swept the held green brick into the
+            # arm's third link (188 N), where it stood to the time out.
+            q = self.carry_q.copy()
+            q[5] = carry_wrist(float(q[5]), float(self.sensors.arm_q[5]), float(self.robot_kinematics().arm_upper[5]),
+                               self.wall.carry_wrist_slack)
             self.carry_q = q
         self.reach_q, self.reach_err = self.carry_q, np.inf
 
