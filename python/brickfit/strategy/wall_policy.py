@@ -112,8 +112,8 @@ class WallConfig:
     press: float = 0.003            # m: lowered this far below the slot's surface
     lower_timeout: float = 5.0      # s
     hover_timeout: float = 3.0      # s above the slot: then within hover_reach of it will do
-    carry_wrist_slack: float = 0.2  # rad past the wrist's limit a carry posture's half turn is taken to the limit
     hover_reach: float = 0.05       # m
+    carry_wrist_slack: float = 0.2  # rad past the wrist's limit a carry posture's half turn is taken to the limit
     set_down_tolerance: float = 0.004  # m: the magnet (encoders and the arm's model) this near its target to let go
     # IK solves in a row, each from the last one's angles, for the poses over the slot
     # (ArmKinematics.solve_ik's rounds: one, from the survey's posture, can stop centimetres off)
@@ -187,7 +187,7 @@ def carry_wrist(q6: float, now: float, limit: float, slack: float) -> float:
     any number of half turns (a brick held at its centre is the same turned by pi), within
     the joint's symmetric ``limit``, one up to ``slack`` past it taken to the limit."""
     options = [float(np.clip(v, -limit, limit)) for v in q6 + np.pi * np.arange(-2, 3) if abs(v) <= limit + slack]
-    return min(options, key=lambda v: abs(v - now))
+    return min(options, key=lambda v: abs(v - now)) if options else float(np.clip(q6, -limit, limit))
 
 
 class WallPolicy(NonstopPolicy):
