@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 namespace brickfit {
 
@@ -152,6 +153,7 @@ double tile(FootprintPart& part, const Brick& brick, bool cut1, bool cut2, const
 struct Described {
   FootprintPart part;
   std::vector<double> s1, s2;  // each point along u1, u2
+  double lo1 = 0.0, hi1 = 0.0, lo2 = 0.0, hi2 = 0.0;  // their ranges less the outermost kTrim (no erosion)
   Eigen::Vector2d tol = Eigen::Vector2d::Zero();
   double cost = 0.0;
   // the vertical faces agree on one direction (modulo pi / 2): at least kMinSideNormals of
@@ -193,8 +195,9 @@ Described describe(std::vector<std::int64_t> indices, int lay, const Rows& point
   }
   // the extents without the outermost 0.5 % (depth noise); the interior samples stop a
   // grid step short of the silhouette's edge on each side
-  auto [lo1, hi1] = trimmed_range(s1, kTrim);
-  auto [lo2, hi2] = trimmed_range(s2, kTrim);
+  std::tie(d.lo1, d.hi1) = trimmed_range(s1, kTrim);
+  std::tie(d.lo2, d.hi2) = trimmed_range(s2, kTrim);
+  double lo1 = d.lo1, hi1 = d.hi1, lo2 = d.lo2, hi2 = d.hi2;
   lo1 -= config.eroded / 2;
   hi1 += config.eroded / 2;
   lo2 -= config.eroded / 2;
@@ -247,10 +250,8 @@ bool whole_bricks(const Eigen::Vector2d& extent, const Brick& brick) {
 // in `cell`s, each cell grown by one (as the connected parts are), over the rectangle's
 // cells. 1 (never cut) for a rectangle too large to draw: no bricks' (as connected_parts).
 double rectangle_fill(const Described& d, double cell, double eroded) {
-  const auto [lo1, hi1] = trimmed_range(d.s1, kTrim);
-  const auto [lo2, hi2] = trimmed_range(d.s2, kTrim);
-  const double x0 = lo1 - eroded / 2, y0 = lo2 - eroded / 2;
-  const double w = (hi1 - lo1 + eroded) / cell, h = (hi2 - lo2 + eroded) / cell;
+  const double x0 = d.lo1 - eroded / 2, y0 = d.lo2 - eroded / 2;
+  const double w = (d.hi1 - d.lo1 + eroded) / cell, h = (d.hi2 - d.lo2 + eroded) / cell;
   if (!((w + 1.0) * (h + 1.0) <= 4e6)) return 1.0;
   const int cols = std::max(1, static_cast<int>(std::ceil(w))), rows = std::max(1, static_cast<int>(std::ceil(h)));
   cv::Mat grid = cv::Mat::zeros(rows + 2, cols + 2, CV_8U);
@@ -294,11 +295,9 @@ std::optional<std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>>> c
     return std::nullopt;
   }
   if (rectangle_fill(d, std::max(kFootprintCell, config.gap / 2.0), config.eroded) >= kRectangleFill) return std::nullopt;
-  const bool cut1 = false, cut2 = false;  // (no side at the border)
   const double least = 0.5 * brick.width;  // a side narrower than this is no brick's
   // the points within the part's rectangle (less its outermost kTrim each way, as its extents)
-  const auto [lo1, hi1] = trimmed_range(d.s1, kTrim);
-  const auto [lo2, hi2] = trimmed_range(d.s2, kTrim);
+  const double lo1 = d.lo1, hi1 = d.hi1, lo2 = d.lo2, hi2 = d.hi2;
   std::vector<std::size_t> in;
   in.reserve(n);
   for (std::size_t k = 0; k < n; ++k) {
@@ -340,7 +339,8 @@ std::optional<std::pair<std::vector<std::int64_t>, std::vector<std::int64_t>>> c
       if (saved < kCutArea || !whole_bricks(ea, brick) || !whole_bricks(eb, brick)) {
         continue;
       }
-      const double score = saved - tiling_cost(ea, brick, cut1, cut2, d.tol) - tiling_cost(eb, brick, cut1, cut2, d.tol);
+      // (no side of the part is at the image's border: none is cut)
+      const double score = saved - tiling_cost(ea, brick, false, false, d.tol) - tiling_cost(eb, brick, false, false, d.tol);
       if (score > best_score) {
         best_score = score;
         best_axis = axis;
