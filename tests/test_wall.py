@@ -106,3 +106,52 @@ def test_the_base_is_seen_but_taken_for_no_brick():
             add_wall_base(scene, planar_transform(0.0, 0.0, 0.5, 0.0))
     finally:
         scene.close()
+
+
+def _plate_pixels(renderer: str, eye_distance: float) -> int:
+    """The base's purple pixels (the survey's mask) seen from ``eye_distance`` m out, 0.9 m up."""
+    import cv2
+
+    from brickfit.strategy.wall_perception import plate_mask
+
+    cam = brickfit.CameraIntrinsics(fx=525.0, fy=525.0, cx=319.5, cy=239.5, width=640, height=480)
+    with BrickScene(renderer=renderer) as scene:  # type: ignore[arg-type]
+        T_world_base = planar_transform(1.0, -2.0, 0.0, np.pi / 2 + 0.03)
+        add_wall_base(scene, T_world_base)
+        eye = (T_world_base @ [0.6, -eye_distance, 0.9, 1.0])[:3]
+        target = (T_world_base @ [0.3, 0.2, 0.0, 1.0])[:3]
+        frame = RgbdCamera(cam, noise=None, renderer=renderer).render(scene, look_at(eye, target))  # type: ignore[arg-type]
+        return int(plate_mask(cv2.cvtColor(np.ascontiguousarray(frame.rgb), cv2.COLOR_RGB2HSV)).sum())
+
+
+@pytest.mark.parametrize("eye_distance", [1.5, 3.0])
+def test_the_egl_renderer_draws_the_base_whole(eye_distance):
+    """The EGL renderer z-fought the 3 mm base with the ground's box (16-25 % of its pixels lost
+    from 1-3 m, in stripes); with the ground not drawn under it (BrickScene.cut_ground) it
+    draws the base as the software renderer does, within 2 % of its pixels."""
+    egl, tiny = _plate_pixels("egl", eye_distance), _plate_pixels("tiny", eye_distance)
+    assert tiny > 5000
+    assert abs(egl - tiny) < 0.02 * tiny, (egl, tiny)
+
+
+def test_the_ground_cut_for_the_base_still_holds_bricks_and_refuses_bad_holes():
+    red = brickfit.Brick.mbzirc("red")
+    with BrickScene(renderer="tiny") as scene:
+        T = planar_transform(1.0, 0.5, 0.0, 0.3)
+        ground = scene.cut_ground(T, [(0.0, 1.0, 0.0, 1.0)])
+        assert scene.ground == ground
+        # dropped where the ground is not drawn, a brick comes to rest on the ground's box
+        body = scene.add_brick(red, T @ planar_transform(0.5, 0.5, red.height / 2 + 0.05, 0.0))
+        import pybullet
+
+        for _ in range(480):
+            pybullet.stepSimulation(physicsClientId=scene.client)
+        assert scene.T_world_brick(body)[2, 3] == pytest.approx(red.height / 2, abs=2e-3)
+        scene.cut_ground(T, [(2.0, 3.0, 0.0, 1.0)])  # more holes in the same frame
+        assert len(scene.ground_holes) == 2
+        with pytest.raises(ValueError, match=r"holes\[0\]: expected \(x_min, x_max, y_min, y_max\)"):
+            scene.cut_ground(T, [(1.0, 0.0, 0.0, 1.0)])
+        with pytest.raises(ValueError, match="T_world_frame: expected the frame of the holes cut before"):
+            scene.cut_ground(planar_transform(0.0, 0.0, 0.0, 0.0), [(0.0, 1.0, 0.0, 1.0)])
+        with pytest.raises(ValueError, match="T_world_frame: expected a pose on the ground"):
+            scene.cut_ground(planar_transform(0.0, 0.0, 0.2, 0.0), [(0.0, 1.0, 0.0, 1.0)])

@@ -23,6 +23,7 @@ BRICK_RGBA: dict[str, tuple[float, float, float, float]] = {
     "orange": (1.00, 0.50, 0.05, 1.0),
 }
 GROUND_RGBA = (0.55, 0.55, 0.50, 1.0)
+GROUND_HALF = (25.0, 25.0, 0.05)  # m, the ground box's half extents (its top at z = 0)
 PLATE_RGBA = (0.95, 0.95, 0.95, 1.0)
 PLATE_THICKNESS = 0.0006  # m, the steel plate (MBZIRC's 0.6 mm, docs)
 PLATE_SHARE = 0.8         # of the top face's length and width the plate covers in the trials
@@ -134,13 +135,15 @@ class BrickScene:
         if renderer == "egl" and not self.egl:
             raise RuntimeError("renderer 'egl': pybullet's EGL renderer plugin could not be loaded")
         pybullet.setGravity(0, 0, gravity, physicsClientId=self.client)
-        half = [25.0, 25.0, 0.05]
-        ground_col = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half,
+        ground_col = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=GROUND_HALF,
                                                    physicsClientId=self.client)
-        ground_vis = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=half,
+        ground_vis = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=GROUND_HALF,
                                                 rgbaColor=GROUND_RGBA, physicsClientId=self.client)
-        self.ground = pybullet.createMultiBody(0.0, ground_col, ground_vis, [0, 0, -half[2]],
+        self.ground = pybullet.createMultiBody(0.0, ground_col, ground_vis, [0, 0, -GROUND_HALF[2]],
                                                physicsClientId=self.client)
+        # the ground's visual holes (cut_ground): the frame they are given in, and the rectangles
+        self.ground_holes: list[tuple[float, float, float, float]] = []
+        self.T_world_holes: Optional[npt.NDArray[np.float64]] = None
         self.bricks: dict[int, _core.Brick] = {}
         self.plates: dict[int, float] = {}  # the plate's share of the top face, per brick
         # The EGL renderer's default texture in its GL context, looked for after its first
@@ -186,6 +189,58 @@ class BrickScene:
         self.bricks[body] = brick
         self.plates[body] = plate
         return body
+
+    def cut_ground(self, T_world_frame: npt.ArrayLike, holes: list[tuple[float, float, float, float]]) -> int:
+        """Leaves the ground's top out of the drawn image under ``holes``, rectangles (x_min,
+        x_max, y_min, y_max; m) in the frame ``T_world_frame`` (a pose on the ground), where a
+        thin body lies flat on it (the wall's 3 mm base): pybullet's EGL renderer (Mesa's
+        software OpenGL) z-fights a surface 3 mm over the ground's 50 m box from about a metre
+        away, the body coming out in stripes of its colour and the ground's (16-25 % of a base's
+        pixels lost from 1-3 m; drawn by the software renderer, or over a ground with the hole,
+        within 1 %; docs/wall.md). Only what is drawn changes: the ground's collision box
+        stays as it was, and what a hole leaves open is what covers it. The drawn ground is
+        then the 50 m square around the world's origin turned to the frame, in pieces around
+        the holes. Holes given again (in the same frame) are added to those before. Returns the
+        ground's new body id (``ground``)."""
+        T = as_transform(T_world_frame, "T_world_frame")
+        if abs(T[2, 2] - 1.0) > 1e-6 or abs(T[2, 3]) > 1e-6:
+            raise ValueError("T_world_frame: expected a pose on the ground (z up, origin at z = 0), "
+                             f"got z axis {T[:3, 2].round(3).tolist()} at height {T[2, 3]:.3f} m")
+        if self.T_world_holes is not None and not np.allclose(T, self.T_world_holes, atol=1e-9):
+            raise ValueError("T_world_frame: expected the frame of the holes cut before (one frame per scene), "
+                             f"got another one at {T[:2, 3].round(3).tolist()}")
+        rects = []
+        for k, h in enumerate(holes):
+            if len(h) != 4 or not all(np.isfinite(v) for v in h) or not (h[0] < h[1] and h[2] < h[3]):
+                raise ValueError(f"holes[{k}]: expected (x_min, x_max, y_min, y_max) with min < max, got {h!r}")
+            rects.append(tuple(float(v) for v in h))
+        self.ground_holes += rects  # type: ignore[arg-type]
+        self.T_world_holes = T
+        # the square's corners in the frame, and a grid through every hole's sides
+        centre = np.linalg.inv(T) @ np.array([0.0, 0.0, 0.0, 1.0])
+        r = GROUND_HALF[0]
+        xs = sorted({centre[0] - r, centre[0] + r, *[min(max(v, centre[0] - r), centre[0] + r)
+                                                     for h in self.ground_holes for v in h[:2]]})
+        ys = sorted({centre[1] - r, centre[1] + r, *[min(max(v, centre[1] - r), centre[1] + r)
+                                                     for h in self.ground_holes for v in h[2:]]})
+        halves, positions = [], []
+        _, orientation = pybullet_from_transform(T)
+        for x0, x1 in zip(xs[:-1], xs[1:]):
+            for y0, y1 in zip(ys[:-1], ys[1:]):
+                cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+                if x1 - x0 < 1e-9 or y1 - y0 < 1e-9 or any(a < cx < b and c < cy < d for a, b, c, d in self.ground_holes):
+                    continue
+                halves.append([(x1 - x0) / 2, (y1 - y0) / 2, GROUND_HALF[2]])
+                # in the ground body's frame (world axes, its origin GROUND_HALF[2] below z = 0)
+                positions.append((T @ np.array([cx, cy, 0.0, 1.0]))[:3].tolist())
+        vis = pybullet.createVisualShapeArray(
+            shapeTypes=[pybullet.GEOM_BOX] * len(halves), halfExtents=halves, rgbaColors=[GROUND_RGBA] * len(halves),
+            visualFramePositions=positions, visualFrameOrientations=[orientation] * len(halves),
+            physicsClientId=self.client)
+        col = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=GROUND_HALF, physicsClientId=self.client)
+        pybullet.removeBody(self.ground, physicsClientId=self.client)
+        self.ground = pybullet.createMultiBody(0.0, col, vis, [0, 0, -GROUND_HALF[2]], physicsClientId=self.client)
+        return self.ground
 
     def plate_outline(self, body: int) -> Optional[tuple[float, float]]:
         """Half the plate's length and width (m, brick frame, on its +z face), or None

@@ -180,4 +180,7 @@ def add_wall_base(scene: BrickScene, T_world_base: npt.ArrayLike) -> list[int]:
                                          physicsClientId=scene.client)
         position, orientation = pybullet_from_transform(T_world_base @ planar_transform(*centre, 0.0))
         bodies.append(pybullet.createMultiBody(0.0, col, vis, position, orientation, physicsClientId=scene.client))
+    # the ground is not drawn under the 3 mm plate: the EGL renderer z-fights the two (BrickScene.cut_ground)
+    scene.cut_ground(T_world_base, [(0.0, SEGMENT_LENGTH, 0.0, SEGMENT_WIDTH),
+                                    (0.0, SEGMENT_WIDTH, SEGMENT_WIDTH, SEGMENT_WIDTH + SEGMENT_LENGTH)])
     return bodies
