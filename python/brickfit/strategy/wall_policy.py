@@ -68,10 +68,13 @@ class WallConfig:
     # out to the approach point before it comes in again (a survey that moved the estimate 1 m
     # along, after an 11 m search, sent the base straight at the slot from the side: it stood
     # along the wall, and the arm's reach from there knocked the laid brick away; a red, red
-    # build, seed 0, in an experiment with the ground drawn lower, docs/wall.md); the first
-    # survey of a build moves it up to about half a metre (the map's error), which the
-    # straight realignment handles
-    realign_lateral: float = 0.6
+    # build, seed 0, in an experiment with the ground drawn lower, docs/wall.md); it backs
+    # straight out first (_start_realign). Nearer, the base turns to the slot and drives
+    # straight at it: at 0.6 m a survey that moved the slot 0.47 m along after a trip
+    # left the base 37 deg off the wall's normal, 0.3 m from the base with its corners,
+    # its surveys failed from there, and its turn out swept the laid row 12 cm along (build
+    # seed 2 of the full layer)
+    realign_lateral: float = 0.25
     aim_tolerance: float = float(np.radians(8.0))  # the base's heading off the slot by at most this
     # the magnet in the base frame while carrying: ahead of the base, the arm stretched, the brick
     # clear of its links (over the base, at (0.3, 0, 1.0), the arm folds where the brick hangs; a
@@ -362,7 +365,7 @@ class WallPolicy(NonstopPolicy):
             "attached": on_attached,
             "lifted": lambda p: p._start_stow(),
             "arrived": lambda p: p._start_survey(),
-            "realign": lambda p: setattr(p, "reapproach", p.off_approach_line(p.sensors)),
+            "realign": lambda p: p._start_realign(),
             "surveyed": lambda p: p._start_place(),
             "over_slot": lambda p: setattr(p, "lower_started", p.now),
             "set_down": lambda p: p.control.set_magnet(False),
@@ -395,6 +398,29 @@ class WallPolicy(NonstopPolicy):
         self._start_reach()
         self.grip_yaw = 0.0
         self.home_until = self.now + self.wall.home_time
+
+    def _start_realign(self) -> None:
+        """A survey found the base off its stand-off: straight in again, or (off the approach
+        line, :meth:`off_approach_line`) out to the approach point, backing out first."""
+        self.reapproach = self.off_approach_line(self.sensors)
+        if self.reapproach:
+            self.leave_xy = self.T_odom_slot()[:2, 3].copy()
+            self.leave_best = (0.0, self.now)
+
+    def _back_out(self, s: Sensors, max_speed: Optional[float] = None) -> Optional[float]:
+        """Backs the base straight out from ``leave_xy`` (facing it) to ``leave_distance``;
+        returns the commanded speed, or None (and ``leave_xy`` cleared) once it is out, or once
+        it has got no further out for ``leave_stall`` (backing into a brick knocked off the
+        wall, build seed 2 of the full layer stood 350 s there)."""
+        assert self.leave_xy is not None
+        w = self.wall
+        out = float(np.linalg.norm(self.leave_xy - s.T_odom_base[:2, 3]))
+        if out > self.leave_best[0] + 0.02:
+            self.leave_best = (out, s.time)
+        if out < w.leave_distance - 0.05 and s.time - self.leave_best[1] < w.leave_stall:
+            return self.control.drive_to(s, self.leave_xy, w.leave_distance, max_speed)
+        self.leave_xy = None
+        return None
 
     def _recovered(self) -> None:
         self.estimator.restart()
@@ -982,6 +1008,13 @@ class WallPolicy(NonstopPolicy):
             speed = w.carry_speed_long if self.long_brick else w.carry_speed
             if self.reapproach and self.at_approach(s):
                 self.reapproach = False
+            if stage == "align" and self.reapproach and self.leave_xy is not None:
+                # out to the approach point: first straight back from the slot, facing it
+                # (turned on the spot from a stand-off along the wall, 0.3 m from the base's
+                # edge, the base swept the laid row 12 cm along: build seed 2 of the full layer)
+                out = self._back_out(s, speed)
+                if out is not None:
+                    return out
             if stage == "transport" or self.reapproach:
                 return self.control.drive_to(s, self.approach_xy(), 0.0, speed)
             return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed)
@@ -1025,15 +1058,10 @@ class WallPolicy(NonstopPolicy):
         if stage == "search" and self.leave_xy is not None:
             # first back straight out from the wall (turning on the spot beside the laid bricks,
             # the base knocked the one just laid 0.5 m away), the arm going home meanwhile
-            # (given up when the base has got no further out for leave_stall: backing into a
-            # brick knocked off the wall, build seed 2 of the full layer stood 350 s there)
-            out = float(np.linalg.norm(self.leave_xy - s.T_odom_base[:2, 3]))
-            if out > self.leave_best[0] + 0.02:
-                self.leave_best = (out, s.time)
-            if out < w.leave_distance - 0.05 and s.time - self.leave_best[1] < w.leave_stall:
-                self.control.set_arm(HOME_Q)
-                return self.control.drive_to(s, self.leave_xy, w.leave_distance)
-            self.leave_xy = None
+            self.control.set_arm(HOME_Q)
+            speed = self._back_out(s)
+            if speed is not None:
+                return speed
             self.home_until = s.time + w.home_time
         if stage == "search" and s.time < self.home_until:
             self.control.set_arm(HOME_Q)
