@@ -257,6 +257,51 @@ def test_a_survey_that_missed_the_end_looks_further_along_each_time():
         assert max(offsets) == pytest.approx(widest * w.end_scan) and min(offsets) == pytest.approx(-widest * w.end_scan)
 
 
+def _survey_policy(looks: int, colours: tuple[str, ...]):
+    """A stand-in for WallPolicy's survey planning: job 1 of ``colours`` laid along the rgb
+    segment (the slots of brickfit.sim.wall), job 0 laid and measured 5 mm off."""
+    from types import SimpleNamespace
+
+    from brickfit.sim.wall import slots
+    from brickfit.strategy.wall_policy import BrickJob, Placement, WallConfig, WallPolicy
+
+    jobs = [BrickJob(s.colour, s.T_base_brick) for s in slots(WallPattern((colours,), (0,)))]
+    p = SimpleNamespace(wall=WallConfig(), looks_here=looks, job=1, jobs=jobs,
+                        placements=[Placement(0, colours[0], {}, measured_error_m=0.005)],
+                        wall_view=SimpleNamespace(T_odom_wall=planar_transform(-2.0, 1.0, 0.0, np.pi / 2)),
+                        long_brick=colours[1] == "blue")
+    for name in ("_slot_and_end", "_end_wanted", "_end_widening", "_end_extra", "_end_offsets", "_neighbour",
+                 "_survey_neighbour", "_edge", "_edge_y"):
+        setattr(p, name, (lambda f: lambda *a: f(p, *a))(getattr(WallPolicy, name)))
+    return p
+
+
+def test_a_survey_that_missed_the_end_also_looks_at_the_laid_neighbour():
+    """A slot near the corner: the first survey looks only for the segment's end; one after a
+    survey that missed it also looks at the laid neighbour's facing end (its larger x, mid-
+    height: the neighbour's points then give the position along if the end is missed again);
+    a blue brick's survey (the end never looked for) at the slot and the neighbour's end."""
+    from brickfit.strategy.wall_policy import WallPolicy
+
+    first, again = _survey_policy(0, ("red", "green")), _survey_policy(1, ("red", "green"))
+    assert WallPolicy._survey_neighbour(first) is None  # type: ignore[arg-type]
+    assert WallPolicy._survey_neighbour(again)[0] is again.jobs[0]  # type: ignore[arg-type,index]
+    T_wall_odom = np.linalg.inv(again.wall_view.T_odom_wall)
+
+    def in_wall(p):
+        return np.array([(T_wall_odom @ np.append(t, 1.0))[:3] for t in WallPolicy._look_targets(p)])
+
+    looks, widened = in_wall(first), in_wall(again)
+    assert np.allclose(looks[:, 1:], 0.0, atol=1e-9) and np.all(np.abs(looks[:, 0] - 4.0) <= 0.6 + 1e-9)  # the end's only
+    assert np.allclose(widened[:-1, 1:], 0.0, atol=1e-9) and len(widened) - 1 > len(looks)  # the end's, further ...
+    facing = widened[-1]  # ... and the neighbour's
+    red = again.jobs[0].T_wall_slot
+    assert facing == pytest.approx([red[0, 3] + 0.15, red[1, 3], red[2, 3]], abs=1e-9)
+    blue = _survey_policy(0, ("red", "blue"))
+    assert WallPolicy._end_wanted(blue) is None  # type: ignore[arg-type]
+    assert len(WallPolicy._look_targets(blue)) == 2  # type: ignore[arg-type]
+
+
 def test_a_base_is_off_the_approach_line_only_along_the_wall():
     """off_approach_line (read when the survey sends the base to realign): the base's offset
     from the slot along the wall (the wall frame's x), whatever its distance across, against

@@ -580,30 +580,37 @@ class WallPolicy(NonstopPolicy):
         return j if not last or last[0] is None or last[0] < self.wall.neighbour_found else None
 
     def _survey_neighbour(self) -> Optional[tuple[BrickJob, int, brickfit.Brick]]:
-        """The laid neighbour the survey places against (``neighbour_along``, the segment's end
-        not looked for, :meth:`_neighbour`): its job, the side of it that faces the slot (+1:
-        its larger x) and its brick; else None."""
-        nb = self._neighbour() if self.wall.neighbour_along and self._end_wanted() is None else None
+        """The laid neighbour the survey places against (``neighbour_along``, :meth:`_neighbour`)
+        where the segment's end is not looked for, or where a survey at this stand-off has
+        already missed it (the end is still looked for, and taken when seen; a green brick
+        whose three surveys missed the end was laid 32 cm off along from the odometry's
+        estimate, build seed 3 of the full layer, beside a red laid 5 mm off): its job, the
+        side of it that faces the slot (+1: its larger x) and its brick; else None."""
+        looked = self._end_wanted() is None or self.looks_here >= 1
+        nb = self._neighbour() if self.wall.neighbour_along and looked else None
         if nb is None:
             return None
         other = self.jobs[nb]
         side = 1 if other.T_wall_slot[0, 3] < self.jobs[self.job].T_wall_slot[0, 3] else -1
         return other, side, brickfit.Brick.mbzirc(other.colour)
 
-    def _along_from_neighbour(self) -> None:
+    def _along_from_neighbour(self) -> bool:
         """The position along the segment from the laid neighbour's facing end (its points
         pooled over the survey; :func:`~brickfit.strategy.wall_perception.neighbour_shift`),
-        where the survey could not look for the segment's end: the brick is placed relative to
-        the brick that is really there, ``SLOT_GAP`` from it as the slots are."""
+        where the survey could not look for the segment's end or missed it: the brick is placed
+        relative to the brick that is really there, ``SLOT_GAP`` from it as the slots are.
+        Returns whether it did (the neighbour's end seen, the shift believed)."""
         neighbour = self._survey_neighbour()
         if neighbour is None or not self.neighbour_pts:
-            return
+            return False
         other, side, brick = neighbour
         shift = neighbour_shift(np.concatenate(self.neighbour_pts), self.wall_view.T_odom_wall, other.T_wall_slot,
                                 brick.length, side, brick.height, self.wall.neighbour_max_shift)
         self.wall_view.last_fit["neighbour_shift_m"] = shift
         if shift is not None and abs(shift) < self.wall.neighbour_max_shift:
             self.wall_view.T_odom_wall = self.wall_view.T_odom_wall @ planar_transform(shift, 0.0, 0.0, 0.0)
+            return True
+        return False
 
     def _edge(self) -> str:
         """The segment's long edge the survey fits: the near one, or with a brick longer than
@@ -625,9 +632,9 @@ class WallPolicy(NonstopPolicy):
         m ahead of the base's centre, under the look posture's eye, and the looks at it saw the
         robot's own body and a ragged strip of the plate beside it, points 0-4 cm inside the
         edge that put the fit 1.5-2 cm off across at the slot (builds seeds 0-1); the end's
-        looks see 1.2 m of the edge, straight (the line's yaw within 0.1 deg). Without the end
-        and with a laid neighbour (:meth:`_survey_neighbour`), also the neighbour's
-        end that faces the slot."""
+        looks see 1.2 m of the edge, straight (the line's yaw within 0.1 deg). With a laid
+        neighbour to place against (:meth:`_survey_neighbour`: without the end, or after a
+        survey that missed it), also the neighbour's end that faces the slot."""
         x, _ = self._slot_and_end()
         end = self._end_wanted()
         targets = []
@@ -638,11 +645,11 @@ class WallPolicy(NonstopPolicy):
                     targets.append(self.wall_view.T_odom_wall @ np.array([end + d, 0.0, 0.0, 1.0]))
         if end is None:
             targets.append(self.wall_view.T_odom_wall @ np.array([x, self._edge_y(), 0.0, 1.0]))
-            neighbour = self._survey_neighbour()
-            if neighbour is not None:  # the laid neighbour's end that faces the slot, at mid-height
-                other, side, brick = neighbour
-                targets.append(self.wall_view.T_odom_wall @ other.T_wall_slot
-                               @ np.array([side * brick.length / 2, 0.0, 0.0, 1.0]))
+        neighbour = self._survey_neighbour()
+        if neighbour is not None:  # the laid neighbour's end that faces the slot, at mid-height
+            other, side, brick = neighbour
+            targets.append(self.wall_view.T_odom_wall @ other.T_wall_slot
+                           @ np.array([side * brick.length / 2, 0.0, 0.0, 1.0]))
         return [t[:3] for t in targets]
 
     def _end_widening(self) -> int:
@@ -761,10 +768,10 @@ class WallPolicy(NonstopPolicy):
                 self.survey_tries += 1
                 self.looks_here += 1
                 end_missing = wanted is not None and self.wall_view.last_fit.get("end_seen") is None
-                if fitted and end_missing and self.looks_here < self.wall.end_tries:
+                # with the end missed, the laid neighbour's end, when seen, gives the position along
+                placed_along = fitted and (wanted is None or end_missing) and self._along_from_neighbour()
+                if fitted and end_missing and not placed_along and self.looks_here < self.wall.end_tries:
                     fitted = False  # the position along would be the prior's: look again
-                if fitted:
-                    self._along_from_neighbour()
                 if fitted:
                     self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
                     self.survey_ok = True
