@@ -64,16 +64,15 @@ class WallConfig:
     near_wall: float = 0.15         # m: at the approach point within this
     place_standoff: float = 0.75    # m: base centre to slot centre when placing
     standoff_tolerance: float = 0.05  # m: the base this near its stand-off pose, or it realigns
-    # m: a base that a survey finds further than this along the wall from its slot goes back
-    # out to the approach point before it comes in again (a survey that moved the estimate 1 m
+    # m: a base that a survey finds further than this along the wall from its slot backs out,
+    # goes to the approach point and comes in again from there (a survey that moved the estimate 1 m
     # along, after an 11 m search, sent the base straight at the slot from the side: it stood
     # along the wall, and the arm's reach from there knocked the laid brick away; a red, red
-    # build, seed 0, in an experiment with the ground drawn lower, docs/wall.md); it backs
-    # straight out first (_start_realign). Nearer, the base turns to the slot and drives
-    # straight at it: at 0.6 m a survey that moved the slot 0.47 m along after a trip
-    # left the base 37 deg off the wall's normal, 0.3 m from the base with its corners,
-    # its surveys failed from there, and its turn out swept the laid row 12 cm along (build
-    # seed 2 of the full layer)
+    # build, seed 0, in an experiment with the ground drawn lower, docs/wall.md). Nearer, the
+    # base turns to the slot and drives straight at it: at 0.6 m a survey that moved the slot
+    # 0.47 m along after a trip left the base 37 deg off the wall's normal, its corners 0.3 m
+    # from the row, its surveys failed from there, and its turn out swept the laid row 12 cm
+    # along (build seed 2 of the full layer)
     realign_lateral: float = 0.25
     aim_tolerance: float = float(np.radians(8.0))  # the base's heading off the slot by at most this
     # the magnet in the base frame while carrying: ahead of the base, the arm stretched, the brick
@@ -254,7 +253,7 @@ class WallPolicy(NonstopPolicy):
         self.home_until = 0.0
         self.leave_xy: Optional[npt.NDArray[np.float64]] = None
         self.leave_best = (0.0, 0.0)  # the furthest the base has backed out from leave_xy (m), and when
-        self.reapproach = False  # a realignment goes out to the approach point first (off_approach_line)
+        self.reapproach = False  # a realignment backs out, goes to the approach point and comes in from there (off_approach_line)
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
                          self._config_for(brickfit.Brick.mbzirc(first)), check_guards, PileEstimator)
@@ -401,7 +400,8 @@ class WallPolicy(NonstopPolicy):
 
     def _start_realign(self) -> None:
         """A survey found the base off its stand-off: straight in again, or (off the approach
-        line, :meth:`off_approach_line`) out to the approach point, backing out first."""
+        line, :meth:`off_approach_line`) backing out first, then out to the approach point and
+        in from there."""
         self.reapproach = self.off_approach_line(self.sensors)
         if self.reapproach:
             self.leave_xy = self.T_odom_slot()[:2, 3].copy()
@@ -1013,18 +1013,26 @@ class WallPolicy(NonstopPolicy):
             if stage == "stow":
                 return self.control.stop()
             speed = w.carry_speed_long if self.long_brick else w.carry_speed
-            if self.reapproach and self.at_approach(s):
-                self.reapproach = False
-            if stage == "align" and self.reapproach and self.leave_xy is not None:
-                # out to the approach point: first straight back from the slot, facing it
-                # (turned on the spot from a stand-off along the wall, 0.3 m from the base's
-                # edge, the base swept the laid row 12 cm along: build seed 2 of the full layer)
-                out = self._back_out(s, speed)
-                if out is not None:
-                    return out
+            if stage == "align" and self.reapproach:
+                # first straight back from the slot, facing it (turned on the spot from a
+                # stand-off along the wall, 0.3 m from the base's edge, the base swept the laid
+                # row 12 cm along: build seed 2 of the full layer), then towards the approach
+                # point, turning on the spot before it drives, and in from within twice
+                # near_wall of it (the base turning on the spot drifts a few cm: it circled an
+                # approach point 0.3-0.6 m away, 0.2 m from it, and never came within near_wall)
+                if self.leave_xy is not None:
+                    out = self._back_out(s, speed)
+                    if out is not None:
+                        return out
+                if float(np.linalg.norm(self.approach_xy() - s.T_odom_base[:2, 3])) < 2 * w.near_wall:
+                    self.reapproach = False
+                else:
+                    return self.control.drive_to(s, self.approach_xy(), 0.0, speed, self.cfg.align_turn_only)
             if stage == "transport" or self.reapproach:
                 return self.control.drive_to(s, self.approach_xy(), 0.0, speed)
-            return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed)
+            # turning on the spot first: facing away after a realignment, the base driving on
+            # while it turned came in 25 deg off the wall's normal
+            return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed, self.cfg.align_turn_only)
         if stage == "survey":
             self._watch_lift(s)
             self._survey_step(s)
