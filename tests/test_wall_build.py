@@ -305,7 +305,7 @@ def test_a_survey_that_missed_the_end_also_looks_at_the_laid_neighbour():
 def test_a_base_is_off_the_approach_line_only_along_the_wall():
     """off_approach_line (read when the survey sends the base to realign): the base's offset
     from the slot along the wall (the wall frame's x), whatever its distance across, against
-    realign_lateral (0.25 m)."""
+    realign_lateral (0.6 m)."""
     from types import SimpleNamespace
 
     from brickfit.strategy.wall_policy import WallConfig, WallPolicy
@@ -314,8 +314,7 @@ def test_a_base_is_off_the_approach_line_only_along_the_wall():
     T_odom_slot = T_odom_wall @ planar_transform(1.5, 0.2, 0.1, 0.0)
     p = SimpleNamespace(wall=WallConfig(), wall_view=SimpleNamespace(T_odom_wall=T_odom_wall),
                         T_odom_slot=lambda: T_odom_slot)
-    for along, across, off in ((0.0, -0.75, False), (0.2, -0.75, False), (-0.3, -0.75, True), (0.47, -0.75, True),
-                               (1.0, -0.2, True)):
+    for along, across, off in ((0.0, -0.75, False), (0.5, -0.75, False), (-0.7, -0.75, True), (1.0, -0.2, True)):
         base = T_odom_wall @ planar_transform(1.5 + along, 0.2 + across, 0.0, 0.0)
         s = SimpleNamespace(T_odom_base=base)
         assert WallPolicy.off_approach_line(p, s) is off, (along, across)  # type: ignore[arg-type]

@@ -105,14 +105,15 @@ class MotionController:
         """Towards ``target_xy`` (odometry frame), stopping ``standoff`` short of it; turning
         to face it; at most ``max_speed`` (default the cruise speed); with ``turn_only`` (rad),
         turning on the spot while the target lies further than that aside (a skid-steer base
-        driving on while it turns circles a near point). Returns the commanded speed."""
+        driving on while it turns circles a near point; nearer, driving as without it).
+        Returns the commanded speed."""
         d = np.asarray(target_xy, dtype=np.float64) - s.T_odom_base[:2, 3]
         bearing = wrap_angle(float(np.arctan2(d[1], d[0])) - planar_yaw(s.T_odom_base))
         remaining = float(np.linalg.norm(d)) - standoff
         top = self.cfg.cruise_speed if max_speed is None else min(self.cfg.cruise_speed, max_speed)
         speed = float(np.clip(planned_speed(remaining, self.cfg), -self.cfg.max_reverse, top))
-        if turn_only is not None:
-            speed *= float(np.clip((np.cos(bearing) - np.cos(turn_only)) / (1.0 - np.cos(turn_only)), 0.0, 1.0))
+        if turn_only is not None and abs(bearing) > turn_only:
+            speed = 0.0
         speed *= max(0.0, np.cos(bearing))
         self._drive(speed, self.cfg.turn_gain * bearing)
         return speed

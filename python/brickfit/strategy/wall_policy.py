@@ -68,12 +68,11 @@ class WallConfig:
     # goes to the approach point and comes in again from there (a survey that moved the estimate 1 m
     # along, after an 11 m search, sent the base straight at the slot from the side: it stood
     # along the wall, and the arm's reach from there knocked the laid brick away; a red, red
-    # build, seed 0, in an experiment with the ground drawn lower, docs/wall.md). Nearer, the
-    # base turns to the slot and drives straight at it: at 0.6 m a survey that moved the slot
-    # 0.47 m along after a trip left the base 37 deg off the wall's normal, its corners 0.3 m
-    # from the row, its surveys failed from there, and its turn out swept the laid row 12 cm
-    # along (build seed 2 of the full layer)
-    realign_lateral: float = 0.25
+    # build, seed 0, in an experiment with the ground drawn lower, docs/wall.md); the first
+    # survey of a build moves it up to about half a metre (the map's error), which the
+    # straight realignment handles (at 0.25 m, going out more often, 0 of 2 builds were
+    # complete that were with 0.6: docs/wall.md, session 18)
+    realign_lateral: float = 0.6
     aim_tolerance: float = float(np.radians(8.0))  # the base's heading off the slot by at most this
     # the magnet in the base frame while carrying: ahead of the base, the arm stretched, the brick
     # clear of its links (over the base, at (0.3, 0, 1.0), the arm folds where the brick hangs; a
@@ -1030,8 +1029,9 @@ class WallPolicy(NonstopPolicy):
                     return self.control.drive_to(s, self.approach_xy(), 0.0, speed, self.cfg.align_turn_only)
             if stage == "transport" or self.reapproach:
                 return self.control.drive_to(s, self.approach_xy(), 0.0, speed)
-            # turning on the spot first: facing away after a realignment, the base driving on
-            # while it turned came in 25 deg off the wall's normal
+            # turning on the spot first when the slot lies more than align_turn_only aside:
+            # facing away after going out to the approach point, the base driving on while it
+            # turned came in 25 deg off the wall's normal
             return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed, self.cfg.align_turn_only)
         if stage == "survey":
             self._watch_lift(s)
