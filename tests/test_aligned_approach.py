@@ -189,3 +189,24 @@ def test_green_seed_34_is_picked_without_pushing_the_blue_row():
     assert record["success"], record["reason"]
     assert record["neighbours_max_moved_m"] < 0.02
     assert record["picked"]["named"]
+
+
+def test_drive_to_turns_on_the_spot_beyond_turn_only_and_drives_as_before_within_it():
+    """MotionController.drive_to's ``turn_only``: a target further aside than it is turned to on
+    the spot (speed 0, turning towards it); nearer, the command is drive_to's without it."""
+    sent = []
+    robot = SimpleNamespace(drive=lambda v, w: sent.append((v, w)))
+    control = MotionController(robot, StrategyConfig())  # type: ignore[arg-type]
+    s = SimpleNamespace(T_odom_base=np.eye(4))
+    turn_only = np.radians(20.0)
+    for bearing_deg in (5.0, 15.0, 30.0, -60.0, 150.0):
+        b = np.radians(bearing_deg)
+        target = [2.0 * np.cos(b), 2.0 * np.sin(b)]
+        control.drive_to(s, target, 0.5, 0.6)  # type: ignore[arg-type]
+        control.drive_to(s, target, 0.5, 0.6, turn_only)  # type: ignore[arg-type]
+        (v0, w0), (v1, w1) = sent[-2], sent[-1]
+        assert w1 == w0 and np.sign(w1) == np.sign(bearing_deg)
+        if abs(bearing_deg) > 20.0:
+            assert v1 == 0.0 and (v0 > 0.0 or abs(bearing_deg) >= 90.0)
+        else:
+            assert v1 == v0 > 0.0

@@ -108,11 +108,12 @@ def test_the_base_is_seen_but_taken_for_no_brick():
         scene.close()
 
 
-def _plate_pixels(renderer: str, eye_distance: float) -> int:
-    """The base's purple pixels (the survey's mask) seen from ``eye_distance`` m out, 0.9 m up."""
+def _plate_pixels(renderer: str, eye_distance: float) -> tuple[int, int]:
+    """The base's purple pixels (the survey's mask) and the bare ground's (the survey's outline
+    is drawn against them) seen from ``eye_distance`` m out, 0.9 m up."""
     import cv2
 
-    from brickfit.strategy.wall_perception import plate_mask
+    from brickfit.strategy.wall_perception import bare_ground, plate_mask
 
     cam = brickfit.CameraIntrinsics(fx=525.0, fy=525.0, cx=319.5, cy=239.5, width=640, height=480)
     with BrickScene(renderer=renderer) as scene:  # type: ignore[arg-type]
@@ -121,34 +122,59 @@ def _plate_pixels(renderer: str, eye_distance: float) -> int:
         eye = (T_world_base @ [0.6, -eye_distance, 0.9, 1.0])[:3]
         target = (T_world_base @ [0.3, 0.2, 0.0, 1.0])[:3]
         frame = RgbdCamera(cam, noise=None, renderer=renderer).render(scene, look_at(eye, target))  # type: ignore[arg-type]
-        return int(plate_mask(cv2.cvtColor(np.ascontiguousarray(frame.rgb), cv2.COLOR_RGB2HSV)).sum())
+        hsv = cv2.cvtColor(np.ascontiguousarray(frame.rgb), cv2.COLOR_RGB2HSV)
+        return int(plate_mask(hsv).sum()), int(bare_ground(hsv).sum())
 
 
 @pytest.mark.parametrize("eye_distance", [1.5, 3.0])
 def test_the_egl_renderer_draws_the_base_whole(eye_distance):
     """The EGL renderer z-fought the 3 mm base with the ground's box (16-25 % of its pixels lost
     from 1-3 m, in stripes); with the ground not drawn under it (BrickScene.cut_ground) it
-    draws the base as the software renderer does, within 2 % of its pixels."""
-    egl, tiny = _plate_pixels("egl", eye_distance), _plate_pixels("tiny", eye_distance)
-    assert tiny > 5000
+    draws the base as the software renderer does, within 2 % of its pixels, and the ground
+    around it within 2 % too."""
+    (egl, egl_ground), (tiny, tiny_ground) = _plate_pixels("egl", eye_distance), _plate_pixels("tiny", eye_distance)
+    assert tiny > 5000 and tiny_ground > 50000
     assert abs(egl - tiny) < 0.02 * tiny, (egl, tiny)
+    assert abs(egl_ground - tiny_ground) < 0.02 * tiny_ground, (egl_ground, tiny_ground)
 
 
 def test_the_ground_cut_for_the_base_still_holds_bricks_and_refuses_bad_holes():
+    """The ground drawn around the base's L (add_wall_base): pieces whose tops lie at z = 0, none
+    over the base, covering the 50 m square less the base; a brick dropped in a hole rests on
+    the ground's collision box; bad holes and a second frame are refused."""
+    import pybullet
+
+    from brickfit.sim.scene import GROUND_HALF
+
+    with BrickScene(renderer="tiny") as scene:
+        T_world_base = planar_transform(1.0, -2.0, 0.0, 0.4)
+        add_wall_base(scene, T_world_base)
+        T_base_world = np.linalg.inv(T_world_base)
+        pieces = pybullet.getVisualShapeData(scene.ground, physicsClientId=scene.client)
+        area = 0.0
+        for piece in pieces:
+            size, centre = np.array(piece[3]), np.array(piece[5]) + [0.0, 0.0, -GROUND_HALF[2]]
+            assert centre[2] + size[2] / 2 == pytest.approx(0.0, abs=1e-9)  # its top on the ground
+            c = T_base_world @ np.append(centre, 1.0)
+            assert not (0 < c[0] < SEGMENT_LENGTH and 0 < c[1] < SEGMENT_WIDTH)  # not over the rgb segment
+            assert not (0 < c[0] < SEGMENT_WIDTH and SEGMENT_WIDTH < c[1] < SEGMENT_WIDTH + SEGMENT_LENGTH)
+            area += size[0] * size[1]
+        assert area == pytest.approx((2 * GROUND_HALF[0]) ** 2 - 2 * SEGMENT_LENGTH * SEGMENT_WIDTH, rel=1e-9)
     red = brickfit.Brick.mbzirc("red")
     with BrickScene(renderer="tiny") as scene:
         T = planar_transform(1.0, 0.5, 0.0, 0.3)
-        ground = scene.cut_ground(T, [(0.0, 1.0, 0.0, 1.0)])
-        assert scene.ground == ground
+        scene.cut_ground(T, [(0.0, 1.0, 0.0, 1.0)])
         # dropped where the ground is not drawn, a brick comes to rest on the ground's box
         body = scene.add_brick(red, T @ planar_transform(0.5, 0.5, red.height / 2 + 0.05, 0.0))
-        import pybullet
 
         for _ in range(480):
             pybullet.stepSimulation(physicsClientId=scene.client)
         assert scene.T_world_brick(body)[2, 3] == pytest.approx(red.height / 2, abs=2e-3)
         scene.cut_ground(T, [(2.0, 3.0, 0.0, 1.0)])  # more holes in the same frame
         assert len(scene.ground_holes) == 2
+        with pytest.raises(ValueError, match="holes: expected holes the ground can be drawn around in at most 16"):
+            scene.cut_ground(T, [(k + 0.0, k + 0.5, k + 0.0, k + 0.5) for k in range(4, 12)])
+        assert len(scene.ground_holes) == 2  # refused, the ground as it was
         with pytest.raises(ValueError, match=r"holes\[0\]: expected \(x_min, x_max, y_min, y_max\)"):
             scene.cut_ground(T, [(1.0, 0.0, 0.0, 1.0)])
         with pytest.raises(ValueError, match="T_world_frame: expected the frame of the holes cut before"):

@@ -277,7 +277,8 @@ def _survey_policy(looks: int, colours: tuple[str, ...]):
 
 
 def test_a_survey_that_missed_the_end_also_looks_at_the_laid_neighbour():
-    """A slot near the corner: the first survey looks only for the segment's end; one after a
+    """A slot within end_view of the segment's far end (x = 4 m): the first survey looks only
+    for that end; one after a
     survey that missed it also looks at the laid neighbour's facing end (its larger x, mid-
     height: the neighbour's points then give the position along if the end is missed again);
     a blue brick's survey (the end never looked for) at the slot and the neighbour's end."""

@@ -24,6 +24,7 @@ BRICK_RGBA: dict[str, tuple[float, float, float, float]] = {
 }
 GROUND_RGBA = (0.55, 0.55, 0.50, 1.0)
 GROUND_HALF = (25.0, 25.0, 0.05)  # m, the ground box's half extents (its top at z = 0)
+MAX_GROUND_TILES = 16  # pieces of a cut ground (BrickScene.cut_ground): pybullet's limit for one shape array
 PLATE_RGBA = (0.95, 0.95, 0.95, 1.0)
 PLATE_THICKNESS = 0.0006  # m, the steel plate (MBZIRC's 0.6 mm, docs)
 PLATE_SHARE = 0.8         # of the top face's length and width the plate covers in the trials
@@ -141,6 +142,7 @@ class BrickScene:
                                                 rgbaColor=GROUND_RGBA, physicsClientId=self.client)
         self.ground = pybullet.createMultiBody(0.0, ground_col, ground_vis, [0, 0, -GROUND_HALF[2]],
                                                physicsClientId=self.client)
+        self._ground_col = ground_col
         # the ground's visual holes (cut_ground): the frame they are given in, and the rectangles
         self.ground_holes: list[tuple[float, float, float, float]] = []
         self.T_world_holes: Optional[npt.NDArray[np.float64]] = None
@@ -200,8 +202,9 @@ class BrickScene:
         within 1 %; docs/wall.md). Only what is drawn changes: the ground's collision box
         stays as it was, and what a hole leaves open is what covers it. The drawn ground is
         then the 50 m square around the world's origin turned to the frame, in pieces around
-        the holes. Holes given again (in the same frame) are added to those before. Returns the
-        ground's new body id (``ground``)."""
+        the holes (one per run of grid cells outside every hole, at most MAX_GROUND_TILES).
+        Holes given again (in the same frame) are added to those before. Returns the ground's
+        new body id (``ground``; pybullet may give it the old one's)."""
         T = as_transform(T_world_frame, "T_world_frame")
         if abs(T[2, 2] - 1.0) > 1e-6 or abs(T[2, 3]) > 1e-6:
             raise ValueError("T_world_frame: expected a pose on the ground (z up, origin at z = 0), "
@@ -214,32 +217,47 @@ class BrickScene:
             if len(h) != 4 or not all(np.isfinite(v) for v in h) or not (h[0] < h[1] and h[2] < h[3]):
                 raise ValueError(f"holes[{k}]: expected (x_min, x_max, y_min, y_max) with min < max, got {h!r}")
             rects.append(tuple(float(v) for v in h))
-        self.ground_holes += rects  # type: ignore[arg-type]
-        self.T_world_holes = T
+        all_holes = self.ground_holes + rects  # type: ignore[operator]
         # the square's corners in the frame, and a grid through every hole's sides
         centre = np.linalg.inv(T) @ np.array([0.0, 0.0, 0.0, 1.0])
         r = GROUND_HALF[0]
         xs = sorted({centre[0] - r, centre[0] + r, *[min(max(v, centre[0] - r), centre[0] + r)
-                                                     for h in self.ground_holes for v in h[:2]]})
+                                                     for h in all_holes for v in h[:2]]})
         ys = sorted({centre[1] - r, centre[1] + r, *[min(max(v, centre[1] - r), centre[1] + r)
-                                                     for h in self.ground_holes for v in h[2:]]})
-        halves, positions = [], []
-        _, orientation = pybullet_from_transform(T)
-        for x0, x1 in zip(xs[:-1], xs[1:]):
-            for y0, y1 in zip(ys[:-1], ys[1:]):
+                                                     for h in all_holes for v in h[2:]]})
+        # per row of the grid, the runs of cells outside every hole, one tile each
+        tiles = []
+        for y0, y1 in zip(ys[:-1], ys[1:]):
+            run: Optional[list[float]] = None
+            for x0, x1 in zip(xs[:-1], xs[1:]):
                 cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-                if x1 - x0 < 1e-9 or y1 - y0 < 1e-9 or any(a < cx < b and c < cy < d for a, b, c, d in self.ground_holes):
-                    continue
-                halves.append([(x1 - x0) / 2, (y1 - y0) / 2, GROUND_HALF[2]])
-                # in the ground body's frame (world axes, its origin GROUND_HALF[2] below z = 0)
-                positions.append((T @ np.array([cx, cy, 0.0, 1.0]))[:3].tolist())
+                hole = any(a < cx < b and c < cy < d for a, b, c, d in all_holes)
+                if not hole and run is not None:
+                    run[1] = x1
+                elif not hole:
+                    run = [x0, x1]
+                if hole and run is not None:
+                    tiles.append((*run, y0, y1))
+                    run = None
+            if run is not None:
+                tiles.append((*run, y0, y1))
+        if len(tiles) > MAX_GROUND_TILES:
+            raise ValueError(f"holes: expected holes the ground can be drawn around in at most {MAX_GROUND_TILES} "
+                             f"pieces (pybullet's limit for one body's shapes), got {len(tiles)} pieces")
+        _, orientation = pybullet_from_transform(T)
+        halves = [[(x1 - x0) / 2, (y1 - y0) / 2, GROUND_HALF[2]] for x0, x1, y0, y1 in tiles]
+        # in the ground body's frame (world axes, its origin GROUND_HALF[2] below z = 0)
+        positions = [(T @ np.array([(x0 + x1) / 2, (y0 + y1) / 2, 0.0, 1.0]))[:3].tolist() for x0, x1, y0, y1 in tiles]
         vis = pybullet.createVisualShapeArray(
-            shapeTypes=[pybullet.GEOM_BOX] * len(halves), halfExtents=halves, rgbaColors=[GROUND_RGBA] * len(halves),
-            visualFramePositions=positions, visualFrameOrientations=[orientation] * len(halves),
+            shapeTypes=[pybullet.GEOM_BOX] * len(tiles), halfExtents=halves, rgbaColors=[GROUND_RGBA] * len(tiles),
+            visualFramePositions=positions, visualFrameOrientations=[orientation] * len(tiles),
             physicsClientId=self.client)
-        col = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=GROUND_HALF, physicsClientId=self.client)
+        if vis < 0:
+            raise RuntimeError(f"cut_ground: pybullet could not make the ground's {len(tiles)} pieces")
+        self.ground_holes, self.T_world_holes = all_holes, T
         pybullet.removeBody(self.ground, physicsClientId=self.client)
-        self.ground = pybullet.createMultiBody(0.0, col, vis, [0, 0, -GROUND_HALF[2]], physicsClientId=self.client)
+        self.ground = pybullet.createMultiBody(0.0, self._ground_col, vis, [0, 0, -GROUND_HALF[2]],
+                                               physicsClientId=self.client)
         return self.ground
 
     def plate_outline(self, body: int) -> Optional[tuple[float, float]]:

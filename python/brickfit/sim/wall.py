@@ -162,7 +162,8 @@ def slots(pattern: WallPattern, gap: float = 0.0) -> list[Slot]:
 
 def add_wall_base(scene: BrickScene, T_world_base: npt.ArrayLike) -> list[int]:
     """The two segments of the base as static boxes in ``scene``, the base frame at
-    ``T_world_base`` (its z along the world's up: a pose on the ground). Returns their body ids
+    ``T_world_base`` (its z along the world's up: a pose on the ground), the ground not drawn
+    under them (``scene.ground`` replaced: BrickScene.cut_ground). Returns their body ids
     (rgb segment, orange segment)."""
     if not isinstance(scene, BrickScene):
         raise TypeError(f"scene: expected a BrickScene, got {type(scene).__name__}")

@@ -61,7 +61,7 @@ class WallConfig:
     pick_standoff: float = 0.9
     pile_radius: float = 1.5        # m: a brick to pick lies this near its pile's prior (not one laid)
     approach_out: float = 1.4       # m: the approach point, this far out from the slot across the wall
-    near_wall: float = 0.15         # m: at the approach point within this
+    near_wall: float = 0.15         # m: at the approach point within this (a realignment's: twice this)
     place_standoff: float = 0.75    # m: base centre to slot centre when placing
     standoff_tolerance: float = 0.05  # m: the base this near its stand-off pose, or it realigns
     # m: a base that a survey finds further than this along the wall from its slot backs out,
@@ -540,6 +540,9 @@ class WallPolicy(NonstopPolicy):
         self.carry_turn, turn, _ = self._wrist_turn(s.T_odom_base, s.arm_q, [self._carry_yaw(s) + k * np.pi for k in (0, 1)])
         self.stow_yaw = (self._magnet_yaw(s), turn)
         self.carry_q = self._carry_solution(s)
+        # a realignment's way out is over (a brick dropped during it: the search backed out from
+        # the slot, leave_xy, and this brick is new)
+        self.reapproach = False
 
     def _start_survey(self, first: bool = True) -> None:
         if first:
@@ -1027,7 +1030,7 @@ class WallPolicy(NonstopPolicy):
                     self.reapproach = False
                 else:
                     return self.control.drive_to(s, self.approach_xy(), 0.0, speed, self.cfg.align_turn_only)
-            if stage == "transport" or self.reapproach:
+            if stage == "transport":
                 return self.control.drive_to(s, self.approach_xy(), 0.0, speed)
             # turning on the spot first when the slot lies more than align_turn_only aside:
             # facing away after going out to the approach point, the base driving on while it
