@@ -253,6 +253,7 @@ class WallPolicy(NonstopPolicy):
         self.leave_xy: Optional[npt.NDArray[np.float64]] = None
         self.leave_best = (0.0, 0.0)  # the furthest the base has backed out from leave_xy (m), and when
         self.reapproach = False  # a realignment backs out, goes to the approach point and comes in from there (off_approach_line)
+        self.came_out = False  # the base went out to the approach point since the stow (a realignment's way out)
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
                          self._config_for(brickfit.Brick.mbzirc(first)), check_guards, PileEstimator)
@@ -542,7 +543,7 @@ class WallPolicy(NonstopPolicy):
         self.carry_q = self._carry_solution(s)
         # a realignment's way out is over (a brick dropped during it: the search backed out from
         # the slot, leave_xy, and this brick is new)
-        self.reapproach = False
+        self.reapproach = self.came_out = False
 
     def _start_survey(self, first: bool = True) -> None:
         if first:
@@ -1027,15 +1028,18 @@ class WallPolicy(NonstopPolicy):
                     if out is not None:
                         return out
                 if float(np.linalg.norm(self.approach_xy() - s.T_odom_base[:2, 3])) < 2 * w.near_wall:
-                    self.reapproach = False
+                    self.reapproach, self.came_out = False, True
                 else:
                     return self.control.drive_to(s, self.approach_xy(), 0.0, speed, self.cfg.align_turn_only)
             if stage == "transport":
                 return self.control.drive_to(s, self.approach_xy(), 0.0, speed)
-            # turning on the spot first when the slot lies more than align_turn_only aside:
-            # facing away after going out to the approach point, the base driving on while it
-            # turned came in 25 deg off the wall's normal
-            return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed, self.cfg.align_turn_only)
+            # after going out to the approach point, turning on the spot first when the slot
+            # lies more than align_turn_only aside (facing away, the base driving on while it
+            # turned came in 25 deg off the wall's normal); not on the way in from the
+            # transport (turning first there, the base came in on other headings and a blue
+            # brick's turn over its slot, 2.6 rad, stuck: build seed 1)
+            turn_only = self.cfg.align_turn_only if self.came_out else None
+            return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed, turn_only)
         if stage == "survey":
             self._watch_lift(s)
             self._survey_step(s)
@@ -1095,7 +1099,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
+                  self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.came_out, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose,
                   self.regrasp_point, self.regrasp_yaw, self.regrasp_descent, self.T_odom_regrasp_brick,
