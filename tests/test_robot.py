@@ -152,3 +152,23 @@ def test_eye_in_hand_camera_sees_the_brick(world):
         assert est.valid, est.status
     # Seen steeply from above the sides show little: the same 2 cm bound as the edge-on views.
     assert brickfit.centre_error(est.pose, frame.T_camera_brick[brick]) < 0.02
+
+
+def test_the_held_load_clearance_sees_a_long_brick_rolled_into_the_arm():
+    """ArmKinematics.load_clearance: a 1.2 m brick held across the tool axis (build seed 6's
+    blue brick, its survey posture) overlaps the upper arm with the tool roll near 0 and is
+    clear a quarter turn away; bad sizes are refused."""
+    from brickfit.sim.kinematics import ArmKinematics
+
+    kin = ArmKinematics()
+    T_magnet_brick = np.array([[0.0, 0.0, -1.0, 0.1], [0.0, -1.0, 0.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0, 0, 0, 1.0]])
+    q = np.array([0.014, 1.782, -1.276, 0.004, -1.713, 0.0])
+    blue = (1.2, 0.2, 0.2)
+    assert kin.load_clearance(q, T_magnet_brick, blue) < -0.1  # 0.145 m into the upper arm
+    q[5] = -1.2
+    assert kin.load_clearance(q, T_magnet_brick, blue) == pytest.approx(0.05)  # the margin: nothing within it
+    q[5] = 0.0
+    assert kin.load_clearance(q, T_magnet_brick, (0.3, 0.2, 0.2)) >= 0.0  # a red brick there is clear
+    with pytest.raises(ValueError, match="size"):
+        kin.load_clearance(q, T_magnet_brick, (1.2, 0.0, 0.2))
+    kin.close()

@@ -58,6 +58,7 @@ class ArmKinematics:
         # Continuous joints (the wheels) have no limits: give IK a full turn.
         self._ranges = [max(u - l, 1e-3) if u > l else 6.28 for l, u in zip(lower, upper)]
         self._lower = [l if u > l else -3.14 for l, u in zip(lower, upper)]
+        self._boxes: dict[tuple[float, ...], int] = {}  # load_clearance's boxes, by size
         self._upper = [u if u > l else 3.14 for l, u in zip(lower, upper)]
 
     def close(self) -> None:
@@ -88,6 +89,33 @@ class ArmKinematics:
         T = self.T_base_link(q, "camera_link")
         T[:3, :3] = T[:3, :3] @ R_LINK_OPTICAL
         return T
+
+    def load_clearance(self, q: npt.ArrayLike, T_magnet_load: npt.ArrayLike, size: npt.ArrayLike,
+                       margin: float = 0.05, links: tuple[str, ...] = ("arm_link2", "arm_link3")) -> float:
+        """The least distance (m, up to ``margin``; negative: overlapping) between a box of
+        ``size`` (length, width, height, m) held at ``T_magnet_load`` in the magnet's frame and
+        the robot's ``links`` (``"base"``: the chassis) at joint angles ``q``: whether a held
+        brick's posture is clear of the arm. A 1.2 m brick rolled about the tool axis swept
+        into the upper arm and the forearm, and the joint stood blocked short of its angle
+        (build seed 6's blue brick, docs/wall.md)."""
+        size = tuple(float(v) for v in np.asarray(size, dtype=np.float64))
+        if len(size) != 3 or min(size) <= 0:
+            raise ValueError(f"size: expected three positive lengths (m), got {size}")
+        box = self._boxes.get(size)
+        if box is None:
+            shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[v / 2 for v in size],
+                                                  physicsClientId=self.client)
+            box = self._boxes[size] = pybullet.createMultiBody(0.0, shape, physicsClientId=self.client)
+        self._place(np.eye(4), q)
+        T = self._T_world_link("magnet_face") @ np.asarray(T_magnet_load, dtype=np.float64)
+        position, orientation = pybullet_from_transform(T)
+        pybullet.resetBasePositionAndOrientation(box, position, orientation, physicsClientId=self.client)
+        least = float(margin)
+        for name in links:
+            link = -1 if name == "base" else self.links[name]
+            for c in pybullet.getClosestPoints(box, self.body, float(margin), linkIndexB=link, physicsClientId=self.client):
+                least = min(least, float(c[8]))
+        return least
 
     def solve_ik(self, T_world_base: npt.ArrayLike, q_rest: npt.ArrayLike, p_world: npt.ArrayLike,
                  tool_axis: npt.ArrayLike = (0.0, 0.0, -1.0), yaw: float = 0.0,

@@ -120,6 +120,7 @@ class WallConfig:
     # (ArmKinematics.solve_ik's rounds: one, from the survey's posture, can stop centimetres off)
     ik_rounds: int = 8
     # rad: the wrist's last joint kept this far from its limits (+-3.1 rad) where a turn allows
+    load_clear: float = 0.02        # m: a long brick's look posture this clear of the arm and the base (kinematics.load_clearance)
     wrist_margin: float = 1.0
     # m: a laid neighbour (unless the inspection found it further than this off its slot) is
     # the position along's reference where the segment's end is not looked for (a blue brick
@@ -726,8 +727,10 @@ class WallPolicy(NonstopPolicy):
                 height = (Tb @ in_base)[2]
                 clash = bool(np.any((in_base[0] < self.wall.survey_front) & (height < self.wall.survey_above))
                              or np.any(height < 0.05))
-                # and (a long brick) the wrist's last joint clear of its limits
-                tight = self.long_brick and float(kin.arm_upper[5]) - abs(q[5]) < self.wall.wrist_margin
+                # and (a long brick) the wrist's last joint clear of its limits, and the brick
+                # clear of the arm there and on the way
+                tight = self.long_brick and (float(kin.arm_upper[5]) - abs(q[5]) < self.wall.wrist_margin
+                                             or not self._load_path_clear(s.arm_q, q))
                 # the share of the stretch in the image and clear of the brick's box
                 st = T_cam_odom @ stretch
                 eu, ev = cam.fx * st[0] / np.maximum(st[2], 1e-6) + cam.cx, cam.fy * st[1] / np.maximum(st[2], 1e-6) + cam.cy
@@ -745,6 +748,28 @@ class WallPolicy(NonstopPolicy):
         ranked = sorted(best.values(), key=lambda x: x[0])
         good = [x for x in ranked if x[0] < 5.0] or [x for x in ranked if x[0] < 10.0] or ranked[:1]
         return good[self.looks_here % len(good)][1]
+
+    def _load_path_clear(self, q_from: npt.ArrayLike, q_to: npt.ArrayLike, samples: int = 6) -> bool:
+        """Whether the held brick stays clear of the arm's links and the base on the way from
+        ``q_from`` to ``q_to`` (each joint at its top speed, as the position control moves it)
+        and by ``load_clear`` at the end (on the way no closer than where it starts, where that
+        is already in contact: the carry posture can leave the brick against the upper arm): a 1.2 m brick rolled to a look posture about the
+        tool axis swept into the upper arm, the roll stood blocked 0.5-2.3 rad short and the
+        camera saw only the brick's plate, six surveys in a row (build seed 6, docs/wall.md)."""
+        kin = self.robot_kinematics()
+        a, b = np.asarray(q_from, dtype=np.float64), np.asarray(q_to, dtype=np.float64)
+        size = (self.brick.length, self.brick.width, self.brick.height)
+        links = ("arm_link1", "arm_link2", "arm_link3", "base")
+        if kin.load_clearance(b, self.T_magnet_brick, size, links=links) < self.wall.load_clear:
+            return False
+        floor = min(0.0, kin.load_clearance(a, self.T_magnet_brick, size, links=links)) - 0.01
+        d = b - a
+        duration = float(np.max(np.abs(d) / kin.arm_max_speed))
+        for t in np.linspace(0.0, duration, samples + 1)[1:-1]:
+            q = a + np.sign(d) * np.minimum(np.abs(d), kin.arm_max_speed * t)
+            if kin.load_clearance(q, self.T_magnet_brick, size, links=links) < floor:
+                return False
+        return True
 
     def _survey_step(self, s: Sensors) -> None:
         targets = self._look_targets()
