@@ -17,7 +17,7 @@ from brickfit.strategy.wall_perception import WallEstimator
 from brickfit.strategy.wall_policy import carry_wrist
 from brickfit.trials.scenario import scaled_intrinsics
 from brickfit.wallbuild.loop import BuildConfig
-from brickfit.wallbuild.survey_check import survey_from_standoff
+from brickfit.wallbuild.survey_check import sight_from_approach, survey_from_standoff
 
 
 def test_the_wall_net_reaches_no_forbidden_marking():
@@ -46,7 +46,7 @@ def test_the_structural_check_catches_a_net_that_releases_away_from_the_wall():
 def test_the_net_builds_every_brick_in_order_and_only_then_completes():
     net = wall_net(2, retries=1)
     cycle = ["next_brick", "found", "in_reach", "above_plate", "at_grasp_pose", "attached", "lifted", "stowed_arm",
-             "near_wall", "arrived", "surveyed", "over_slot", "set_down", "let_go", "withdrawn", "inspected"]
+             "near_wall", "sighted", "arrived", "surveyed", "over_slot", "set_down", "let_go", "withdrawn", "inspected"]
     for name in cycle:
         net.fire(name)
     with pytest.raises(RuntimeError):
@@ -60,7 +60,7 @@ def test_the_net_builds_every_brick_in_order_and_only_then_completes():
 def test_a_brick_laid_off_its_slot_is_gripped_again_and_placed_again_once_per_retry():
     net = wall_net(1, retries=1)
     cycle = ["next_brick", "found", "in_reach", "above_plate", "at_grasp_pose", "attached", "lifted", "stowed_arm",
-             "near_wall", "arrived", "surveyed", "over_slot", "set_down", "let_go", "withdrawn"]
+             "near_wall", "sighted", "arrived", "surveyed", "over_slot", "set_down", "let_go", "withdrawn"]
     for name in cycle:
         net.fire(name)
     net.fire("adjust")
@@ -125,6 +125,28 @@ def test_the_far_edge_gives_the_base_across_and_its_yaw(seed):
     assert abs(r["along_m"] - r["prior_along_m"]) < 0.006
     assert abs(r["across_m"]) < 0.015
     assert abs(np.degrees(r["yaw_rad"])) < 0.5
+
+
+@pytest.mark.parametrize("seed", [1, 3, 4])
+def test_the_sight_from_the_approach_point_finds_the_base(seed):
+    """The sight (WallPolicy, at the approach point 1.6 m out; the estimate off as a trip's
+    odometry leaves it, up to 0.4 m along, 0.2 m across and 8 degrees at the slot; the robot
+    where the estimate put it), looking 0.5 m into the segment from its nearer end: the end
+    seen and the estimate at the slot within 1 cm along and across and 0.3 degrees (by hand,
+    seeds 0-15: all fitted with the end, within 3 mm along, 4.4 mm across, 0.15 degrees; seeds
+    1, 3 and 4 have slots 0.65-0.85 m from an end, where a look at the end itself saw too
+    short a stretch of the edge). With the slot's stretch in view and no end (a blue brick's
+    sight): across and yaw as well, the position along kept within 2 cm."""
+    r = sight_from_approach(seed, end=True)
+    assert all(n > 0 for n in r["pixels"])
+    assert r["fitted"] and r["end_seen"]
+    assert abs(r["prior_along_m"]) > 0.15  # there was something to correct
+    assert abs(r["along_m"]) < 0.01 and abs(r["across_m"]) < 0.01
+    assert abs(np.degrees(r["yaw_rad"])) < 0.3
+    r = sight_from_approach(seed)
+    assert r["fitted"] and not r["end_seen"]
+    assert abs(r["across_m"]) < 0.01 and abs(np.degrees(r["yaw_rad"])) < 0.3
+    assert abs(r["along_m"] - r["prior_along_m"]) < 0.02
 
 
 def test_fit_names_a_bad_edge():
@@ -250,11 +272,17 @@ def test_a_survey_that_missed_the_end_looks_further_along_each_time():
 
     w = WallConfig()
     for looks, widest in ((0, 1), (1, 2), (2, 3), (5, 1 + END_WIDEN)):
-        p = SimpleNamespace(wall=w, looks_here=looks)
+        p = SimpleNamespace(wall=w, looks_here=looks, sight_fit={"taken": True, "end_seen": None})
         p._end_widening = lambda p=p: WallPolicy._end_widening(p)  # type: ignore[misc]
+        p.sight_saw_end = lambda p=p: WallPolicy.sight_saw_end(p)  # type: ignore[misc]
         offsets = WallPolicy._end_offsets(p)  # type: ignore[arg-type]
         assert offsets[0] == 0.0 and len(offsets) == 1 + 2 * widest, (looks, offsets)
         assert max(offsets) == pytest.approx(widest * w.end_scan) and min(offsets) == pytest.approx(-widest * w.end_scan)
+        # after a sight that saw the end, the first survey looks only there; a later one as before
+        p.sight_fit = {"taken": True, "end_seen": 0.01}
+        assert WallPolicy._end_offsets(p) == ([0.0] if looks == 0 else offsets)  # type: ignore[arg-type]
+        p.sight_fit = {"taken": False, "end_seen": 0.01}  # a sight not taken counts for nothing
+        assert WallPolicy._end_offsets(p) == offsets  # type: ignore[arg-type]
 
 
 def _survey_policy(looks: int, colours: tuple[str, ...]):
@@ -266,12 +294,12 @@ def _survey_policy(looks: int, colours: tuple[str, ...]):
     from brickfit.strategy.wall_policy import BrickJob, Placement, WallConfig, WallPolicy
 
     jobs = [BrickJob(s.colour, s.T_base_brick) for s in slots(WallPattern((colours,), (0,)))]
-    p = SimpleNamespace(wall=WallConfig(), looks_here=looks, job=1, jobs=jobs,
+    p = SimpleNamespace(wall=WallConfig(), looks_here=looks, job=1, jobs=jobs, sight_fit=None,
                         placements=[Placement(0, colours[0], {}, measured_error_m=0.005)],
                         wall_view=SimpleNamespace(T_odom_wall=planar_transform(-2.0, 1.0, 0.0, np.pi / 2)),
                         long_brick=colours[1] == "blue")
     for name in ("_slot_and_end", "_end_wanted", "_end_widening", "_end_extra", "_end_offsets", "_neighbour",
-                 "_survey_neighbour", "_edge", "_edge_y"):
+                 "_survey_neighbour", "_edge", "_edge_y", "sight_saw_end"):
         setattr(p, name, (lambda f: lambda *a: f(p, *a))(getattr(WallPolicy, name)))
     return p
 

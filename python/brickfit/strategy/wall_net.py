@@ -9,6 +9,9 @@ Stage places (one token moves through them, as in :mod:`~brickfit.strategy.nets`
   ``lift`` (``retreat`` after a missed grip or a failed lift, then search again);
 - ``stow``: the arm to the carry posture (magnet over the base, the brick clear of it);
 - ``transport``: drive to the approach point, out from the brick's slot across the wall;
+- ``sight``: the base stopped there, the camera looks at the slot's stretch of the wall's base
+  and the estimate's yaw and offset across are made from what it sees (or kept, when it sees
+  too little), so the drive in is not the odometry's alone;
 - ``align``: turn to the wall and drive in to the placing stand-off;
 - ``survey``: the base stopped, the camera looks at the wall's base (its nearer end; with a blue brick the
   slot) and the estimate of the base frame is made from what it sees;
@@ -44,10 +47,10 @@ from brickfit.strategy.petri import PetriNet, Transition
 
 Hook = Callable[[Any], Any]
 WALL_STAGES = ("select", "search", "track", "reach", "descend", "grip", "lift", "retreat", "stow", "transport",
-               "align", "survey", "place_hover", "lower", "release", "withdraw", "inspect", "regrasp", "regrip",
+               "sight", "align", "survey", "place_hover", "lower", "release", "withdraw", "inspect", "regrasp", "regrip",
                "recover", "built", "failed")
 DRIVING_STAGES = ("search", "track", "transport", "align")  # the base drives at speed
-CARRYING_STAGES = ("stow", "transport", "align", "survey", "place_hover", "lower")  # a brick on the magnet
+CARRYING_STAGES = ("stow", "transport", "sight", "align", "survey", "place_hover", "lower")  # a brick on the magnet
 
 
 def wall_net(n_bricks: int, guards: Optional[Mapping[str, Hook]] = None, actions: Optional[Mapping[str, Hook]] = None,
@@ -78,7 +81,8 @@ def wall_net(n_bricks: int, guards: Optional[Mapping[str, Hook]] = None, actions
         _t("retreated", {"retreat": 1, **arm_out}, {"search": 1, **stowed}, g, a, "arm back: look again"),
         # Carry.
         _t("stowed_arm", {"stow": 1, **arm_out}, {"transport": 1, **stowed}, g, a, "arm in the carry posture"),
-        _t("near_wall", {"transport": 1}, {"align": 1}, g, a, "at the approach point"),
+        _t("near_wall", {"transport": 1}, {"sight": 1}, g, a, "at the approach point"),
+        _t("sighted", {"sight": 1}, {"align": 1}, g, a, "the base seen from there (or not)"),
         _t("arrived", {"align": 1, "away_from_wall": 1}, {"survey": 1, "at_wall": 1}, g, a, "at the stand-off"),
         # Place.
         _t("realign", {"survey": 1, "at_wall": 1}, {"align": 1, "away_from_wall": 1}, g, a,

@@ -45,7 +45,7 @@ def face_yaw(R: npt.ArrayLike) -> float:
     return float(np.arctan2(-z[1], -z[0]))
 
 
-WALL_FRAME_STAGES = ("search", "track", "reach", "descend", "survey", "inspect")
+WALL_FRAME_STAGES = ("search", "track", "reach", "descend", "sight", "survey", "inspect")
 # The arm's rest posture (brickfit.sim.robot's start): after a placement the look posture faces
 # the wall behind the robot, and solved from there as the base turns the IK runs into the first
 # joint's limit (the camera then looks at the robot itself): the arm goes here first.
@@ -120,6 +120,10 @@ class WallConfig:
     # (ArmKinematics.solve_ik's rounds: one, from the survey's posture, can stop centimetres off)
     ik_rounds: int = 8
     # rad: the wrist's last joint kept this far from its limits (+-3.1 rad) where a turn allows
+    sight: bool = True              # look at the wall's base from the approach point before driving in
+    sight_into: float = 0.5         # m: the sight looks this far into the segment from its nearer end
+    sight_max_angle: float = 0.35   # rad: a sight's correction turning the estimate further is not believed
+    sight_max_offset: float = 0.6   # m: nor one shifting it further across
     load_clear: float = 0.02        # m: a long brick's look posture this clear of the arm and the base (kinematics.load_clearance)
     wrist_margin: float = 1.0
     # m: a laid neighbour (unless the inspection found it further than this off its slot) is
@@ -255,6 +259,8 @@ class WallPolicy(NonstopPolicy):
         self.leave_best = (0.0, 0.0)  # the furthest the base has backed out from leave_xy (m), and when
         self.reapproach = False  # a realignment backs out, goes to the approach point and comes in from there (off_approach_line)
         self.came_out = False  # the base went out to the approach point since the stow (a realignment's way out)
+        self.sight_done = True  # the sight from the approach point has looked (or is not wanted)
+        self.sight_fit: Optional[dict[str, Any]] = None  # what it saw: the fit's record, and whether it was taken
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
                          self._config_for(brickfit.Brick.mbzirc(first)), check_guards, PileEstimator)
@@ -318,6 +324,7 @@ class WallPolicy(NonstopPolicy):
             "lifted": guards["lifted"],
             "stowed_arm": lambda p: p.stow_share(p.sensors) >= 1.0 and p.control.settled(p.sensors, p.carry_q, 0.08),
             "near_wall": lambda p: p.at_approach(p.sensors),
+            "sighted": lambda p: p.sight_done,
             # not while a realignment goes out to the approach point (its turn there can sweep
             # the slot's bearing at the stand-off's distance)
             "arrived": lambda p: p.at_standoff() and not p.reapproach,
@@ -364,6 +371,7 @@ class WallPolicy(NonstopPolicy):
             "complete": lambda p: setattr(p, "reason", ""),
             "attached": on_attached,
             "lifted": lambda p: p._start_stow(),
+            "near_wall": lambda p: p._start_sight(),
             "arrived": lambda p: p._start_survey(),
             "realign": lambda p: p._start_realign(),
             "surveyed": lambda p: p._start_place(),
@@ -556,6 +564,68 @@ class WallPolicy(NonstopPolicy):
         self.look_aimed = None
         self.survey_ok = False
 
+    def _start_sight(self) -> None:
+        """At the approach point: one look at the wall's base before the drive in
+        (:meth:`_sight_target`). The odometry over a trip from the pile
+        leaves the estimate 0.2-0.4 m and up to 10 deg off (0.01 rad of heading drift a metre
+        driven and 1 % on turns); driven in on it, the base stood 0.54 m from a slot it
+        took for 0.75 m away, 23 deg off the wall's normal, and its corner pushed the laid green
+        brick beside it 5 cm and 10 deg (build seed 5, docs/wall.md)."""
+        self.sight_fit = None
+        self.sight_done = not self.wall.sight
+        if self.sight_done:
+            return
+        self.wall_view.start_survey()
+        self.looks_here = 0
+        self.look_since, self.look_pooled, self.look_q, self.look_aimed = self.now, 0, None, None
+
+    def _sight_target(self) -> npt.NDArray[np.float64]:
+        """``sight_into`` into the segment from the end the survey looks for (its near edge,
+        the end in view whatever the slot: rendered from the approach point, the estimate off
+        up to 0.4 m along, 0.2 m across and 8 deg, 16 of 16 seeds fitted and saw the end, by
+        hand; looking at the end itself, the edge's stretch was too short in 3 of 12), or,
+        with no end looked for (a blue brick), the slot's stretch of the edge the survey fits."""
+        x, _ = self._slot_and_end()
+        end = self._end_wanted()
+        if end is not None:
+            x = end + (self.wall.sight_into if end == 0.0 else -self.wall.sight_into)
+        return (self.wall_view.T_odom_wall @ np.array([x, self._edge_y(), 0.0, 1.0]))[:3]
+
+    def _sight_step(self, s: Sensors) -> None:
+        """The sight's look (as one of the survey's, ``_survey_q``), then a fit of the edge
+        for the estimate's yaw and offset across, and its position along from the end where
+        it is seen within ``END_WINDOW`` (else kept: the last survey's, carried by the
+        odometry); a fit turning the estimate more than ``sight_max_angle`` or shifting it
+        more than ``sight_max_offset`` across is not taken. The survey at the stand-off then
+        measures all three as before, from an estimate near the truth."""
+        if self.sight_done:
+            return
+        if self.look_q is None:
+            self.look_q = self._survey_q(s, self._sight_target())
+        self.control.set_arm(self.look_q)
+        self.look_aimed = self._aimed(s, self.look_q, self.look_since, self.look_aimed)
+        if self.look_aimed is None:
+            return
+        if s.frame is not None:
+            self.wall_view.observe(s.frame)
+            self.look_pooled += 1
+        if self.look_pooled < self.wall.look_frames:
+            return
+        prior, last = self.wall_view.T_odom_wall.copy(), dict(self.wall_view.last_fit)
+        fitted = self.wall_view.fit(self._end_wanted(), self._edge())
+        fit = dict(self.wall_view.last_fit)
+        taken = bool(fitted and abs(float(fit["angle_rad"])) <= self.wall.sight_max_angle  # type: ignore[arg-type]
+                     and abs(float(fit["offset_m"])) <= self.wall.sight_max_offset)  # type: ignore[arg-type]
+        if taken:
+            self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
+        else:
+            self.wall_view.T_odom_wall, self.wall_view.last_fit = prior, last
+        self.sight_fit = dict(fit, taken=taken)
+        self.sight_done = True
+        self.look_q, self.look_aimed = None, None
+        if not self.long_brick and self.carry_q is not None:
+            self._carry_wrist_near()  # back to the carry posture for the drive in, as after a survey
+
     def _slot_and_end(self) -> tuple[float, float]:
         """The slot's x along the segment (wall frame) and the segment's end nearer it."""
         x = float(self.jobs[self.job].T_wall_slot[0, 3])
@@ -672,9 +742,17 @@ class WallPolicy(NonstopPolicy):
 
     def _end_offsets(self) -> list[float]:
         """Where along, from the end's estimate, the survey looks for it (m): there, then
-        ``end_scan`` either side, and further each widening."""
+        ``end_scan`` either side, and further each widening; only there in the first survey
+        after a sight that saw the end (:meth:`sight_saw_end`)."""
+        if self.looks_here == 0 and self.sight_saw_end():
+            return [0.0]  # the end where the sight saw it, from the approach point a few seconds before
         scan = self.wall.end_scan
         return [0.0] + [sign * k * scan for k in range(1, 2 + self._end_widening()) for sign in (1.0, -1.0)]
+
+    def sight_saw_end(self) -> bool:
+        """Whether this brick's sight was taken with the segment's end seen."""
+        f = self.sight_fit
+        return bool(f is not None and f.get("taken") and f.get("end_seen") is not None)
 
     def _survey_q(self, s: Sensors, target: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """A look posture for ``target`` with the brick on the magnet out of its way: the
@@ -848,7 +926,10 @@ class WallPolicy(NonstopPolicy):
         return q, err, yaw
 
     def _start_place(self) -> None:
-        self.placements.append(Placement(self.job, self.jobs[self.job].colour, dict(self.wall_view.last_fit)))
+        survey: dict[str, Any] = dict(self.wall_view.last_fit)
+        if self.sight_fit is not None:
+            survey["sight"] = self.sight_fit
+        self.placements.append(Placement(self.job, self.jobs[self.job].colour, survey))
         # first back to the carry posture (the brick across the base, clear of the robot, the
         # wrist mid-range): from a look posture straight over the slot, a blue brick left along
         # the base's heading swept into the base
@@ -865,11 +946,17 @@ class WallPolicy(NonstopPolicy):
             # the wrist at its limit, 3.10 rad, the carry's -3.10 (3.18 turned by 2 pi) was
             # out of reach that way, and the turn to 0.04 swept the held green brick into the
             # arm's third link (188 N), where it stood to the time out.
-            q = self.carry_q.copy()
-            q[5] = carry_wrist(float(q[5]), float(self.sensors.arm_q[5]), float(self.robot_kinematics().arm_upper[5]),
-                               self.wall.carry_wrist_slack)
-            self.carry_q = q
+            self._carry_wrist_near()
         self.reach_q, self.reach_err = self.carry_q, np.inf
+
+    def _carry_wrist_near(self) -> None:
+        """The carry posture's last joint the half turn nearest the wrist as a look left it
+        (:func:`carry_wrist`; after the survey, and after the sight)."""
+        assert self.carry_q is not None and self.sensors is not None
+        q = self.carry_q.copy()
+        q[5] = carry_wrist(float(q[5]), float(self.sensors.arm_q[5]), float(self.robot_kinematics().arm_upper[5]),
+                           self.wall.carry_wrist_slack)
+        self.carry_q = q
 
     def _start_hover(self, s: Sensors) -> None:
         """From the carry posture, the straight line over the slot (``_place_pose``)."""
@@ -1021,8 +1108,8 @@ class WallPolicy(NonstopPolicy):
         and a frame rendered with its noise is most of a step's cost."""
         stage = self.stage()
         lead = 0.1  # s, a few control steps
-        if stage in ("survey", "inspect"):
-            since, q, aimed = ((self.look_since, self.look_q, self.look_aimed) if stage == "survey"
+        if stage in ("sight", "survey", "inspect"):
+            since, q, aimed = ((self.look_since, self.look_q, self.look_aimed) if stage in ("sight", "survey")
                                else (self.now - self.in_stage_for(), self.inspect_q, self.inspect_aimed))
             if aimed is not None or self.sensors is None:
                 return aimed is not None
@@ -1065,6 +1152,10 @@ class WallPolicy(NonstopPolicy):
             # brick's turn over its slot, 2.6 rad, stuck: build seed 1)
             turn_only = self.cfg.align_turn_only if self.came_out else None
             return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed, turn_only)
+        if stage == "sight":
+            self._watch_lift(s)
+            self._sight_step(s)
+            return self.control.stop()
         if stage == "survey":
             self._watch_lift(s)
             self._survey_step(s)
@@ -1124,7 +1215,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.came_out, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
+                  self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.came_out, self.sight_done, self.sight_fit, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose,
                   self.regrasp_point, self.regrasp_yaw, self.regrasp_descent, self.T_odom_regrasp_brick,

@@ -49,3 +49,47 @@ def survey_from_standoff(seed: int, width: int = 640, height: int = 480, edge: s
                 "prior_along_m": prior_along,
                 "along_m": float(E[0, 3]), "across_m": float(E[1, 3]), "yaw_rad": float(planar_yaw(E)),
                 "slot_x_m": x_slot, "pixels": pixels}
+
+
+def sight_from_approach(seed: int, width: int = 640, height: int = 480, end: bool = False,
+                        into: float = 0.5) -> dict[str, Any]:
+    """One seeded sight (WallPolicy's look from the approach point, 1.6 m out from the slot:
+    the wrist camera 0.83 m out from the near edge and 0.92 m up, the cycle's defaults) at the
+    slot's stretch of the near edge, the prior off as a trip's odometry leaves it, about the
+    slot (up to 0.4 m along, 0.2 m across and 8 degrees), the robot where the prior has the
+    approach point: whether it fitted and the prior's and the estimate's errors at the slot
+    (``along_m``, ``across_m``, ``yaw_rad``; the position along is kept: ``prior_along_m``).
+    ``end``: the look ``into`` the segment from its nearer end instead (where the prior has
+    it) and the fit's position along from the end (``end_seen``)."""
+    rng = np.random.default_rng([seed, 19])
+    intr = scaled_intrinsics(width, height)
+    with BrickScene() as scene:
+        T_world_wall = planar_transform(-2.2, -2.0, 0.0, np.pi / 2 + rng.uniform(-0.05, 0.05))
+        add_wall_base(scene, T_world_wall)
+        camera = RgbdCamera(intr, seed=seed)
+        x_slot = float(rng.uniform(0.3, 3.7))
+        at_slot = planar_transform(x_slot, 0.0, 0.0, 0.0)
+        error = planar_transform(rng.uniform(-0.4, 0.4), rng.uniform(-0.2, 0.2), 0.0, rng.uniform(-0.14, 0.14))
+        prior = T_world_wall @ at_slot @ error @ np.linalg.inv(at_slot)
+        est = WallEstimator(intr, prior)
+        est.start_survey()
+        x_end = (0.0 if x_slot < 2.0 else 4.0) if end else None
+        target = (prior @ [x_slot if x_end is None else abs(x_end - into), 0.0, 0.0, 1.0])[:3]
+        eye = (prior @ [x_slot, -0.83, 0.92, 1.0])[:3]
+        if x_end is not None:  # the eye out from the shoulder towards the target
+            shoulder = (prior @ [x_slot, -1.18, 0.57, 1.0])[:3]
+            d = (target - shoulder)[:2] / np.linalg.norm((target - shoulder)[:2])
+            eye = shoulder + np.array([0.35 * d[0], 0.35 * d[1], 0.35])
+        T_world_camera = look_at(eye, target - [0.0, 0.0, 0.25])
+        pixels = []
+        for _ in range(2):
+            f = camera.render(scene, T_world_camera)
+            pixels.append(est.observe(CameraFrame(f.rgb, f.depth, T_world_camera, 0.0)))
+        ok = est.fit(end=x_end, edge="near")
+        T_world_slot = T_world_wall @ at_slot
+        E0 = np.linalg.inv(T_world_slot) @ prior @ at_slot
+        E = np.linalg.inv(T_world_slot) @ est.T_odom_wall @ at_slot
+        return {"seed": seed, "fitted": bool(ok), "slot_x_m": x_slot, "pixels": pixels, "fit": dict(est.last_fit),
+                "end_seen": est.last_fit.get("end_seen") is not None,
+                "prior_along_m": float(E0[0, 3]), "prior_across_m": float(E0[1, 3]), "prior_yaw_rad": float(planar_yaw(E0)),
+                "along_m": float(E[0, 3]), "across_m": float(E[1, 3]), "yaw_rad": float(planar_yaw(E))}
