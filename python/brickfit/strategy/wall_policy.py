@@ -121,6 +121,7 @@ class WallConfig:
     ik_rounds: int = 8
     # rad: the wrist's last joint kept this far from its limits (+-3.1 rad) where a turn allows
     sight: bool = True              # look at the wall's base from the approach point before driving in
+    carry_first_max: float = 3.0    # s: after the sight the drive in waits at most this for the carry posture
     sight_into: float = 0.5         # m: the sight looks this far into the segment from its nearer end
     sight_max_angle: float = 0.35   # rad: a sight's correction turning the estimate further is not believed
     sight_max_offset: float = 0.6   # m: nor one shifting it further across
@@ -261,6 +262,7 @@ class WallPolicy(NonstopPolicy):
         self.came_out = False  # the base went out to the approach point since the stow (a realignment's way out)
         self.sight_done = True  # the sight from the approach point has looked (or is not wanted)
         self.sight_fit: Optional[dict[str, Any]] = None  # what it saw: the fit's record, and whether it was taken
+        self.carry_first = False  # the drive in waits for the arm back in the carry posture (after the sight)
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
                          self._config_for(brickfit.Brick.mbzirc(first)), check_guards, PileEstimator)
@@ -621,7 +623,7 @@ class WallPolicy(NonstopPolicy):
         else:
             self.wall_view.T_odom_wall, self.wall_view.last_fit = prior, last
         self.sight_fit = dict(fit, taken=taken)
-        self.sight_done = True
+        self.sight_done, self.carry_first = True, True
         self.look_q, self.look_aimed = None, None
         if not self.long_brick and self.carry_q is not None:
             self._carry_wrist_near()  # back to the carry posture for the drive in, as after a survey
@@ -1150,6 +1152,13 @@ class WallPolicy(NonstopPolicy):
             # turned came in 25 deg off the wall's normal); not on the way in from the
             # transport (turning first there, the base came in on other headings and a blue
             # brick's turn over its slot, 2.6 rad, stuck: build seed 1)
+            if self.carry_first:
+                # the arm back from the sight's look posture before the base moves: swung back
+                # while the base drove off, the brick was torn off the magnet twice in one
+                # build's align (seed 3, the sight's first sweep)
+                if not self.control.settled(s, self.carry_q, 0.08) and self.in_stage_for() < w.carry_first_max:
+                    return self.control.stop()
+                self.carry_first = False
             turn_only = self.cfg.align_turn_only if self.came_out else None
             return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed, turn_only)
         if stage == "sight":
@@ -1215,7 +1224,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.came_out, self.sight_done, self.sight_fit, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
+                  self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.came_out, self.sight_done, self.sight_fit, self.carry_first, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose,
                   self.regrasp_point, self.regrasp_yaw, self.regrasp_descent, self.T_odom_regrasp_brick,
