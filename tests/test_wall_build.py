@@ -468,3 +468,27 @@ def test_the_carry_wrist_takes_the_half_turn_nearest_the_wrist_even_just_past_it
     assert carry_wrist(0.5, 0.3, 3.1, 0.2) == pytest.approx(0.5)     # near already: unchanged
     assert carry_wrist(0.5, -2.5, 3.1, 0.2) == pytest.approx(0.5 - np.pi)
     assert abs(carry_wrist(1.0, 2.9, 3.1, 0.2)) <= 3.1               # never past the limit
+
+
+def test_the_sight_turns_the_base_to_face_the_slot_before_it_looks():
+    """WallPolicy._sight_turn: a base that came in facing away from its slot turns on the spot
+    (drive_to with turn_only 0: no speed) before the sight's look; once within sight_facing it
+    says so and the look's clock starts (a look posture 2.2 rad round on the first joint swung a
+    held red into the chassis and tore it off: build seed 3, commit 4e1edfb)."""
+    from types import SimpleNamespace
+
+    from brickfit.strategy.wall_policy import WallConfig, WallPolicy
+
+    calls = []
+    control = SimpleNamespace(set_arm=lambda q: calls.append(("arm", q)),
+                              drive_to=lambda s, xy, standoff, speed, turn_only: calls.append(("drive", turn_only)) or 0.0)
+    p = SimpleNamespace(wall=WallConfig(), sight_done=False, sight_facing_done=False, control=control, carry_q="carry",
+                        now=12.0, look_since=3.0, T_odom_slot=lambda: planar_transform(2.0, 0.0, 0.0, 0.0))
+    away = SimpleNamespace(T_odom_base=planar_transform(0.0, 0.0, 0.0, np.pi))  # the slot behind it
+    assert WallPolicy._sight_turn(p, away) == 0.0  # type: ignore[arg-type]
+    assert ("drive", 0.0) in calls and ("arm", "carry") in calls and not p.sight_facing_done
+    facing = SimpleNamespace(T_odom_base=planar_transform(0.0, 0.0, 0.0, 0.2))
+    assert WallPolicy._sight_turn(p, facing) is None  # type: ignore[arg-type]
+    assert p.sight_facing_done and p.look_since == 12.0
+    p.sight_done, p.sight_facing_done = True, False  # no sight wanted: no turn either
+    assert WallPolicy._sight_turn(p, away) is None  # type: ignore[arg-type]

@@ -121,6 +121,7 @@ class WallConfig:
     ik_rounds: int = 8
     # rad: the wrist's last joint kept this far from its limits (+-3.1 rad) where a turn allows
     sight: bool = True              # look at the wall's base from the approach point before driving in
+    sight_facing: float = 0.35      # rad: the sight turns the base on the spot to face the slot within this first
     carry_first_max: float = 3.0    # s: after the sight the drive in waits at most this for the carry posture
     sight_into: float = 0.5         # m: the sight looks this far into the segment from its nearer end
     sight_max_angle: float = 0.35   # rad: a sight's correction turning the estimate further is not believed
@@ -262,6 +263,7 @@ class WallPolicy(NonstopPolicy):
         self.came_out = False  # the base went out to the approach point since the stow (a realignment's way out)
         self.sight_done = True  # the sight from the approach point has looked (or is not wanted)
         self.sight_fit: Optional[dict[str, Any]] = None  # what it saw: the fit's record, and whether it was taken
+        self.sight_facing_done = False  # the base turned to face the slot for the sight
         self.carry_first = False  # the drive in waits for the arm back in the carry posture (after the sight)
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
@@ -579,7 +581,26 @@ class WallPolicy(NonstopPolicy):
             return
         self.wall_view.start_survey()
         self.looks_here = 0
+        self.sight_facing_done = False
         self.look_since, self.look_pooled, self.look_q, self.look_aimed = self.now, 0, None, None
+
+    def _sight_turn(self, s: Sensors) -> Optional[float]:
+        """Turns the base on the spot to face the slot within ``sight_facing`` before the
+        sight's look (returns the command; None once facing it): the transport ends facing
+        wherever it came from, and a look posture 2.2 rad round on the first joint swung the
+        held red brick into the chassis and tore it off the magnet (build seed 3, commit
+        4e1edfb). The drive in then needs no turn."""
+        if self.sight_done or self.sight_facing_done:
+            return None
+        slot = self.T_odom_slot()[:2, 3]
+        d = slot - s.T_odom_base[:2, 3]
+        bearing = wrap_angle(float(np.arctan2(d[1], d[0])) - planar_yaw(s.T_odom_base))
+        if abs(bearing) > self.wall.sight_facing:
+            self.control.set_arm(self.carry_q)
+            return self.control.drive_to(s, slot, 0.0, None, 0.0)
+        self.sight_facing_done = True
+        self.look_since = self.now
+        return None
 
     def _sight_target(self) -> npt.NDArray[np.float64]:
         """``sight_into`` into the segment from the end the survey looks for (its near edge,
@@ -1163,6 +1184,9 @@ class WallPolicy(NonstopPolicy):
             return self.control.drive_to(s, self.T_odom_slot()[:2, 3], w.place_standoff, speed, turn_only)
         if stage == "sight":
             self._watch_lift(s)
+            turn = self._sight_turn(s)
+            if turn is not None:
+                return turn
             self._sight_step(s)
             return self.control.stop()
         if stage == "survey":
@@ -1224,7 +1248,7 @@ class WallPolicy(NonstopPolicy):
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
         for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
-                  self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.came_out, self.sight_done, self.sight_fit, self.carry_first, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
+                  self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.came_out, self.sight_done, self.sight_fit, self.carry_first, self.sight_facing_done, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose,
                   self.regrasp_point, self.regrasp_yaw, self.regrasp_descent, self.T_odom_regrasp_brick,
