@@ -623,15 +623,7 @@ class WallPolicy(NonstopPolicy):
         measures all three as before, from an estimate near the truth."""
         if self.sight_done:
             return
-        if self.look_q is None:
-            self.look_q = self._survey_q(s, self._sight_target())
-        self.control.set_arm(self.look_q)
-        self.look_aimed = self._aimed(s, self.look_q, self.look_since, self.look_aimed)
-        if self.look_aimed is None:
-            return
-        if s.frame is not None:
-            self.wall_view.observe(s.frame)
-            self.look_pooled += 1
+        self._pool_look(s, self._sight_target())
         if self.look_pooled < self.wall.look_frames:
             return
         prior, last = self.wall_view.T_odom_wall.copy(), dict(self.wall_view.last_fit)
@@ -872,22 +864,31 @@ class WallPolicy(NonstopPolicy):
                 return False
         return True
 
+    def _pool_look(self, s: Sensors, target: npt.NDArray[np.float64]) -> bool:
+        """One step of a look at ``target`` (odometry frame): its posture chosen once
+        (:meth:`_survey_q`), the arm sent there, and once it is aimed (:meth:`_aimed`) this
+        step's frame pooled by the wall's estimator. Returns whether a frame was pooled."""
+        if self.look_q is None:
+            self.look_q = self._survey_q(s, target)
+        self.control.set_arm(self.look_q)
+        self.look_aimed = self._aimed(s, self.look_q, self.look_since, self.look_aimed)
+        if self.look_aimed is None or s.frame is None:
+            return False
+        self.wall_view.observe(s.frame)
+        self.look_pooled += 1
+        return True
+
     def _survey_step(self, s: Sensors) -> None:
         targets = self._look_targets()
         if self.look_phase >= len(targets):
             return
-        if self.look_q is None:
-            self.look_q = self._survey_q(s, targets[self.look_phase])
-        self.control.set_arm(self.look_q)
-        self.look_aimed = self._aimed(s, self.look_q, self.look_since, self.look_aimed)
+        pooled = self._pool_look(s, targets[self.look_phase])
         if self.look_aimed is None:
             return
-        if s.frame is not None:
-            self.wall_view.observe(s.frame)
+        if pooled:
             neighbour = self._survey_neighbour()
             if neighbour is not None:
-                self.neighbour_pts.append(neighbour_points(s.frame, self.camera, neighbour[2]))
-            self.look_pooled += 1
+                self.neighbour_pts.append(neighbour_points(s.frame, self.camera, neighbour[2]))  # type: ignore[arg-type]
         if self.look_pooled >= self.wall.look_frames:
             self.look_phase += 1
             self.look_since, self.look_pooled, self.look_q, self.look_aimed = s.time, 0, None, None
