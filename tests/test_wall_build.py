@@ -200,15 +200,22 @@ def test_the_cli_names_a_bad_pattern_file(tmp_path, capsys):
     assert "layers[0][1]" in capsys.readouterr().err
 
 
-def test_a_short_build_places_two_red_bricks_within_tolerance():
+@pytest.mark.parametrize("sight", [False, True])
+def test_a_short_build_places_two_red_bricks_within_tolerance(sight):
     """The issue's short build: two red bricks from their pile (the arena's 5 m; seed 0,
     640x480, about a minute): the build completes with both within 3 cm and 2 degrees of their
-    slots. Piles closer to the wall fail this seed (at 2.5 m the transport, at 3.5 m the hover
-    over the second slot time out; docs/wall.md), so the test keeps the arena's distance."""
+    slots, as built by default and with the sight from the approach point (off by default).
+    Piles closer to the wall fail this seed (at 2.5 m the transport, at 3.5 m the hover over
+    the second slot time out; docs/wall.md), so the test keeps the arena's distance."""
     from brickfit.wallbuild.loop import run_build
 
-    record = run_build(BuildConfig(seed=0, pattern=WallPattern((("red", "red"),), (0,)), time_per_brick=60.0))
+    record = run_build(BuildConfig(seed=0, pattern=WallPattern((("red", "red"),), (0,)), time_per_brick=60.0,
+                                   sight=sight))
+    assert record["sight"] is sight
     assert record["complete"], (record["final_stage"], record["reason"])
+    if sight:  # each brick's sight was taken, with the segment's end seen
+        assert all(p["survey"]["sight"]["taken"] and p["survey"]["sight"]["end_seen"] is not None
+                   for p in record["placements_measured"]), record["placements_measured"]
     assert record["bricks_placed"] == 2 and record["bricks_within_tolerance"] == 2
     for b in record["bricks"]:
         assert b["position_error_m"] < 0.03 and abs(b["yaw_error_rad"]) < np.radians(2.0), b

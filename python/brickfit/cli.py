@@ -103,6 +103,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                       help="simulation seconds a build may take, per brick of its pattern (default 90)")
     wall.add_argument("--odometry-drift", type=float, default=0.01, metavar="D",
                       help="wheel odometry error, metres per metre driven (default 0.01)")
+    wall.add_argument("--sight", action="store_true",
+                      help="look at the wall's base from the approach point before driving in (off by default: "
+                           "measured worse over 10 seeds, docs/wall.md)")
     wall.add_argument("--rerun-save", default=None, metavar="FILE.rrd",
                       help="the first build as a rerun recording (the robot, the wrist camera at 5 Hz, every "
                            "brick's true pose, the slots, the net's stage), to open later with `rerun FILE.rrd`")
@@ -117,7 +120,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         try:
             pattern = load_pattern(args.pattern) if args.pattern is not None else None
             base = BuildConfig(layers=args.layers if pattern is None else len(pattern.layers), pattern=pattern,
-                               odometry_drift=args.odometry_drift, time_per_brick=args.time_per_brick)
+                               odometry_drift=args.odometry_drift, time_per_brick=args.time_per_brick, sight=args.sight)
             summary = run_builds(args.builds, args.seed, args.out, args.workers, base, video=args.video,
                                  rerun_save=args.rerun_save)
         except ValueError as e:

@@ -120,7 +120,9 @@ class WallConfig:
     # (ArmKinematics.solve_ik's rounds: one, from the survey's posture, can stop centimetres off)
     ik_rounds: int = 8
     # rad: the wrist's last joint kept this far from its limits (+-3.1 rad) where a turn allows
-    sight: bool = True              # look at the wall's base from the approach point before driving in
+    # look at the wall's base from the approach point before driving in (off: measured worse over
+    # 10 seeds in session 19, docs/wall.md; off, the build is the one of commit 54203b4's sweep)
+    sight: bool = False
     sight_facing: float = 0.35      # rad: the sight turns the base on the spot to face the slot within this first
     carry_first_max: float = 3.0    # s: after the sight the drive in waits at most this for the carry posture
     sight_into: float = 0.5         # m: the sight looks this far into the segment from its nearer end

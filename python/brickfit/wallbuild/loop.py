@@ -48,6 +48,7 @@ class BuildConfig:
     odometry_drift: float = 0.01
     time_per_brick: float = 90.0              # s of simulation time the build may take per brick
     renderer: str = "auto"
+    sight: bool = False                       # WallConfig.sight: the look from the approach point (docs/wall.md)
 
     def __post_init__(self) -> None:
         require_number(self.time_per_brick, "time_per_brick", 5.0, 3600.0)
@@ -149,6 +150,8 @@ def run_build(cfg: BuildConfig, wall: Optional[WallConfig] = None, strategy_conf
         odometry = WheelOdometry(robot.T_world_base(), cfg.odometry_drift, np.random.default_rng(int(rng.integers(2**31))))
         iface = SimRobotInterface(kinematics)
         sc = replace(strategy_config or StrategyConfig(), trial_timeout=timeout)
+        if cfg.sight:
+            wall = replace(wall or WallConfig(), sight=True)
         policy = WallPolicy(iface, intr, jobs, arena.T_map_wall, arena.pile_xy_map, sc, wall, check_guards)
         if video is not None:
             from brickfit.wallbuild.film import BuildFilm
@@ -201,7 +204,7 @@ def run_build(cfg: BuildConfig, wall: Optional[WallConfig] = None, strategy_conf
             "bricks_within_tolerance": sum(b["within_tolerance"] for b in bricks),
             "complete": stage == "built" and len(placed) == len(jobs),
             "final_stage": stage, "reason": policy.reason, "retries_used": policy.net.marking.get("retries_used", 0),
-            "sim_time_s": now, "wall_s": wall_s, "odometry_drift": cfg.odometry_drift,
+            "sim_time_s": now, "wall_s": wall_s, "odometry_drift": cfg.odometry_drift, "sight": policy.wall.sight,
             "odometry_error_m": odo_error, "odometry_heading_error_rad": odo_heading,
             "distance_driven_m": odometry.distance_driven,
             "bricks": bricks, "drops": truth.drops,

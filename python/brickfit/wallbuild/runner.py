@@ -139,7 +139,7 @@ def run_builds(n: int, seed: int = 0, out: Optional[str] = None, workers: int = 
                                  f" ({time.perf_counter() - t0:.0f} s)\n")
     records.sort(key=lambda r: r["seed"])
     summary = {**summarise(records), "seeds": [c.seed for c in cfgs], "layers": base.layers,
-               "odometry_drift": base.odometry_drift, "resolution": f"{base.width}x{base.height}",
+               "odometry_drift": base.odometry_drift, "sight": base.sight, "resolution": f"{base.width}x{base.height}",
                "wall_clock_s": time.perf_counter() - t0, "workers": workers}
     if folder is not None:
         (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
