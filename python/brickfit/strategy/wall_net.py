@@ -9,9 +9,10 @@ Stage places (one token moves through them, as in :mod:`~brickfit.strategy.nets`
   ``lift`` (``retreat`` after a missed grip or a failed lift, then search again);
 - ``stow``: the arm to the carry posture (magnet over the base, the brick clear of it);
 - ``transport``: drive to the approach point, out from the brick's slot across the wall;
-- ``sight``: the base stopped there, the camera looks at the slot's stretch of the wall's base
-  and the estimate's yaw and offset across are made from what it sees (or kept, when it sees
-  too little), so the drive in is not the odometry's alone;
+- ``sight``: the base stopped there and turned to face the slot, the camera looks at the
+  wall's base near its segment's end and the estimate is made from the edge and the end it
+  sees (or kept, when it sees too little), so the drive in is not the odometry's alone (``WallConfig.sight``, off by
+  default: then ``sighted`` fires in the same step as ``near_wall``);
 - ``align``: turn to the wall and drive in to the placing stand-off;
 - ``survey``: the base stopped, the camera looks at the wall's base (its nearer end; with a blue brick the
   slot) and the estimate of the base frame is made from what it sees;
