@@ -491,11 +491,14 @@ def test_the_sight_turns_the_base_to_face_the_slot_before_it_looks():
                               drive_to=lambda s, xy, standoff, speed, turn_only: calls.append(("drive", turn_only)) or 0.0)
     p = SimpleNamespace(wall=WallConfig(), sight_done=False, sight_facing_done=False, control=control, carry_q="carry",
                         now=12.0, look_since=3.0, T_odom_slot=lambda: planar_transform(2.0, 0.0, 0.0, 0.0))
+    p.slot_bearing = lambda: WallPolicy.slot_bearing(p)  # type: ignore[arg-type]
     away = SimpleNamespace(T_odom_base=planar_transform(0.0, 0.0, 0.0, np.pi))  # the slot behind it
+    p.sensors = away
     assert WallPolicy._sight_turn(p, away) == 0.0  # type: ignore[arg-type]
     assert ("drive", 0.0) in calls and ("arm", "carry") in calls and not p.sight_facing_done
     facing = SimpleNamespace(T_odom_base=planar_transform(0.0, 0.0, 0.0, 0.2))
+    p.sensors = facing
     assert WallPolicy._sight_turn(p, facing) is None  # type: ignore[arg-type]
     assert p.sight_facing_done and p.look_since == 12.0
-    p.sight_done, p.sight_facing_done = True, False  # no sight wanted: no turn either
+    p.sight_done, p.sight_facing_done, p.sensors = True, False, away  # no sight wanted: no turn either
     assert WallPolicy._sight_turn(p, away) is None  # type: ignore[arg-type]

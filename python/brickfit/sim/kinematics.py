@@ -58,8 +58,8 @@ class ArmKinematics:
         # Continuous joints (the wheels) have no limits: give IK a full turn.
         self._ranges = [max(u - l, 1e-3) if u > l else 6.28 for l, u in zip(lower, upper)]
         self._lower = [l if u > l else -3.14 for l, u in zip(lower, upper)]
-        self._boxes: dict[tuple[float, ...], int] = {}  # load_clearance's boxes, by size
         self._upper = [u if u > l else 3.14 for l, u in zip(lower, upper)]
+        self._boxes: dict[tuple[float, ...], int] = {}  # load_clearance's boxes, by size
 
     def close(self) -> None:
         self._finalizer()

@@ -119,7 +119,6 @@ class WallConfig:
     # IK solves in a row, each from the last one's angles, for the poses over the slot
     # (ArmKinematics.solve_ik's rounds: one, from the survey's posture, can stop centimetres off)
     ik_rounds: int = 8
-    # rad: the wrist's last joint kept this far from its limits (+-3.1 rad) where a turn allows
     # look at the wall's base from the approach point before driving in (off: measured worse over
     # 10 seeds in session 19, docs/wall.md; off, the build is the one of commit 54203b4's sweep)
     sight: bool = False
@@ -129,6 +128,7 @@ class WallConfig:
     sight_max_angle: float = 0.35   # rad: a sight's correction turning the estimate further is not believed
     sight_max_offset: float = 0.6   # m: nor one shifting it further across
     load_clear: float = 0.02        # m: a long brick's look posture this clear of the arm and the base (kinematics.load_clearance)
+    # rad: the wrist's last joint kept this far from its limits (+-3.1 rad) where a turn allows
     wrist_margin: float = 1.0
     # m: a laid neighbour (unless the inspection found it further than this off its slot) is
     # the position along's reference where the segment's end is not looked for (a blue brick
@@ -594,12 +594,9 @@ class WallPolicy(NonstopPolicy):
         4e1edfb). The drive in then needs no turn."""
         if self.sight_done or self.sight_facing_done:
             return None
-        slot = self.T_odom_slot()[:2, 3]
-        d = slot - s.T_odom_base[:2, 3]
-        bearing = wrap_angle(float(np.arctan2(d[1], d[0])) - planar_yaw(s.T_odom_base))
-        if abs(bearing) > self.wall.sight_facing:
+        if abs(self.slot_bearing()) > self.wall.sight_facing:
             self.control.set_arm(self.carry_q)
-            return self.control.drive_to(s, slot, 0.0, None, 0.0)
+            return self.control.drive_to(s, self.T_odom_slot()[:2, 3], 0.0, None, 0.0)
         self.sight_facing_done = True
         self.look_since = self.now
         return None
@@ -634,7 +631,7 @@ class WallPolicy(NonstopPolicy):
         taken = bool(fitted and abs(float(fit["angle_rad"])) <= self.wall.sight_max_angle  # type: ignore[arg-type]
                      and abs(float(fit["offset_m"])) <= self.wall.sight_max_offset)  # type: ignore[arg-type]
         if taken:
-            self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
+            self._relocalise_map()
         else:
             self.wall_view.T_odom_wall, self.wall_view.last_fit = prior, last
         self.sight_fit = dict(fit, taken=taken)
@@ -642,6 +639,10 @@ class WallPolicy(NonstopPolicy):
         self.look_q, self.look_aimed = None, None
         if not self.long_brick and self.carry_q is not None:
             self._carry_wrist_near()  # back to the carry posture for the drive in, as after a survey
+
+    def _relocalise_map(self) -> None:
+        """The map in the odometry frame from the wall's estimate (the piles' priors follow)."""
+        self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
 
     def _slot_and_end(self) -> tuple[float, float]:
         """The slot's x along the segment (wall frame) and the segment's end nearer it."""
@@ -798,6 +799,7 @@ class WallPolicy(NonstopPolicy):
         along = self.wall_view.T_odom_wall[:3, 0]
         stretch = np.array([[*(target + d * along), 1.0] for d in np.linspace(-EDGE_STRETCH, EDGE_STRETCH, 9)]).T
         best: dict[int, tuple[float, npt.NDArray[np.float64]]] = {}  # per roll, its best posture
+        start_clear = self._load_clearance(s.arm_q) if self.long_brick else 0.0  # where the held brick starts
         for below in np.radians([0.0, 8.0, 14.0, 20.0]):
             e = elev - below
             axis = np.array([d_h[0] * np.cos(e), d_h[1] * np.cos(e), np.sin(e)])
@@ -825,7 +827,7 @@ class WallPolicy(NonstopPolicy):
                 # and (a long brick) the wrist's last joint clear of its limits, and the brick
                 # clear of the arm there and on the way
                 tight = self.long_brick and (float(kin.arm_upper[5]) - abs(q[5]) < self.wall.wrist_margin
-                                             or not self._load_path_clear(s.arm_q, q))
+                                             or not self._load_path_clear(s.arm_q, q, start_clear))
                 # the share of the stretch in the image and clear of the brick's box
                 st = T_cam_odom @ stretch
                 eu, ev = cam.fx * st[0] / np.maximum(st[2], 1e-6) + cam.cx, cam.fy * st[1] / np.maximum(st[2], 1e-6) + cam.cy
@@ -844,25 +846,32 @@ class WallPolicy(NonstopPolicy):
         good = [x for x in ranked if x[0] < 5.0] or [x for x in ranked if x[0] < 10.0] or ranked[:1]
         return good[self.looks_here % len(good)][1]
 
-    def _load_path_clear(self, q_from: npt.ArrayLike, q_to: npt.ArrayLike, samples: int = 6) -> bool:
+    def _load_clearance(self, q: npt.ArrayLike) -> float:
+        """The held brick's clearance from the arm's first three links and the base at ``q``
+        (m; :meth:`ArmKinematics.load_clearance`)."""
+        return self.robot_kinematics().load_clearance(
+            q, self.T_magnet_brick, (self.brick.length, self.brick.width, self.brick.height),
+            links=("arm_link1", "arm_link2", "arm_link3", "base"))
+
+    def _load_path_clear(self, q_from: npt.ArrayLike, q_to: npt.ArrayLike, start_clear: float,
+                         samples: int = 6) -> bool:
         """Whether the held brick stays clear of the arm's links and the base on the way from
-        ``q_from`` to ``q_to`` (each joint at its top speed, as the position control moves it)
-        and by ``load_clear`` at the end (on the way no closer than where it starts, where that
-        is already in contact: the carry posture can leave the brick against the upper arm): a 1.2 m brick rolled to a look posture about the
-        tool axis swept into the upper arm, the roll stood blocked 0.5-2.3 rad short and the
-        camera saw only the brick's plate, six surveys in a row (build seed 6, docs/wall.md)."""
-        kin = self.robot_kinematics()
-        a, b = np.asarray(q_from, dtype=np.float64), np.asarray(q_to, dtype=np.float64)
-        size = (self.brick.length, self.brick.width, self.brick.height)
-        links = ("arm_link1", "arm_link2", "arm_link3", "base")
-        if kin.load_clearance(b, self.T_magnet_brick, size, links=links) < self.wall.load_clear:
+        ``q_from`` (where its clearance is ``start_clear``, :meth:`_load_clearance`) to ``q_to``
+        (each joint at its top speed, as the position control moves it) and by ``load_clear``
+        at the end (on the way no closer than where it starts, where that is already in
+        contact: the carry posture can leave the brick against the upper arm): a 1.2 m brick
+        rolled to a look posture about the tool axis swept into the upper arm, the roll stood
+        blocked 0.5-2.3 rad short and the camera saw only the brick's plate, six surveys in a
+        row (build seed 6, docs/wall.md)."""
+        if self._load_clearance(q_to) < self.wall.load_clear:
             return False
-        floor = min(0.0, kin.load_clearance(a, self.T_magnet_brick, size, links=links)) - 0.01
+        floor = min(0.0, start_clear) - 0.01
+        speed = self.robot_kinematics().arm_max_speed
+        a, b = np.asarray(q_from, dtype=np.float64), np.asarray(q_to, dtype=np.float64)
         d = b - a
-        duration = float(np.max(np.abs(d) / kin.arm_max_speed))
+        duration = float(np.max(np.abs(d) / speed))
         for t in np.linspace(0.0, duration, samples + 1)[1:-1]:
-            q = a + np.sign(d) * np.minimum(np.abs(d), kin.arm_max_speed * t)
-            if kin.load_clearance(q, self.T_magnet_brick, size, links=links) < floor:
+            if self._load_clearance(a + np.sign(d) * np.minimum(np.abs(d), speed * t)) < floor:
                 return False
         return True
 
@@ -905,14 +914,14 @@ class WallPolicy(NonstopPolicy):
                 if fitted and end_missing and not placed_along and self.looks_here < self.wall.end_tries:
                     fitted = False  # the position along would be the prior's: look again
                 if fitted:
-                    self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
+                    self._relocalise_map()
                     self.survey_ok = True
                 elif self.looks_here >= self.wall.survey_max:
                     # the estimate as it stands (the last fit's, carried by the odometry
                     # since; the map's prior before the first): an unbounded survey looped to
                     # the build's time out
                     self.wall_view.last_fit = dict(self.wall_view.last_fit, unfitted_surveys=self.looks_here)
-                    self.T_odom_map = self.wall_view.T_odom_wall @ np.linalg.inv(self.T_map_wall)
+                    self._relocalise_map()
                     self.survey_ok = True
                 else:  # look again
                     self._start_survey(first=False)
