@@ -80,6 +80,25 @@ def test_a_brick_laid_off_its_slot_is_gripped_again_and_placed_again_once_per_re
     assert net.marked().get("inspect") == 1 and net.marked().get("magnet_off") == 1
 
 
+def test_a_blocked_lowering_lifts_the_brick_and_looks_again_once_per_retry():
+    net = wall_net(1, retries=1)
+    for name in ["next_brick", "found", "in_reach", "above_plate", "at_grasp_pose", "attached", "lifted",
+                 "stowed_arm", "near_wall", "sighted", "arrived", "surveyed", "over_slot"]:
+        net.fire(name)
+    net.fire("blocked")
+    assert net.marked().get("rise") == 1 and net.marked().get("magnet_on") == 1
+    assert net.marked().get("arm_out") == 1 and net.marked().get("retries_used") == 1
+    net.fire("risen")
+    assert net.marked().get("survey") == 1 and net.marked().get("stowed") == 1 and net.marked().get("at_wall") == 1
+    for name in ["surveyed", "over_slot"]:
+        net.fire(name)
+    with pytest.raises(RuntimeError):
+        net.fire("blocked")  # no retry left: the lowering goes on
+    for name in ["set_down", "let_go", "withdrawn", "inspected", "complete"]:
+        net.fire(name)
+    assert net.marked().get("built") == 1
+
+
 def test_a_dropped_brick_leads_to_a_new_pick_not_a_stuck_robot():
     net = wall_net(1, retries=1)
     for name in ["next_brick", "found", "in_reach", "above_plate", "at_grasp_pose", "attached", "lifted",
@@ -304,7 +323,7 @@ def _survey_policy(looks: int, colours: tuple[str, ...]):
     p = SimpleNamespace(wall=WallConfig(), looks_here=looks, job=1, jobs=jobs, sight_fit=None,
                         placements=[Placement(0, colours[0], {}, measured_error_m=0.005)],
                         wall_view=SimpleNamespace(T_odom_wall=planar_transform(-2.0, 1.0, 0.0, np.pi / 2)),
-                        long_brick=colours[1] == "blue")
+                        long_brick=colours[1] == "blue", along_doubt=False)
     for name in ("_slot_and_end", "_end_wanted", "_end_widening", "_end_extra", "_end_offsets", "_neighbour",
                  "_survey_neighbour", "_edge", "_edge_y", "sight_saw_end"):
         setattr(p, name, (lambda f: lambda *a: f(p, *a))(getattr(WallPolicy, name)))
@@ -316,7 +335,8 @@ def test_a_survey_that_missed_the_end_also_looks_at_the_laid_neighbour():
     for that end; one after a
     survey that missed it also looks at the laid neighbour's facing end (its larger x, mid-
     height: the neighbour's points then give the position along if the end is missed again);
-    a blue brick's survey (the end never looked for) at the slot and the neighbour's end."""
+    a blue brick's survey (the end not looked for) at the slot and the neighbour's end, unless
+    its lowering was blocked."""
     from brickfit.strategy.wall_policy import WallPolicy
 
     first, again = _survey_policy(0, ("red", "green")), _survey_policy(1, ("red", "green"))
@@ -336,6 +356,8 @@ def test_a_survey_that_missed_the_end_also_looks_at_the_laid_neighbour():
     blue = _survey_policy(0, ("red", "blue"))
     assert WallPolicy._end_wanted(blue) is None  # type: ignore[arg-type]
     assert len(WallPolicy._look_targets(blue)) == 2  # type: ignore[arg-type]
+    blue.along_doubt = True  # its lowering was blocked: the end is looked for, blue or not
+    assert WallPolicy._end_wanted(blue) == pytest.approx(4.0)  # type: ignore[arg-type]
 
 
 def test_a_base_is_off_the_approach_line_only_along_the_wall():
@@ -462,6 +484,32 @@ def test_a_laid_brick_pushed_off_its_slot_is_placed_again(monkeypatch):
     b = record["bricks"][0]
     assert b["position_error_m"] < 0.03 and abs(b["yaw_error_rad"]) < np.radians(2.0), b
     assert record["placements_measured"][0]["adjusted"] and record["placements_measured"][0]["measured_error_m"] > 0.04
+
+
+def test_a_brick_lowered_onto_its_laid_neighbour_is_lifted_and_placed_after_a_new_look():
+    """Two red bricks (seed 0, 640x480): over the second slot the strategy's wall estimate is
+    moved 0.15 m along towards the first brick (the odometry's error along, which the surveys
+    of a blue brick could not see): the second brick comes down on the first, its lowering is
+    blocked (``blocked``), it is lifted back up, the base is looked at again and the brick
+    placed within 3 cm and 2 degrees of its slot; the first brick stays within them too."""
+    from brickfit.geometry import planar_transform
+    from brickfit.wallbuild.loop import run_build
+
+    state = {"moved": False}
+
+    def mislead(policy):
+        if policy.job == 1 and policy.stage() == "place_hover" and not state["moved"]:
+            policy.wall_view.T_odom_wall = policy.wall_view.T_odom_wall @ planar_transform(-0.15, 0.0, 0.0, 0.0)
+            state["moved"] = True
+
+    record = run_build(BuildConfig(seed=0, pattern=WallPattern((("red", "red"),), (0,)), time_per_brick=60.0),
+                       observer=mislead)
+    assert state["moved"]
+    fired = [f["transition"] for f in record["firings"]]
+    assert "blocked" in fired and "risen" in fired, fired
+    assert record["complete"], (record["final_stage"], record["reason"])
+    for b in record["bricks"]:
+        assert b["position_error_m"] < 0.03 and abs(b["yaw_error_rad"]) < np.radians(2.0), b
 
 
 def test_the_carry_wrist_takes_the_half_turn_nearest_the_wrist_even_just_past_its_limit():

@@ -17,6 +17,10 @@ Stage places (one token moves through them, as in :mod:`~brickfit.strategy.nets`
 - ``survey``: the base stopped, the camera looks at the wall's base (its nearer end; with a blue brick the
   slot) and the estimate of the base frame is made from what it sees;
 - ``place_hover``: the brick above its slot; ``lower``: straight down onto the slot;
+- ``rise``: the brick met something well above its slot on the way down (``blocked``: the
+  magnet ``blocked_lag`` above its command, as the encoders have it: the brick on its laid
+  neighbour, the estimate along the segment off), so it is lifted back up (one retry) and the
+  base looked at again (``risen``: the survey, the segment's end looked for whatever is held);
 - ``release``: the magnet off; ``withdraw``: the arm up and back to the look posture;
 - ``inspect``: the placed brick looked at, its placement measured; then ``select``, or, when
   it lies off its slot by more than the tolerance, ``adjust`` (one retry):
@@ -31,12 +35,13 @@ Resource places, checked by :meth:`PetriNet.violations` (tests/test_wall_build.p
 ``stowed`` / ``arm_out`` (the magnet down at a brick or a slot: the robot never drives in
 search, track, transport or align with the arm out), ``away_from_wall`` / ``at_wall`` (only
 ``arrived`` puts the robot at the wall; ``inspected``, ``realign`` and ``recovered`` take it
-away: survey, place_hover, lower, release, withdraw, inspect, regrasp and regrip happen only at the wall, so
+away: survey, place_hover, lower, rise, release, withdraw, inspect, regrasp and regrip happen only at the wall, so
 ``set_down``, the one transition that lets a brick go on purpose, fires only there),
 ``magnet_off`` / ``magnet_on`` (no carrying stage without a brick on the magnet). What the
 places do not cover: a time out (``timeout_*``) or a give-up switches the magnet off where the
 robot is, brick or not; a missed grip or a failed lift lets go at the pile. Retries are one pool for the whole build
-(``retries_left``): a missed grip, a failed lift, a dropped brick or an adjustment each use one.
+(``retries_left``): a missed grip, a failed lift, a dropped brick, a blocked lowering or an
+adjustment each use one.
 """
 
 from __future__ import annotations
@@ -48,10 +53,10 @@ from brickfit.strategy.petri import PetriNet, Transition
 
 Hook = Callable[[Any], Any]
 WALL_STAGES = ("select", "search", "track", "reach", "descend", "grip", "lift", "retreat", "stow", "transport",
-               "sight", "align", "survey", "place_hover", "lower", "release", "withdraw", "inspect", "regrasp", "regrip",
-               "recover", "built", "failed")
+               "sight", "align", "survey", "place_hover", "lower", "rise", "release", "withdraw", "inspect", "regrasp",
+               "regrip", "recover", "built", "failed")
 DRIVING_STAGES = ("search", "track", "transport", "align")  # the base drives at speed
-CARRYING_STAGES = ("stow", "transport", "sight", "align", "survey", "place_hover", "lower")  # a brick on the magnet
+CARRYING_STAGES = ("stow", "transport", "sight", "align", "survey", "place_hover", "lower", "rise")  # a brick on the magnet
 
 
 def wall_net(n_bricks: int, guards: Optional[Mapping[str, Hook]] = None, actions: Optional[Mapping[str, Hook]] = None,
@@ -90,6 +95,9 @@ def wall_net(n_bricks: int, guards: Optional[Mapping[str, Hook]] = None, actions
            "the base seen: the stand-off is elsewhere"),
         _t("surveyed", {"survey": 1, **stowed}, {"place_hover": 1, **arm_out}, g, a, "the base seen"),
         _t("over_slot", {"place_hover": 1}, {"lower": 1}, g, a, "brick above its slot"),
+        # A brick set down on something above its slot (its laid neighbour): up again, look again.
+        _t("blocked", {"lower": 1, **retry}, {"rise": 1, **used}, g, a, "brick stopped above its slot"),
+        _t("risen", {"rise": 1, **arm_out}, {"survey": 1, **stowed}, g, a, "brick back up: look again"),
         _t("set_down", {"lower": 1, "at_wall": 1, **on}, {"release": 1, "at_wall": 1, **off}, g, a,
            "brick on its slot: magnet off"),
         _t("let_go", {"release": 1}, {"withdraw": 1}, g, a, "magnet off a moment"),
@@ -104,7 +112,7 @@ def wall_net(n_bricks: int, guards: Optional[Mapping[str, Hook]] = None, actions
         _t("reattached", {"regrip": 1}, {"place_hover": 1}, g, a, "magnet contact"),
         _t("regrip_missed", {"regrip": 1, **on}, {"withdraw": 1, **off}, g, a, "no contact: look again"),
         # A brick lost between the lift and the release: pick one again.
-        *[_t(f"dropped_{s}", {s: 1, **on, **retry, **(arm_out if s in ("stow", "place_hover", "lower") else stowed)},
+        *[_t(f"dropped_{s}", {s: 1, **on, **retry, **(arm_out if s in ("stow", "place_hover", "lower", "rise") else stowed)},
              {"recover": 1, **off, **used, **stowed}, g, a, "contact lost")
           for s in CARRYING_STAGES],
         _t("recovered", {"recover": 1, "at_wall": 1}, {"search": 1, "away_from_wall": 1}, g, a, "arm back (at the wall)"),
@@ -119,8 +127,8 @@ def wall_net(n_bricks: int, guards: Optional[Mapping[str, Hook]] = None, actions
     for s in WALL_STAGES[:-2]:
         transitions.append(_t(f"timeout_{s}", {s: 1}, {"failed": 1}, g, a, "build time out"))
     forbidden = [{s: 1, "arm_out": 1} for s in DRIVING_STAGES]
-    forbidden += [{s: 1, "away_from_wall": 1} for s in ("survey", "place_hover", "lower", "release", "withdraw",
-                                                       "inspect", "regrasp", "regrip")]
+    forbidden += [{s: 1, "away_from_wall": 1} for s in ("survey", "place_hover", "lower", "rise", "release",
+                                                       "withdraw", "inspect", "regrasp", "regrip")]
     forbidden += [{s: 1, "magnet_off": 1} for s in CARRYING_STAGES]
     forbidden += [{"built": 1, "to_place": 1}, {"built": 1, "laying": 1}, {"built": 1, "failed": 1}]
     initial = {"select": 1, "to_place": n_bricks, "stowed": 1, "away_from_wall": 1, "magnet_off": 1}

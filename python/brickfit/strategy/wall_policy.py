@@ -144,6 +144,14 @@ class WallConfig:
     home_time: float = 1.5          # s with the arm going to HOME_Q before a search
     release_time: float = 0.4       # s with the magnet off before the arm withdraws
     withdraw_rise: float = 0.12     # m straight up after the release
+    # m: the magnet this far above its lowering command (the encoders and the arm's model): the
+    # brick stands on something above its slot, so it is lifted back up and the base looked at
+    # again (``blocked``). A blue brick lowered 32 cm short along the segment onto its red
+    # neighbour pressed on it until the base was pushed and spun 98 deg, and it fell off the
+    # wall, 2.1 m from its slot (build seed 6, docs/wall.md). Laid on its slot the magnet stops
+    # ``press`` above its command.
+    blocked_lag: float = 0.03
+    rise_settle: float = 0.5        # s: the brick held up at least this long before the look again
     inspect_time: float = 0.7       # s of frames for the placement's check
     # m: the inspection's eye out from the shoulder and above it: the laid brick's top 0.9 m
     # away (StrategyConfig's look posture, 0.35 and 0.35, put it 0.5 m from the camera, the
@@ -267,6 +275,8 @@ class WallPolicy(NonstopPolicy):
         self.sight_fit: Optional[dict[str, Any]] = None  # what it saw: the fit's record, and whether it was taken
         self.sight_facing_done = False  # the base turned to face the slot for the sight
         self.carry_first = False  # the drive in waits for the arm back in the carry posture (after the sight)
+        self.along_doubt = False  # this brick's lowering was blocked: the survey looks for the end, blue or not
+        self.rise_point = np.zeros(3)  # where a blocked brick's magnet goes up to (odometry frame)
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
                          self._config_for(brickfit.Brick.mbzirc(first)), check_guards, PileEstimator)
@@ -320,6 +330,14 @@ class WallPolicy(NonstopPolicy):
         target = kin.T_base_magnet(self.reach_q)[:3, 3]
         return float(np.linalg.norm(kin.T_base_magnet(self.sensors.arm_q)[:2, 3] - target[:2]))
 
+    def magnet_lag(self) -> float:
+        """How far above where the last command puts it the magnet is (m; encoders and the arm's
+        model): a lowered brick standing on something lags its command."""
+        if self.reach_q is None or self.sensors is None:
+            return 0.0
+        kin = self.robot_kinematics()
+        return float(kin.T_base_magnet(self.sensors.arm_q)[2, 3] - kin.T_base_magnet(self.reach_q)[2, 3])
+
     # --- guards --------------------------------------------------------------------------------
     def _guards(self) -> dict[str, Callable[["WallPolicy"], bool]]:
         guards = super()._guards()
@@ -342,6 +360,8 @@ class WallPolicy(NonstopPolicy):
                 (p.reach_err < p.cfg.ik_tolerance and p.magnet_error() < 2 * w.set_down_tolerance)
                 or (p.hover_arrived is not None and p.now - p.hover_arrived > w.hover_timeout
                     and p.reach_err < w.hover_reach and p.magnet_error() < 0.02)),
+            "blocked": lambda p: p.magnet_lag() > w.blocked_lag,
+            "risen": lambda p: p.in_stage_for() >= w.rise_settle and p.control.settled(p.sensors, p.reach_q, 0.05),
             "set_down": lambda p: p.now - p.lower_started > (w.hover + w.press) / w.lower_speed and (
                 p.magnet_error() < w.set_down_tolerance or p.now - p.lower_started > w.lower_timeout),
             "let_go": lambda p: p.in_stage_for() >= w.release_time,
@@ -382,6 +402,8 @@ class WallPolicy(NonstopPolicy):
             "realign": lambda p: p._start_realign(),
             "surveyed": lambda p: p._start_place(),
             "over_slot": lambda p: setattr(p, "lower_started", p.now),
+            "blocked": lambda p: p._start_rise(),
+            "risen": lambda p: p._start_survey(),
             "set_down": lambda p: p.control.set_magnet(False),
             "let_go": lambda p: p._start_withdraw(),
             "withdrawn": lambda p: p._start_inspect(),
@@ -412,6 +434,7 @@ class WallPolicy(NonstopPolicy):
         self._start_reach()
         self.grip_yaw = 0.0
         self.home_until = self.now + self.wall.home_time
+        self.along_doubt = False
 
     def _start_realign(self) -> None:
         """A survey found the base off its stand-off: straight in again, or (off the approach
@@ -654,9 +677,11 @@ class WallPolicy(NonstopPolicy):
         slot farther than ``end_view`` from both ends, or a brick longer than 1 m held (blue:
         the look postures towards an end 1-2 m aside turn a 1.2 m brick into the robot's body
         and arm, and it caught them; its survey looks only at the slot's stretch of the edge,
-        and the position along is the one the last survey that saw an end re-localised)."""
+        and the position along is the one the last survey that saw an end re-localised, or its
+        laid neighbour's), unless its lowering was blocked (``along_doubt``: that position along
+        was wrong; the look postures are kept clear of the arm, :meth:`_load_path_clear`)."""
         x, end = self._slot_and_end()
-        return end if abs(x - end) <= self.wall.end_view and not self.long_brick else None
+        return end if abs(x - end) <= self.wall.end_view and (not self.long_brick or self.along_doubt) else None
 
     def _neighbour(self) -> Optional[int]:
         """The job laid just before this one beside its slot (the same layer), unless the
@@ -1010,6 +1035,18 @@ class WallPolicy(NonstopPolicy):
         self.hover_from = np.array([*self.control.magnet_position(s), yaw_now, turn])
         self.hover_started = s.time
 
+    def _start_rise(self) -> None:
+        """The blocked brick straight back up by the hover's height (``blocked``),
+        and the estimate along the segment no longer trusted: the next survey looks for the
+        segment's end whatever is held (:meth:`_end_wanted`)."""
+        s = self.sensors
+        self.along_doubt = True
+        self.reason = "lowering blocked above the slot: up again, the base looked at again"
+        # the hover's height above where it stands (the hover's above the slot left it on its
+        # neighbour, and the survey's first look posture dragged it across it and turned the
+        # laid brick 16 deg)
+        self.rise_point = self.control.magnet_position(s) + [0.0, 0.0, self.wall.hover]
+
     def _start_withdraw(self) -> None:
         s = self.sensors
         p = self.control.magnet_position(s) + [0.0, 0.0, self.wall.withdraw_rise]
@@ -1222,6 +1259,14 @@ class WallPolicy(NonstopPolicy):
             return self.control.stop()
         if stage in ("regrasp", "regrip"):
             self._regrasp_step(s)
+            return self.control.stop()
+        if stage == "rise":
+            # solved again each step: pressed on its neighbour the arm had tipped the base up,
+            # and a posture solved once was the same height again as the base settled back
+            self._watch_lift(s)
+            self.reach_q, _ = self.robot_kinematics().solve_ik(s.T_odom_base, s.arm_q, self.rise_point,
+                                                               yaw=self.place_yaw, rounds=self.wall.ik_rounds)
+            self.control.set_arm(self.reach_q)
             return self.control.stop()
         if stage in ("release", "withdraw"):
             if stage == "withdraw" and self.reach_q is not None:
