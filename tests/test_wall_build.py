@@ -323,7 +323,7 @@ def _survey_policy(looks: int, colours: tuple[str, ...]):
     p = SimpleNamespace(wall=WallConfig(), looks_here=looks, job=1, jobs=jobs, sight_fit=None,
                         placements=[Placement(0, colours[0], {}, measured_error_m=0.005)],
                         wall_view=SimpleNamespace(T_odom_wall=planar_transform(-2.0, 1.0, 0.0, np.pi / 2)),
-                        long_brick=colours[1] == "blue", along_doubt=False)
+                        long_brick=colours[1] == "blue")
     for name in ("_slot_and_end", "_end_wanted", "_end_widening", "_end_extra", "_end_offsets", "_neighbour",
                  "_survey_neighbour", "_edge", "_edge_y", "sight_saw_end"):
         setattr(p, name, (lambda f: lambda *a: f(p, *a))(getattr(WallPolicy, name)))
@@ -335,8 +335,7 @@ def test_a_survey_that_missed_the_end_also_looks_at_the_laid_neighbour():
     for that end; one after a
     survey that missed it also looks at the laid neighbour's facing end (its larger x, mid-
     height: the neighbour's points then give the position along if the end is missed again);
-    a blue brick's survey (the end not looked for) at the slot and the neighbour's end, unless
-    its lowering was blocked."""
+    a blue brick's survey (the end never looked for) at the slot and the neighbour's end."""
     from brickfit.strategy.wall_policy import WallPolicy
 
     first, again = _survey_policy(0, ("red", "green")), _survey_policy(1, ("red", "green"))
@@ -356,8 +355,6 @@ def test_a_survey_that_missed_the_end_also_looks_at_the_laid_neighbour():
     blue = _survey_policy(0, ("red", "blue"))
     assert WallPolicy._end_wanted(blue) is None  # type: ignore[arg-type]
     assert len(WallPolicy._look_targets(blue)) == 2  # type: ignore[arg-type]
-    blue.along_doubt = True  # its lowering was blocked: the end is looked for, blue or not
-    assert WallPolicy._end_wanted(blue) == pytest.approx(4.0)  # type: ignore[arg-type]
 
 
 def test_a_base_is_off_the_approach_line_only_along_the_wall():

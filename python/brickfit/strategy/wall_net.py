@@ -20,7 +20,7 @@ Stage places (one token moves through them, as in :mod:`~brickfit.strategy.nets`
 - ``rise``: the brick met something well above its slot on the way down (``blocked``: the
   magnet ``blocked_lag`` above its command, as the encoders have it: the brick on its laid
   neighbour, the estimate along the segment off), so it is lifted back up (one retry) and the
-  base looked at again (``risen``: the survey, the segment's end looked for whatever is held);
+  base looked at again (``risen``: the survey, as after ``arrived``);
 - ``release``: the magnet off; ``withdraw``: the arm up and back to the look posture;
 - ``inspect``: the placed brick looked at, its placement measured; then ``select``, or, when
   it lies off its slot by more than the tolerance, ``adjust`` (one retry):

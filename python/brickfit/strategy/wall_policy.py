@@ -275,7 +275,6 @@ class WallPolicy(NonstopPolicy):
         self.sight_fit: Optional[dict[str, Any]] = None  # what it saw: the fit's record, and whether it was taken
         self.sight_facing_done = False  # the base turned to face the slot for the sight
         self.carry_first = False  # the drive in waits for the arm back in the carry posture (after the sight)
-        self.along_doubt = False  # this brick's lowering was blocked: the survey looks for the end, blue or not
         self.rise_point = np.zeros(3)  # where a blocked brick's magnet goes up to (odometry frame)
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
@@ -434,7 +433,6 @@ class WallPolicy(NonstopPolicy):
         self._start_reach()
         self.grip_yaw = 0.0
         self.home_until = self.now + self.wall.home_time
-        self.along_doubt = False
 
     def _start_realign(self) -> None:
         """A survey found the base off its stand-off: straight in again, or (off the approach
@@ -678,10 +676,10 @@ class WallPolicy(NonstopPolicy):
         the look postures towards an end 1-2 m aside turn a 1.2 m brick into the robot's body
         and arm, and it caught them; its survey looks only at the slot's stretch of the edge,
         and the position along is the one the last survey that saw an end re-localised, or its
-        laid neighbour's), unless its lowering was blocked (``along_doubt``: that position along
-        was wrong; the look postures are kept clear of the arm, :meth:`_load_path_clear`)."""
+        laid neighbour's; looked for after a blocked lowering, the blue brick fell off the magnet
+        in the survey twice, build seed 6, session 20)."""
         x, end = self._slot_and_end()
-        return end if abs(x - end) <= self.wall.end_view and (not self.long_brick or self.along_doubt) else None
+        return end if abs(x - end) <= self.wall.end_view and not self.long_brick else None
 
     def _neighbour(self) -> Optional[int]:
         """The job laid just before this one beside its slot (the same layer), unless the
@@ -1036,11 +1034,9 @@ class WallPolicy(NonstopPolicy):
         self.hover_started = s.time
 
     def _start_rise(self) -> None:
-        """The blocked brick straight back up by the hover's height (``blocked``),
-        and the estimate along the segment no longer trusted: the next survey looks for the
-        segment's end whatever is held (:meth:`_end_wanted`)."""
+        """The blocked brick straight back up by the hover's height (``blocked``), to be
+        surveyed again (a red or green brick's survey looks for the segment's end)."""
         s = self.sensors
-        self.along_doubt = True
         self.reason = "lowering blocked above the slot: up again, the base looked at again"
         # the hover's height above where it stands (the hover's above the slot left it on its
         # neighbour, and the survey's first look posture dragged it across it and turned the
