@@ -271,6 +271,39 @@ def test_a_laid_neighbours_facing_end_gives_the_shift_along():
     assert neighbour_shift(pts_odom, T_odom_wall, off, length, 1) is None  # cut by the window
 
 
+def test_the_held_brick_is_left_out_of_the_neighbours_points():
+    """neighbour_points on a synthetic frame (a flat scene 1.5 m ahead): a large red patch at
+    the bottom of the image (the held red brick, nearer) and a smaller one above it (the laid
+    red neighbour). Without ``hide`` the largest component, the held brick's, is taken; with
+    the held brick's outline (held_outline, its box 0.5 m ahead at the bottom of the view)
+    left out, the neighbour's. A box behind the camera has no outline."""
+    import brickfit
+    from brickfit.strategy.wall_perception import held_outline, neighbour_points
+
+    camera = scaled_intrinsics(640, 480)
+    rgb = np.full((480, 640, 3), 140, np.uint8)
+    rgb[300:480, 100:560] = (200, 20, 20)  # the held brick
+    rgb[120:200, 250:390] = (200, 20, 20)  # the neighbour
+    depth = np.full((480, 640), 1.5, np.float32)
+    frame = CameraFrame(rgb, depth, np.eye(4), 0.0)
+    red = brickfit.Brick.mbzirc("red")
+
+    def pixels(points):  # the points' pixel rows (camera frame = odometry frame here)
+        return camera.fy * points[:, 1] / points[:, 2] + camera.cy
+
+    v = pixels(neighbour_points(frame, camera, red))
+    assert len(v) > 0 and v.min() > 290  # the held brick's patch
+    # the held brick's box, 0.45 m ahead, low in the view: its outline covers the bottom patch
+    T_camera_held = planar_transform(0.0, 0.0, 0.0, 0.0)
+    T_camera_held[:3, 3] = [0.0, 0.17, 0.45]
+    hide = held_outline(T_camera_held, (0.6, 0.2, 0.2), camera)
+    assert hide is not None and hide[:, 1].max() > 480 and 210 < hide[:, 1].min() < 300, hide
+    v = pixels(neighbour_points(frame, camera, red, hide))
+    assert len(v) > 0 and v.min() > 110 and v.max() < 210  # the neighbour's patch only
+    T_camera_held[:3, 3] = [0.0, 0.0, -0.5]
+    assert held_outline(T_camera_held, (0.6, 0.2, 0.2), camera) is None
+
+
 def test_the_segments_end_a_metre_off_is_found_only_in_the_widened_window():
     """end_position on synthetic outline points: the corner end's short edge (y 0.05-0.35 m)
     1 m further along than the estimate has it (the odometry's drift after a long trip), and

@@ -264,15 +264,38 @@ END_BAND = 0.03             # m: the facing end's points, this near the extreme 
 END_PERCENTILE = 98.0       # of the points' x along: the facing end (the extreme one is noise)
 
 
-def neighbour_points(frame: CameraFrame, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick
-                     ) -> npt.NDArray[np.float64]:
+def neighbour_points(frame: CameraFrame, camera: brickfit.CameraIntrinsics, brick: brickfit.Brick,
+                     hide: Optional[npt.ArrayLike] = None) -> npt.NDArray[np.float64]:
     """The points of ``brick``'s colour in ``frame`` (its largest component, the border eroded
-    as the tracker does), in the odometry frame."""
-    seg = segment(frame.rgb, brick, frame.depth, camera, max_points=0)
+    as the tracker does), in the odometry frame; with ``hide`` (pixel corners, (N, 2): the
+    held brick's outline, :func:`held_outline`) the convex hull of those pixels is left out
+    first. Without it a held brick of the neighbour's colour, nearer the camera and larger in
+    the image, was the component taken: a red neighbour's end was "seen" 0.68 m off in every
+    frame of three surveys (build seed 7; the truth 0.41 m)."""
+    rgb = frame.rgb
+    if hide is not None:
+        rgb = rgb.copy()
+        cv2.fillConvexPoly(rgb, cv2.convexHull(np.round(np.asarray(hide, dtype=np.float64)).astype(np.int32)),
+                           (0, 0, 0))
+    seg = segment(rgb, brick, frame.depth, camera, max_points=0)
     if not seg.found or len(seg.points) == 0:
         return np.zeros((0, 3))
     pts = np.asarray(seg.points, dtype=np.float64)
     return transform_points(frame.T_odom_camera, pts[np.all(np.isfinite(pts), axis=1)])
+
+
+def held_outline(T_camera_brick: npt.ArrayLike, size: tuple[float, float, float], camera: brickfit.CameraIntrinsics,
+                 margin: float = 0.02) -> Optional[npt.NDArray[np.float64]]:
+    """The pixels of a held brick's box corners (``size``: length, width, height; ``margin``
+    m added on every side) seen from the camera (``T_camera_brick``), for
+    :func:`neighbour_points`'s ``hide``; None when a corner lies behind the camera or within
+    5 cm of it (the box's outline is then not its corners' hull)."""
+    half = np.asarray(size, dtype=np.float64) / 2 + margin
+    corners = np.array([[sx * half[0], sy * half[1], sz * half[2]] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    p = transform_points(np.asarray(T_camera_brick, dtype=np.float64), corners)
+    if np.any(p[:, 2] < 0.05):
+        return None
+    return np.column_stack([camera.fx * p[:, 0] / p[:, 2] + camera.cx, camera.fy * p[:, 1] / p[:, 2] + camera.cy])
 
 
 def neighbour_shift(points_odom: npt.ArrayLike, T_odom_wall: npt.ArrayLike, T_wall_neighbour: npt.ArrayLike,

@@ -32,7 +32,7 @@ from brickfit.strategy.petri import PetriNet
 from brickfit.strategy.pile_perception import PileEstimator
 from brickfit.strategy.wall_net import CARRYING_STAGES, WALL_STAGES, wall_net
 from brickfit.strategy.wall_perception import (END_WINDOW, SEGMENT_LENGTH, SEGMENT_WIDTH, WallEstimator,
-                                               neighbour_points, neighbour_shift)
+                                               held_outline, neighbour_points, neighbour_shift)
 
 # m: a brick longer than this (blue) is carried, surveyed and placed with the long brick's care
 LONG_BRICK = 1.0
@@ -869,6 +869,15 @@ class WallPolicy(NonstopPolicy):
         good = [x for x in ranked if x[0] < 5.0] or [x for x in ranked if x[0] < 10.0] or ranked[:1]
         return good[self.looks_here % len(good)][1]
 
+    def _held_outline(self, s: Sensors) -> Optional[npt.NDArray[np.float64]]:
+        """The held brick's box in this frame's image (pixels; :func:`held_outline`), from the
+        encoders and the grip (``T_magnet_brick``)."""
+        if s.frame is None:
+            return None
+        T_odom_brick = s.T_odom_base @ self.robot_kinematics().T_base_magnet(s.arm_q) @ self.T_magnet_brick
+        return held_outline(np.linalg.inv(s.frame.T_odom_camera) @ T_odom_brick,
+                            (self.brick.length, self.brick.width, self.brick.height), self.camera)
+
     def _load_clearance(self, q: npt.ArrayLike) -> float:
         """The held brick's clearance from the arm's first three links and the base at ``q``
         (m; :meth:`ArmKinematics.load_clearance`)."""
@@ -922,7 +931,8 @@ class WallPolicy(NonstopPolicy):
         if pooled:
             neighbour = self._survey_neighbour()
             if neighbour is not None:
-                self.neighbour_pts.append(neighbour_points(s.frame, self.camera, neighbour[2]))  # type: ignore[arg-type]
+                self.neighbour_pts.append(neighbour_points(s.frame, self.camera, neighbour[2],  # type: ignore[arg-type]
+                                                           self._held_outline(s)))
         if self.look_pooled >= self.wall.look_frames:
             self.look_phase += 1
             self.look_since, self.look_pooled, self.look_q, self.look_aimed = s.time, 0, None, None
