@@ -151,6 +151,10 @@ class WallConfig:
     # wall, 2.1 m from its slot (build seed 6, docs/wall.md). Laid on its slot the magnet stops
     # ``press`` above its command.
     blocked_lag: float = 0.03
+    # a brick's lowerings blocked at most this often: after that it is pressed down as before
+    # (a green lowered onto a blue laid 43 cm off was blocked 4 times in a row, the survey giving
+    # the same place each time, and the build's retries were gone: seed 1, commit 77a1e6d)
+    blocked_max: int = 1
     rise_settle: float = 0.5        # s: the brick held up at least this long before the look again
     inspect_time: float = 0.7       # s of frames for the placement's check
     # m: the inspection's eye out from the shoulder and above it: the laid brick's top 0.9 m
@@ -276,6 +280,7 @@ class WallPolicy(NonstopPolicy):
         self.sight_facing_done = False  # the base turned to face the slot for the sight
         self.carry_first = False  # the drive in waits for the arm back in the carry posture (after the sight)
         self.rise_point = np.zeros(3)  # where a blocked brick's magnet goes up to (odometry frame)
+        self.blocked_here = 0  # this brick's blocked lowerings
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
                          self._config_for(brickfit.Brick.mbzirc(first)), check_guards, PileEstimator)
@@ -359,7 +364,7 @@ class WallPolicy(NonstopPolicy):
                 (p.reach_err < p.cfg.ik_tolerance and p.magnet_error() < 2 * w.set_down_tolerance)
                 or (p.hover_arrived is not None and p.now - p.hover_arrived > w.hover_timeout
                     and p.reach_err < w.hover_reach and p.magnet_error() < 0.02)),
-            "blocked": lambda p: p.magnet_lag() > w.blocked_lag,
+            "blocked": lambda p: p.blocked_here < w.blocked_max and p.magnet_lag() > w.blocked_lag,
             "risen": lambda p: p.in_stage_for() >= w.rise_settle and p.control.settled(p.sensors, p.reach_q, 0.05),
             "set_down": lambda p: p.now - p.lower_started > (w.hover + w.press) / w.lower_speed and (
                 p.magnet_error() < w.set_down_tolerance or p.now - p.lower_started > w.lower_timeout),
@@ -433,6 +438,7 @@ class WallPolicy(NonstopPolicy):
         self._start_reach()
         self.grip_yaw = 0.0
         self.home_until = self.now + self.wall.home_time
+        self.blocked_here = 0
 
     def _start_realign(self) -> None:
         """A survey found the base off its stand-off: straight in again, or (off the approach
@@ -931,8 +937,11 @@ class WallPolicy(NonstopPolicy):
         if pooled:
             neighbour = self._survey_neighbour()
             if neighbour is not None:
-                self.neighbour_pts.append(neighbour_points(s.frame, self.camera, neighbour[2],  # type: ignore[arg-type]
-                                                           self._held_outline(s)))
+                # the held brick left out where it has the neighbour's colour (else the colour
+                # leaves it out, and its outline, from the grip's estimate, cut a blue brick's
+                # green neighbour short: blues laid 14 and 43 cm off, commit 77a1e6d)
+                hide = self._held_outline(s) if neighbour[2].name == self.brick.name else None
+                self.neighbour_pts.append(neighbour_points(s.frame, self.camera, neighbour[2], hide))  # type: ignore[arg-type]
         if self.look_pooled >= self.wall.look_frames:
             self.look_phase += 1
             self.look_since, self.look_pooled, self.look_q, self.look_aimed = s.time, 0, None, None
@@ -1048,6 +1057,7 @@ class WallPolicy(NonstopPolicy):
         surveyed again (a red or green brick's survey looks for the segment's end)."""
         s = self.sensors
         self.reason = "lowering blocked above the slot: up again, the base looked at again"
+        self.blocked_here += 1
         # the hover's height above where it stands (the hover's above the slot left it on its
         # neighbour, and the survey's first look posture dragged it across it and turned the
         # laid brick 16 deg)
