@@ -325,22 +325,25 @@ class WallPolicy(NonstopPolicy):
         return (abs(self.slot_distance() - self.wall.place_standoff) < self.wall.standoff_tolerance
                 and abs(self.slot_bearing()) < self.wall.aim_tolerance)
 
-    def magnet_error(self) -> float:
-        """How far, in the ground plane, the magnet (encoders and the arm's model) is from where
-        the last command puts it (the brick on its slot stops it short in height)."""
+    def _magnet_off_command(self) -> Optional[npt.NDArray[np.float64]]:
+        """Where the magnet is (encoders and the arm's model) less where the last command puts
+        it, in the base frame (m); None without a command or sensors."""
         if self.reach_q is None or self.sensors is None:
-            return np.inf
+            return None
         kin = self.robot_kinematics()
-        target = kin.T_base_magnet(self.reach_q)[:3, 3]
-        return float(np.linalg.norm(kin.T_base_magnet(self.sensors.arm_q)[:2, 3] - target[:2]))
+        return kin.T_base_magnet(self.sensors.arm_q)[:3, 3] - kin.T_base_magnet(self.reach_q)[:3, 3]
+
+    def magnet_error(self) -> float:
+        """How far, in the ground plane, the magnet is from where the last command puts it (the
+        brick on its slot stops it short in height)."""
+        d = self._magnet_off_command()
+        return np.inf if d is None else float(np.linalg.norm(d[:2]))
 
     def magnet_lag(self) -> float:
-        """How far above where the last command puts it the magnet is (m; encoders and the arm's
-        model): a lowered brick standing on something lags its command."""
-        if self.reach_q is None or self.sensors is None:
-            return 0.0
-        kin = self.robot_kinematics()
-        return float(kin.T_base_magnet(self.sensors.arm_q)[2, 3] - kin.T_base_magnet(self.reach_q)[2, 3])
+        """How far above where the last command puts it the magnet is (m): a lowered brick
+        standing on something lags its command."""
+        d = self._magnet_off_command()
+        return 0.0 if d is None else float(d[2])
 
     # --- guards --------------------------------------------------------------------------------
     def _guards(self) -> dict[str, Callable[["WallPolicy"], bool]]:
