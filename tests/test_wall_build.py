@@ -14,7 +14,7 @@ from brickfit.strategy.nets import _t
 from brickfit.strategy.petri import PetriNet
 from brickfit.strategy.wall_net import CARRYING_STAGES, DRIVING_STAGES, wall_net
 from brickfit.strategy.wall_perception import WallEstimator
-from brickfit.strategy.wall_policy import BrickJob, carry_wrist
+from brickfit.strategy.wall_policy import carry_wrist
 from brickfit.trials.scenario import scaled_intrinsics
 from brickfit.wallbuild.loop import BuildConfig
 from brickfit.wallbuild.survey_check import sight_from_approach, survey_from_standoff
@@ -97,60 +97,6 @@ def test_a_blocked_lowering_lifts_the_brick_and_looks_again_once_per_retry():
     for name in ["set_down", "let_go", "withdrawn", "inspected", "complete"]:
         net.fire(name)
     assert net.marked().get("built") == 1
-
-
-def test_a_felt_lowering_looks_again_without_a_retry():
-    net = wall_net(1, retries=0)
-    for name in ["next_brick", "found", "in_reach", "above_plate", "at_grasp_pose", "attached", "lifted",
-                 "stowed_arm", "near_wall", "sighted", "arrived", "surveyed", "over_slot"]:
-        net.fire(name)
-    for _ in range(3):  # no retry in the pool, still felt for
-        net.fire("felt")
-        assert net.marked().get("rise") == 1 and net.marked().get("arm_out") == 1
-        assert net.marked().get("magnet_on") == 1 and net.marked().get("at_wall") == 1
-        for name in ["risen", "surveyed", "over_slot"]:
-            net.fire(name)
-    for name in ["set_down", "let_go", "withdrawn", "inspected", "complete"]:
-        net.fire(name)
-    assert net.marked().get("built") == 1
-
-
-def test_a_blocked_lowering_is_felt_for_away_from_its_neighbour_only_where_the_survey_cannot_see_along():
-    """WallPolicy.feel_side / can_feel / _start_feel on a stand-in: away from the job laid
-    before in the same layer (none for a layer's first brick); felt for only with the
-    segment's end out of the survey's view; each step moves the wall's estimate feel_step
-    along, up to feel_max, and does not count as a look again's block."""
-    from types import SimpleNamespace
-
-    from brickfit.strategy.wall_policy import WallConfig, WallPolicy
-
-    w = WallConfig()
-    slot = lambda x, z=0.1: BrickJob("blue", planar_transform(x, 0.2, z, 0.0))  # noqa: E731
-    p = SimpleNamespace(wall=w, job=1, jobs=[slot(0.27), slot(1.2), slot(0.27, 0.3)], felt_here=0.0, blocked_here=0,
-                        end=None, placements=[], reason="", T_odom_map=np.eye(4), T_map_wall=np.eye(4),
-                        wall_view=SimpleNamespace(T_odom_wall=np.eye(4)), sensors=None, rises=[])
-    p._end_wanted = lambda: p.end
-    p.along_blind = lambda: WallPolicy.along_blind(p)  # type: ignore[arg-type]
-    p.feel_side = lambda: WallPolicy.feel_side(p)  # type: ignore[arg-type]
-    p._relocalise_map = lambda: WallPolicy._relocalise_map(p)  # type: ignore[arg-type]
-
-    def rise():
-        p.rises.append(p.job)
-        p.blocked_here += 1
-    p._start_rise = rise
-    assert p.feel_side() == 1 and WallPolicy.can_feel(p)  # type: ignore[arg-type]
-    p.end = 0.0  # the end in the survey's view: looked at again, not felt for
-    assert not WallPolicy.can_feel(p)  # type: ignore[arg-type]
-    p.end = None
-    WallPolicy._start_feel(p)  # type: ignore[arg-type]
-    assert p.felt_here == pytest.approx(w.feel_step) and p.rises == [1] and p.blocked_here == 0
-    assert p.wall_view.T_odom_wall[0, 3] == pytest.approx(w.feel_step)  # the slot moved away from job 0
-    p.felt_here = w.feel_max
-    assert not WallPolicy.can_feel(p)  # type: ignore[arg-type]
-    p.felt_here, p.job = 0.0, 2  # a layer's first brick: no neighbour to step away from
-    assert p.feel_side() is None and not WallPolicy.can_feel(p)  # type: ignore[arg-type]
-    p.jobs, p.job = [slot(1.2), slot(0.27)], 1  # the neighbour at the larger x: the other way
-    assert p.feel_side() == -1
 
 
 def test_a_dropped_brick_leads_to_a_new_pick_not_a_stuck_robot():
@@ -594,38 +540,6 @@ def test_a_brick_lowered_onto_its_laid_neighbour_is_lifted_and_placed_after_a_ne
     assert record["complete"], (record["final_stage"], record["reason"])
     for b in record["bricks"]:
         assert b["position_error_m"] < 0.03 and abs(b["yaw_error_rad"]) < np.radians(2.0), b
-
-
-def test_a_brick_lowered_onto_its_neighbour_where_the_survey_cannot_see_along_is_felt_into_its_slot(monkeypatch):
-    """Two red bricks (seed 0, 640x480), the second one's survey taken as blind along as a
-    blue brick's (``along_blind``): over its slot, each time it comes to place it, the wall's
-    estimate is put 0.17 m onto the first brick less what the feel has stepped so far (as
-    the survey that cannot see along would keep it): each blocked lowering is felt for (6 cm
-    further from the first brick, up, looked at again), three times (17 cm less the 3 cm gap:
-    after two it still stands 2 cm on the first brick), no retry used and no ``blocked``;
-    both bricks lie within 3 cm and 2 degrees of their slots."""
-    from brickfit.geometry import planar_transform
-    from brickfit.strategy.wall_policy import WallPolicy
-    from brickfit.wallbuild.loop import run_build
-
-    monkeypatch.setattr(WallPolicy, "along_blind", lambda self: self.job == 1)
-    state = {"placements": 0}
-
-    def mislead(policy):
-        if policy.job == 1 and policy.stage() == "place_hover" and len(policy.placements) > state["placements"]:
-            state["placements"] = len(policy.placements)  # once per placing, after its survey
-            shift = -0.17 + policy.felt_here
-            policy.wall_view.T_odom_wall = policy.wall_view.T_odom_wall @ planar_transform(shift, 0.0, 0.0, 0.0)
-
-    record = run_build(BuildConfig(seed=0, pattern=WallPattern((("red", "red"),), (0,)), time_per_brick=90.0),
-                       observer=mislead)
-    fired = [f["transition"] for f in record["firings"]]
-    assert fired.count("felt") == 3 and "blocked" not in fired, fired
-    assert record["complete"] and record["retries_used"] == 0, (record["final_stage"], record["reason"])
-    for b in record["bricks"]:
-        assert b["position_error_m"] < 0.03 and abs(b["yaw_error_rad"]) < np.radians(2.0), b
-    felt = [m["survey"].get("felt_m") for m in record["placements_measured"] if m["job"] == 1]
-    assert felt[:3] == [0.06, 0.12, 0.18], felt
 
 
 def test_the_carry_wrist_takes_the_half_turn_nearest_the_wrist_even_just_past_its_limit():

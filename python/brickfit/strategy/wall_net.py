@@ -20,10 +20,7 @@ Stage places (one token moves through them, as in :mod:`~brickfit.strategy.nets`
 - ``rise``: the brick met something well above its slot on the way down (``blocked``: the
   magnet ``blocked_lag`` above its command, as the encoders have it: the brick on its laid
   neighbour, the estimate along the segment off), so it is lifted back up (one retry) and the
-  base looked at again (``risen``: the survey, as after ``arrived``); where the survey cannot
-  see the position along (the segment's end not looked for: a blue brick held) it is felt
-  for instead (``felt``: the estimate a step further from the laid neighbour, no retry used,
-  then ``rise`` and ``risen`` as after a block);
+  base looked at again (``risen``: the survey, as after ``arrived``);
 - ``release``: the magnet off; ``withdraw``: the arm up and back to the look posture;
 - ``inspect``: the placed brick looked at, its placement measured; then ``select``, or, when
   it lies off its slot by more than the tolerance, ``adjust`` (one retry):
@@ -101,10 +98,6 @@ def wall_net(n_bricks: int, guards: Optional[Mapping[str, Hook]] = None, actions
         # A brick set down on something above its slot (its laid neighbour): up again, look again.
         _t("blocked", {"lower": 1, **retry}, {"rise": 1, **used}, g, a, "brick stopped above its slot"),
         _t("risen", {"rise": 1, **arm_out}, {"survey": 1, **stowed}, g, a, "brick back up: look again"),
-        # Or, where the look again cannot see the position along (a blue brick: the segment's
-        # end out of its survey's view), felt for: the estimate a step further from the laid
-        # neighbour the brick stood on, then up and look again (no retry: feel_max bounds it).
-        _t("felt", {"lower": 1}, {"rise": 1}, g, a, "brick stopped above its slot: a step away from its neighbour"),
         _t("set_down", {"lower": 1, "at_wall": 1, **on}, {"release": 1, "at_wall": 1, **off}, g, a,
            "brick on its slot: magnet off"),
         _t("let_go", {"release": 1}, {"withdraw": 1}, g, a, "magnet off a moment"),

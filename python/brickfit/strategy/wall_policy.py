@@ -160,17 +160,6 @@ class WallConfig:
     # the same place each time, and the build's retries were gone: seed 1, commit 77a1e6d)
     blocked_max: int = 1
     rise_settle: float = 0.5        # s: the brick held up at least this long before the look again
-    # m: a blocked lowering whose survey cannot see the position along (the segment's end not
-    # looked for: a blue brick held; its position along is its laid neighbour's end, when
-    # seen, or the odometry's) is felt for: the wall's estimate moved feel_step further from
-    # the laid neighbour the brick stood on, then lifted and surveyed again as after a block
-    # (the base realigned: the press had turned it 12 deg), until it goes down or has moved
-    # feel_max in all (no retry used). Looked at again only, a blue brick 32 cm off along was
-    # laid from the same estimate onto its red neighbour a second time, pressed, and the base
-    # was pushed off the wall (build seed 6, sessions 19-20). The first position that goes
-    # down lies less than feel_step past the last that did not.
-    feel_step: float = 0.06
-    feel_max: float = 0.5
     inspect_time: float = 0.7       # s of frames for the placement's check
     # m: the inspection's eye out from the shoulder and above it: the laid brick's top 0.9 m
     # away (StrategyConfig's look posture, 0.35 and 0.35, put it 0.5 m from the camera, the
@@ -296,7 +285,6 @@ class WallPolicy(NonstopPolicy):
         self.carry_first = False  # the drive in waits for the arm back in the carry posture (after the sight)
         self.rise_point = np.zeros(3)  # where a blocked brick's magnet goes up to (odometry frame)
         self.blocked_here = 0  # this brick's blocked lowerings
-        self.felt_here = 0.0   # m: how far this brick's blocked lowerings moved the estimate (``felt``)
         first = jobs[0].colour
         super().__init__(robot, brickfit.Brick.mbzirc(first), self.pile_xy_map[first], camera,
                          self._config_for(brickfit.Brick.mbzirc(first)), check_guards, PileEstimator)
@@ -383,8 +371,7 @@ class WallPolicy(NonstopPolicy):
                 (p.reach_err < p.cfg.ik_tolerance and p.magnet_error() < 2 * w.set_down_tolerance)
                 or (p.hover_arrived is not None and p.now - p.hover_arrived > w.hover_timeout
                     and p.reach_err < w.hover_reach and p.magnet_error() < 0.02)),
-            "blocked": lambda p: p.blocked_here < w.blocked_max and p.magnet_lag() > w.blocked_lag and not p.can_feel(),
-            "felt": lambda p: p.magnet_lag() > w.blocked_lag and p.can_feel(),
+            "blocked": lambda p: p.blocked_here < w.blocked_max and p.magnet_lag() > w.blocked_lag,
             "risen": lambda p: p.in_stage_for() >= w.rise_settle and p.control.settled(p.sensors, p.reach_q, 0.05),
             "set_down": lambda p: p.now - p.lower_started > (w.hover + w.press) / w.lower_speed and (
                 p.magnet_error() < w.set_down_tolerance or p.now - p.lower_started > w.lower_timeout),
@@ -427,7 +414,6 @@ class WallPolicy(NonstopPolicy):
             "surveyed": lambda p: p._start_place(),
             "over_slot": lambda p: setattr(p, "lower_started", p.now),
             "blocked": lambda p: p._start_rise(),
-            "felt": lambda p: p._start_feel(),
             "risen": lambda p: p._start_survey(),
             "set_down": lambda p: p.control.set_magnet(False),
             "let_go": lambda p: p._start_withdraw(),
@@ -460,7 +446,6 @@ class WallPolicy(NonstopPolicy):
         self.grip_yaw = 0.0
         self.home_until = self.now + self.wall.home_time
         self.blocked_here = 0
-        self.felt_here = 0.0
 
     def _start_realign(self) -> None:
         """A survey found the base off its stand-off: straight in again, or (off the approach
@@ -1085,42 +1070,6 @@ class WallPolicy(NonstopPolicy):
         # laid brick 16 deg)
         self.rise_point = self.control.magnet_position(s) + [0.0, 0.0, self.wall.hover]
 
-    def feel_side(self) -> Optional[int]:
-        """The way along the segment (wall frame x: +1 or -1) away from the laid neighbour a
-        blocked brick stood on: from the job laid just before, in the same layer (laid off
-        its slot or not, it is there); None for a layer's first brick."""
-        j = self.job - 1
-        if j < 0 or abs(self.jobs[j].T_wall_slot[2, 3] - self.jobs[self.job].T_wall_slot[2, 3]) > 0.05:
-            return None
-        return 1 if self.jobs[j].T_wall_slot[0, 3] < self.jobs[self.job].T_wall_slot[0, 3] else -1
-
-    def can_feel(self) -> bool:
-        """Whether a blocked lowering is felt for (``felt``) rather than only looked at again:
-        the survey does not see the segment's end, there is a neighbour to step away from,
-        and less than ``feel_max`` has been stepped."""
-        w = self.wall
-        return self.along_blind() and self.feel_side() is not None and self.felt_here + w.feel_step <= w.feel_max + 1e-9
-
-    def along_blind(self) -> bool:
-        """Whether this brick's survey cannot see its position along: the segment's end is not
-        looked for (:meth:`_end_wanted`)."""
-        return self._end_wanted() is None
-
-    def _start_feel(self) -> None:
-        """``felt``: the wall's estimate a step along away from the neighbour (the slot, and the
-        map, with it: the survey after keeps it, unless it sees the neighbour's end; the next
-        bricks are placed from it), then up as after a block (:meth:`_start_rise`)."""
-        side = self.feel_side()
-        assert side is not None
-        self.felt_here += self.wall.feel_step
-        self.wall_view.T_odom_wall = self.wall_view.T_odom_wall @ planar_transform(side * self.wall.feel_step, 0.0, 0.0, 0.0)
-        self._relocalise_map()
-        if self.placements:
-            self.placements[-1].survey["felt_m"] = round(side * self.felt_here, 3)
-        self._start_rise()
-        self.blocked_here -= 1  # not a look again's block (blocked_max counts those)
-        self.reason = f"lowering blocked above the slot: felt {self.felt_here:.2f} m along, looked at again"
-
     def _start_withdraw(self) -> None:
         s = self.sensors
         p = self.control.magnet_position(s) + [0.0, 0.0, self.wall.withdraw_rise]
@@ -1378,7 +1327,7 @@ class WallPolicy(NonstopPolicy):
         import hashlib
 
         h = hashlib.blake2b(super().state_digest(), digest_size=16)
-        for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here, self.felt_here,
+        for v in (self.job, self.grip_yaw, self.place_yaw, self.place_turn, self.carry_turn, self.looks_here,
                   self.home_until, self.leave_xy, self.leave_best, self.reapproach, self.came_out, self.sight_done, self.sight_fit, self.carry_first, self.sight_facing_done, self.stow_from, self.stow_yaw, len(self.neighbour_pts), self.hover_from, self.hover_started, self.hover_arrived, self.stow_started, self.T_magnet_brick, self.lower_started, self.look_phase, self.look_since, self.look_aimed, self.inspect_aimed,
                   self.look_pooled, self.survey_ok, self.survey_tries, len(self.placements), self.carry_q,
                   self.wall_view.T_odom_wall, self.T_odom_map, self.inspected_pose,
