@@ -62,7 +62,8 @@ class WallConfig:
     # m: a brick to pick lies this near its pile's prior, in the odometry frame at the brick's
     # start (not one laid, 5 m off): at 1.5 m the last red of a pile, 0.8 m beyond the prior's
     # nearest brick with the odometry's drift since the last survey on top, lay 1.53 m from it,
-    # seen and valid for 100 s but never chosen, to the build's time out (seed 2, session 20)
+    # seen and valid for 100 s but never chosen, to the build's time out (seed 2 of session
+    # 20's sweep, traced in session 21)
     pile_radius: float = 2.5
     approach_out: float = 1.4       # m: the approach point, this far out from the slot across the wall
     near_wall: float = 0.15         # m: at the approach point within this (a realignment's: twice this)
